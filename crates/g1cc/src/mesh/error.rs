@@ -1,0 +1,82 @@
+//! Errors of the mesh layer: every way an input mesh can be unreadable or unusable, each naming
+//! the file and line, or the face and vertex ids, that a user has to look at.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// A mesh that could not be read, built or validated.
+#[derive(Debug, Error)]
+pub enum MeshError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+
+    #[error("{}: {message}", path.display())]
+    Empty { path: PathBuf, message: String },
+
+    #[error("{}:{line}: {message}", path.display())]
+    Parse { path: PathBuf, line: usize, message: String },
+
+    /// A topological or geometric error found after parsing, located at the file line that
+    /// defines the offending face or vertex.
+    #[error("{}{}: {source}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    InFile { path: PathBuf, line: Option<usize>, source: Box<MeshError> },
+
+    #[error("mesh has no faces")]
+    NoFaces,
+
+    #[error("face {face}: vertex index {index} is out of range (the mesh has {vertex_count} vertices)")]
+    IndexOutOfRange { face: usize, index: i64, vertex_count: usize },
+
+    #[error("face {face} is degenerate: {reason}")]
+    DegenerateFace { face: usize, reason: String },
+
+    #[error("vertex {vertex} has a non-finite coordinate ({value})")]
+    NonFiniteVertex { vertex: usize, value: f64 },
+
+    #[error("non-manifold edge ({a}, {b}): it is used by {} faces {faces:?} (at most 2 allowed)", faces.len())]
+    NonManifoldEdge { a: usize, b: usize, faces: Vec<usize> },
+
+    #[error("non-manifold vertex {vertex}: two or more separate fans of faces meet there")]
+    NonManifoldVertex { vertex: usize },
+
+    #[error(
+        "faces {face_a} and {face_b} are oriented inconsistently across edge ({a}, {b}); {}",
+        if *orientable { "the component is orientable: re-read with reorient=True (CLI: --reorient) to fix it" }
+        else { "the component is not orientable (Möbius-like), so it cannot be fixed" }
+    )]
+    InconsistentOrientation { face_a: usize, face_b: usize, a: usize, b: usize, orientable: bool },
+
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl MeshError {
+    /// The first face an error names, used to point at the line that defines it.
+    pub(crate) fn face(&self) -> Option<usize> {
+        match self {
+            MeshError::IndexOutOfRange { face, .. } | MeshError::DegenerateFace { face, .. } => Some(*face),
+            MeshError::NonManifoldEdge { faces, .. } => faces.first().copied(),
+            MeshError::InconsistentOrientation { face_b, .. } => Some(*face_b),
+            _ => None,
+        }
+    }
+
+    /// The vertex an error names, used to point at the line that defines it.
+    pub(crate) fn vertex(&self) -> Option<usize> {
+        match self {
+            MeshError::NonFiniteVertex { vertex, .. } | MeshError::NonManifoldVertex { vertex, .. } => Some(*vertex),
+            _ => None,
+        }
+    }
+
+    /// The error at the root of a chain of `InFile` wrappers.
+    pub fn root(&self) -> &MeshError {
+        match self {
+            MeshError::InFile { source, .. } => source.root(),
+            other => other,
+        }
+    }
+}
+
+pub type MeshResult<T> = Result<T, MeshError>;

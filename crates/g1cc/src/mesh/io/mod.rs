@@ -1,0 +1,161 @@
+//! Mesh readers and writers (OBJ, ASCII OFF, ASCII and binary PLY), chosen by file extension.
+//! Readers keep the source line of every vertex and face, so that errors found after parsing
+//! (bad indices, non-manifold edges, …) name the line to look at.
+
+pub mod obj;
+pub mod off;
+pub mod ply;
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::error::{MeshError, MeshResult};
+use super::polygon_mesh::PolygonMesh;
+use super::Mesh;
+
+/// The file formats g1cc reads and writes for polygon meshes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    Obj,
+    Off,
+    Ply,
+}
+
+impl MeshFormat {
+    pub fn from_path(path: &Path) -> MeshResult<Self> {
+        let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("obj") => Ok(MeshFormat::Obj),
+            Some("off") => Ok(MeshFormat::Off),
+            Some("ply") => Ok(MeshFormat::Ply),
+            _ => Err(MeshError::Parse {
+                path: path.to_path_buf(),
+                line: 0,
+                message: "unknown mesh format: the name must end in .obj, .off or .ply".into(),
+            }),
+        }
+    }
+}
+
+/// A parsed file: the polygons, and the 1-based line of each vertex and face (`None` for
+/// binary data).
+#[derive(Clone, Debug, Default)]
+pub struct ParsedMesh {
+    pub polygons: PolygonMesh,
+    pub vertex_lines: Option<Vec<u32>>,
+    pub face_lines: Option<Vec<u32>>,
+}
+
+/// Adds the file, and the line of the face or vertex the error names.
+fn locate(error: MeshError, path: &Path, vertex_lines: &Option<Vec<u32>>, face_lines: &Option<Vec<u32>>) -> MeshError {
+    let line_of = |lines: &Option<Vec<u32>>, id: Option<usize>| -> Option<usize> {
+        Some(*lines.as_ref()?.get(id?)? as usize)
+    };
+    let line = line_of(face_lines, error.face()).or_else(|| line_of(vertex_lines, error.vertex()));
+    MeshError::InFile { path: path.to_path_buf(), line, source: Box::new(error) }
+}
+
+/// Reads the polygons of a mesh file without building its topology.
+pub fn read_polygons(path: &Path) -> MeshResult<ParsedMesh> {
+    let format = MeshFormat::from_path(path)?;
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io { path: path.to_path_buf(), source })?;
+    parse_bytes(&bytes, format, path)
+}
+
+/// Parses file contents; `path` is only used in messages.
+pub fn parse_bytes(bytes: &[u8], format: MeshFormat, path: &Path) -> MeshResult<ParsedMesh> {
+    let parsed = match format {
+        MeshFormat::Obj => obj::parse(bytes, path)?,
+        MeshFormat::Off => off::parse(bytes, path)?,
+        MeshFormat::Ply => ply::parse(bytes, path)?,
+    };
+    if parsed.polygons.face_count() == 0 {
+        let what = if parsed.polygons.vertex_count() == 0 { "no vertices and no faces" } else { "no faces" };
+        return Err(MeshError::Empty { path: path.to_path_buf(), message: format!("the file has {what}") });
+    }
+    Ok(parsed)
+}
+
+/// Builds and validates the mesh of parsed data, locating errors in the file.
+/// With `reorient`, faces of orientable components are flipped into agreement; the number
+/// flipped is returned.
+pub fn build_mesh(parsed: ParsedMesh, path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
+    let ParsedMesh { polygons, vertex_lines, face_lines } = parsed;
+    let result = if reorient { Mesh::new_reoriented(polygons) } else { Mesh::new(polygons).map(|m| (m, 0)) };
+    result.map_err(|e| locate(e, path, &vertex_lines, &face_lines))
+}
+
+/// Reads, validates and builds a mesh file.
+pub fn read_mesh(path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
+    let parsed = read_polygons(path)?;
+    build_mesh(parsed, path, reorient)
+}
+
+/// Writes `polygons` in the format of the path's extension, atomically: the data goes to a
+/// temporary file in the same folder, renamed over `path` only when complete.
+pub fn write_polygons(polygons: &PolygonMesh, path: &Path) -> MeshResult<()> {
+    let format = MeshFormat::from_path(path)?;
+    write_atomically(path, |out| match format {
+        MeshFormat::Obj => obj::write(polygons, out),
+        MeshFormat::Off => off::write(polygons, out),
+        MeshFormat::Ply => ply::write(polygons, out),
+    })
+}
+
+/// Runs `write` on a buffered temporary file beside `path` and renames it to `path`.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> MeshResult<()> {
+    let io_error = |source| MeshError::Io { path: path.to_path_buf(), source };
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let temporary = tempfile::NamedTempFile::new_in(&folder).map_err(io_error)?;
+    {
+        let mut out = BufWriter::new(temporary.as_file());
+        write(&mut out).map_err(io_error)?;
+        out.flush().map_err(io_error)?;
+    }
+    temporary.persist(path).map_err(|e| io_error(e.error))?;
+    Ok(())
+}
+
+/// Splits `bytes` into lines (LF or CRLF), numbered from 1.
+pub(crate) fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
+    let mut start = 0;
+    let mut number = 0;
+    std::iter::from_fn(move || {
+        if start >= bytes.len() {
+            return None;
+        }
+        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+        let mut line = &bytes[start..end];
+        if line.last() == Some(&b'\r') {
+            line = &line[..line.len() - 1];
+        }
+        start = end + 1;
+        number += 1;
+        Some((number, line))
+    })
+}
+
+/// Whitespace-separated tokens of one line.
+pub(crate) fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty())
+}
+
+/// Shows a token in a message, escaping bytes that are not printable text.
+pub(crate) fn show(token: &[u8]) -> String {
+    let text = String::from_utf8_lossy(&token[..token.len().min(40)]).escape_debug().to_string();
+    if token.len() > 40 { format!("{text}…") } else { text }
+}
+
+pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
+    std::str::from_utf8(token).ok()?.parse().ok()
+}
+
+pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
+    std::str::from_utf8(token).ok()?.parse().ok()
+}

@@ -1,0 +1,101 @@
+//! Mesh layer (bottom of the stack): polygon meshes, half-edge topology, validation, one-rings
+//! and stencils, statistics, the paper's precondition, and the readers and writers. Nothing here
+//! knows about subdivision or patches.
+
+pub mod error;
+pub mod io;
+pub mod orientation;
+pub mod polygon_mesh;
+pub mod precondition;
+pub mod primitives;
+pub mod rings;
+pub mod statistics;
+pub mod topology;
+
+pub use error::{MeshError, MeshResult};
+pub use polygon_mesh::{PolygonMesh, Tag};
+pub use topology::{Topology, NONE};
+
+/// A validated manifold, consistently oriented polygon mesh with its topology. Vertices no face
+/// uses are kept (so indices match the input) but stay out of the topology.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    polygons: PolygonMesh,
+    topology: Topology,
+}
+
+impl Mesh {
+    /// Validates `polygons` and builds the topology. An inconsistently oriented mesh is an error
+    /// (see [`Mesh::new_reoriented`]).
+    pub fn new(polygons: PolygonMesh) -> MeshResult<Self> {
+        polygons.validate_arrays()?;
+        let topology = Topology::build(&polygons)?;
+        Ok(Self { polygons, topology })
+    }
+
+    /// Like [`Mesh::new`], but flips faces of orientable components into agreement first.
+    /// Returns the mesh and the number of faces flipped.
+    pub fn new_reoriented(mut polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
+        polygons.validate_arrays()?;
+        match Topology::build(&polygons) {
+            Ok(topology) => Ok((Self { polygons, topology }, 0)),
+            Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {
+                let flipped = orientation::orient_consistently(&mut polygons)?;
+                let topology = Topology::build(&polygons)?;
+                Ok((Self { polygons, topology }, flipped))
+            }
+            Err(other) => Err(other),
+        }
+    }
+
+    /// The same connectivity with new vertex positions (same count, all finite).
+    pub fn with_positions(&self, positions: Vec<[f64; 3]>) -> MeshResult<Self> {
+        if positions.len() != self.vertex_count() {
+            return Err(MeshError::Invalid(format!(
+                "expected {} vertex positions, got {}",
+                self.vertex_count(),
+                positions.len()
+            )));
+        }
+        let polygons = PolygonMesh { positions, ..self.polygons.clone() };
+        polygons.validate_arrays()?;
+        Ok(Self { polygons, topology: self.topology.clone() })
+    }
+
+    pub fn polygons(&self) -> &PolygonMesh {
+        &self.polygons
+    }
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.polygons.positions
+    }
+    pub fn tags(&self) -> &[Tag] {
+        &self.polygons.tags
+    }
+    pub fn vertex_count(&self) -> usize {
+        self.polygons.vertex_count()
+    }
+    pub fn face_count(&self) -> usize {
+        self.polygons.face_count()
+    }
+    pub fn is_all_quads(&self) -> bool {
+        self.polygons.is_all_quads()
+    }
+
+    /// An extraordinary vertex: interior with valence ≠ 4, or on the boundary with 3 or more
+    /// faces (a corner, with one face, is not one). See `shared/meshes/README.md`.
+    pub fn is_extraordinary(&self, v: u32) -> bool {
+        let t = &self.topology;
+        if !t.is_used(v) {
+            return false;
+        }
+        if t.is_boundary_vertex(v) { t.face_valence(v) >= 3 } else { t.face_valence(v) != 4 }
+    }
+
+    /// Extraordinary flag of every vertex.
+    pub fn extraordinary_flags(&self) -> Vec<bool> {
+        (0..self.vertex_count() as u32).map(|v| self.is_extraordinary(v)).collect()
+    }
+}

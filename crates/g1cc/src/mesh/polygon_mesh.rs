@@ -1,0 +1,111 @@
+//! The raw polygon mesh: positions, faces of any size as offsets + indices, and the OpenSubdiv
+//! tags read with it. Nothing here is validated beyond what `validate_arrays` checks; `Mesh`
+//! (in `mod.rs`) is the validated mesh with its half-edge topology.
+
+use serde::Serialize;
+
+use super::error::{MeshError, MeshResult};
+
+/// One OpenSubdiv tag line `t name nint/nfloat/nstring ints… floats… strings…`, kept as data
+/// for later work on creases, corners and holes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tag {
+    pub name: String,
+    pub ints: Vec<i64>,
+    pub floats: Vec<f64>,
+    pub strings: Vec<String>,
+}
+
+/// Positions (V×3), faces as `face_vertices[face_offsets[f]..face_offsets[f + 1]]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PolygonMesh {
+    pub positions: Vec<[f64; 3]>,
+    pub face_offsets: Vec<u32>,
+    pub face_vertices: Vec<u32>,
+    pub tags: Vec<Tag>,
+}
+
+impl PolygonMesh {
+    /// A mesh from flat arrays. `face_offsets` has one entry per face plus a final one.
+    pub fn new(positions: Vec<[f64; 3]>, face_offsets: Vec<u32>, face_vertices: Vec<u32>) -> MeshResult<Self> {
+        if face_offsets.first() != Some(&0)
+            || face_offsets.windows(2).any(|w| w[1] < w[0])
+            || *face_offsets.last().unwrap() as usize != face_vertices.len()
+        {
+            return Err(MeshError::Invalid(
+                "face offsets must start at 0, never decrease, and end at the number of face indices".into(),
+            ));
+        }
+        Ok(Self { positions, face_offsets, face_vertices, tags: Vec::new() })
+    }
+
+    /// A mesh from one index list per face.
+    pub fn from_faces<F: AsRef<[u32]>>(positions: Vec<[f64; 3]>, faces: &[F]) -> Self {
+        let mut face_offsets = Vec::with_capacity(faces.len() + 1);
+        let mut face_vertices = Vec::new();
+        face_offsets.push(0);
+        for face in faces {
+            face_vertices.extend_from_slice(face.as_ref());
+            face_offsets.push(face_vertices.len() as u32);
+        }
+        Self { positions, face_offsets, face_vertices, tags: Vec::new() }
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn face_count(&self) -> usize {
+        self.face_offsets.len() - 1
+    }
+
+    pub fn face(&self, f: usize) -> &[u32] {
+        &self.face_vertices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
+    }
+
+    pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.face_offsets.windows(2).map(move |w| &self.face_vertices[w[0] as usize..w[1] as usize])
+    }
+
+    pub fn is_all_quads(&self) -> bool {
+        self.face_offsets.windows(2).all(|w| w[1] - w[0] == 4)
+    }
+
+    /// The checks that need no topology: at least one face, indices in range, at least three
+    /// distinct vertices and no repeated vertex per face, finite coordinates.
+    pub fn validate_arrays(&self) -> MeshResult<()> {
+        if self.face_count() == 0 {
+            return Err(MeshError::NoFaces);
+        }
+        let vertex_count = self.vertex_count();
+        for (f, face) in self.faces().enumerate() {
+            if let Some(&index) = face.iter().find(|&&v| v as usize >= vertex_count) {
+                return Err(MeshError::IndexOutOfRange { face: f, index: index as i64, vertex_count });
+            }
+            check_face_vertices(f, face)?;
+        }
+        for (vertex, p) in self.positions.iter().enumerate() {
+            if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
+                return Err(MeshError::NonFiniteVertex { vertex, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_face_vertices(face: usize, vertices: &[u32]) -> MeshResult<()> {
+    let mut sorted = vertices.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if sorted.len() < 3 {
+        return Err(MeshError::DegenerateFace {
+            face,
+            reason: format!("it has {} distinct vertices {:?}; a face needs at least 3", sorted.len(), vertices),
+        });
+    }
+    if sorted.len() != vertices.len() {
+        let repeated = vertices.iter().find(|v| vertices.iter().filter(|w| w == v).count() > 1).unwrap();
+        return Err(MeshError::DegenerateFace { face, reason: format!("it lists vertex {repeated} twice in {vertices:?}") });
+    }
+    Ok(())
+}

@@ -1,0 +1,89 @@
+//! The precondition of the paper (Section 3): all faces are quads, no face holds more than one
+//! extraordinary vertex, and every extraordinary vertex's first ring is regular.
+
+use serde::Serialize;
+
+use super::Mesh;
+
+/// What breaks the precondition, by face and vertex id; empty lists mean it holds.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct PreconditionReport {
+    pub non_quad_faces: Vec<u32>,
+    pub faces_with_several_evs: Vec<u32>,
+    /// EVs with another EV among the vertices of their faces.
+    pub evs_with_irregular_ring: Vec<u32>,
+}
+
+impl PreconditionReport {
+    pub fn holds(&self) -> bool {
+        self.non_quad_faces.is_empty() && self.faces_with_several_evs.is_empty() && self.evs_with_irregular_ring.is_empty()
+    }
+
+    /// One sentence per broken condition, naming the first few offenders.
+    pub fn reasons(&self) -> Vec<String> {
+        fn listed(ids: &[u32]) -> String {
+            let shown: Vec<String> = ids.iter().take(8).map(u32::to_string).collect();
+            let more = if ids.len() > 8 { format!(", … ({} in all)", ids.len()) } else { String::new() };
+            format!("{}{more}", shown.join(", "))
+        }
+        let mut reasons = Vec::new();
+        if !self.non_quad_faces.is_empty() {
+            reasons.push(format!("{} faces are not quads: {}", self.non_quad_faces.len(), listed(&self.non_quad_faces)));
+        }
+        if !self.faces_with_several_evs.is_empty() {
+            reasons.push(format!(
+                "{} faces hold two or more extraordinary vertices: {}",
+                self.faces_with_several_evs.len(),
+                listed(&self.faces_with_several_evs)
+            ));
+        }
+        if !self.evs_with_irregular_ring.is_empty() {
+            reasons.push(format!(
+                "{} extraordinary vertices have another one in their first ring: {}",
+                self.evs_with_irregular_ring.len(),
+                listed(&self.evs_with_irregular_ring)
+            ));
+        }
+        reasons
+    }
+}
+
+pub fn check(mesh: &Mesh) -> PreconditionReport {
+    let topology = mesh.topology();
+    let extraordinary = mesh.extraordinary_flags();
+    let mut report = PreconditionReport::default();
+    for f in 0..mesh.face_count() as u32 {
+        if topology.face_size(f) != 4 {
+            report.non_quad_faces.push(f);
+        }
+        if topology.face_vertices(f).iter().filter(|&&v| extraordinary[v as usize]).count() >= 2 {
+            report.faces_with_several_evs.push(f);
+        }
+    }
+    for v in 0..mesh.vertex_count() as u32 {
+        if extraordinary[v as usize]
+            && topology
+                .outgoing(v)
+                .any(|h| topology.face_vertices(topology.face(h)).iter().any(|&w| w != v && extraordinary[w as usize]))
+        {
+            report.evs_with_irregular_ring.push(v);
+        }
+    }
+    report
+}
+
+/// How many Catmull–Clark steps `subdivision::prepare` will take, predicted from the topology
+/// alone: after one step every face is a quad and the extraordinary vertices are the old
+/// vertices (valences unchanged) and the centres of old non-quad faces; a child face holds one
+/// of each exactly when a non-quad face had an extraordinary vertex, which a second step fixes.
+pub fn prepare_steps_needed(mesh: &Mesh, report: &PreconditionReport) -> usize {
+    if report.holds() {
+        return 0;
+    }
+    let topology = mesh.topology();
+    let non_quad_with_ev = report
+        .non_quad_faces
+        .iter()
+        .any(|&f| topology.face_vertices(f).iter().any(|&v| mesh.is_extraordinary(v)));
+    if non_quad_with_ev { 2 } else { 1 }
+}

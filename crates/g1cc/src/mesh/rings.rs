@@ -1,0 +1,121 @@
+//! Ordered one-rings, boundary fans and the 2N+8 stencil of a face next to an extraordinary
+//! vertex, in the labelling of `shared/paper/NOTES.md` §1 (see `docs/conventions.md`).
+
+use super::error::{MeshError, MeshResult};
+use super::topology::{Topology, NONE};
+
+/// The one-ring of a vertex `v` in a quad neighbourhood, counter-clockwise.
+///
+/// Interior vertex of valence N: `edge_neighbors = [e_1..e_N]`, `face_neighbors = [f_1..f_N]`
+/// with face `F_i = (v, e_i, f_i, e_{i+1})`, and `outgoing[i]` the half-edge `v → e_{i+1}`.
+/// Boundary vertex with k faces (a fan): `edge_neighbors = [e_0..e_k]`, where `e_0` and `e_k`
+/// lie on the boundary, and `face_neighbors = [f_0..f_{k-1}]`, with `F_i = (v, e_i, f_i, e_{i+1})`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OneRing {
+    pub center: u32,
+    pub edge_neighbors: Vec<u32>,
+    pub face_neighbors: Vec<u32>,
+    pub faces: Vec<u32>,
+    pub outgoing: Vec<u32>,
+    pub is_boundary: bool,
+}
+
+impl OneRing {
+    /// Number of faces around the centre.
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+
+    /// The mask-vector layout `[v, e…, f…]` of eq. (1).
+    pub fn stencil(&self) -> Vec<u32> {
+        let mut s = Vec::with_capacity(1 + self.edge_neighbors.len() + self.face_neighbors.len());
+        s.push(self.center);
+        s.extend_from_slice(&self.edge_neighbors);
+        s.extend_from_slice(&self.face_neighbors);
+        s
+    }
+}
+
+/// The one-ring of `origin(start)` beginning with the face of `start`; for a boundary vertex
+/// `start` must be its boundary half-edge (`Topology::vertex_halfedge`). Every face around the
+/// vertex must be a quad.
+pub fn one_ring_from(topology: &Topology, start: u32) -> MeshResult<OneRing> {
+    let center = topology.origin(start);
+    let mut ring = OneRing {
+        center,
+        edge_neighbors: Vec::new(),
+        face_neighbors: Vec::new(),
+        faces: Vec::new(),
+        outgoing: Vec::new(),
+        is_boundary: topology.is_boundary_vertex(center),
+    };
+    for h in topology.fan_from(start) {
+        let face = topology.face(h);
+        if topology.face_size(face) != 4 {
+            return Err(MeshError::Invalid(format!(
+                "the one-ring of vertex {center} needs quads, but face {face} has {} sides",
+                topology.face_size(face)
+            )));
+        }
+        ring.edge_neighbors.push(topology.dest(h));
+        ring.face_neighbors.push(topology.dest(topology.next(h)));
+        ring.faces.push(face);
+        ring.outgoing.push(h);
+    }
+    if ring.is_boundary {
+        let last = *ring.outgoing.last().unwrap();
+        ring.edge_neighbors.push(topology.origin(topology.prev(last)));
+    }
+    Ok(ring)
+}
+
+/// The one-ring of `v` starting at its first outgoing half-edge.
+pub fn one_ring(topology: &Topology, v: u32) -> MeshResult<OneRing> {
+    let h = topology.vertex_halfedge(v);
+    if h == NONE {
+        return Err(MeshError::Invalid(format!("vertex {v} is used by no face")));
+    }
+    one_ring_from(topology, h)
+}
+
+/// Ring of a regular interior vertex (valence 4, quads) from outgoing half-edge `start`:
+/// edge neighbours and the diagonal vertex of each face, counter-clockwise.
+fn regular_ring(topology: &Topology, start: u32) -> MeshResult<([u32; 4], [u32; 4])> {
+    let ring = one_ring_from(topology, start)?;
+    if ring.is_boundary || ring.face_count() != 4 {
+        return Err(MeshError::Invalid(format!(
+            "the 2N+8 stencil needs vertex {} to be a regular interior vertex (valence 4)",
+            ring.center
+        )));
+    }
+    let edges: [u32; 4] = ring.edge_neighbors.try_into().unwrap();
+    let diagonals: [u32; 4] = ring.face_neighbors.try_into().unwrap();
+    Ok((edges, diagonals))
+}
+
+/// The 2N+8 stencil of the quad `F_1 = (v, e_1, f_1, e_2)` whose half-edge `h` runs
+/// `v → e_1` (NOTES.md §1): the 2N+1 one-ring of `v` labelled from `e_1`, then the 7 vertices
+/// that complete the 4×4 grid of the patch's three regular corners, in patch-grid positions
+/// `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1), `e_1` at
+/// (2,1), `e_2` at (1,2); i along `v → e_1`). `e_1`, `f_1`, `e_2` must be regular interior.
+pub fn ev_patch_stencil(topology: &Topology, h: u32) -> MeshResult<Vec<u32>> {
+    let ring = one_ring_from(topology, h)?;
+    if ring.is_boundary {
+        return Err(MeshError::Invalid(format!("vertex {} is on the boundary: no 2N+8 stencil", ring.center)));
+    }
+    let next = topology.next(h);
+    let (_, e1_diagonals) = regular_ring(topology, topology.twin(h))?;
+    let (f1_edges, f1_diagonals) = regular_ring(topology, topology.next(next))?;
+    let (_, e2_diagonals) = regular_ring(topology, topology.prev(h))?;
+    let mut stencil = ring.stencil();
+    stencil.extend_from_slice(&[
+        e1_diagonals[1],
+        f1_diagonals[1],
+        f1_edges[2],
+        f1_diagonals[2],
+        f1_edges[3],
+        f1_diagonals[3],
+        e2_diagonals[2],
+    ]);
+    Ok(stencil)
+}

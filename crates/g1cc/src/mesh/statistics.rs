@@ -1,0 +1,161 @@
+//! Mesh statistics as in Table 2 of the paper, with the key names and definitions of the
+//! `stats` objects of `shared/meshes/manifest.json` (defined in `shared/meshes/README.md`).
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::precondition::{self, PreconditionReport};
+use super::Mesh;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MeshStatistics {
+    /// Every vertex of the input, used or not.
+    pub vertices: usize,
+    pub unused_vertices: usize,
+    pub faces: usize,
+    pub edges: usize,
+    pub face_sizes: BTreeMap<usize, usize>,
+    pub all_quads: bool,
+    pub degenerate_faces: usize,
+    pub interior_ev_by_valence: BTreeMap<usize, usize>,
+    pub interior_evs: usize,
+    pub boundary_ev_by_valence: BTreeMap<usize, usize>,
+    pub boundary_evs: usize,
+    pub corners: usize,
+    pub boundary: bool,
+    pub boundary_edges: usize,
+    pub boundary_loops: usize,
+    pub ev_ev_edges: usize,
+    pub faces_with_2plus_evs: usize,
+    pub evs_isolated: bool,
+    pub nonmanifold_edges: usize,
+    pub nonmanifold_vertices: usize,
+    pub inconsistent_orientation_edges: usize,
+    pub components: usize,
+    pub euler_characteristic: i64,
+    /// Genus of each closed component, in component order.
+    pub genus_of_closed_components: Vec<i64>,
+    /// The genus when the mesh is one closed component.
+    pub genus: Option<i64>,
+    pub max_valence: usize,
+    pub tags: BTreeMap<String, usize>,
+    pub bbox: [[f64; 3]; 2],
+    pub precondition_ok: bool,
+    pub precondition: PreconditionReport,
+    pub prepare_steps: usize,
+}
+
+pub fn statistics(mesh: &Mesh) -> MeshStatistics {
+    let topology = mesh.topology();
+    let vertex_count = mesh.vertex_count();
+    let extraordinary = mesh.extraordinary_flags();
+
+    let mut face_sizes = BTreeMap::new();
+    for f in 0..mesh.face_count() as u32 {
+        *face_sizes.entry(topology.face_size(f) as usize).or_insert(0) += 1;
+    }
+
+    let mut unused = 0;
+    let mut corners = 0;
+    let mut max_valence = 0;
+    let mut interior_ev_by_valence = BTreeMap::new();
+    let mut boundary_ev_by_valence = BTreeMap::new();
+    for v in 0..vertex_count as u32 {
+        if !topology.is_used(v) {
+            unused += 1;
+            continue;
+        }
+        let valence = topology.valence(v);
+        max_valence = max_valence.max(valence);
+        if topology.is_boundary_vertex(v) {
+            if topology.face_valence(v) == 1 {
+                corners += 1;
+            }
+            if extraordinary[v as usize] {
+                *boundary_ev_by_valence.entry(valence).or_insert(0) += 1;
+            }
+        } else if extraordinary[v as usize] {
+            *interior_ev_by_valence.entry(valence).or_insert(0) += 1;
+        }
+    }
+
+    let boundary_edges = (0..topology.edge_count() as u32).filter(|&e| topology.is_boundary_edge(e)).count();
+    let ev_ev_edges = (0..topology.edge_count() as u32)
+        .filter(|&e| {
+            let h = topology.edge_halfedge(e);
+            extraordinary[topology.origin(h) as usize] && extraordinary[topology.dest(h) as usize]
+        })
+        .count();
+
+    let report = precondition::check(mesh);
+    let (component_of_face, components) = topology.face_components();
+    let mut per_component = vec![(0i64, 0i64, 0i64, false); components]; // (V, E, F, has boundary)
+    for f in 0..mesh.face_count() {
+        per_component[component_of_face[f] as usize].2 += 1;
+    }
+    for e in 0..topology.edge_count() as u32 {
+        let h = topology.edge_halfedge(e);
+        let c = &mut per_component[component_of_face[topology.face(h) as usize] as usize];
+        c.1 += 1;
+        c.3 |= topology.is_boundary_halfedge(h);
+    }
+    for v in 0..vertex_count as u32 {
+        let h = topology.vertex_halfedge(v);
+        if h != super::NONE {
+            per_component[component_of_face[topology.face(h) as usize] as usize].0 += 1;
+        }
+    }
+    let genus_of_closed_components: Vec<i64> =
+        per_component.iter().filter(|c| !c.3).map(|&(v, e, f, _)| (2 - (v - e + f)) / 2).collect();
+    let genus = (components == 1 && genus_of_closed_components.len() == 1).then(|| genus_of_closed_components[0]);
+
+    let mut tags = BTreeMap::new();
+    for tag in mesh.tags() {
+        *tags.entry(tag.name.clone()).or_insert(0) += 1;
+    }
+    let mut bbox = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
+    for p in mesh.positions() {
+        for k in 0..3 {
+            bbox[0][k] = bbox[0][k].min(p[k]);
+            bbox[1][k] = bbox[1][k].max(p[k]);
+        }
+    }
+
+    let interior_evs = interior_ev_by_valence.values().sum();
+    let boundary_evs = boundary_ev_by_valence.values().sum();
+    let used = (vertex_count - unused) as i64;
+    MeshStatistics {
+        vertices: vertex_count,
+        unused_vertices: unused,
+        faces: mesh.face_count(),
+        edges: topology.edge_count(),
+        all_quads: face_sizes.keys().all(|&k| k == 4),
+        face_sizes,
+        degenerate_faces: 0,
+        interior_ev_by_valence,
+        interior_evs,
+        boundary_ev_by_valence,
+        boundary_evs,
+        corners,
+        boundary: boundary_edges > 0,
+        boundary_edges,
+        boundary_loops: topology.boundary_loops().len(),
+        ev_ev_edges,
+        faces_with_2plus_evs: report.faces_with_several_evs.len(),
+        evs_isolated: ev_ev_edges == 0 && report.faces_with_several_evs.is_empty(),
+        nonmanifold_edges: 0,
+        nonmanifold_vertices: 0,
+        inconsistent_orientation_edges: 0,
+        components,
+        euler_characteristic: used - topology.edge_count() as i64 + mesh.face_count() as i64,
+        genus_of_closed_components,
+        genus,
+        max_valence,
+        tags,
+        bbox,
+        precondition_ok: report.holds(),
+        prepare_steps: precondition::prepare_steps_needed(mesh, &report),
+        precondition: report,
+    }
+}

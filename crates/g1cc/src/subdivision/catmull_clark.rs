@@ -1,0 +1,125 @@
+//! Catmull–Clark refinement of any manifold polygon mesh, with the standard boundary rules
+//! (boundary edges become uniform cubic B-spline curves). The reference surface of g1cc.
+//!
+//! Vertex order of the refined mesh: the V vertex points first (so vertex `v` of level k is
+//! vertex `v` of level k+1), then one edge point per edge (in edge-id order), then one face
+//! point per face. Child quad `h` (one per parent half-edge, so the children of face `f` are
+//! numbered as its corners) is `(vertex point of origin(h), edge point of h, face point,
+//! edge point of prev(h))`, which keeps the orientation.
+
+use crate::mesh::{Mesh, MeshResult, PolygonMesh, NONE};
+
+/// What happens at a mesh corner (a boundary vertex with one face), as OpenSubdiv's
+/// `VTX_BOUNDARY_EDGE_ONLY` and `VTX_BOUNDARY_EDGE_AND_CORNER`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BoundaryInterpolation {
+    /// The boundary polygon, corners included, gives one smooth cubic B-spline curve. This is
+    /// the default because the ACC3 and G1 Bézier boundary rules (NOTES.md §2) use it.
+    #[default]
+    EdgeOnly,
+    /// Corners are interpolated (kept sharp).
+    EdgeAndCorner,
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// One Catmull–Clark step.
+pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> {
+    let topology = mesh.topology();
+    let positions = mesh.positions();
+    let (vertex_count, edge_count, face_count) = (mesh.vertex_count(), topology.edge_count(), mesh.face_count());
+
+    let face_points: Vec<[f64; 3]> = (0..face_count as u32)
+        .map(|f| {
+            let vertices = topology.face_vertices(f);
+            let sum = vertices.iter().fold([0.0; 3], |acc, &v| add(acc, positions[v as usize]));
+            scale(sum, 1.0 / vertices.len() as f64)
+        })
+        .collect();
+
+    let edge_points: Vec<[f64; 3]> = (0..edge_count as u32)
+        .map(|e| {
+            let h = topology.edge_halfedge(e);
+            let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
+            let t = topology.twin(h);
+            if t == NONE {
+                scale(ends, 0.5)
+            } else {
+                let centres = add(face_points[topology.face(h) as usize], face_points[topology.face(t) as usize]);
+                scale(add(ends, centres), 0.25)
+            }
+        })
+        .collect();
+
+    let vertex_points: Vec<[f64; 3]> = (0..vertex_count as u32)
+        .map(|v| {
+            let p = positions[v as usize];
+            if !topology.is_used(v) {
+                return p;
+            }
+            if topology.is_boundary_vertex(v) {
+                let first = topology.vertex_halfedge(v);
+                let faces = topology.face_valence(v);
+                if faces == 1 && boundary == BoundaryInterpolation::EdgeAndCorner {
+                    return p;
+                }
+                let last = topology.outgoing(v).last().unwrap();
+                let e0 = positions[topology.dest(first) as usize];
+                let ek = positions[topology.origin(topology.prev(last)) as usize];
+                return scale(add(add(e0, ek), scale(p, 6.0)), 0.125);
+            }
+            // (Q + 2R + (n − 3) v) / n with Q the mean face point and R the mean edge midpoint.
+            let mut face_sum = [0.0; 3];
+            let mut neighbour_sum = [0.0; 3];
+            let mut n = 0usize;
+            for h in topology.outgoing(v) {
+                face_sum = add(face_sum, face_points[topology.face(h) as usize]);
+                neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
+                n += 1;
+            }
+            let n = n as f64;
+            let q = scale(face_sum, 1.0 / n);
+            let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
+            scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
+        })
+        .collect();
+
+    let edge_base = vertex_count as u32;
+    let face_base = (vertex_count + edge_count) as u32;
+    let halfedge_count = topology.halfedge_count();
+    let mut face_vertices = Vec::with_capacity(4 * halfedge_count);
+    for h in 0..halfedge_count as u32 {
+        face_vertices.extend_from_slice(&[
+            topology.origin(h),
+            edge_base + topology.edge(h),
+            face_base + topology.face(h),
+            edge_base + topology.edge(topology.prev(h)),
+        ]);
+    }
+    let face_offsets = (0..=halfedge_count as u32).map(|k| 4 * k).collect();
+
+    let mut refined_positions = vertex_points;
+    refined_positions.extend_from_slice(&edge_points);
+    refined_positions.extend_from_slice(&face_points);
+    Mesh::new(PolygonMesh::new(refined_positions, face_offsets, face_vertices)?)
+}
+
+/// `levels` Catmull–Clark steps; `on_level` is told each finished level (for progress bars).
+pub fn refine_levels(
+    mesh: &Mesh,
+    levels: usize,
+    boundary: BoundaryInterpolation,
+    mut on_level: impl FnMut(usize),
+) -> MeshResult<Mesh> {
+    let mut current = mesh.clone();
+    for level in 1..=levels {
+        current = refine(&current, boundary)?;
+        on_level(level);
+    }
+    Ok(current)
+}

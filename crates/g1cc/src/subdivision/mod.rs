@@ -1,0 +1,11 @@
+//! Subdivision layer: Catmull–Clark refinement and its exact limit masks (the reference surface
+//! every approximation is measured against), and `prepare`, which refines until the paper's
+//! precondition holds.
+
+pub mod catmull_clark;
+pub mod limit;
+pub mod prepare;
+
+pub use catmull_clark::{refine, refine_levels, BoundaryInterpolation};
+pub use limit::{limit_frames, limit_points, LimitFrames};
+pub use prepare::{prepare, PrepareReport};

@@ -1,0 +1,150 @@
+//! Mesh layer: half-edge topology, validation errors, orientation repair, statistics, one-rings
+//! and the 2N+8 stencil.
+
+use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
+use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
+use g1cc::mesh::statistics::statistics;
+use g1cc::mesh::{Mesh, MeshError, PolygonMesh};
+
+fn mesh(positions: usize, faces: &[Vec<u32>]) -> Result<Mesh, MeshError> {
+    let positions = (0..positions).map(|i| [i as f64, (i * i) as f64 * 0.1, 0.0]).collect();
+    Mesh::new(PolygonMesh::from_faces(positions, faces))
+}
+
+#[test]
+fn cube_counts_and_genus() {
+    let m = Mesh::new(cube()).unwrap();
+    let s = statistics(&m);
+    assert_eq!((s.vertices, s.edges, s.faces), (8, 12, 6));
+    assert_eq!(s.euler_characteristic, 2);
+    assert_eq!(s.genus, Some(0));
+    assert_eq!(s.interior_ev_by_valence.get(&3), Some(&8));
+    assert!(!s.boundary);
+    assert_eq!(s.ev_ev_edges, 12);
+    assert!(!s.precondition_ok);
+    assert_eq!(s.prepare_steps, 1);
+}
+
+#[test]
+fn torus_is_regular_genus_one() {
+    let m = Mesh::new(torus(8, 6, 3.0, 1.0)).unwrap();
+    let s = statistics(&m);
+    assert_eq!(s.genus, Some(1));
+    assert_eq!(s.interior_evs, 0);
+    assert!(s.precondition_ok);
+    assert_eq!(s.prepare_steps, 0);
+    for v in 0..48 {
+        assert_eq!(m.topology().valence(v), 4);
+    }
+}
+
+#[test]
+fn grid_boundary_loop_and_corners() {
+    let m = Mesh::new(grid(3, 2)).unwrap();
+    let s = statistics(&m);
+    assert_eq!(s.boundary_loops, 1);
+    assert_eq!(s.boundary_edges, 10);
+    assert_eq!(s.corners, 4);
+    assert_eq!(s.boundary_evs, 0);
+    assert_eq!(s.euler_characteristic, 1);
+    assert_eq!(s.genus, None);
+    let loops = m.topology().boundary_loops();
+    assert_eq!(loops[0].len(), 10);
+}
+
+#[test]
+fn three_faces_on_an_edge_is_non_manifold() {
+    let faces = vec![vec![0, 1, 2], vec![1, 0, 3], vec![0, 1, 4]];
+    match mesh(5, &faces) {
+        Err(MeshError::NonManifoldEdge { a: 0, b: 1, faces }) => assert_eq!(faces, vec![0, 1, 2]),
+        other => panic!("expected a non-manifold edge, got {other:?}"),
+    }
+}
+
+#[test]
+fn bowtie_vertex_is_non_manifold() {
+    let faces = vec![vec![0, 1, 2], vec![0, 3, 4]];
+    assert!(matches!(mesh(5, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })));
+}
+
+#[test]
+fn degenerate_and_out_of_range_faces() {
+    assert!(matches!(mesh(4, &[vec![0, 1, 1, 2]]), Err(MeshError::DegenerateFace { face: 0, .. })));
+    assert!(matches!(mesh(4, &[vec![0, 1, 1]]), Err(MeshError::DegenerateFace { face: 0, .. })));
+    assert!(matches!(mesh(3, &[vec![0, 1, 2], vec![0, 2, 7]]), Err(MeshError::IndexOutOfRange { face: 1, index: 7, .. })));
+    let nan = PolygonMesh::from_faces(vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, f64::NAN, 0.0]], &[[0u32, 1, 2]]);
+    assert!(matches!(Mesh::new(nan), Err(MeshError::NonFiniteVertex { vertex: 2, .. })));
+}
+
+#[test]
+fn flipped_face_is_detected_and_repaired() {
+    let mut polygons = grid(3, 3);
+    let f = 4;
+    let (start, end) = (polygons.face_offsets[f] as usize, polygons.face_offsets[f + 1] as usize);
+    polygons.face_vertices[start..end].reverse();
+    match Mesh::new(polygons.clone()) {
+        Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {}
+        other => panic!("expected an orientation error, got {other:?}"),
+    }
+    let (repaired, flipped) = Mesh::new_reoriented(polygons).unwrap();
+    assert_eq!(flipped, 1);
+    let (original, fixed) = (grid(3, 3).face(f).to_vec(), repaired.polygons().face(f).to_vec());
+    assert!((0..4).any(|r| { let mut c = original.clone(); c.rotate_left(r); c == fixed }), "{fixed:?} is not a rotation of {original:?}");
+}
+
+#[test]
+fn moebius_strip_is_not_orientable() {
+    // A strip of 4 quads whose ends are glued with a half twist.
+    let n = 4;
+    let positions: Vec<[f64; 3]> = (0..2 * n).map(|i| [i as f64, 0.0, 0.0]).collect();
+    let top = |i: usize| (i % n) as u32;
+    let bottom = |i: usize| (n + i % n) as u32;
+    let mut faces: Vec<Vec<u32>> = (0..n - 1).map(|i| vec![top(i), top(i + 1), bottom(i + 1), bottom(i)]).collect();
+    faces.push(vec![top(n - 1), bottom(0), top(0), bottom(n - 1)]);
+    let polygons = PolygonMesh::from_faces(positions, &faces);
+    match Mesh::new_reoriented(polygons) {
+        Err(MeshError::InconsistentOrientation { orientable: false, .. }) => {}
+        other => panic!("expected a non-orientable error, got {other:?}"),
+    }
+}
+
+#[test]
+fn one_ring_is_counter_clockwise_on_the_torus() {
+    let (m, n) = (6, 5);
+    let mesh = Mesh::new(torus(m, n, 3.0, 1.0)).unwrap();
+    let v = torus_vertex(2, 3, m, n);
+    let ring = one_ring(mesh.topology(), v).unwrap();
+    let expected_edges = [(3, 3), (2, 4), (1, 3), (2, 2)].map(|(i, j)| torus_vertex(i, j, m, n));
+    let expected_faces = [(3, 4), (1, 4), (1, 2), (3, 2)].map(|(i, j)| torus_vertex(i, j, m, n));
+    let start = ring.edge_neighbors.iter().position(|&e| e == expected_edges[0]).unwrap();
+    for k in 0..4 {
+        assert_eq!(ring.edge_neighbors[(start + k) % 4], expected_edges[k]);
+        assert_eq!(ring.face_neighbors[(start + k) % 4], expected_faces[k]);
+    }
+}
+
+#[test]
+fn stencil_of_a_regular_face_is_its_4x4_grid() {
+    let (m, n) = (7, 6);
+    let mesh = Mesh::new(torus(m, n, 3.0, 1.0)).unwrap();
+    let t = mesh.topology();
+    // Face (2, 2) starts at vertex (2, 2) with u towards (3, 2): grid (1, 1) is vertex (2, 2).
+    let face = (2 * n + 2) as u32;
+    let h = t.face_halfedges(face).start;
+    let stencil = ev_patch_stencil(t, h).unwrap();
+    assert_eq!(stencil.len(), 2 * 4 + 8);
+    let at = |gi: usize, gj: usize| torus_vertex(1 + gi, 1 + gj, m, n);
+    assert_eq!(stencil[0], at(1, 1));
+    assert_eq!(&stencil[1..5], &[at(2, 1), at(1, 2), at(0, 1), at(1, 0)]);
+    assert_eq!(&stencil[5..9], &[at(2, 2), at(0, 2), at(0, 0), at(2, 0)]);
+    assert_eq!(&stencil[9..], &[at(3, 0), at(3, 1), at(3, 2), at(3, 3), at(2, 3), at(1, 3), at(0, 3)]);
+}
+
+#[test]
+fn precondition_names_the_offending_faces() {
+    let mesh = Mesh::new(cube()).unwrap();
+    let report = g1cc::mesh::precondition::check(&mesh);
+    assert_eq!(report.faces_with_several_evs, vec![0, 1, 2, 3, 4, 5]);
+    assert_eq!(report.evs_with_irregular_ring.len(), 8);
+    assert!(report.reasons()[0].contains("6 faces hold two or more extraordinary vertices"));
+}

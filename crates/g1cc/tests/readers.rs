@@ -1,0 +1,170 @@
+//! Readers and writers: OBJ, OFF and PLY syntax, error messages with lines, round trips, and
+//! property tests that random or mutated input never panics.
+
+use std::path::Path;
+
+use g1cc::mesh::io::{build_mesh, parse_bytes, write_polygons, MeshFormat, ParsedMesh};
+use g1cc::mesh::primitives::torus;
+use g1cc::mesh::{MeshError, PolygonMesh};
+use proptest::prelude::*;
+
+fn parse(text: &[u8], format: MeshFormat) -> Result<ParsedMesh, MeshError> {
+    parse_bytes(text, format, Path::new("input"))
+}
+
+fn message(result: Result<impl std::fmt::Debug, MeshError>) -> String {
+    result.expect_err("expected an error").to_string()
+}
+
+#[test]
+fn obj_face_index_forms_comments_crlf_and_tags() {
+    let text = b"# a quad and a triangle\r\nmtllib x.mtl\r\no thing\r\nv 0 0 0\r\nv 1 0 0\r\nv 1 1 0 # trailing\r\n\
+v 0 1 0\r\nvt 0 0\r\nvn 0 0 1\r\ng group\r\ns 1\r\nusemtl m\r\nf 1/1/1 2/1/1 3//1 4/1\r\nf -4 -2 -1\r\n\
+t crease 2/1/0 1 2 4.5\r\nt interpolateboundary 1/0/0 1\r\n";
+    let parsed = parse(text, MeshFormat::Obj).unwrap();
+    let p = &parsed.polygons;
+    assert_eq!(p.vertex_count(), 4);
+    assert_eq!(p.face(0), &[0, 1, 2, 3]);
+    assert_eq!(p.face(1), &[0, 2, 3]);
+    assert_eq!(p.tags.len(), 2);
+    assert_eq!(p.tags[0].name, "crease");
+    assert_eq!(p.tags[0].ints, vec![1, 2]);
+    assert_eq!(p.tags[0].floats, vec![4.5]);
+    assert_eq!(parsed.face_lines.as_deref(), Some(&[13u32, 14][..]));
+}
+
+#[test]
+fn obj_errors_name_the_line() {
+    assert_eq!(message(parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", MeshFormat::Obj)), "input:4: face index 0 is invalid (OBJ indices start at 1)");
+    assert!(message(parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", MeshFormat::Obj)).starts_with("input:4: face index 9 is out of range"));
+    assert!(message(parse(b"v 0 0 0\nv 1 x 0\n", MeshFormat::Obj)).starts_with("input:2: vertex coordinate 'x'"));
+    assert!(message(parse(b"v 0 0 0\nbanana 3\n", MeshFormat::Obj)).starts_with("input:2: unknown OBJ statement 'banana'"));
+    assert!(message(parse(b"v 0 0 0\nf 1 -3 1\n", MeshFormat::Obj)).starts_with("input:2: relative face index -3"));
+    assert!(message(parse(b"v 0 0\n", MeshFormat::Obj)).starts_with("input:1: a vertex needs 3 coordinates"));
+    assert!(message(parse(b"t crease 2/1/0 1 2\n", MeshFormat::Obj)).contains("announces 3 values but has 2"));
+    assert_eq!(message(parse(b"# nothing\n", MeshFormat::Obj)), "input: the file has no vertices and no faces");
+}
+
+#[test]
+fn topology_errors_are_located_in_the_file() {
+    let text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+    let parsed = parse(text, MeshFormat::Obj).unwrap();
+    let error = build_mesh(parsed, Path::new("input"), false).unwrap_err();
+    assert!(error.to_string().starts_with("input:6: non-manifold edge (0, 1)"), "{error}");
+    let text = b"v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n";
+    let error = build_mesh(parse(text, MeshFormat::Obj).unwrap(), Path::new("input"), false).unwrap_err();
+    assert!(error.to_string().starts_with("input:3: vertex 2 has a non-finite coordinate"), "{error}");
+}
+
+#[test]
+fn off_variants_and_errors() {
+    let text = b"OFF\n# comment\n4 2 0\n0 0 0\n1 0 0 255 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3 1 1 1\n";
+    let parsed = parse(text, MeshFormat::Off).unwrap();
+    assert_eq!(parsed.polygons.face(1), &[0, 2, 3]);
+    let inline = parse(b"OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::Off).unwrap();
+    assert_eq!(inline.polygons.face_count(), 1);
+    assert!(message(parse(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", MeshFormat::Off)).starts_with("input:6: face index 3 is out of range"));
+    assert!(message(parse(b"OFF\n3 1 0\n0 0 0\n1 0 0\n", MeshFormat::Off)).contains("ends after 2 of 3 vertices"));
+    assert!(message(parse(b"PLY\n", MeshFormat::Off)).starts_with("input:1: expected the OFF header"));
+}
+
+fn ply_header(format: &str, extra: &str) -> String {
+    format!(
+        "ply\nformat {format} 1.0\ncomment test\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+         property uchar red\nelement face 2\nproperty list uchar int vertex_indices\n{extra}end_header\n"
+    )
+}
+
+#[test]
+fn ply_ascii_and_binary_both_byte_orders() {
+    let ascii = ply_header("ascii", "") + "0 0 0 1\n1 0 0 2\n1 1 0 3\n0 1 0 4\n3 0 1 2\n3 0 2 3\n";
+    let expected = parse(ascii.as_bytes(), MeshFormat::Ply).unwrap().polygons;
+    assert_eq!(expected.positions[2], [1.0, 1.0, 0.0]);
+    for big_endian in [false, true] {
+        let mut data = ply_header(if big_endian { "binary_big_endian" } else { "binary_little_endian" }, "element extra 1\nproperty short q\n").into_bytes();
+        for p in &expected.positions {
+            for c in p {
+                let x = *c as f32;
+                data.extend_from_slice(&if big_endian { x.to_be_bytes() } else { x.to_le_bytes() });
+            }
+            data.push(7);
+        }
+        for face in expected.faces() {
+            data.push(face.len() as u8);
+            for &v in face {
+                let i = v as i32;
+                data.extend_from_slice(&if big_endian { i.to_be_bytes() } else { i.to_le_bytes() });
+            }
+        }
+        data.extend_from_slice(&[0, 1]);
+        let parsed = parse(&data, MeshFormat::Ply).unwrap();
+        assert_eq!(parsed.polygons.positions, expected.positions);
+        assert_eq!(parsed.polygons.face_vertices, expected.face_vertices);
+        let truncated = &data[..data.len() - 5];
+        assert!(message(parse(truncated, MeshFormat::Ply)).contains("binary data ends inside"));
+    }
+    assert!(message(parse((ply_header("ascii", "") + "0 0 0 1\n").as_bytes(), MeshFormat::Ply)).contains("ends before vertex 1"));
+}
+
+#[test]
+fn writers_round_trip_exactly() {
+    let mut polygons = torus(5, 4, 3.0, 1.0);
+    polygons.positions[3][1] = 0.1 + 0.2; // not a short decimal
+    let folder = tempfile::tempdir().unwrap();
+    for name in ["m.obj", "m.off", "m.ply"] {
+        let path = folder.path().join(name);
+        write_polygons(&polygons, &path).unwrap();
+        let back = g1cc::mesh::io::read_polygons(&path).unwrap().polygons;
+        assert_eq!(back.positions, polygons.positions, "{name}");
+        assert_eq!(back.face_vertices, polygons.face_vertices, "{name}");
+        assert_eq!(back.face_offsets, polygons.face_offsets, "{name}");
+    }
+    assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 3, "no temporary files left behind");
+}
+
+fn sample_obj() -> Vec<u8> {
+    let polygons: PolygonMesh = torus(4, 3, 2.0, 1.0);
+    let mut out = Vec::new();
+    g1cc::mesh::io::obj::write(&polygons, &mut out).unwrap();
+    out.extend_from_slice(b"t crease 2/1/0 1 2 3.0\nvt 0 1\nf 1/1 2/1 3/1\n");
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600), header in 0usize..4) {
+        let mut data = match header {
+            0 => b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec(),
+            1 => b"OFF\n".to_vec(),
+            2 => b"v 0 0 0\n".to_vec(),
+            _ => Vec::new(),
+        };
+        data.extend_from_slice(&bytes);
+        for format in [MeshFormat::Obj, MeshFormat::Off, MeshFormat::Ply] {
+            if let Ok(parsed) = parse(&data, format) {
+                let _ = build_mesh(parsed, Path::new("input"), true);
+            }
+        }
+    }
+
+    #[test]
+    fn mutated_obj_never_panics(edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..12)) {
+        let mut data = sample_obj();
+        for (at, byte, kind) in edits {
+            let i = at.index(data.len());
+            match kind {
+                0 => data[i] = byte,
+                1 => { data.remove(i); }
+                _ => data.insert(i, byte),
+            }
+        }
+        if let Ok(parsed) = parse(&data, MeshFormat::Obj) {
+            if let Ok((mesh, _)) = build_mesh(parsed, Path::new("input"), true) {
+                let _ = g1cc::mesh::statistics::statistics(&mesh);
+                let _ = g1cc::subdivision::limit_points(&mesh, Default::default());
+            }
+        }
+    }
+}
