@@ -34,7 +34,7 @@ pub enum MeshError {
     #[error("vertex {vertex} has a non-finite coordinate ({value})")]
     NonFiniteVertex { vertex: usize, value: f64 },
 
-    #[error("non-manifold edge ({a}, {b}): it is used by {} faces {faces:?} (at most 2 allowed)", faces.len())]
+    #[error("non-manifold edge ({a}, {b}): it is used by {} faces {} (at most 2 allowed; 0-based ids)", faces.len(), first_ids(faces))]
     NonManifoldEdge { a: usize, b: usize, faces: Vec<usize> },
 
     #[error("non-manifold vertex {vertex}: two or more separate fans of faces meet there")]
@@ -49,6 +49,12 @@ pub enum MeshError {
 
     #[error("{0}")]
     Invalid(String),
+}
+
+/// The first few ids of a list, for messages.
+fn first_ids(ids: &[usize]) -> String {
+    let shown: Vec<String> = ids.iter().take(6).map(usize::to_string).collect();
+    format!("[{}{}]", shown.join(", "), if ids.len() > 6 { ", …" } else { "" })
 }
 
 impl MeshError {

@@ -105,7 +105,7 @@ fn check_face_vertices(face: usize, vertices: &[u32]) -> MeshResult<()> {
     }
     if sorted.len() != vertices.len() {
         let repeated = vertices.iter().find(|v| vertices.iter().filter(|w| w == v).count() > 1).unwrap();
-        return Err(MeshError::DegenerateFace { face, reason: format!("it lists vertex {repeated} twice in {vertices:?}") });
+        return Err(MeshError::DegenerateFace { face, reason: format!("it lists vertex {repeated} twice in {vertices:?} (0-based ids)") });
     }
     Ok(())
 }

@@ -5,8 +5,9 @@
 //! al. 1993) `Σ 4 cos(2πi/n) e_i + (4 / A_n)(cos(2πi/n) + cos(2π(i+1)/n)) f_i` and the same with
 //! sines, `A_n = 1 + cos(2π/n) + cos(π/n) √(2 (9 + cos(2π/n)))`. Boundary vertex with k faces:
 //! the cubic B-spline rule `(e_0 + 4 v + e_k) / 6` and the tangent along the boundary
-//! `(e_0 − e_k) / 2`; across it the B-spline mask for k = 2 and Biermann et al. (2000) for
-//! k ≥ 3. The tangent scales are OpenSubdiv's, so the two can be compared.
+//! `(e_0 − e_k) / 2`; across it the B-spline mask for k = 2, OpenSubdiv's for a corner (k = 1),
+//! and for k ≥ 3 the exact left eigenvector of the fan's subdivision matrix (see
+//! `boundary_cross_tangent`). Tangent scales follow OpenSubdiv's masks.
 //! Around non-quad faces the mesh is refined once first: vertex points keep their index and
 //! their limit, and their neighbourhoods are then quads.
 
@@ -59,10 +60,11 @@ fn interior_masks(n: usize) -> VertexMasks {
 fn boundary_masks(k: usize, boundary: BoundaryInterpolation) -> VertexMasks {
     let len = 2 * k + 2;
     let (e0, ek, f0) = (1, 1 + k, 2 + k);
-    let mut position = vec![0.0; len];
+    let mut position = boundary_masks_position(k);
     let mut tangent_u = vec![0.0; len];
     let mut tangent_v = vec![0.0; len];
     if k == 1 && boundary == BoundaryInterpolation::EdgeAndCorner {
+        position = vec![0.0; len];
         position[0] = 1.0;
         tangent_u[0] = -1.0;
         tangent_u[e0] = 1.0;
@@ -70,9 +72,6 @@ fn boundary_masks(k: usize, boundary: BoundaryInterpolation) -> VertexMasks {
         tangent_v[ek] = 1.0;
         return VertexMasks { position, tangent_u, tangent_v };
     }
-    position[0] = 4.0 / 6.0;
-    position[e0] = 1.0 / 6.0;
-    position[ek] = 1.0 / 6.0;
     tangent_u[e0] = 0.5;
     tangent_u[ek] = -0.5;
     match k {
@@ -89,25 +88,112 @@ fn boundary_masks(k: usize, boundary: BoundaryInterpolation) -> VertexMasks {
             tangent_v[f0] = 1.0 / 6.0;
             tangent_v[f0 + 1] = 1.0 / 6.0;
         }
-        _ => {
-            let kf = k as f64;
-            let theta = PI / kf;
-            let (sin_t, cos_t) = theta.sin_cos();
-            let denominator = kf * (3.0 + cos_t);
-            let r = (cos_t + 1.0) / sin_t;
-            tangent_v[0] = 4.0 * r * (cos_t - 1.0) / denominator;
-            tangent_v[e0] = -r * (1.0 + 2.0 * cos_t) / denominator;
-            tangent_v[ek] = tangent_v[e0];
-            for i in 1..k {
-                let s = (i as f64 * theta).sin();
-                tangent_v[e0 + i] = 4.0 * s / denominator;
-            }
-            for i in 0..k {
-                tangent_v[f0 + i] = ((i as f64 * theta).sin() + ((i + 1) as f64 * theta).sin()) / denominator;
-            }
-        }
+        _ => tangent_v = boundary_cross_tangent(k),
     }
     VertexMasks { position, tangent_u, tangent_v }
+}
+
+/// Biermann et al.'s cross-boundary tangent mask over the fan `[v, e_0..e_k, f_0..f_{k-1}]`.
+fn biermann_cross_tangent(k: usize) -> Vec<f64> {
+    let kf = k as f64;
+    let theta = PI / kf;
+    let (sin_t, cos_t) = theta.sin_cos();
+    let denominator = kf * (3.0 + cos_t);
+    let r = (cos_t + 1.0) / sin_t;
+    let mut mask = vec![0.0; 2 * k + 2];
+    mask[0] = 4.0 * r * (cos_t - 1.0) / denominator;
+    mask[1] = -r * (1.0 + 2.0 * cos_t) / denominator;
+    mask[1 + k] = mask[1];
+    for i in 1..k {
+        mask[1 + i] = 4.0 * (i as f64 * theta).sin() / denominator;
+    }
+    for i in 0..k {
+        mask[k + 2 + i] = ((i as f64 * theta).sin() + ((i + 1) as f64 * theta).sin()) / denominator;
+    }
+    mask
+}
+
+/// The local Catmull–Clark matrix of a boundary fan: row r gives refined point r of the fan
+/// `[v, e_0..e_k, f_0..f_{k-1}]` from the old ones (standard boundary rules).
+fn boundary_fan_subdivision(k: usize) -> Vec<Vec<f64>> {
+    let n = 2 * k + 2;
+    let (edge, face) = (|i: usize| 1 + i, |i: usize| k + 2 + i);
+    let face_point = |i: usize| {
+        let mut row = vec![0.0; n];
+        for j in [0, edge(i), face(i), edge(i + 1)] {
+            row[j] += 0.25;
+        }
+        row
+    };
+    let mut rows = vec![vec![0.0; n]; n];
+    rows[0][0] = 0.75;
+    rows[0][edge(0)] = 0.125;
+    rows[0][edge(k)] = 0.125;
+    for i in [0, k] {
+        rows[edge(i)][0] = 0.5;
+        rows[edge(i)][edge(i)] = 0.5;
+    }
+    for i in 1..k {
+        let (left, right) = (face_point(i - 1), face_point(i));
+        for j in 0..n {
+            rows[edge(i)][j] = 0.25 * (left[j] + right[j]);
+        }
+        rows[edge(i)][0] += 0.25;
+        rows[edge(i)][edge(i)] += 0.25;
+    }
+    for i in 0..k {
+        rows[face(i)] = face_point(i);
+    }
+    rows
+}
+
+/// Cross-boundary limit tangent at a boundary vertex with k ≥ 3 faces: the left eigenvector of
+/// the fan's subdivision matrix for its dominant mirror-symmetric subdominant eigenvalue, so it
+/// is the same at every level (OpenSubdiv's Biermann et al. mask is exact only for Biermann's
+/// modified rules). Found by power iteration in the symmetric, zero-sum subspace, which the
+/// matrix keeps; scaled to agree with Biermann's mask in direction and size. See
+/// `docs/conventions.md` for why, for k ≥ 5, no other choice is better defined.
+fn boundary_cross_tangent(k: usize) -> Vec<f64> {
+    let n = 2 * k + 2;
+    let matrix = boundary_fan_subdivision(k);
+    let reference = biermann_cross_tangent(k);
+    let mirror = |i: usize| match i {
+        0 => 0,
+        i if i <= k + 1 => k + 2 - i,
+        i => 3 * k + 3 - i,
+    };
+    let position = boundary_masks_position(k);
+    let mut l = reference.clone();
+    for _ in 0..20_000 {
+        let mut next = vec![0.0; n];
+        for (r, row) in matrix.iter().enumerate() {
+            for (c, &m) in row.iter().enumerate() {
+                next[c] += l[r] * m;
+            }
+        }
+        let symmetric: Vec<f64> = (0..n).map(|i| 0.5 * (next[i] + next[mirror(i)])).collect();
+        let drift = symmetric.iter().sum::<f64>();
+        let cleaned: Vec<f64> = symmetric.iter().zip(&position).map(|(x, p)| x - drift * p).collect();
+        let norm = cleaned.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let next: Vec<f64> = cleaned.iter().map(|x| x / norm).collect();
+        let change = next.iter().zip(&l).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        l = next;
+        if change < 1e-15 {
+            break;
+        }
+    }
+    let along: f64 = l.iter().zip(&reference).map(|(a, b)| a * b).sum();
+    let size: f64 = reference.iter().map(|x| x * x).sum();
+    l.iter().map(|x| x * size / along).collect()
+}
+
+/// `(e_0 + 4 v + e_k) / 6` over the fan.
+fn boundary_masks_position(k: usize) -> Vec<f64> {
+    let mut position = vec![0.0; 2 * k + 2];
+    position[0] = 4.0 / 6.0;
+    position[1] = 1.0 / 6.0;
+    position[1 + k] = 1.0 / 6.0;
+    position
 }
 
 fn apply(weights: &[f64], stencil: &[u32], positions: &[[f64; 3]]) -> [f64; 3] {

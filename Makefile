@@ -1,0 +1,37 @@
+# Two commands set everything up on a fresh machine: `make demo` and `make test`.
+# Both create .venv when missing, build the Rust extension into it and install what is needed;
+# both are quick when nothing changed (the build stamp depends on every Rust and build file).
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.g1cc-built
+RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
+PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'tqdm>=4.60' 'pytest>=7' 'hypothesis>=6'
+
+.PHONY: demo test test-rust test-python bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check $(PY_REQUIREMENTS)
+
+$(STAMP): $(BIN)/python $(RUST_SOURCES)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(BIN)/maturin develop --release --quiet
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/g1cc demo
+
+test: test-rust test-python
+
+test-rust:
+	cargo test --workspace --exclude g1cc-python --quiet
+
+test-python: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_mesh.py
+
+clean:
+	rm -rf $(VENV) target

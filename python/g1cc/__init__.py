@@ -1,0 +1,31 @@
+"""g1cc: Catmull–Clark control meshes to CAD-ready polynomial Bézier surfaces.
+
+Bicubic patches on regular faces and exactly G1 biquintic patches around extraordinary
+vertices, after Marsala, Mantzaflaris & Mourrain, "G1-smooth Biquintic Approximation of
+Catmull-Clark Subdivision Surfaces" (CAGD 99, 2022). Arrays in, arrays out: positions are
+(V, 3) float64 numpy arrays, faces (F, k) integer arrays or lists of index lists.
+"""
+
+from g1cc.errors import (
+    InvalidFaceError,
+    MeshError,
+    MeshReadError,
+    NonFiniteVertexError,
+    NonManifoldError,
+    OrientationError,
+)
+from g1cc.mesh import Mesh, read_mesh
+from g1cc.sample_data import default_mesh_path
+
+__all__ = [
+    "InvalidFaceError",
+    "Mesh",
+    "MeshError",
+    "MeshReadError",
+    "NonFiniteVertexError",
+    "NonManifoldError",
+    "OrientationError",
+    "default_mesh_path",
+    "read_mesh",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,168 @@
+"""The `g1cc` command line: mesh statistics, Catmull–Clark subdivision and preparation, demo.
+
+Errors go to stderr as one line with a non-zero exit status (1 for bad input, 2 for bad
+usage); `--json` prints machine-readable output; progress bars show on a terminal only and
+`--quiet` turns them off.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from g1cc.errors import MeshError
+from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
+from g1cc.sample_data import default_mesh_path
+
+EXAMPLES = """\
+examples:
+  g1cc info spot.obj                       statistics of a mesh (Table 2 of the paper)
+  g1cc info spot.obj --json                the same as JSON (keys of shared/meshes/manifest.json)
+  g1cc subdivide spot.obj -n 2 -o spot2.obj  two Catmull-Clark steps
+  g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
+  g1cc demo                                run the demo on the bundled Spot mesh
+"""
+
+
+def _histogram(counts: dict) -> str:
+    return ", ".join(f"{key}:{value}" for key, value in counts.items()) or "-"
+
+
+def describe(info: dict) -> str:
+    """Human-readable form of `Mesh.info()`."""
+    genus = info["genus"] if info["genus"] is not None else (
+        ", ".join(map(str, info["genus_of_closed_components"])) or "-")
+    lines = [
+        ("vertices", f"{info['vertices']}" + (f" ({info['unused_vertices']} unused)" if info["unused_vertices"] else "")),
+        ("faces", f"{info['faces']} (sizes {_histogram(info['face_sizes'])})"),
+        ("edges", f"{info['edges']}"),
+        ("interior EVs", f"{info['interior_evs']} (valence:count {_histogram(info['interior_ev_by_valence'])})"),
+        ("boundary EVs", f"{info['boundary_evs']} (valence:count {_histogram(info['boundary_ev_by_valence'])})"),
+        ("boundary", f"{info['boundary_loops']} loops, {info['boundary_edges']} edges, {info['corners']} corners"),
+        ("components", f"{info['components']}, Euler characteristic {info['euler_characteristic']}, genus {genus}"),
+        ("EVs isolated", "yes" if info["evs_isolated"] else
+         f"no ({info['ev_ev_edges']} EV-EV edges, {info['faces_with_2plus_evs']} faces with 2+ EVs)"),
+        ("precondition", "holds" if info["precondition_ok"] else
+         f"fails; prepare takes {info['prepare_steps']} Catmull-Clark step(s)"),
+    ]
+    if info["tags"]:
+        lines.append(("tags", _histogram(info["tags"])))
+    return "\n".join(f"{name:<14}{value}" for name, value in lines)
+
+
+def _show_progress(args) -> bool:
+    return not args.quiet and sys.stderr.isatty()
+
+
+def _read(args) -> Mesh:
+    return read_mesh(args.mesh, reorient=args.reorient)
+
+
+def command_info(args) -> None:
+    info = _read(args).info()
+    if args.json:
+        print(json.dumps(info, indent=1))
+    else:
+        print(f"{args.mesh}")
+        print(describe(info))
+
+
+def command_subdivide(args) -> None:
+    mesh = _read(args)
+    if args.levels < 0:
+        raise MeshError(f"-n must be >= 0, not {args.levels}")
+    with tqdm(total=args.levels, desc="Catmull-Clark", unit="level", disable=not _show_progress(args),
+              file=sys.stderr) as bar:
+        for _ in range(args.levels):
+            mesh = mesh.subdivide(1, boundary=args.boundary)
+            bar.update()
+    mesh.write(args.output)
+    summary = {"output": str(args.output), "levels": args.levels,
+               "vertices": mesh.vertex_count, "faces": mesh.face_count}
+    print(json.dumps(summary) if args.json else
+          f"wrote {args.output}: {mesh.vertex_count} vertices, {mesh.face_count} faces ({args.levels} levels)")
+
+
+def command_prepare(args) -> None:
+    mesh, report = _read(args).prepare(boundary=args.boundary, report=True)
+    mesh.write(args.output)
+    summary = {"output": str(args.output), "steps": report["steps"], "reasons": report["reasons"],
+               "vertices": mesh.vertex_count, "faces": mesh.face_count}
+    if args.json:
+        print(json.dumps(summary))
+        return
+    print(f"wrote {args.output}: {mesh.vertex_count} vertices, {mesh.face_count} faces "
+          f"after {report['steps']} Catmull-Clark step(s)")
+    for step, reasons in enumerate(report["reasons"], start=1):
+        for reason in reasons:
+            print(f"  step {step}: {reason}")
+
+
+def command_demo(args) -> None:
+    path = default_mesh_path()
+    mesh = read_mesh(path)
+    info = mesh.info()
+    prepared, report = mesh.prepare(report=True)
+    prepared_info = prepared.info()
+    if args.json:
+        print(json.dumps({"mesh": str(path), "info": info, "prepare": report, "prepared_info": prepared_info}))
+        return
+    print(f"g1cc demo: Keenan Crane's Spot control mesh ({path.name}, public domain)\n")
+    print(describe(info))
+    print(f"\nprepare: {report['steps']} Catmull-Clark step(s)")
+    for step, reasons in enumerate(report["reasons"], start=1):
+        for reason in reasons:
+            print(f"  step {step}: {reason}")
+    print()
+    print(describe(prepared_info))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="g1cc", description="Catmull-Clark meshes to G1 polynomial Bezier surfaces.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def add(name: str, function, help_text: str, example: str, needs_mesh: bool = True):
+        sub = commands.add_parser(name, help=help_text, description=help_text, epilog=f"example:\n  {example}",
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+        if needs_mesh:
+            sub.add_argument("mesh", type=Path, help="input mesh (.obj, .off, .ply)")
+            sub.add_argument("--reorient", action="store_true",
+                             help="flip inconsistently oriented faces instead of failing")
+        sub.add_argument("--json", action="store_true", help="machine-readable output")
+        sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+        sub.set_defaults(function=function)
+        return sub
+
+    add("info", command_info, "print the statistics of a mesh (Table 2 of the paper)", "g1cc info spot.obj --json")
+    sub = add("subdivide", command_subdivide, "apply Catmull-Clark refinement", "g1cc subdivide cage.obj -n 3 -o fine.ply")
+    sub.add_argument("-n", "--levels", type=int, default=1, help="number of refinement steps (default 1)")
+    sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub = add("prepare", command_prepare, "refine until the paper's precondition holds", "g1cc prepare cage.obj -o ready.obj")
+    sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.function(args)
+    except (MeshError, OSError) as error:
+        print(f"g1cc: error: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("g1cc: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,177 @@
+"""Mesh layer in Python: `Mesh` and `read_mesh`, thin numpy wrappers over the Rust core.
+
+Conventions (ring labels, vertex order after refinement, boundary rules) are in
+`docs/conventions.md`.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Sequence
+
+import numpy as np
+
+from g1cc import _core
+from g1cc.errors import InvalidFaceError, MeshError
+
+BOUNDARY_RULES = ("edge-only", "edge-and-corner")
+
+
+def _faces_to_arrays(faces) -> tuple[np.ndarray, np.ndarray]:
+    """(F, k) integer array or sequence of index sequences -> (offsets (F+1,), indices)."""
+    if isinstance(faces, np.ndarray) and faces.ndim == 2:
+        array = faces
+        if not np.issubdtype(array.dtype, np.integer):
+            if not np.all(np.isfinite(array)) or not np.all(array == np.round(array)):
+                raise InvalidFaceError("face indices must be integers")
+            array = array.astype(np.int64)
+        count, size = array.shape
+        return np.arange(count + 1, dtype=np.int64) * size, np.ascontiguousarray(array, dtype=np.int64).ravel()
+    try:
+        lists = [np.asarray(face) for face in faces]
+    except TypeError as error:
+        raise InvalidFaceError(f"faces must be an (F, k) array or a list of index lists: {error}") from None
+    for number, face in enumerate(lists):
+        if face.ndim != 1 or (face.size and not np.issubdtype(face.dtype, np.integer)):
+            raise InvalidFaceError(f"face {number} is not a list of integer vertex indices: {face.tolist()!r}")
+    sizes = np.fromiter((face.size for face in lists), dtype=np.int64, count=len(lists))
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    indices = np.concatenate(lists).astype(np.int64) if lists else np.zeros(0, dtype=np.int64)
+    return offsets, indices
+
+
+class Mesh:
+    """A validated manifold polygon mesh with its half-edge topology.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array of positions.
+    faces : (F, k) integer array, or a list of F index lists of any sizes (0-based).
+    reorient : flip faces of orientable components into agreement instead of raising
+        `OrientationError`.
+
+    Raises a subclass of `MeshError` for out-of-range or degenerate faces, NaN/Inf
+    coordinates, non-manifold edges or vertices and inconsistent orientation.
+    Vertices no face uses are kept (indices match the input) and reported by `info()`.
+    """
+
+    __slots__ = ("_core",)
+
+    def __init__(self, vertices, faces, *, reorient: bool = False):
+        positions = np.asarray(vertices, dtype=np.float64)
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise MeshError(f"vertices must have shape (V, 3), not {positions.shape}")
+        offsets, indices = _faces_to_arrays(faces)
+        self._core = _core.Mesh(np.ascontiguousarray(positions), offsets, indices, reorient)
+
+    @classmethod
+    def _wrap(cls, core: _core.Mesh) -> "Mesh":
+        mesh = cls.__new__(cls)
+        mesh._core = core
+        return mesh
+
+    @property
+    def vertices(self) -> np.ndarray:
+        """(V, 3) float64 positions (a copy)."""
+        return self._core.vertices
+
+    @property
+    def face_offsets(self) -> np.ndarray:
+        """(F+1,) int64: face f is `face_indices[face_offsets[f]:face_offsets[f+1]]`."""
+        return self._core.face_offsets
+
+    @property
+    def face_indices(self) -> np.ndarray:
+        """(sum of face sizes,) int64 vertex indices of all faces, face after face."""
+        return self._core.face_indices
+
+    @property
+    def faces(self) -> np.ndarray | list[np.ndarray]:
+        """(F, k) int64 array when every face has k vertices, else a list of F index arrays."""
+        offsets, indices = self.face_offsets, self.face_indices
+        sizes = np.diff(offsets)
+        if sizes.size and np.all(sizes == sizes[0]):
+            return indices.reshape(-1, int(sizes[0]))
+        return np.split(indices, offsets[1:-1])
+
+    @property
+    def vertex_count(self) -> int:
+        return self._core.vertex_count
+
+    @property
+    def face_count(self) -> int:
+        return self._core.face_count
+
+    @property
+    def tags(self) -> list[dict]:
+        """OpenSubdiv `t` tags read with the mesh: dicts with name, ints, floats, strings."""
+        return self._core.tags
+
+    def info(self) -> dict:
+        """Table 2 statistics with the key names of `shared/meshes/manifest.json` (vertices,
+        faces, edges, face_sizes, interior_ev_by_valence, boundary_ev_by_valence, boundary_loops,
+        components, euler_characteristic, evs_isolated, …), plus genus, precondition_ok,
+        precondition (offending faces and vertices) and prepare_steps. Histogram keys are str."""
+        return self._core.info()
+
+    def precondition(self) -> dict:
+        """The paper's precondition: lists `non_quad_faces`, `faces_with_several_evs`,
+        `evs_with_irregular_ring`; all empty when it holds."""
+        return self._core.precondition()
+
+    def subdivide(self, levels: int = 1, boundary: str = "edge-only") -> "Mesh":
+        """Catmull–Clark refinement, `levels` times. Vertex v stays vertex v; then edge points,
+        then face points. boundary: 'edge-only' (smooth corners, default) or 'edge-and-corner'."""
+        if levels < 0:
+            raise ValueError(f"levels must be >= 0, not {levels}")
+        return Mesh._wrap(self._core.subdivide(levels, boundary))
+
+    def prepare(self, boundary: str = "edge-only", *, report: bool = False):
+        """Catmull–Clark steps until the paper's precondition holds (0, 1 or 2 steps).
+        Returns the prepared mesh, or (mesh, {"steps": int, "reasons": [[str]]}) with report=True."""
+        core, steps = self._core.prepare(boundary)
+        prepared = Mesh._wrap(core)
+        return (prepared, steps) if report else prepared
+
+    def limit_points(self, boundary: str = "edge-only") -> np.ndarray:
+        """(V, 3) exact Catmull–Clark limit positions of the vertices."""
+        return self._core.limit_frames(boundary)[0]
+
+    def limit_normals(self, boundary: str = "edge-only") -> np.ndarray:
+        """(V, 3) exact unit limit normals (zero for unused vertices)."""
+        return self._core.limit_frames(boundary)[3]
+
+    def limit_tangents(self, boundary: str = "edge-only") -> tuple[np.ndarray, np.ndarray]:
+        """Two (V, 3) limit tangent arrays, scaled like OpenSubdiv's limit tangent masks."""
+        frames = self._core.limit_frames(boundary)
+        return frames[1], frames[2]
+
+    def one_ring(self, vertex: int) -> dict:
+        """Counter-clockwise one-ring: center, edge_neighbors (e_1..e_N, or e_0..e_k on the
+        boundary), face_neighbors (f_i of face (v, e_i, f_i, e_i+1)), faces, is_boundary."""
+        return self._core.one_ring(vertex)
+
+    def ev_patch_stencil(self, face: int, corner: int) -> np.ndarray:
+        """The 2N+8 vertex stencil of quad `face` whose extraordinary vertex is its `corner`-th
+        vertex: [v, e_1..e_N, f_1..f_N] then the 7 outer vertices (docs/conventions.md)."""
+        return self._core.ev_patch_stencil(face, corner)
+
+    def write(self, path: str | os.PathLike) -> None:
+        """Writes .obj, .off or .ply (by extension), atomically."""
+        self._core.write(os.fspath(path))
+
+    def __repr__(self) -> str:
+        return f"Mesh(vertices={self.vertex_count}, faces={self.face_count})"
+
+
+def read_mesh(path: str | os.PathLike, *, reorient: bool = False) -> Mesh:
+    """Reads an .obj, .off or .ply mesh (ASCII or binary PLY) and validates it.
+
+    Raises a `MeshError` subclass naming the file and line for unreadable or malformed input.
+    With reorient=True, faces of orientable components are flipped into agreement.
+    """
+    core, _flipped = _core.read_mesh_file(os.fspath(path), reorient)
+    return Mesh._wrap(core)
+
+
+__all__: Sequence[str] = ["Mesh", "read_mesh", "BOUNDARY_RULES"]

@@ -1,0 +1,79 @@
+"""The `g1cc` command line as a user meets it: output, --json, exit codes, errors on stderr."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import g1cc
+from conftest import DATA
+
+G1CC = [sys.executable, "-m", "g1cc.cli"]
+
+
+def run(*args, check=True):
+    result = subprocess.run([*G1CC, *map(str, args)], capture_output=True, text=True, timeout=120)
+    if check:
+        assert result.returncode == 0, result.stderr
+    return result
+
+
+def test_info_json_uses_manifest_keys(expected_stats):
+    result = run("info", DATA / "gismo" / "bitorus.obj", "--json")
+    info = json.loads(result.stdout)
+    for key, value in expected_stats["gismo/bitorus.obj"]["stats"].items():
+        assert info[key] == value, key
+    assert info["genus"] == 2 and info["precondition_ok"] is True and info["prepare_steps"] == 0
+
+
+def test_info_text_names_the_paper_quantities():
+    out = run("info", g1cc.default_mesh_path()).stdout
+    assert "interior EVs  80 (valence:count 3:52, 5:24, 6:4)" in out
+    assert "prepare takes 2 Catmull-Clark step(s)" in out
+
+
+def test_subdivide_and_prepare_write_meshes(tmp_path):
+    out = tmp_path / "fine.ply"
+    result = run("subdivide", DATA / "gismo" / "ev_valence5_carpet.obj", "-n", "2", "-o", out, "--json")
+    assert json.loads(result.stdout) == {"output": str(out), "levels": 2, "vertices": 361, "faces": 320}
+    assert g1cc.read_mesh(out).face_count == 320
+    ready = tmp_path / "ready.obj"
+    result = run("prepare", g1cc.default_mesh_path(), "-o", ready)
+    assert "after 2 Catmull-Clark step(s)" in result.stdout
+    assert g1cc.read_mesh(ready).info()["precondition_ok"]
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["info", "missing.obj"], "cannot read"),
+        (["info", DATA / "opensubdiv" / "catmark_fan.obj"], "catmark_fan.obj:56: non-manifold edge"),
+        (["subdivide", DATA / "gismo" / "bitorus.obj", "-n", "-1", "-o", "x.obj"], "-n must be >= 0"),
+    ],
+)
+def test_errors_are_one_line_on_stderr(args, words):
+    result = run(*args, check=False)
+    assert result.returncode == 1
+    assert result.stdout == ""
+    assert words in result.stderr and "Traceback" not in result.stderr
+    assert result.stderr.startswith("g1cc: error: ")
+
+
+def test_bad_usage_exits_2_and_help_has_examples():
+    assert run("frobnicate", check=False).returncode == 2
+    help_text = run("--help").stdout
+    assert "examples:" in help_text and "g1cc info spot.obj --json" in help_text
+    assert "example:" in run("subdivide", "--help").stdout
+
+
+def test_demo_prints_spot_statistics():
+    result = run("demo")
+    assert "Spot" in result.stdout and "precondition  holds" in result.stdout
+
+
+def test_console_script_is_installed():
+    script = Path(sys.executable).parent / "g1cc"
+    assert script.exists()
+    assert subprocess.run([script, "--help"], capture_output=True, timeout=60).returncode == 0

@@ -1,0 +1,75 @@
+"""Sweep of `shared/meshes/` (skipped when absent): `info` matches the independently computed
+manifest statistics, the non-manifold meshes give the expected errors, `prepare` reaches the
+precondition in the predicted number of steps, and Catmull–Clark keeps the Euler characteristic."""
+
+import pytest
+
+import g1cc
+from conftest import SHARED_MESHES, shared_manifest
+
+ENTRIES = shared_manifest()
+COMPARED_KEYS = [
+    "vertices", "unused_vertices", "faces", "edges", "face_sizes", "all_quads", "interior_ev_by_valence",
+    "interior_evs", "boundary_ev_by_valence", "boundary_evs", "corners", "boundary", "boundary_edges",
+    "boundary_loops", "ev_ev_edges", "faces_with_2plus_evs", "evs_isolated", "components",
+    "euler_characteristic", "max_valence", "tags",
+]
+EXPECTED_ERRORS = {
+    "catmark_fan.obj": (g1cc.NonManifoldError, "non-manifold edge"),
+    "catmark_gregory_test4.obj": (g1cc.NonManifoldError, "non-manifold vertex"),
+    "catmark_nonman_edge100.obj": (g1cc.NonManifoldError, "non-manifold edge"),
+    "catmark_nonman_edges.obj": (g1cc.InvalidFaceError, "degenerate"),
+    "catmark_nonman_quadpole8.obj": (g1cc.InvalidFaceError, "degenerate"),
+    "catmark_nonman_quadpole64.obj": (g1cc.InvalidFaceError, "degenerate"),
+    "catmark_nonman_quadpole360.obj": (g1cc.InvalidFaceError, "degenerate"),
+    "catmark_nonman_verts.obj": (g1cc.NonManifoldError, "non-manifold vertex"),
+    "catmark_val2_nonman.obj": (g1cc.NonManifoldError, "non-manifold edge"),
+}
+pytestmark = pytest.mark.skipif(not ENTRIES, reason=f"no shared meshes at {SHARED_MESHES}")
+
+
+def _ids(entries):
+    return [entry["file"] for entry in entries]
+
+
+VALID = [e for e in ENTRIES if e["name"] not in EXPECTED_ERRORS]
+INVALID = [e for e in ENTRIES if e["name"] in EXPECTED_ERRORS]
+
+
+@pytest.mark.parametrize("entry", VALID, ids=_ids(VALID))
+def test_info_matches_the_manifest(entry):
+    info = g1cc.read_mesh(SHARED_MESHES / entry["file"]).info()
+    expected = entry["stats"]
+    mismatches = {key: (info[key], expected[key]) for key in COMPARED_KEYS if info[key] != expected[key]}
+    assert not mismatches
+    if not expected["boundary"] and expected["components"] == 1:
+        assert info["genus"] == (2 - expected["euler_characteristic"]) // 2
+
+
+@pytest.mark.parametrize("entry", INVALID, ids=_ids(INVALID))
+def test_nonmanifold_meshes_give_clear_errors(entry):
+    error, words = EXPECTED_ERRORS[entry["name"]]
+    with pytest.raises(error) as raised:
+        g1cc.read_mesh(SHARED_MESHES / entry["file"])
+    message = str(raised.value)
+    assert words in message and entry["name"] in message
+    assert f"{entry['name']}:" in message  # names the line
+
+
+def test_every_nonmanifold_mesh_is_covered():
+    names = {e["name"] for e in ENTRIES if e["folder"].endswith("nonmanifold")}
+    assert names - set(EXPECTED_ERRORS) == {"catmark_nonman_bareverts.obj"}
+
+
+SMALL = [e for e in VALID if e["stats"]["faces"] <= 4000]
+
+
+@pytest.mark.parametrize("entry", SMALL, ids=_ids(SMALL))
+def test_prepare_reaches_the_precondition_as_predicted(entry):
+    mesh = g1cc.read_mesh(SHARED_MESHES / entry["file"])
+    info = mesh.info()
+    prepared, report = mesh.prepare(report=True)
+    assert report["steps"] == info["prepare_steps"] <= 2
+    prepared_info = prepared.info()
+    assert prepared_info["precondition_ok"] and prepared_info["evs_isolated"]
+    assert prepared_info["euler_characteristic"] == info["euler_characteristic"]
