@@ -168,3 +168,22 @@ fn prepare_takes_the_predicted_number_of_steps() {
         assert!(statistics(&prepared).precondition_ok);
     }
 }
+
+#[test]
+fn refined_topology_equals_the_topology_built_from_scratch() {
+    for polygons in [cube(), grid(3, 2), pyramid(), torus(4, 3, 2.0, 1.0)] {
+        let refined = refine(&Mesh::new(polygons).unwrap(), EDGE_ONLY).unwrap();
+        let rebuilt = Mesh::new(refined.polygons().clone()).unwrap();
+        let (fast, slow) = (refined.topology(), rebuilt.topology());
+        assert_eq!(fast.edge_count(), slow.edge_count());
+        for h in 0..fast.halfedge_count() as u32 {
+            assert_eq!((fast.twin(h), fast.edge(h), fast.face(h)), (slow.twin(h), slow.edge(h), slow.face(h)), "half-edge {h}");
+        }
+        for v in 0..refined.vertex_count() as u32 {
+            assert_eq!(fast.vertex_halfedge(v), slow.vertex_halfedge(v), "vertex {v}");
+        }
+        for e in 0..fast.edge_count() as u32 {
+            assert_eq!(fast.edge_halfedge(e), slow.edge_halfedge(e), "edge {e}");
+        }
+    }
+}

@@ -14,14 +14,14 @@ pub mod topology;
 
 pub use error::{MeshError, MeshResult};
 pub use polygon_mesh::{PolygonMesh, Tag};
-pub use topology::{Topology, NONE};
+pub use topology::{HalfEdges, Topology, NONE};
 
 /// A validated manifold, consistently oriented polygon mesh with its topology. Vertices no face
 /// uses are kept (so indices match the input) but stay out of the topology.
 #[derive(Clone, Debug)]
 pub struct Mesh {
     polygons: PolygonMesh,
-    topology: Topology,
+    half_edges: HalfEdges,
 }
 
 impl Mesh {
@@ -29,20 +29,20 @@ impl Mesh {
     /// (see [`Mesh::new_reoriented`]).
     pub fn new(polygons: PolygonMesh) -> MeshResult<Self> {
         polygons.validate_arrays()?;
-        let topology = Topology::build(&polygons)?;
-        Ok(Self { polygons, topology })
+        let half_edges = HalfEdges::build(&polygons)?;
+        Ok(Self { polygons, half_edges })
     }
 
     /// Like [`Mesh::new`], but flips faces of orientable components into agreement first.
     /// Returns the mesh and the number of faces flipped.
     pub fn new_reoriented(mut polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
         polygons.validate_arrays()?;
-        match Topology::build(&polygons) {
-            Ok(topology) => Ok((Self { polygons, topology }, 0)),
+        match HalfEdges::build(&polygons) {
+            Ok(half_edges) => Ok((Self { polygons, half_edges }, 0)),
             Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {
                 let flipped = orientation::orient_consistently(&mut polygons)?;
-                let topology = Topology::build(&polygons)?;
-                Ok((Self { polygons, topology }, flipped))
+                let half_edges = HalfEdges::build(&polygons)?;
+                Ok((Self { polygons, half_edges }, flipped))
             }
             Err(other) => Err(other),
         }
@@ -59,14 +59,21 @@ impl Mesh {
         }
         let polygons = PolygonMesh { positions, ..self.polygons.clone() };
         polygons.validate_arrays()?;
-        Ok(Self { polygons, topology: self.topology.clone() })
+        Ok(Self { polygons, half_edges: self.half_edges.clone() })
+    }
+
+    /// A mesh whose twins are already known, as Catmull–Clark refinement knows them: skips the
+    /// checks, which hold by construction.
+    pub(crate) fn from_known_twins(polygons: PolygonMesh, twin: Vec<u32>) -> Self {
+        let half_edges = HalfEdges::from_twins(&polygons, twin);
+        Self { polygons, half_edges }
     }
 
     pub fn polygons(&self) -> &PolygonMesh {
         &self.polygons
     }
-    pub fn topology(&self) -> &Topology {
-        &self.topology
+    pub fn topology(&self) -> Topology<'_> {
+        Topology { polygons: &self.polygons, half_edges: &self.half_edges }
     }
     pub fn positions(&self) -> &[[f64; 3]] {
         &self.polygons.positions
@@ -87,7 +94,7 @@ impl Mesh {
     /// An extraordinary vertex: interior with valence ≠ 4, or on the boundary with 3 or more
     /// faces (a corner, with one face, is not one). See `shared/meshes/README.md`.
     pub fn is_extraordinary(&self, v: u32) -> bool {
-        let t = &self.topology;
+        let t = self.topology();
         if !t.is_used(v) {
             return false;
         }

@@ -39,7 +39,7 @@ impl OneRing {
 /// The one-ring of `origin(start)` beginning with the face of `start`; for a boundary vertex
 /// `start` must be its boundary half-edge (`Topology::vertex_halfedge`). Every face around the
 /// vertex must be a quad.
-pub fn one_ring_from(topology: &Topology, start: u32) -> MeshResult<OneRing> {
+pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> {
     let center = topology.origin(start);
     let mut ring = OneRing {
         center,
@@ -70,7 +70,7 @@ pub fn one_ring_from(topology: &Topology, start: u32) -> MeshResult<OneRing> {
 }
 
 /// The one-ring of `v` starting at its first outgoing half-edge.
-pub fn one_ring(topology: &Topology, v: u32) -> MeshResult<OneRing> {
+pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
     let h = topology.vertex_halfedge(v);
     if h == NONE {
         return Err(MeshError::Invalid(format!("vertex {v} is used by no face")));
@@ -80,7 +80,7 @@ pub fn one_ring(topology: &Topology, v: u32) -> MeshResult<OneRing> {
 
 /// Ring of a regular interior vertex (valence 4, quads) from outgoing half-edge `start`:
 /// edge neighbours and the diagonal vertex of each face, counter-clockwise.
-fn regular_ring(topology: &Topology, start: u32) -> MeshResult<([u32; 4], [u32; 4])> {
+fn regular_ring(topology: Topology<'_>, start: u32) -> MeshResult<([u32; 4], [u32; 4])> {
     let ring = one_ring_from(topology, start)?;
     if ring.is_boundary || ring.face_count() != 4 {
         return Err(MeshError::Invalid(format!(
@@ -98,7 +98,7 @@ fn regular_ring(topology: &Topology, start: u32) -> MeshResult<([u32; 4], [u32; 
 /// that complete the 4×4 grid of the patch's three regular corners, in patch-grid positions
 /// `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1), `e_1` at
 /// (2,1), `e_2` at (1,2); i along `v → e_1`). `e_1`, `f_1`, `e_2` must be regular interior.
-pub fn ev_patch_stencil(topology: &Topology, h: u32) -> MeshResult<Vec<u32>> {
+pub fn ev_patch_stencil(topology: Topology<'_>, h: u32) -> MeshResult<Vec<u32>> {
     let ring = one_ring_from(topology, h)?;
     if ring.is_boundary {
         return Err(MeshError::Invalid(format!("vertex {} is on the boundary: no 2N+8 stencil", ring.center)));

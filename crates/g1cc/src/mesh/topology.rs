@@ -1,4 +1,5 @@
-//! Half-edge topology over flat arrays (OpenSubdiv Vtr style), built in O(E · max valence).
+//! Half-edge topology over flat arrays (OpenSubdiv Vtr style), built in O(E · max valence):
+//! the arrays ([`HalfEdges`]) and the navigation over them ([`Topology`]).
 //!
 //! Half-edge `h` is face corner `h` of `PolygonMesh::face_vertices`: it runs from that corner's
 //! vertex to the next corner's vertex of the same face, so the half-edges of face `f` are
@@ -11,213 +12,269 @@ use super::polygon_mesh::PolygonMesh;
 /// Marks a missing half-edge, face or vertex.
 pub const NONE: u32 = u32::MAX;
 
+/// The half-edge arrays of a mesh. They hold no face data of their own: [`Topology`] views
+/// them together with the mesh's [`PolygonMesh`].
 #[derive(Clone, Debug)]
-pub struct Topology {
-    face_offsets: Vec<u32>,
-    face_vertices: Vec<u32>,
-    /// Face of each half-edge.
+pub struct HalfEdges {
+    /// Face size when every face has it (then the face of `h` is `h / size`), else 0.
+    uniform_face_size: u32,
+    /// Face of each half-edge; empty when the face size is uniform.
     face_of: Vec<u32>,
     /// Opposite half-edge, `NONE` on the boundary.
     twin: Vec<u32>,
-    /// Undirected edge id of each half-edge.
+    /// Undirected edge id of each half-edge; edges are numbered in the order of their first
+    /// half-edge.
     edge_of: Vec<u32>,
-    /// One half-edge per edge (the one with the smaller index when interior).
+    /// Per edge, its half-edge with the smaller index.
     edge_halfedge: Vec<u32>,
     /// Outgoing half-edge per vertex: the boundary one for a boundary vertex (so that turning
-    /// counter-clockwise from it sweeps the whole fan), `NONE` for a vertex no face uses.
+    /// counter-clockwise from it sweeps the whole fan), else the one with the smallest index;
+    /// `NONE` for a vertex no face uses.
     vertex_halfedge: Vec<u32>,
 }
 
-impl Topology {
-    /// Builds and validates the topology: non-manifold edges, inconsistent orientation and
+impl HalfEdges {
+    /// Builds and validates the half-edges: non-manifold edges, inconsistent orientation and
     /// non-manifold vertices are errors. `polygons` must have passed `validate_arrays`.
     pub fn build(polygons: &PolygonMesh) -> MeshResult<Self> {
-        let vertex_count = polygons.vertex_count();
-        let halfedge_count = polygons.face_vertices.len();
-        let face_offsets = polygons.face_offsets.clone();
-        let face_vertices = polygons.face_vertices.clone();
+        let twin = find_twins(polygons)?;
+        let half_edges = Self::from_twins(polygons, twin);
+        half_edges.check_manifold_vertices(polygons)?;
+        Ok(half_edges)
+    }
 
-        let mut face_of = vec![0u32; halfedge_count];
-        for f in 0..polygons.face_count() {
-            face_of[face_offsets[f] as usize..face_offsets[f + 1] as usize].fill(f as u32);
-        }
-        let next = |h: usize| -> usize {
-            let f = face_of[h] as usize;
-            if h + 1 == face_offsets[f + 1] as usize { face_offsets[f] as usize } else { h + 1 }
-        };
-
-        // Outgoing half-edges grouped by origin vertex (counting sort).
-        let mut out_start = vec![0u32; vertex_count + 1];
-        for &v in &face_vertices {
-            out_start[v as usize + 1] += 1;
-        }
-        for v in 0..vertex_count {
-            out_start[v + 1] += out_start[v];
-        }
-        let mut fill = out_start.clone();
-        let mut outgoing = vec![0u32; halfedge_count];
-        for (h, &v) in face_vertices.iter().enumerate() {
-            outgoing[fill[v as usize] as usize] = h as u32;
-            fill[v as usize] += 1;
-        }
-        let outgoing_of = |v: usize| &outgoing[out_start[v] as usize..out_start[v + 1] as usize];
-
-        let mut twin = vec![NONE; halfedge_count];
-        for h in 0..halfedge_count {
-            let a = face_vertices[h] as usize;
-            let b = face_vertices[next(h)] as usize;
-            let mut other_same = NONE;
-            let mut same_count = 0;
-            let mut opposite_count = 0;
-            for &g in outgoing_of(a) {
-                if face_vertices[next(g as usize)] as usize == b {
-                    same_count += 1;
-                    if g as usize != h {
-                        other_same = g;
-                    }
-                }
-            }
-            for &g in outgoing_of(b) {
-                if face_vertices[next(g as usize)] as usize == a {
-                    opposite_count += 1;
-                    twin[h] = g;
-                }
-            }
-            if same_count + opposite_count > 2 {
-                let mut faces: Vec<usize> = outgoing_of(a).iter().chain(outgoing_of(b))
-                    .filter(|&&g| {
-                        let d = face_vertices[next(g as usize)] as usize;
-                        (face_vertices[g as usize] as usize == a && d == b) || (face_vertices[g as usize] as usize == b && d == a)
-                    })
-                    .map(|&g| face_of[g as usize] as usize)
-                    .collect();
-                faces.sort_unstable();
-                return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
-            }
-            if same_count == 2 {
-                let (fa, fb) = (face_of[h], face_of[other_same as usize]);
-                return Err(MeshError::InconsistentOrientation {
-                    face_a: fa.min(fb) as usize,
-                    face_b: fa.max(fb) as usize,
-                    a: a.min(b),
-                    b: a.max(b),
-                    orientable: super::orientation::is_orientable(polygons),
-                });
+    /// Completes the arrays from known twins (of a mesh known to be manifold and oriented).
+    pub(crate) fn from_twins(polygons: &PolygonMesh, twin: Vec<u32>) -> Self {
+        let halfedge_count = twin.len();
+        let sizes = polygons.face_offsets.windows(2).map(|w| w[1] - w[0]);
+        let first_size = polygons.face_offsets[1] - polygons.face_offsets[0];
+        let uniform_face_size = if sizes.clone().all(|s| s == first_size) { first_size } else { 0 };
+        let mut face_of = Vec::new();
+        if uniform_face_size == 0 {
+            face_of = vec![0u32; halfedge_count];
+            for (f, w) in polygons.face_offsets.windows(2).enumerate() {
+                face_of[w[0] as usize..w[1] as usize].fill(f as u32);
             }
         }
-
-        let mut edge_of = vec![NONE; halfedge_count];
+        // Pushed in order, never pre-filled: at this size, touching memory twice costs more
+        // than the arithmetic.
+        let mut edge_of = Vec::with_capacity(halfedge_count);
         let mut edge_halfedge = Vec::with_capacity(halfedge_count / 2 + 1);
+        let mut vertex_halfedge = vec![NONE; polygons.vertex_count()];
         for h in 0..halfedge_count {
-            if twin[h] == NONE || (h as u32) < twin[h] {
-                edge_of[h] = edge_halfedge.len() as u32;
-                if twin[h] != NONE {
-                    edge_of[twin[h] as usize] = edge_halfedge.len() as u32;
-                }
+            let t = twin[h];
+            if t == NONE || (h as u32) < t {
+                edge_of.push(edge_halfedge.len() as u32);
                 edge_halfedge.push(h as u32);
+            } else {
+                edge_of.push(edge_of[t as usize]);
+            }
+            let v = polygons.face_vertices[h] as usize;
+            let current = vertex_halfedge[v];
+            if current == NONE || (t == NONE && twin[current as usize] != NONE) {
+                vertex_halfedge[v] = h as u32;
             }
         }
+        Self { uniform_face_size, face_of, twin, edge_of, edge_halfedge, vertex_halfedge }
+    }
 
-        let mut topology = Topology {
-            face_offsets,
-            face_vertices,
-            face_of,
-            twin,
-            edge_of,
-            edge_halfedge,
-            vertex_halfedge: vec![NONE; vertex_count],
-        };
-        for v in 0..vertex_count {
-            let out = outgoing_of(v);
-            let Some(&first) = out.first() else { continue };
-            let mut boundary = out.iter().copied().filter(|&g| topology.twin[g as usize] == NONE);
-            let start = boundary.next().unwrap_or(first);
-            if boundary.next().is_some() || topology.fan_from(start).count() != out.len() {
+    /// Every used vertex has one fan: at most one boundary outgoing half-edge, and turning
+    /// around it from its first outgoing half-edge meets all its corners.
+    fn check_manifold_vertices(&self, polygons: &PolygonMesh) -> MeshResult<()> {
+        let mut corners = vec![0u32; polygons.vertex_count()];
+        let mut boundary_outgoing = vec![0u8; polygons.vertex_count()];
+        for (h, &v) in polygons.face_vertices.iter().enumerate() {
+            corners[v as usize] += 1;
+            if self.twin[h] == NONE {
+                boundary_outgoing[v as usize] = boundary_outgoing[v as usize].saturating_add(1);
+            }
+        }
+        let topology = Topology { polygons, half_edges: self };
+        for v in 0..polygons.vertex_count() {
+            let start = self.vertex_halfedge[v];
+            if start != NONE && (boundary_outgoing[v] > 1 || topology.fan_from(start).count() != corners[v] as usize) {
                 return Err(MeshError::NonManifoldVertex { vertex: v });
             }
-            topology.vertex_halfedge[v] = start;
         }
-        Ok(topology)
+        Ok(())
     }
+}
 
+/// Twins through the outgoing half-edges of each vertex (counting sort by origin), with the
+/// non-manifold-edge and orientation checks.
+fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
+    let vertex_count = polygons.vertex_count();
+    let face_vertices = &polygons.face_vertices;
+    let face_offsets = &polygons.face_offsets;
+    let halfedge_count = face_vertices.len();
+    // The vertex a half-edge points to, via its face's offsets.
+    let mut dest = vec![0u32; halfedge_count];
+    for w in face_offsets.windows(2) {
+        let (start, end) = (w[0] as usize, w[1] as usize);
+        for h in start..end {
+            dest[h] = face_vertices[if h + 1 == end { start } else { h + 1 }];
+        }
+    }
+    let mut out_start = vec![0u32; vertex_count + 1];
+    for &v in face_vertices {
+        out_start[v as usize + 1] += 1;
+    }
+    for v in 0..vertex_count {
+        out_start[v + 1] += out_start[v];
+    }
+    let mut fill = out_start.clone();
+    let mut outgoing = vec![0u32; halfedge_count];
+    for (h, &v) in face_vertices.iter().enumerate() {
+        outgoing[fill[v as usize] as usize] = h as u32;
+        fill[v as usize] += 1;
+    }
+    drop(fill);
+    let outgoing_of = |v: usize| &outgoing[out_start[v] as usize..out_start[v + 1] as usize];
+    let face_of_halfedge = |h: u32| face_offsets.partition_point(|&o| o <= h) - 1;
+
+    let mut twin = vec![NONE; halfedge_count];
+    for h in 0..halfedge_count {
+        let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
+        let mut other_same = NONE;
+        let mut same_count = 0;
+        for &g in outgoing_of(a) {
+            if dest[g as usize] as usize == b {
+                same_count += 1;
+                if g as usize != h {
+                    other_same = g;
+                }
+            }
+        }
+        let mut opposite_count = 0;
+        for &g in outgoing_of(b) {
+            if dest[g as usize] as usize == a {
+                opposite_count += 1;
+                twin[h] = g;
+            }
+        }
+        if same_count + opposite_count > 2 {
+            let mut faces: Vec<usize> = outgoing_of(a)
+                .iter()
+                .filter(|&&g| dest[g as usize] as usize == b)
+                .chain(outgoing_of(b).iter().filter(|&&g| dest[g as usize] as usize == a))
+                .map(|&g| face_of_halfedge(g))
+                .collect();
+            faces.sort_unstable();
+            return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
+        }
+        if same_count == 2 {
+            let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
+            return Err(MeshError::InconsistentOrientation {
+                face_a: fa.min(fb),
+                face_b: fa.max(fb),
+                a: a.min(b),
+                b: a.max(b),
+                orientable: super::orientation::is_orientable(polygons),
+            });
+        }
+    }
+    Ok(twin)
+}
+
+/// Half-edge navigation over a mesh: its faces ([`PolygonMesh`]) with their [`HalfEdges`].
+#[derive(Clone, Copy, Debug)]
+pub struct Topology<'a> {
+    pub(crate) polygons: &'a PolygonMesh,
+    pub(crate) half_edges: &'a HalfEdges,
+}
+
+impl<'a> Topology<'a> {
     pub fn vertex_count(&self) -> usize {
-        self.vertex_halfedge.len()
+        self.half_edges.vertex_halfedge.len()
     }
     pub fn face_count(&self) -> usize {
-        self.face_offsets.len() - 1
+        self.polygons.face_offsets.len() - 1
     }
     pub fn halfedge_count(&self) -> usize {
-        self.face_vertices.len()
+        self.polygons.face_vertices.len()
     }
     pub fn edge_count(&self) -> usize {
-        self.edge_halfedge.len()
+        self.half_edges.edge_halfedge.len()
     }
 
     #[inline]
     pub fn origin(&self, h: u32) -> u32 {
-        self.face_vertices[h as usize]
+        self.polygons.face_vertices[h as usize]
     }
     #[inline]
     pub fn dest(&self, h: u32) -> u32 {
-        self.face_vertices[self.next(h) as usize]
+        self.polygons.face_vertices[self.next(h) as usize]
     }
     #[inline]
     pub fn face(&self, h: u32) -> u32 {
-        self.face_of[h as usize]
+        match self.half_edges.uniform_face_size {
+            0 => self.half_edges.face_of[h as usize],
+            size => h / size,
+        }
     }
     #[inline]
     pub fn twin(&self, h: u32) -> u32 {
-        self.twin[h as usize]
+        self.half_edges.twin[h as usize]
     }
     #[inline]
     pub fn edge(&self, h: u32) -> u32 {
-        self.edge_of[h as usize]
+        self.half_edges.edge_of[h as usize]
     }
     #[inline]
     pub fn next(&self, h: u32) -> u32 {
-        let f = self.face_of[h as usize] as usize;
-        if h + 1 == self.face_offsets[f + 1] { self.face_offsets[f] } else { h + 1 }
+        match self.half_edges.uniform_face_size {
+            0 => {
+                let end = self.polygons.face_offsets[self.face(h) as usize + 1];
+                if h + 1 == end { self.polygons.face_offsets[self.face(h) as usize] } else { h + 1 }
+            }
+            size => if (h + 1) % size == 0 { h + 1 - size } else { h + 1 },
+        }
     }
     #[inline]
     pub fn prev(&self, h: u32) -> u32 {
-        let f = self.face_of[h as usize] as usize;
-        if h == self.face_offsets[f] { self.face_offsets[f + 1] - 1 } else { h - 1 }
+        match self.half_edges.uniform_face_size {
+            0 => {
+                let start = self.polygons.face_offsets[self.face(h) as usize];
+                if h == start { self.polygons.face_offsets[self.face(h) as usize + 1] - 1 } else { h - 1 }
+            }
+            size => if h % size == 0 { h + size - 1 } else { h - 1 },
+        }
     }
     #[inline]
     pub fn is_boundary_halfedge(&self, h: u32) -> bool {
-        self.twin[h as usize] == NONE
+        self.half_edges.twin[h as usize] == NONE
     }
 
     /// Half-edges of face `f`, in order.
     pub fn face_halfedges(&self, f: u32) -> std::ops::Range<u32> {
-        self.face_offsets[f as usize]..self.face_offsets[f as usize + 1]
+        self.polygons.face_offsets[f as usize]..self.polygons.face_offsets[f as usize + 1]
     }
     pub fn face_size(&self, f: u32) -> u32 {
-        self.face_offsets[f as usize + 1] - self.face_offsets[f as usize]
+        self.polygons.face_offsets[f as usize + 1] - self.polygons.face_offsets[f as usize]
     }
-    pub fn face_vertices(&self, f: u32) -> &[u32] {
-        &self.face_vertices[self.face_offsets[f as usize] as usize..self.face_offsets[f as usize + 1] as usize]
+    pub fn face_vertices(&self, f: u32) -> &'a [u32] {
+        self.polygons.face(f as usize)
     }
 
     /// The half-edge of edge `e` (either direction).
     pub fn edge_halfedge(&self, e: u32) -> u32 {
-        self.edge_halfedge[e as usize]
+        self.half_edges.edge_halfedge[e as usize]
     }
     pub fn is_boundary_edge(&self, e: u32) -> bool {
-        self.is_boundary_halfedge(self.edge_halfedge[e as usize])
+        self.is_boundary_halfedge(self.half_edges.edge_halfedge[e as usize])
     }
 
     /// The first outgoing half-edge of `v` (its boundary one if `v` is on the boundary), `NONE`
     /// when no face uses `v`.
     pub fn vertex_halfedge(&self, v: u32) -> u32 {
-        self.vertex_halfedge[v as usize]
+        self.half_edges.vertex_halfedge[v as usize]
     }
     pub fn is_used(&self, v: u32) -> bool {
-        self.vertex_halfedge[v as usize] != NONE
+        self.half_edges.vertex_halfedge[v as usize] != NONE
     }
     pub fn is_boundary_vertex(&self, v: u32) -> bool {
-        let h = self.vertex_halfedge[v as usize];
-        h != NONE && self.twin[h as usize] == NONE
+        let h = self.half_edges.vertex_halfedge[v as usize];
+        h != NONE && self.half_edges.twin[h as usize] == NONE
     }
 
     /// The next outgoing half-edge counter-clockwise around `origin(h)`, `NONE` past the last face
@@ -228,7 +285,8 @@ impl Topology {
     }
 
     /// Outgoing half-edges around `origin(start)`, counter-clockwise from `start`, each once.
-    pub fn fan_from(&self, start: u32) -> impl Iterator<Item = u32> + '_ {
+    pub fn fan_from(&self, start: u32) -> impl Iterator<Item = u32> + 'a {
+        let topology = *self;
         let mut current = start;
         let mut steps = 0usize;
         let limit = self.halfedge_count();
@@ -238,15 +296,15 @@ impl Topology {
             }
             let h = current;
             steps += 1;
-            let next = self.rotate_ccw(h);
+            let next = topology.rotate_ccw(h);
             current = if next == start { NONE } else { next };
             Some(h)
         })
     }
 
     /// Outgoing half-edges of `v` counter-clockwise, starting at `vertex_halfedge(v)`.
-    pub fn outgoing(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        self.fan_from(self.vertex_halfedge[v as usize])
+    pub fn outgoing(&self, v: u32) -> impl Iterator<Item = u32> + 'a {
+        self.fan_from(self.half_edges.vertex_halfedge[v as usize])
     }
 
     /// Number of faces around `v`.
@@ -273,7 +331,7 @@ impl Topology {
             while !seen[g as usize] {
                 seen[g as usize] = true;
                 cycle.push(g);
-                g = self.vertex_halfedge[self.dest(g) as usize];
+                g = self.half_edges.vertex_halfedge[self.dest(g) as usize];
             }
             loops.push(cycle);
         }

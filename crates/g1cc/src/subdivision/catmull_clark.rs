@@ -34,6 +34,10 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
     let positions = mesh.positions();
     let (vertex_count, edge_count, face_count) = (mesh.vertex_count(), topology.edge_count(), mesh.face_count());
 
+    let edge_base = vertex_count;
+    let face_base = vertex_count + edge_count;
+    // Built by pushing, in vertex order: vertex points, edge points, face points.
+    let mut refined: Vec<[f64; 3]> = Vec::with_capacity(vertex_count + edge_count + face_count);
     let face_points: Vec<[f64; 3]> = (0..face_count as u32)
         .map(|f| {
             let vertices = topology.face_vertices(f);
@@ -42,37 +46,21 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
         })
         .collect();
 
-    let edge_points: Vec<[f64; 3]> = (0..edge_count as u32)
-        .map(|e| {
-            let h = topology.edge_halfedge(e);
-            let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
-            let t = topology.twin(h);
-            if t == NONE {
-                scale(ends, 0.5)
+    refined.extend((0..vertex_count as u32).map(|v| {
+        let p = positions[v as usize];
+        if !topology.is_used(v) {
+            p
+        } else if topology.is_boundary_vertex(v) {
+            let first = topology.vertex_halfedge(v);
+            let last = topology.outgoing(v).last().unwrap();
+            if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
+                p
             } else {
-                let centres = add(face_points[topology.face(h) as usize], face_points[topology.face(t) as usize]);
-                scale(add(ends, centres), 0.25)
-            }
-        })
-        .collect();
-
-    let vertex_points: Vec<[f64; 3]> = (0..vertex_count as u32)
-        .map(|v| {
-            let p = positions[v as usize];
-            if !topology.is_used(v) {
-                return p;
-            }
-            if topology.is_boundary_vertex(v) {
-                let first = topology.vertex_halfedge(v);
-                let faces = topology.face_valence(v);
-                if faces == 1 && boundary == BoundaryInterpolation::EdgeAndCorner {
-                    return p;
-                }
-                let last = topology.outgoing(v).last().unwrap();
                 let e0 = positions[topology.dest(first) as usize];
                 let ek = positions[topology.origin(topology.prev(last)) as usize];
-                return scale(add(add(e0, ek), scale(p, 6.0)), 0.125);
+                scale(add(add(e0, ek), scale(p, 6.0)), 0.125)
             }
+        } else {
             // (Q + 2R + (n − 3) v) / n with Q the mean face point and R the mean edge midpoint.
             let mut face_sum = [0.0; 3];
             let mut neighbour_sum = [0.0; 3];
@@ -86,27 +74,47 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
             let q = scale(face_sum, 1.0 / n);
             let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
             scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
-        })
-        .collect();
+        }
+    }));
 
-    let edge_base = vertex_count as u32;
-    let face_base = (vertex_count + edge_count) as u32;
+    refined.extend((0..edge_count as u32).map(|e| {
+        let h = topology.edge_halfedge(e);
+        let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
+        let t = topology.twin(h);
+        if t == NONE {
+            scale(ends, 0.5)
+        } else {
+            let centres = add(face_points[topology.face(h) as usize], face_points[topology.face(t) as usize]);
+            scale(add(ends, centres), 0.25)
+        }
+    }));
+    refined.extend_from_slice(&face_points);
+    drop(face_points);
+
+    // Child quad h has half-edges 4h + c: c = 0 (vertex point → edge point of h), 1 (→ face
+    // point), 2 (→ edge point of prev(h)), 3 (→ back to the vertex point).
     let halfedge_count = topology.halfedge_count();
     let mut face_vertices = Vec::with_capacity(4 * halfedge_count);
+    let mut twin = Vec::with_capacity(4 * halfedge_count);
     for h in 0..halfedge_count as u32 {
+        let p = topology.prev(h);
         face_vertices.extend_from_slice(&[
             topology.origin(h),
-            edge_base + topology.edge(h),
-            face_base + topology.face(h),
-            edge_base + topology.edge(topology.prev(h)),
+            (edge_base as u32) + topology.edge(h),
+            (face_base as u32) + topology.face(h),
+            (edge_base as u32) + topology.edge(p),
+        ]);
+        let (t, tp) = (topology.twin(h), topology.twin(p));
+        twin.extend_from_slice(&[
+            if t == NONE { NONE } else { 4 * topology.next(t) + 3 },
+            4 * topology.next(h) + 2,
+            4 * p + 1,
+            if tp == NONE { NONE } else { 4 * tp },
         ]);
     }
     let face_offsets = (0..=halfedge_count as u32).map(|k| 4 * k).collect();
-
-    let mut refined_positions = vertex_points;
-    refined_positions.extend_from_slice(&edge_points);
-    refined_positions.extend_from_slice(&face_points);
-    Mesh::new(PolygonMesh::new(refined_positions, face_offsets, face_vertices)?)
+    let polygons = PolygonMesh::new(refined, face_offsets, face_vertices)?;
+    Ok(Mesh::from_known_twins(polygons, twin))
 }
 
 /// `levels` Catmull–Clark steps; `on_level` is told each finished level (for progress bars).

@@ -58,7 +58,12 @@ fn locate(error: MeshError, path: &Path, vertex_lines: &Option<Vec<u32>>, face_l
 /// Reads the polygons of a mesh file without building its topology.
 pub fn read_polygons(path: &Path) -> MeshResult<ParsedMesh> {
     let format = MeshFormat::from_path(path)?;
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io { path: path.to_path_buf(), source })?;
+    let io_error = |source| MeshError::Io { path: path.to_path_buf(), source };
+    if format == MeshFormat::Obj {
+        let file = std::fs::File::open(path).map_err(io_error)?;
+        return check_not_empty(obj::parse(std::io::BufReader::with_capacity(1 << 20, file), path)?, path);
+    }
+    let bytes = std::fs::read(path).map_err(io_error)?;
     parse_bytes(&bytes, format, path)
 }
 
@@ -69,6 +74,10 @@ pub fn parse_bytes(bytes: &[u8], format: MeshFormat, path: &Path) -> MeshResult<
         MeshFormat::Off => off::parse(bytes, path)?,
         MeshFormat::Ply => ply::parse(bytes, path)?,
     };
+    check_not_empty(parsed, path)
+}
+
+fn check_not_empty(parsed: ParsedMesh, path: &Path) -> MeshResult<ParsedMesh> {
     if parsed.polygons.face_count() == 0 {
         let what = if parsed.polygons.vertex_count() == 0 { "no vertices and no faces" } else { "no faces" };
         return Err(MeshError::Empty { path: path.to_path_buf(), message: format!("the file has {what}") });
@@ -112,7 +121,11 @@ pub fn write_atomically(
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let temporary = tempfile::NamedTempFile::new_in(&folder).map_err(io_error)?;
+    let mut builder = tempfile::Builder::new();
+    // A finished file gets the usual permissions, not the temporary file's private ones.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let temporary = builder.tempfile_in(&folder).map_err(io_error)?;
     {
         let mut out = BufWriter::new(temporary.as_file());
         write(&mut out).map_err(io_error)?;
@@ -131,14 +144,17 @@ pub(crate) fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
             return None;
         }
         let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
-        let mut line = &bytes[start..end];
-        if line.last() == Some(&b'\r') {
-            line = &line[..line.len() - 1];
-        }
+        let line = strip_line_end(&bytes[start..end]);
         start = end + 1;
         number += 1;
         Some((number, line))
     })
+}
+
+/// A line without its `\n` or `\r\n`.
+pub(crate) fn strip_line_end(line: &[u8]) -> &[u8] {
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    line.strip_suffix(b"\r").unwrap_or(line)
 }
 
 /// Whitespace-separated tokens of one line.

@@ -1,10 +1,10 @@
 //! Wavefront OBJ: `v` and `f` (with `v`, `v/vt`, `v//vn`, `v/vt/vn` and negative indices),
 //! OpenSubdiv `t` tag lines; texture, normal, grouping and material statements are ignored.
 
-use std::io::Write;
+use std::io::{BufRead, Write};
 use std::path::Path;
 
-use super::{lines, parse_f64, parse_i64, show, tokens, ParsedMesh};
+use super::{parse_f64, parse_i64, show, strip_line_end, tokens, ParsedMesh};
 use crate::mesh::error::{MeshError, MeshResult};
 use crate::mesh::polygon_mesh::{PolygonMesh, Tag};
 
@@ -17,13 +17,22 @@ const IGNORED: &[&[u8]] = &[
     b"call", b"csh",
 ];
 
-pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
+/// Parses OBJ text streamed from `input` (a file is never held in memory whole).
+pub fn parse(mut input: impl BufRead, path: &Path) -> MeshResult<ParsedMesh> {
     let error = |line: usize, message: String| MeshError::Parse { path: path.to_path_buf(), line, message };
     let mut polygons = PolygonMesh { face_offsets: vec![0], ..Default::default() };
     let mut vertex_lines = Vec::new();
     let mut face_lines = Vec::new();
-    // Faces are checked against the final vertex count, so remember the raw indices' lines.
-    for (number, raw) in lines(bytes) {
+    let mut buffer = Vec::new();
+    let mut number = 0;
+    loop {
+        buffer.clear();
+        let read = input.read_until(b'\n', &mut buffer).map_err(|source| MeshError::Io { path: path.to_path_buf(), source })?;
+        if read == 0 {
+            break;
+        }
+        number += 1;
+        let raw = strip_line_end(&buffer);
         let line = match memchr::memchr(b'#', raw) {
             Some(i) => &raw[..i],
             None => raw,
