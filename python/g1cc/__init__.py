@@ -6,26 +6,10 @@ Catmull-Clark Subdivision Surfaces" (CAGD 99, 2022). Arrays in, arrays out: posi
 (V, 3) float64 numpy arrays, faces (F, k) integer arrays or lists of index lists.
 """
 
-from g1cc.errors import (
-    InvalidFaceError,
-    MeshError,
-    MeshReadError,
-    NonFiniteVertexError,
-    NonManifoldError,
-    OrientationError,
-)
+from g1cc import errors
+from g1cc.errors import *  # noqa: F403 (the exception classes, listed in errors.__all__)
 from g1cc.mesh import Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 
-__all__ = [
-    "InvalidFaceError",
-    "Mesh",
-    "MeshError",
-    "MeshReadError",
-    "NonFiniteVertexError",
-    "NonManifoldError",
-    "OrientationError",
-    "default_mesh_path",
-    "read_mesh",
-]
+__all__ = [*errors.__all__, "Mesh", "default_mesh_path", "read_mesh"]
 __version__ = "0.1.0"
