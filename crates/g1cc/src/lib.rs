@@ -4,7 +4,15 @@
 //!
 //! Layers, each depending only on those above it in this list:
 //! - [`mesh`]: polygon meshes, half-edge topology, validation, one-rings and stencils, readers;
-//! - [`subdivision`]: Catmull–Clark refinement and limit masks.
+//! - [`subdivision`]: Catmull–Clark refinement and limit masks;
+//! - [`schemes`]: per-valence masks (ACC3);
+//! - [`stencils`]: the smoothing operator S, assembled from a mesh and a scheme;
+//! - [`patches`]: Bézier patches, evaluation, tessellation, the built `Surface`;
+//! - [`export`]: files written from patches and tessellations.
 
+pub mod export;
 pub mod mesh;
+pub mod patches;
+pub mod schemes;
+pub mod stencils;
 pub mod subdivision;

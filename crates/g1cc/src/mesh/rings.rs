@@ -69,6 +69,54 @@ pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> 
     Ok(ring)
 }
 
+/// Where a face corner sits in its vertex's ring, as [`append_ring_stencil`] reports it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RingPosition {
+    /// An interior vertex with this many faces; the ring is labelled from the corner's face.
+    Interior { faces: usize },
+    /// A boundary vertex with `faces` faces; the corner's face is `F_position` of the fan.
+    Boundary { faces: usize, position: usize },
+}
+
+/// Appends the ring vector `[v, e…, f…]` of corner `h` (the half-edge leaving the corner's
+/// vertex in its face) to `out`, without allocating: labelled from the corner's face for an
+/// interior vertex, as the whole fan for a boundary vertex. Faces around it must be quads.
+pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<RingPosition> {
+    let center = topology.origin(h);
+    let boundary = topology.is_boundary_vertex(center);
+    let start = if boundary { topology.vertex_halfedge(center) } else { h };
+    let base = out.len();
+    out.push(center);
+    let mut faces = 0;
+    let mut position = 0;
+    for g in topology.fan_from(start) {
+        let face = topology.face(g);
+        if topology.face_size(face) != 4 {
+            out.truncate(base);
+            return Err(MeshError::Invalid(format!(
+                "the one-ring of vertex {center} needs quads, but face {face} has {} sides",
+                topology.face_size(face)
+            )));
+        }
+        if g == h {
+            position = faces;
+        }
+        out.push(topology.dest(g));
+        faces += 1;
+    }
+    if boundary {
+        let mut last = start;
+        for g in topology.fan_from(start) {
+            last = g;
+        }
+        out.push(topology.origin(topology.prev(last)));
+    }
+    for g in topology.fan_from(start) {
+        out.push(topology.dest(topology.next(g)));
+    }
+    Ok(if boundary { RingPosition::Boundary { faces, position } } else { RingPosition::Interior { faces } })
+}
+
 /// The one-ring of `v` starting at its first outgoing half-edge.
 pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
     let h = topology.vertex_halfedge(v);

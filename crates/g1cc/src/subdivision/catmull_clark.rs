@@ -28,14 +28,12 @@ fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
-/// One Catmull–Clark step.
-pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> {
+/// The refined positions of one Catmull–Clark step of `mesh` with its vertices moved to
+/// `positions` (so a surface can follow a moving cage without rebuilding any topology).
+pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryInterpolation) -> Vec<[f64; 3]> {
+    assert_eq!(positions.len(), mesh.vertex_count(), "one position per mesh vertex");
     let topology = mesh.topology();
-    let positions = mesh.positions();
     let (vertex_count, edge_count, face_count) = (mesh.vertex_count(), topology.edge_count(), mesh.face_count());
-
-    let edge_base = vertex_count;
-    let face_base = vertex_count + edge_count;
     // Built by pushing, in vertex order: vertex points, edge points, face points.
     let mut refined: Vec<[f64; 3]> = Vec::with_capacity(vertex_count + edge_count + face_count);
     let face_points: Vec<[f64; 3]> = (0..face_count as u32)
@@ -89,8 +87,15 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
         }
     }));
     refined.extend_from_slice(&face_points);
-    drop(face_points);
+    refined
+}
 
+/// One Catmull–Clark step.
+pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> {
+    let topology = mesh.topology();
+    let refined = refine_positions(mesh, mesh.positions(), boundary);
+    let edge_base = mesh.vertex_count();
+    let face_base = edge_base + topology.edge_count();
     // Child quad h has half-edges 4h + c: c = 0 (vertex point → edge point of h), 1 (→ face
     // point), 2 (→ edge point of prev(h)), 3 (→ back to the vertex point).
     let halfedge_count = topology.halfedge_count();

@@ -1,0 +1,5 @@
+//! Export layer: files written from tessellations (and, later, from the exact patches).
+//! Every writer goes through `mesh::io::write_atomically`, so a failure never leaves a
+//! truncated file.
+
+pub mod tessellation_files;

@@ -1,0 +1,63 @@
+//! Tessellations as OBJ (positions, normals, faces `v//vn`) and binary little-endian PLY
+//! (positions, normals, and per-vertex `gauss`, `mean`, `patch`, `u`, `v` properties).
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::mesh::io::write_atomically;
+use crate::mesh::{MeshError, MeshResult};
+use crate::patches::Tessellation;
+
+pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResult<()> {
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => write_atomically(path, |out| write_obj(tessellation, out)),
+        Some("ply") => write_atomically(path, |out| write_ply(tessellation, out)),
+        _ => Err(MeshError::Invalid(format!(
+            "{}: unknown tessellation format: the name must end in .obj or .ply",
+            path.display()
+        ))),
+    }
+}
+
+fn write_obj(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(out, "# g1cc tessellation: {} vertices, {} triangles", t.positions.len(), t.triangles.len())?;
+    for p in &t.positions {
+        writeln!(out, "v {} {} {}", p[0], p[1], p[2])?;
+    }
+    for n in &t.normals {
+        writeln!(out, "vn {} {} {}", n[0], n[1], n[2])?;
+    }
+    for tri in &t.triangles {
+        let [a, b, c] = tri.map(|i| i as u64 + 1);
+        writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
+    }
+    Ok(())
+}
+
+fn write_ply(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()> {
+    write!(
+        out,
+        "ply\nformat binary_little_endian 1.0\ncomment g1cc tessellation\nelement vertex {}\n\
+         property double x\nproperty double y\nproperty double z\nproperty double nx\nproperty double ny\n\
+         property double nz\nproperty double gauss\nproperty double mean\nproperty int patch\n\
+         property double u\nproperty double v\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        t.positions.len(),
+        t.triangles.len()
+    )?;
+    for k in 0..t.positions.len() {
+        for x in t.positions[k].iter().chain(&t.normals[k]).chain([&t.gauss[k], &t.mean[k]]) {
+            out.write_all(&x.to_le_bytes())?;
+        }
+        out.write_all(&(t.patch_ids[k] as i32).to_le_bytes())?;
+        out.write_all(&t.uv[k][0].to_le_bytes())?;
+        out.write_all(&t.uv[k][1].to_le_bytes())?;
+    }
+    for tri in &t.triangles {
+        out.write_all(&[3u8])?;
+        for &i in tri {
+            out.write_all(&(i as i32).to_le_bytes())?;
+        }
+    }
+    Ok(())
+}

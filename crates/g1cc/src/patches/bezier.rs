@@ -1,0 +1,196 @@
+//! Tensor-product Bézier patches of any degree (up to `MAX_DEGREE`), one degree per patch,
+//! nets indexed `[i][j]` with i along u, stored row by row (`b_ij` at `i (d + 1) + j`).
+//! Evaluation with derivatives up to second order, and degree elevation.
+
+use rayon::prelude::*;
+
+/// The largest degree the fixed-size evaluation buffers hold.
+pub const MAX_DEGREE: usize = 15;
+
+/// Position and derivatives at one parameter point; unrequested orders stay zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointDerivatives {
+    pub p: [f64; 3],
+    pub pu: [f64; 3],
+    pub pv: [f64; 3],
+    pub puu: [f64; 3],
+    pub puv: [f64; 3],
+    pub pvv: [f64; 3],
+}
+
+/// Bernstein values of degree `d` at `t`, with first and second derivatives.
+#[derive(Clone, Copy, Debug)]
+pub struct BernsteinBasis {
+    pub value: [f64; MAX_DEGREE + 1],
+    pub first: [f64; MAX_DEGREE + 1],
+    pub second: [f64; MAX_DEGREE + 1],
+}
+
+impl BernsteinBasis {
+    pub fn new(d: usize, t: f64) -> Self {
+        const N: usize = MAX_DEGREE + 1;
+        // The Bernstein triangle up to degree d, keeping the rows of degrees d − 1 and d − 2.
+        let (mut row, mut minus1, mut minus2) = ([0.0; N], [0.0; N], [0.0; N]);
+        row[0] = 1.0;
+        for degree in 1..=d {
+            minus2 = minus1;
+            minus1 = row;
+            let mut next = [0.0; N];
+            for i in 0..=degree {
+                next[i] = if i < degree { (1.0 - t) * row[i] } else { 0.0 } + if i > 0 { t * row[i - 1] } else { 0.0 };
+            }
+            row = next;
+        }
+        let below = |b: &[f64; N], i: usize, k: usize| if i >= k { b[i - k] } else { 0.0 };
+        let df = d as f64;
+        let mut first = [0.0; N];
+        let mut second = [0.0; N];
+        for i in 0..=d {
+            first[i] = df * (below(&minus1, i, 1) - minus1[i]);
+            second[i] = df * (df - 1.0) * (below(&minus2, i, 2) - 2.0 * below(&minus2, i, 1) + minus2[i]);
+        }
+        Self { value: row, first, second }
+    }
+}
+
+/// Patches of (possibly) different degrees.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BezierPatches {
+    degrees: Vec<u8>,
+    offsets: Vec<u32>,
+    points: Vec<[f64; 3]>,
+}
+
+impl BezierPatches {
+    /// `points` holds the nets one after the other, `(degree + 1)²` points each.
+    pub fn new(degrees: Vec<u8>, points: Vec<[f64; 3]>) -> Self {
+        let mut offsets = Vec::with_capacity(degrees.len() + 1);
+        offsets.push(0u32);
+        for &d in &degrees {
+            assert!(d as usize <= MAX_DEGREE, "degree {d} is above the supported {MAX_DEGREE}");
+            let n = d as u32 + 1;
+            offsets.push(offsets.last().unwrap() + n * n);
+        }
+        assert_eq!(*offsets.last().unwrap() as usize, points.len(), "one net of (d + 1)² points per patch");
+        Self { degrees, offsets, points }
+    }
+
+    pub fn patch_count(&self) -> usize {
+        self.degrees.len()
+    }
+    pub fn degree(&self, patch: usize) -> usize {
+        self.degrees[patch] as usize
+    }
+    pub fn degrees(&self) -> &[u8] {
+        &self.degrees
+    }
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+    pub fn offsets(&self) -> &[u32] {
+        &self.offsets
+    }
+    /// The net of one patch, `b_ij` at `i (d + 1) + j`.
+    pub fn net(&self, patch: usize) -> &[[f64; 3]] {
+        &self.points[self.offsets[patch] as usize..self.offsets[patch + 1] as usize]
+    }
+
+    /// Position and derivatives of `patch` at (u, v) from precomputed bases.
+    pub fn evaluate_with(&self, patch: usize, bu: &BernsteinBasis, bv: &BernsteinBasis, order: usize) -> PointDerivatives {
+        let d = self.degree(patch);
+        let net = self.net(patch);
+        let mut out = PointDerivatives::default();
+        for i in 0..=d {
+            let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
+            // Contract over j first: q = Σ_j B_j(v) b_ij and its v derivatives.
+            let mut q = [0.0; 3];
+            let mut qv = [0.0; 3];
+            let mut qvv = [0.0; 3];
+            for (j, b) in row.iter().enumerate() {
+                for c in 0..3 {
+                    q[c] += bv.value[j] * b[c];
+                    if order >= 1 {
+                        qv[c] += bv.first[j] * b[c];
+                    }
+                    if order >= 2 {
+                        qvv[c] += bv.second[j] * b[c];
+                    }
+                }
+            }
+            for c in 0..3 {
+                out.p[c] += bu.value[i] * q[c];
+                if order >= 1 {
+                    out.pu[c] += bu.first[i] * q[c];
+                    out.pv[c] += bu.value[i] * qv[c];
+                }
+                if order >= 2 {
+                    out.puu[c] += bu.second[i] * q[c];
+                    out.puv[c] += bu.first[i] * qv[c];
+                    out.pvv[c] += bu.value[i] * qvv[c];
+                }
+            }
+        }
+        out
+    }
+
+    /// Position and derivatives (up to `order` ≤ 2) of `patch` at (u, v).
+    pub fn evaluate(&self, patch: usize, u: f64, v: f64, order: usize) -> PointDerivatives {
+        let d = self.degree(patch);
+        self.evaluate_with(patch, &BernsteinBasis::new(d, u), &BernsteinBasis::new(d, v), order)
+    }
+
+    /// Evaluation at many (patch, u, v) at once, in parallel.
+    pub fn evaluate_many(&self, patches: &[u32], u: &[f64], v: &[f64], order: usize) -> Vec<PointDerivatives> {
+        assert!(patches.len() == u.len() && u.len() == v.len(), "patch ids, u and v must have the same length");
+        patches
+            .par_iter()
+            .zip(u.par_iter().zip(v.par_iter()))
+            .with_min_len(1024)
+            .map(|(&p, (&u, &v))| self.evaluate(p as usize, u, v, order))
+            .collect()
+    }
+
+    /// The same surface with every patch raised to degree `target` (≥ each patch's degree).
+    pub fn elevated(&self, target: usize) -> Self {
+        let mut points = Vec::new();
+        for p in 0..self.patch_count() {
+            let d = self.degree(p);
+            assert!(target >= d, "cannot elevate degree {d} to {target}");
+            let mut net = self.net(p).to_vec();
+            for from in d..target {
+                net = elevate_once(&net, from);
+            }
+            points.extend_from_slice(&net);
+        }
+        Self::new(vec![target as u8; self.patch_count()], points)
+    }
+}
+
+/// Degree elevation `d → d + 1` in both directions: `b'_i = (i/(d+1)) b_{i-1} + (1 − i/(d+1)) b_i`.
+pub fn elevate_once(net: &[[f64; 3]], d: usize) -> Vec<[f64; 3]> {
+    let n = d + 1;
+    let at = |i: usize, j: usize| net[i * n + j];
+    let elevate = |a: Option<[f64; 3]>, b: Option<[f64; 3]>, k: usize| -> [f64; 3] {
+        let t = k as f64 / (d + 1) as f64;
+        let (a, b) = (a.unwrap_or([0.0; 3]), b.unwrap_or([0.0; 3]));
+        [t * a[0] + (1.0 - t) * b[0], t * a[1] + (1.0 - t) * b[1], t * a[2] + (1.0 - t) * b[2]]
+    };
+    // Along j, then along i.
+    let mut half = vec![[0.0; 3]; n * (n + 1)];
+    for i in 0..n {
+        for k in 0..=n {
+            let a = (k > 0).then(|| at(i, k - 1));
+            let b = (k < n).then(|| at(i, k));
+            half[i * (n + 1) + k] = elevate(a, b, k);
+        }
+    }
+    let mut out = vec![[0.0; 3]; (n + 1) * (n + 1)];
+    for k in 0..=n {
+        for j in 0..=n {
+            let a = (k > 0).then(|| half[(k - 1) * (n + 1) + j]);
+            let b = (k < n).then(|| half[k * (n + 1) + j]);
+            out[k * (n + 1) + j] = elevate(a, b, k);
+        }
+    }
+    out
+}

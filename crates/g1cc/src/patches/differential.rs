@@ -1,0 +1,65 @@
+//! Differential geometry of a parametric surface point from its derivatives: unit normal, Gauss
+//! and mean curvature, principal curvatures and directions.
+//!
+//! Sign convention: the normal is `n = Pu × Pv / |Pu × Pv|` and the second fundamental form is
+//! `L = Puu·n, M = Puv·n, N = Pvv·n`, so a sphere whose normals point outward has H = −1/r,
+//! K = 1/r². Principal curvatures are ordered `k1 ≥ k2`.
+
+use super::bezier::PointDerivatives;
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let length = dot(a, a).sqrt();
+    if length > 0.0 { [a[0] / length, a[1] / length, a[2] / length] } else { [0.0; 3] }
+}
+
+/// Unit normal `Pu × Pv / |Pu × Pv|` (zero where the parametrisation degenerates).
+pub fn unit_normal(d: &PointDerivatives) -> [f64; 3] {
+    unit(cross(d.pu, d.pv))
+}
+
+/// Curvature quantities at a point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Curvature {
+    pub gauss: f64,
+    pub mean: f64,
+    pub k1: f64,
+    pub k2: f64,
+    /// Unit principal directions (tangent vectors) of k1 and k2.
+    pub direction1: [f64; 3],
+    pub direction2: [f64; 3],
+}
+
+/// Gauss, mean and principal curvatures from second-order derivatives.
+pub fn curvature(d: &PointDerivatives) -> Curvature {
+    let n = unit_normal(d);
+    let (e, f, g) = (dot(d.pu, d.pu), dot(d.pu, d.pv), dot(d.pv, d.pv));
+    let (l, m, nn) = (dot(d.puu, n), dot(d.puv, n), dot(d.pvv, n));
+    let det = e * g - f * f;
+    if det <= 0.0 {
+        return Curvature::default();
+    }
+    let gauss = (l * nn - m * m) / det;
+    let mean = (e * nn - 2.0 * f * m + g * l) / (2.0 * det);
+    let root = (mean * mean - gauss).max(0.0).sqrt();
+    let (k1, k2) = (mean + root, mean - root);
+    // Principal direction (du, dv) for k: (L − kE) du + (M − kF) dv = 0, or the same with the
+    // second row; take whichever row is better conditioned.
+    let direction = |k: f64| -> [f64; 3] {
+        let first = [m - k * f, -(l - k * e)];
+        let second = [nn - k * g, -(m - k * f)];
+        let [du, dv] = if first[0].hypot(first[1]) >= second[0].hypot(second[1]) { first } else { [second[0], second[1]] };
+        let (du, dv) = if du == 0.0 && dv == 0.0 { (1.0, 0.0) } else { (du, dv) };
+        unit([du * d.pu[0] + dv * d.pv[0], du * d.pu[1] + dv * d.pv[1], du * d.pu[2] + dv * d.pv[2]])
+    };
+    let direction1 = direction(k1);
+    // The second direction is perpendicular to the first in the tangent plane (exact even at
+    // umbilics, where any direction is principal).
+    let direction2 = unit(cross(n, direction1));
+    Curvature { gauss, mean, k1, k2, direction1, direction2 }
+}

@@ -1,0 +1,125 @@
+//! A built surface: the mesh it was built on (after preparation), its smoothing operator S,
+//! its Bézier patches (patch k on face k of that mesh) and their adjacency. `update` follows a
+//! moving cage by re-applying S, without touching any topology.
+
+use super::adjacency::PatchAdjacency;
+use super::bezier::BezierPatches;
+use crate::mesh::precondition::PreconditionReport;
+use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::stencils::{assemble_acc3, SmoothingOperator};
+use crate::subdivision::{refine, refine_positions, BoundaryInterpolation, PrepareReport};
+
+/// Which approximation of the Catmull–Clark limit to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scheme {
+    /// Loop & Schaefer's bicubic patches (C0 at extraordinary vertices).
+    Acc3,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuildOptions {
+    pub scheme: Scheme,
+    /// Refine the mesh until the scheme can use it (for ACC3: one step makes a polygon mesh all
+    /// quads); otherwise such a mesh is an error naming the offending faces.
+    pub prepare: bool,
+    /// Corner rule of the Catmull–Clark steps of preparation.
+    pub boundary: BoundaryInterpolation,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Surface {
+    /// The mesh as given (the cage `update` takes positions for).
+    cage: Mesh,
+    /// The mesh the patches are built on: the cage after the preparation steps.
+    mesh: Mesh,
+    options: BuildOptions,
+    preparation: PrepareReport,
+    operator: SmoothingOperator,
+    patches: BezierPatches,
+    adjacency: PatchAdjacency,
+}
+
+impl Surface {
+    pub fn build(cage: &Mesh, options: BuildOptions) -> MeshResult<Self> {
+        let mut mesh = cage.clone();
+        let mut preparation = PrepareReport::default();
+        if !mesh.is_all_quads() && options.prepare {
+            let report = PreconditionReport {
+                non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
+                ..Default::default()
+            };
+            preparation.reasons.push(report.reasons());
+            preparation.steps += 1;
+            mesh = refine(&mesh, options.boundary)?;
+        }
+        let operator = match options.scheme {
+            Scheme::Acc3 => assemble_acc3(&mesh)?,
+        };
+        let patches = BezierPatches::new(operator.degrees(), operator.apply(mesh.positions()));
+        let adjacency = PatchAdjacency::of_quad_mesh(&mesh);
+        Ok(Self { cage: cage.clone(), mesh, options, preparation, operator, patches, adjacency })
+    }
+
+    /// New control points for moved vertices: `positions` are those of the cage (refined again
+    /// through the preparation steps) or, when the counts differ, of the prepared mesh.
+    pub fn update(&mut self, positions: &[[f64; 3]]) -> MeshResult<()> {
+        if let Some(bad) = positions.iter().flatten().find(|x| !x.is_finite()) {
+            return Err(MeshError::Invalid(format!("vertex positions must be finite, found {bad}")));
+        }
+        let prepared = if positions.len() == self.cage.vertex_count() {
+            let mut current = positions.to_vec();
+            let mut level = self.cage.clone();
+            for step in 0..self.preparation.steps {
+                current = refine_positions(&level, &current, self.options.boundary);
+                if step + 1 < self.preparation.steps {
+                    level = refine(&level, self.options.boundary)?;
+                }
+            }
+            current
+        } else if positions.len() == self.mesh.vertex_count() {
+            positions.to_vec()
+        } else {
+            return Err(MeshError::Invalid(format!(
+                "expected {} cage positions (or {} of the prepared mesh), got {}",
+                self.cage.vertex_count(),
+                self.mesh.vertex_count(),
+                positions.len()
+            )));
+        };
+        self.patches = BezierPatches::new(self.operator.degrees(), self.operator.apply(&prepared));
+        self.mesh = self.mesh.with_positions(prepared)?;
+        Ok(())
+    }
+
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+    pub fn cage(&self) -> &Mesh {
+        &self.cage
+    }
+    pub fn preparation(&self) -> &PrepareReport {
+        &self.preparation
+    }
+    pub fn operator(&self) -> &SmoothingOperator {
+        &self.operator
+    }
+    pub fn patches(&self) -> &BezierPatches {
+        &self.patches
+    }
+    pub fn adjacency(&self) -> &PatchAdjacency {
+        &self.adjacency
+    }
+    pub fn scheme(&self) -> Scheme {
+        self.options.scheme
+    }
+    /// The face of `mesh()` each patch lies on (patch k is face k).
+    pub fn face_of_patch(&self) -> Vec<u32> {
+        (0..self.patches.patch_count() as u32).collect()
+    }
+}

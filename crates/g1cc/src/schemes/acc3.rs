@@ -1,0 +1,83 @@
+//! ACC3: Loop & Schaefer's bicubic approximation of Catmull–Clark (ACM TOG 27(1), 2008), as
+//! per-corner masks (NOTES.md §2). Each face corner owns the 2×2 block of the bicubic net at its
+//! corner and computes it from its own one-ring, with its own valence.
+//!
+//! Masks are over the ring vector `[v, e…, f…]` (`docs/conventions.md`): for an interior corner
+//! labelled from the face, so the face is `F_1 = (v, e_1, f_1, e_2)`; for a boundary corner over
+//! its fan `[v, e_0..e_k, f_0..f_{k-1}]`, the face being `F_i`.
+
+/// The four Bézier points a corner owns, each a mask over the corner's ring vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CornerBlock {
+    /// `b00`: the corner point (the Catmull–Clark limit point).
+    pub corner: Vec<f64>,
+    /// `b10`: on the edge towards the face's next vertex (`e_1`, or `e_i` on a fan).
+    pub edge_next: Vec<f64>,
+    /// `b01`: on the edge towards the face's previous vertex (`e_2`, or `e_{i+1}` on a fan).
+    pub edge_previous: Vec<f64>,
+    /// `b11`: the interior point in the face.
+    pub interior: Vec<f64>,
+}
+
+/// `(n v + 2 e_j + 2 e_{j+1} + f_j) / (n + 5)` for face `F_j`; `edge(j)` and `face(j)` give the
+/// ring-vector slots of `e_j` and `f_j`.
+fn interior_point(len: usize, n: f64, edges: [usize; 2], face: usize) -> Vec<f64> {
+    let mut mask = vec![0.0; len];
+    let d = n + 5.0;
+    mask[0] = n / d;
+    mask[edges[0]] += 2.0 / d;
+    mask[edges[1]] += 2.0 / d;
+    mask[face] += 1.0 / d;
+    mask
+}
+
+fn mean(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
+}
+
+/// Corner block of an interior vertex of valence `n`, for face `F_1`.
+pub fn interior_corner(n: usize) -> CornerBlock {
+    let len = 2 * n + 1;
+    let (edge, face) = (|i: usize| 1 + (i + n - 1) % n, |i: usize| 1 + n + (i + n - 1) % n); // 1-based labels
+    let nf = n as f64;
+    let in_face = |j: usize| interior_point(len, nf, [edge(j), edge(j + 1)], face(j));
+    let mut corner = vec![0.0; len];
+    corner[0] = nf / (nf + 5.0);
+    corner[1..=n].fill(4.0 / (nf * (nf + 5.0)));
+    corner[n + 1..].fill(1.0 / (nf * (nf + 5.0)));
+    let (previous_face, this_face, next_face) = (in_face(n), in_face(1), in_face(2));
+    CornerBlock {
+        corner,
+        edge_next: mean(&previous_face, &this_face),
+        edge_previous: mean(&this_face, &next_face),
+        interior: this_face,
+    }
+}
+
+/// Corner block of a boundary vertex with `k` faces, for face `F_i` of its fan: the boundary
+/// curve is the cubic B-spline of the boundary polygon; interior points use the pseudo-valence
+/// `2k` (4 at a mesh corner).
+pub fn boundary_corner(k: usize, i: usize) -> CornerBlock {
+    assert!(i < k, "face {i} of a fan of {k}");
+    let len = 2 * k + 2;
+    let (edge, face) = (|j: usize| 1 + j, |j: usize| k + 2 + j);
+    let pseudo_valence = if k == 1 { 4.0 } else { 2.0 * k as f64 };
+    let in_face = |j: usize| interior_point(len, pseudo_valence, [edge(j), edge(j + 1)], face(j));
+    let on_boundary = |j: usize| {
+        let mut mask = vec![0.0; len];
+        mask[0] = 2.0 / 3.0;
+        mask[edge(j)] = 1.0 / 3.0;
+        mask
+    };
+    let mut corner = vec![0.0; len];
+    corner[0] = 4.0 / 6.0;
+    corner[edge(0)] = 1.0 / 6.0;
+    corner[edge(k)] = 1.0 / 6.0;
+    let interior = in_face(i);
+    CornerBlock {
+        corner,
+        edge_next: if i == 0 { on_boundary(0) } else { mean(&in_face(i - 1), &interior) },
+        edge_previous: if i + 1 == k { on_boundary(k) } else { mean(&interior, &in_face(i + 1)) },
+        interior,
+    }
+}

@@ -1,0 +1,71 @@
+//! Assembly of the ACC3 smoothing operator of an all-quad mesh: each face gets a bicubic patch
+//! whose four corner blocks come from the ACC3 masks of its corners (schemes::acc3), with each
+//! corner's own valence and boundary rules. Stencil of a patch: the four corners' ring vectors,
+//! corner 0 first.
+
+use std::collections::HashMap;
+
+use super::operator::{PatchMask, SmoothingOperator};
+use crate::mesh::rings::{append_ring_stencil, RingPosition};
+use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
+use crate::schemes::frames::corner_to_patch;
+
+fn corner_block(position: RingPosition) -> CornerBlock {
+    match position {
+        RingPosition::Interior { faces } => interior_corner(faces),
+        RingPosition::Boundary { faces, position } => boundary_corner(faces, position),
+    }
+}
+
+/// The 16-point mask of a bicubic patch whose corners have these ring positions, over the
+/// concatenation of their ring vectors.
+pub fn acc3_patch_mask(corners: &[RingPosition; 4]) -> PatchMask {
+    let ring_lengths: Vec<usize> = corners
+        .iter()
+        .map(|c| match *c {
+            RingPosition::Interior { faces } => 2 * faces + 1,
+            RingPosition::Boundary { faces, .. } => 2 * faces + 2,
+        })
+        .collect();
+    let width: usize = ring_lengths.iter().sum();
+    let mut rows = vec![vec![0.0; width]; 16];
+    let mut offset = 0;
+    for (c, &position) in corners.iter().enumerate() {
+        let block = corner_block(position);
+        for ((a, b), mask) in [((0, 0), &block.corner), ((1, 0), &block.edge_next), ((0, 1), &block.edge_previous), ((1, 1), &block.interior)] {
+            let (i, j) = corner_to_patch(c, a, b, 3);
+            rows[4 * i + j][offset..offset + mask.len()].copy_from_slice(mask);
+        }
+        offset += ring_lengths[c];
+    }
+    PatchMask::from_dense(3, &rows)
+}
+
+/// The ACC3 operator: patch k is face k. Faces must all be quads (the error names the others).
+pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
+    let non_quads: Vec<usize> = (0..mesh.face_count()).filter(|&f| mesh.polygons().face(f).len() != 4).collect();
+    if !non_quads.is_empty() {
+        let shown: Vec<String> = non_quads.iter().take(10).map(usize::to_string).collect();
+        return Err(MeshError::Invalid(format!(
+            "ACC3 needs an all-quad mesh, but {} faces are not quads: {}{} (prepare the mesh first)",
+            non_quads.len(),
+            shown.join(", "),
+            if non_quads.len() > 10 { ", …" } else { "" }
+        )));
+    }
+    let topology = mesh.topology();
+    let mut operator = SmoothingOperator::new(mesh.vertex_count());
+    let mut mask_ids: HashMap<[RingPosition; 4], u32> = HashMap::new();
+    let mut stencil = Vec::with_capacity(64);
+    for f in 0..mesh.face_count() as u32 {
+        stencil.clear();
+        let mut corners = [RingPosition::Interior { faces: 0 }; 4];
+        for (c, h) in topology.face_halfedges(f).enumerate() {
+            corners[c] = append_ring_stencil(topology, h, &mut stencil)?;
+        }
+        let mask = *mask_ids.entry(corners).or_insert_with(|| operator.add_mask(acc3_patch_mask(&corners)));
+        operator.push_patch(&stencil, mask);
+    }
+    Ok(operator)
+}

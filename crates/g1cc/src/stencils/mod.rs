@@ -1,0 +1,8 @@
+//! Stencils layer: the smoothing operator S (mesh vertices → Bézier control points), assembled
+//! from a mesh and a scheme, and its application.
+
+pub mod acc3_assembly;
+pub mod operator;
+
+pub use acc3_assembly::assemble_acc3;
+pub use operator::{PatchMask, SmoothingOperator};
