@@ -6,16 +6,18 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.g1cc-built
+REQUIREMENTS_STAMP := $(VENV)/.requirements
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
-PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'tqdm>=4.60' 'pytest>=7' 'hypothesis>=6'
+PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'pytest>=7' 'hypothesis>=6'
 
 .PHONY: demo test test-rust test-python bench clean
 
-$(BIN)/python:
-	$(PYTHON) -m venv $(VENV)
+$(REQUIREMENTS_STAMP): Makefile
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check $(PY_REQUIREMENTS)
+	touch $@
 
-$(STAMP): $(BIN)/python $(RUST_SOURCES)
+$(STAMP): $(REQUIREMENTS_STAMP) $(RUST_SOURCES)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(BIN)/maturin develop --release --quiet
 	touch $(STAMP)
 

@@ -77,3 +77,13 @@ def test_console_script_is_installed():
     script = Path(sys.executable).parent / "g1cc"
     assert script.exists()
     assert subprocess.run([script, "--help"], capture_output=True, timeout=60).returncode == 0
+
+
+def test_build_writes_tessellations(tmp_path):
+    ply, obj = tmp_path / "spot.ply", tmp_path / "spot.obj"
+    result = run("build", g1cc.default_mesh_path(), "-o", ply, "-o", obj, "--samples", "3", "--json")
+    summary = json.loads(result.stdout)
+    assert summary["patches"] == 732 and summary["preparation_steps"] == 1
+    assert g1cc.read_mesh(ply).face_count == 732 * 8
+    failed = run("build", g1cc.default_mesh_path(), "-o", tmp_path / "x.step", check=False)
+    assert failed.returncode == 1 and "unknown output format" in failed.stderr

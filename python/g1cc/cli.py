@@ -17,6 +17,7 @@ from tqdm import tqdm
 from g1cc.errors import MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
+from g1cc.surface import SCHEMES, TESSELLATION_FORMATS, build
 
 EXAMPLES = """\
 examples:
@@ -24,6 +25,7 @@ examples:
   g1cc info spot.obj --json                the same as JSON (keys of shared/meshes/manifest.json)
   g1cc subdivide spot.obj -n 2 -o spot2.obj  two Catmull-Clark steps
   g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
+  g1cc build spot.obj -o spot.ply --samples 12   ACC3 surface, tessellated with curvatures
   g1cc demo                                run the demo on the bundled Spot mesh
 """
 
@@ -102,6 +104,28 @@ def command_prepare(args) -> None:
             print(f"  step {step}: {reason}")
 
 
+def command_build(args) -> None:
+    mesh = _read(args)
+    surface = build(mesh, args.scheme, prepare=not args.no_prepare, boundary=args.boundary)
+    for output in args.output:
+        if output.suffix.lower() not in TESSELLATION_FORMATS:
+            raise MeshError(f"{output}: unknown output format; use one of {', '.join(TESSELLATION_FORMATS)}")
+    with tqdm(total=len(args.output), desc="writing", unit="file", disable=not _show_progress(args),
+              file=sys.stderr) as bar:
+        for output in args.output:
+            surface.save(output, samples=args.samples)
+            bar.update()
+    summary = {"outputs": [str(o) for o in args.output], "scheme": surface.scheme,
+               "patches": surface.patch_count, "preparation_steps": surface.preparation["steps"],
+               "samples": args.samples}
+    if args.json:
+        print(json.dumps(summary))
+        return
+    for output in args.output:
+        print(f"wrote {output}: {surface.scheme} surface, {surface.patch_count} patches, "
+              f"{args.samples}x{args.samples} samples each")
+
+
 def command_demo(args) -> None:
     path = default_mesh_path()
     mesh = read_mesh(path)
@@ -146,6 +170,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
     sub = add("prepare", command_prepare, "refine until the paper's precondition holds", "g1cc prepare cage.obj -o ready.obj")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub = add("build", command_build, "build a Bezier surface and write it (tessellated)",
+              "g1cc build cage.obj --scheme acc3 -o surface.ply --samples 12")
+    sub.add_argument("--scheme", choices=SCHEMES, default="acc3", help="approximation scheme (default acc3)")
+    sub.add_argument("-o", "--output", type=Path, action="append", required=True,
+                     help="output file (.obj or .ply); repeat for several")
+    sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
+    sub.add_argument("--no-prepare", action="store_true", help="fail instead of refining a non-quad mesh")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
     add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
     return parser

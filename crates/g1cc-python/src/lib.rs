@@ -8,6 +8,9 @@ use g1cc::mesh::io::{read_mesh, write_polygons};
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
+use g1cc::export::tessellation_files::write_tessellation;
+use g1cc::patches::differential::{curvature, unit_normal};
+use g1cc::patches::{tessellate, BuildOptions, PointDerivatives, Scheme, Surface};
 use g1cc::subdivision::{limit_frames, prepare, refine_levels, BoundaryInterpolation};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -212,6 +215,259 @@ impl PyMesh {
     }
 }
 
+fn scheme_from_name(name: &str) -> PyResult<Scheme> {
+    match name {
+        "acc3" => Ok(Scheme::Acc3),
+        other => Err(PyValueError::new_err(format!("unknown scheme {other:?}; available: 'acc3'"))),
+    }
+}
+
+fn column<'py>(py: Python<'py>, rows: impl Iterator<Item = [f64; 3]>, count: usize) -> Bound<'py, PyArray2<f64>> {
+    let mut flat = Vec::with_capacity(3 * count);
+    rows.for_each(|r| flat.extend_from_slice(&r));
+    Array2::from_shape_vec((count, 3), flat).unwrap().into_pyarray(py)
+}
+
+/// A built surface of Bézier patches (patch k on face k of `mesh`).
+#[pyclass(name = "Surface", module = "g1cc._core")]
+struct PySurface {
+    surface: Surface,
+}
+
+impl PySurface {
+    fn sample_points(
+        &self,
+        py: Python<'_>,
+        patch_ids: PyReadonlyArray1<i64>,
+        u: PyReadonlyArray1<f64>,
+        v: PyReadonlyArray1<f64>,
+        order: usize,
+    ) -> PyResult<Vec<PointDerivatives>> {
+        let count = self.surface.patches().patch_count();
+        let ids: Vec<u32> = patch_ids
+            .as_array()
+            .iter()
+            .map(|&p| {
+                u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
+                    PyIndexError::new_err(format!("patch id {p} is out of range (the surface has {count} patches)"))
+                })
+            })
+            .collect::<PyResult<_>>()?;
+        let (u, v) = (u.as_array().to_vec(), v.as_array().to_vec());
+        if u.len() != ids.len() || v.len() != ids.len() {
+            return Err(PyValueError::new_err(format!(
+                "patch_ids, u and v must have the same length ({}, {}, {})",
+                ids.len(),
+                u.len(),
+                v.len()
+            )));
+        }
+        if let Some(bad) = u.iter().chain(&v).find(|t| !(0.0..=1.0).contains(*t)) {
+            return Err(PyValueError::new_err(format!("parameters must lie in [0, 1], found {bad}")));
+        }
+        let patches = self.surface.patches();
+        Ok(py.detach(|| patches.evaluate_many(&ids, &u, &v, order)))
+    }
+}
+
+#[pymethods]
+impl PySurface {
+    #[getter]
+    fn mesh(&self) -> PyMesh {
+        PyMesh { mesh: self.surface.mesh().clone() }
+    }
+
+    #[getter]
+    fn cage(&self) -> PyMesh {
+        PyMesh { mesh: self.surface.cage().clone() }
+    }
+
+    #[getter]
+    fn patch_count(&self) -> usize {
+        self.surface.patches().patch_count()
+    }
+
+    #[getter]
+    fn degrees<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.surface.patches().degrees().iter().map(|&d| d as i64).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    #[getter]
+    fn face_of_patch<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.surface.face_of_patch().into_iter().map(i64::from).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    #[getter]
+    fn scheme(&self) -> &'static str {
+        match self.surface.scheme() {
+            Scheme::Acc3 => "acc3",
+        }
+    }
+
+    #[getter]
+    fn preparation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_python(py, self.surface.preparation())
+    }
+
+    /// All control points (N, 3), nets one after the other, and the (P+1,) offsets.
+    fn control_points<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>) {
+        let patches = self.surface.patches();
+        (
+            points_to_numpy(py, patches.points()),
+            patches.offsets().iter().map(|&o| o as i64).collect::<Vec<_>>().into_pyarray(py),
+        )
+    }
+
+    /// (neighbor (P, 4) with -1 on the boundary, neighbor_side (P, 4), reversed (P, 4))
+    #[allow(clippy::type_complexity)]
+    fn adjacency<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<bool>>) {
+        let a = self.surface.adjacency();
+        let count = a.neighbor.len();
+        let neighbor: Vec<i64> = a.neighbor.iter().flatten().map(|&n| if n == g1cc::mesh::NONE { -1 } else { n as i64 }).collect();
+        let side: Vec<i64> = a.neighbor_side.iter().flatten().map(|&s| s as i64).collect();
+        let reversed: Vec<bool> = a.reversed.iter().flatten().copied().collect();
+        (
+            Array2::from_shape_vec((count, 4), neighbor).unwrap().into_pyarray(py),
+            Array2::from_shape_vec((count, 4), side).unwrap().into_pyarray(py),
+            Array2::from_shape_vec((count, 4), reversed).unwrap().into_pyarray(py),
+        )
+    }
+
+    /// [P, Pu, Pv, Puu, Puv, Pvv] truncated to the requested order, each (n, 3).
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        patch_ids: PyReadonlyArray1<i64>,
+        u: PyReadonlyArray1<f64>,
+        v: PyReadonlyArray1<f64>,
+        order: usize,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+        if order > 2 {
+            return Err(PyValueError::new_err(format!("derivatives must be 0, 1 or 2, not {order}")));
+        }
+        let samples = self.sample_points(py, patch_ids, u, v, order)?;
+        let n = samples.len();
+        let fields: [fn(&PointDerivatives) -> [f64; 3]; 6] = [|d| d.p, |d| d.pu, |d| d.pv, |d| d.puu, |d| d.puv, |d| d.pvv];
+        let wanted = [1, 3, 6][order];
+        Ok(fields[..wanted].iter().map(|f| column(py, samples.iter().map(f), n)).collect())
+    }
+
+    fn normals<'py>(
+        &self,
+        py: Python<'py>,
+        patch_ids: PyReadonlyArray1<i64>,
+        u: PyReadonlyArray1<f64>,
+        v: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let samples = self.sample_points(py, patch_ids, u, v, 1)?;
+        Ok(column(py, samples.iter().map(unit_normal), samples.len()))
+    }
+
+    /// (gauss, mean, k1, k2, direction1, direction2)
+    #[allow(clippy::type_complexity)]
+    fn curvatures<'py>(
+        &self,
+        py: Python<'py>,
+        patch_ids: PyReadonlyArray1<i64>,
+        u: PyReadonlyArray1<f64>,
+        v: PyReadonlyArray1<f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        let samples = self.sample_points(py, patch_ids, u, v, 2)?;
+        let k: Vec<_> = samples.iter().map(curvature).collect();
+        let scalar = |f: fn(&g1cc::patches::differential::Curvature) -> f64| k.iter().map(f).collect::<Vec<_>>().into_pyarray(py);
+        Ok((
+            scalar(|c| c.gauss),
+            scalar(|c| c.mean),
+            scalar(|c| c.k1),
+            scalar(|c| c.k2),
+            column(py, k.iter().map(|c| c.direction1), k.len()),
+            column(py, k.iter().map(|c| c.direction2), k.len()),
+        ))
+    }
+
+    /// S as (indptr, indices, data, (rows, columns)).
+    #[allow(clippy::type_complexity)]
+    fn smoothing_matrix_csr<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i32>>, Bound<'py, PyArray1<f64>>, (usize, usize)) {
+        let operator = self.surface.operator();
+        let (indptr, indices, data) = py.detach(|| operator.to_csr());
+        let shape = (operator.control_point_count(), operator.vertex_count());
+        (indptr.into_pyarray(py), indices.into_pyarray(py), data.into_pyarray(py), shape)
+    }
+
+    fn update(&mut self, py: Python<'_>, vertices: PyReadonlyArray2<f64>) -> PyResult<()> {
+        let vertices = vertices.as_array();
+        if vertices.ncols() != 3 {
+            return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
+        }
+        let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+        let surface = &mut self.surface;
+        py.detach(|| surface.update(&positions)).map_err(to_py_error)
+    }
+
+    /// (positions, normals, gauss, mean, patch_ids, uv, triangles)
+    #[allow(clippy::type_complexity)]
+    fn tessellate<'py>(
+        &self,
+        py: Python<'py>,
+        samples: usize,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<i64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<i64>>,
+    )> {
+        if samples < 2 {
+            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+        }
+        let patches = self.surface.patches();
+        let t = py.detach(|| tessellate(patches, samples));
+        let uv: Vec<f64> = t.uv.iter().flatten().copied().collect();
+        let triangles: Vec<i64> = t.triangles.iter().flatten().map(|&i| i as i64).collect();
+        Ok((
+            points_to_numpy(py, &t.positions),
+            points_to_numpy(py, &t.normals),
+            t.gauss.into_pyarray(py),
+            t.mean.into_pyarray(py),
+            t.patch_ids.iter().map(|&p| p as i64).collect::<Vec<_>>().into_pyarray(py),
+            Array2::from_shape_vec((t.uv.len(), 2), uv).unwrap().into_pyarray(py),
+            Array2::from_shape_vec((t.triangles.len(), 3), triangles).unwrap().into_pyarray(py),
+        ))
+    }
+
+    /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
+    /// curvatures, patch id and (u, v)).
+    fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {
+        if samples < 2 {
+            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+        }
+        let patches = self.surface.patches();
+        py.detach(|| write_tessellation(&tessellate(patches, samples), &path)).map_err(to_py_error)
+    }
+}
+
+/// Builds a surface on `mesh` with `scheme`.
+#[pyfunction]
+#[pyo3(signature = (mesh, scheme="acc3", prepare=true, boundary="edge-only"))]
+fn build_surface(py: Python<'_>, mesh: &PyMesh, scheme: &str, prepare: bool, boundary: &str) -> PyResult<PySurface> {
+    let options = BuildOptions { scheme: scheme_from_name(scheme)?, prepare, boundary: boundary_rule(boundary)? };
+    let mesh = &mesh.mesh;
+    let surface = py.detach(|| Surface::build(mesh, options)).map_err(to_py_error)?;
+    Ok(PySurface { surface })
+}
+
 /// Reads a mesh file (.obj, .off, .ply); returns (mesh, number of faces flipped by reorient).
 #[pyfunction]
 #[pyo3(signature = (path, reorient=false))]
@@ -224,7 +480,9 @@ fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool) -> PyResult<(Py
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<PyMesh>()?;
+    m.add_class::<PySurface>()?;
     m.add_function(wrap_pyfunction!(read_mesh_file, m)?)?;
+    m.add_function(wrap_pyfunction!(build_surface, m)?)?;
     m.add("MeshError", py.get_type::<MeshErrorPy>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;

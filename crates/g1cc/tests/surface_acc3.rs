@@ -1,0 +1,299 @@
+//! The ACC3 surface: reproduction of bicubic B-splines, continuity across edges, corner points
+//! on the limit surface, the smoothing operator, evaluation, elevation, tessellation.
+
+use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
+use g1cc::mesh::{Mesh, PolygonMesh, NONE};
+use g1cc::patches::adjacency::side_point;
+use g1cc::patches::bezier::PointDerivatives;
+use g1cc::patches::differential::{curvature, unit_normal};
+use g1cc::patches::{tessellate, BuildOptions, Surface};
+use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation};
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn jittered(mut polygons: PolygonMesh, amount: f64) -> PolygonMesh {
+    for (k, p) in polygons.positions.iter_mut().enumerate() {
+        for (c, x) in p.iter_mut().enumerate() {
+            *x += amount * ((k * 3 + c) as f64 * 1.618).sin();
+        }
+    }
+    polygons
+}
+
+fn build(polygons: PolygonMesh) -> Surface {
+    Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions::default()).unwrap()
+}
+
+/// Pseudo-random parameters in [0, 1], deterministic.
+fn parameters(count: usize) -> Vec<(f64, f64)> {
+    (0..count).map(|k| (((k as f64 + 0.5) * 0.754877666).fract(), ((k as f64 + 0.5) * 0.569840291).fract())).collect()
+}
+
+fn bspline_basis(t: f64) -> [f64; 4] {
+    let s = 1.0 - t;
+    [s * s * s / 6.0, (3.0 * t * t * t - 6.0 * t * t + 4.0) / 6.0, (-3.0 * t * t * t + 3.0 * t * t + 3.0 * t + 1.0) / 6.0, t * t * t / 6.0]
+}
+
+#[test]
+fn acc3_on_a_regular_torus_is_the_uniform_bicubic_bspline() {
+    let (m, n) = (7, 6);
+    let surface = build(jittered(torus(m, n, 3.0, 1.0), 0.1));
+    let p = surface.mesh().positions();
+    for i in 0..m {
+        for j in 0..n {
+            let patch = i * n + j;
+            for (u, v) in parameters(12) {
+                let (bu, bv) = (bspline_basis(u), bspline_basis(v));
+                let mut expected = [0.0; 3];
+                for a in 0..4 {
+                    for b in 0..4 {
+                        let q = p[torus_vertex(i + m + a - 1, j + n + b - 1, m, n) as usize];
+                        for c in 0..3 {
+                            expected[c] += bu[a] * bv[b] * q[c];
+                        }
+                    }
+                }
+                let got = surface.patches().evaluate(patch, u, v, 0).p;
+                assert!(distance(got, expected) <= 1e-13 * 4.0, "patch {patch} at ({u}, {v})");
+            }
+        }
+    }
+}
+
+/// Inward cross-boundary derivative and along-edge derivative of a side.
+fn side_derivatives(d: &PointDerivatives, side: usize) -> ([f64; 3], [f64; 3]) {
+    let neg = |a: [f64; 3]| a.map(|x| -x);
+    match side {
+        0 => (d.pv, d.pu),
+        1 => (neg(d.pu), d.pv),
+        2 => (neg(d.pv), d.pu),
+        _ => (d.pu, d.pv),
+    }
+}
+
+/// Largest C0 gap, C1 mismatch (|cross_A + cross_B| and |along_A ∓ along_B|) and normal angle
+/// across the sides for which `select(patch, side)` holds, sampled at `samples` points.
+fn continuity(surface: &Surface, samples: usize, select: impl Fn(usize, usize) -> bool) -> (f64, f64, f64) {
+    let (patches, adjacency) = (surface.patches(), surface.adjacency());
+    let (mut gap, mut c1, mut angle) = (0.0f64, 0.0f64, 0.0f64);
+    for p in 0..patches.patch_count() {
+        for s in 0..4 {
+            let q = adjacency.neighbor[p][s];
+            if q == NONE || !select(p, s) {
+                continue;
+            }
+            let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
+            for k in 0..samples {
+                let t = k as f64 / (samples - 1) as f64;
+                let (u, v) = side_point(s, t);
+                let (qu, qv) = side_point(qs, if reversed { 1.0 - t } else { t });
+                let a = patches.evaluate(p, u, v, 1);
+                let b = patches.evaluate(q as usize, qu, qv, 1);
+                gap = gap.max(distance(a.p, b.p));
+                let (cross_a, along_a) = side_derivatives(&a, s);
+                let (cross_b, along_b) = side_derivatives(&b, qs);
+                let along_b = if reversed { along_b.map(|x| -x) } else { along_b };
+                c1 = c1.max(distance(cross_a, cross_b.map(|x| -x))).max(distance(along_a, along_b));
+                let dot: f64 = (0..3).map(|c| unit_normal(&a)[c] * unit_normal(&b)[c]).sum();
+                angle = angle.max(dot.clamp(-1.0, 1.0).acos());
+            }
+        }
+    }
+    (gap, c1, angle)
+}
+
+#[test]
+fn acc3_is_c2_across_every_edge_of_a_regular_torus() {
+    let (m, n) = (6, 5);
+    let surface = build(jittered(torus(m, n, 3.0, 1.0), 0.1));
+    let patches = surface.patches();
+    for i in 0..m {
+        for j in 0..n {
+            let (here, right) = (i * n + j, ((i + 1) % m) * n + j);
+            for (_, t) in parameters(5) {
+                let a = patches.evaluate(here, 1.0, t, 2);
+                let b = patches.evaluate(right, 0.0, t, 2);
+                for (x, y) in [(a.p, b.p), (a.pu, b.pu), (a.pv, b.pv), (a.puu, b.puu), (a.puv, b.puv), (a.pvv, b.pvv)] {
+                    assert!(distance(x, y) < 1e-12, "patches {here} and {right}");
+                }
+            }
+        }
+    }
+}
+
+fn prepared_spot_like() -> Mesh {
+    // A jittered cube prepared once: valence-3 EVs, each isolated.
+    let mesh = Mesh::new(jittered(cube(), 0.15)).unwrap();
+    prepare(&mesh, BoundaryInterpolation::EdgeOnly).unwrap().0
+}
+
+#[test]
+fn c1_across_regular_edges_and_only_c0_at_extraordinary_vertices() {
+    let mesh = prepared_spot_like();
+    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let t = mesh.topology();
+    let extraordinary = mesh.extraordinary_flags();
+    let touches_ev = |p: usize, s: usize| {
+        let h = t.face_halfedges(p as u32).start + s as u32;
+        extraordinary[t.origin(h) as usize] || extraordinary[t.dest(h) as usize]
+    };
+    let (gap, c1, _) = continuity(&surface, 9, |p, s| !touches_ev(p, s));
+    assert!(gap < 1e-13 && c1 < 1e-12, "regular edges: gap {gap}, C1 mismatch {c1}");
+    let (gap, _, angle) = continuity(&surface, 9, touches_ev);
+    assert!(gap < 1e-13, "C0 at EVs: gap {gap}");
+    assert!(angle > 1e-3, "ACC3 should have a visible normal jump at EVs, got {angle} rad");
+}
+
+#[test]
+fn corner_points_are_catmull_clark_limit_points() {
+    let boundary_mesh = Mesh::new(jittered(grid(4, 3), 0.2)).unwrap();
+    for mesh in [prepared_spot_like(), boundary_mesh] {
+        let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+        let limit = limit_points(&mesh, BoundaryInterpolation::EdgeOnly).unwrap();
+        for f in 0..mesh.face_count() {
+            let net = surface.patches().net(f);
+            for (c, &v) in mesh.polygons().face(f).iter().enumerate() {
+                let corner = [0, 12, 15, 3][c];
+                assert!(distance(net[corner], limit[v as usize]) < 1e-14, "face {f} corner {c}");
+            }
+        }
+    }
+}
+
+#[test]
+fn boundary_curves_are_the_cubic_bspline_of_the_boundary_polygon() {
+    let mesh = Mesh::new(jittered(grid(4, 3), 0.2)).unwrap();
+    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let t = mesh.topology();
+    let p = mesh.positions();
+    for boundary in t.boundary_loops() {
+        let ring: Vec<usize> = boundary.iter().map(|&h| t.origin(h) as usize).collect();
+        let len = ring.len();
+        for (k, &h) in boundary.iter().enumerate() {
+            let (a, b, c, d) = (ring[(k + len - 1) % len], ring[k], ring[(k + 1) % len], ring[(k + 2) % len]);
+            let mix = |w: [f64; 4]| -> [f64; 3] { std::array::from_fn(|x| w[0] * p[a][x] + w[1] * p[b][x] + w[2] * p[c][x] + w[3] * p[d][x]) };
+            let expected = [mix([1.0, 4.0, 1.0, 0.0].map(|w| w / 6.0)), mix([0.0, 2.0, 1.0, 0.0].map(|w| w / 3.0)), mix([0.0, 1.0, 2.0, 0.0].map(|w| w / 3.0)), mix([0.0, 1.0, 4.0, 1.0].map(|w| w / 6.0))];
+            let f = t.face(h) as usize;
+            let side = (h - t.face_halfedges(f as u32).start) as usize;
+            let net = surface.patches().net(f);
+            let along: [usize; 4] = match side {
+                0 => [0, 4, 8, 12],
+                1 => [12, 13, 14, 15],
+                2 => [15, 11, 7, 3],
+                _ => [3, 2, 1, 0],
+            };
+            for (e, &index) in expected.iter().zip(&along) {
+                assert!(distance(*e, net[index]) < 1e-14, "boundary side {side} of face {f}");
+            }
+        }
+    }
+}
+
+#[test]
+fn smoothing_operator_rows_sum_to_one_and_update_equals_a_fresh_build() {
+    let mesh = prepared_spot_like();
+    let mut surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let (indptr, _, data) = surface.operator().to_csr();
+    assert_eq!(indptr.len() - 1, 16 * mesh.face_count());
+    for r in 0..indptr.len() - 1 {
+        let sum: f64 = data[indptr[r] as usize..indptr[r + 1] as usize].iter().sum();
+        assert!((sum - 1.0).abs() < 1e-14, "row {r} sums to {sum}");
+    }
+    let moved: Vec<[f64; 3]> = mesh.positions().iter().enumerate().map(|(k, p)| [p[0] + 0.1 * (k as f64).cos(), p[1], p[2] * 1.1]).collect();
+    surface.update(&moved).unwrap();
+    let fresh = Surface::build(&mesh.with_positions(moved).unwrap(), BuildOptions::default()).unwrap();
+    assert_eq!(surface.patches(), fresh.patches());
+}
+
+#[test]
+fn update_of_a_polygon_cage_follows_the_preparation() {
+    let pyramid = PolygonMesh::from_faces(
+        vec![[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0], [0.2, 0.1, 1.5]],
+        &[vec![0u32, 3, 2, 1], vec![0, 1, 4], vec![1, 2, 4], vec![2, 3, 4], vec![3, 0, 4]],
+    );
+    let cage = Mesh::new(pyramid).unwrap();
+    let mut surface = Surface::build(&cage, BuildOptions::default()).unwrap();
+    assert_eq!(surface.preparation().steps, 1);
+    let moved: Vec<[f64; 3]> = cage.positions().iter().map(|p| [p[0] * 2.0, p[1] + 1.0, p[2]]).collect();
+    surface.update(&moved).unwrap();
+    let fresh = Surface::build(&cage.with_positions(moved).unwrap(), BuildOptions::default()).unwrap();
+    assert_eq!(surface.patches(), fresh.patches());
+    let unprepared = Surface::build(&cage, BuildOptions { prepare: false, ..Default::default() }).unwrap_err();
+    assert!(unprepared.to_string().contains("4 faces are not quads: 1, 2, 3, 4"), "{unprepared}");
+}
+
+#[test]
+fn surfaces_transform_with_the_mesh() {
+    let mesh = prepared_spot_like();
+    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+    let transform = |p: [f64; 3]| [2.5 * (c * p[0] - s * p[1]) + 1.0, 2.5 * (s * p[0] + c * p[1]) - 3.0, 2.5 * p[2] + 0.5];
+    let moved = mesh.with_positions(mesh.positions().iter().map(|&p| transform(p)).collect()).unwrap();
+    let other = Surface::build(&moved, BuildOptions::default()).unwrap();
+    for (a, b) in surface.patches().points().iter().zip(other.patches().points()) {
+        assert!(distance(transform(*a), *b) < 1e-13);
+    }
+}
+
+#[test]
+fn a_planar_mesh_gives_planar_patches() {
+    let mut polygons = jittered(grid(4, 4), 0.2);
+    for p in &mut polygons.positions {
+        p[2] = 0.5 * p[0] - 0.25 * p[1] + 1.0;
+    }
+    let surface = build(polygons);
+    for q in surface.patches().points() {
+        assert!((q[2] - (0.5 * q[0] - 0.25 * q[1] + 1.0)).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn derivatives_agree_with_finite_differences_and_elevation_changes_nothing() {
+    let surface = Surface::build(&prepared_spot_like(), BuildOptions::default()).unwrap();
+    let patches = surface.patches();
+    let elevated = patches.elevated(5);
+    let h = 1e-5;
+    for p in [0, 7, 19] {
+        for (u, v) in parameters(6).into_iter().map(|(u, v)| (0.1 + 0.8 * u, 0.1 + 0.8 * v)) {
+            let d = patches.evaluate(p, u, v, 2);
+            let at = |u: f64, v: f64| patches.evaluate(p, u, v, 1);
+            let fd = |a: [f64; 3], b: [f64; 3]| a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect::<Vec<_>>();
+            let checks = [
+                (d.pu, fd(at(u + h, v).p, at(u - h, v).p)),
+                (d.pv, fd(at(u, v + h).p, at(u, v - h).p)),
+                (d.puu, fd(at(u + h, v).pu, at(u - h, v).pu)),
+                (d.puv, fd(at(u, v + h).pu, at(u, v - h).pu)),
+                (d.pvv, fd(at(u, v + h).pv, at(u, v - h).pv)),
+            ];
+            for (exact, approx) in checks {
+                for c in 0..3 {
+                    assert!((exact[c] - approx[c]).abs() < 1e-6 * (1.0 + exact[c].abs()), "patch {p} ({u}, {v})");
+                }
+            }
+            let e = elevated.evaluate(p, u, v, 2);
+            for (x, y) in [(d.p, e.p), (d.pu, e.pu), (d.pv, e.pv), (d.puu, e.puu), (d.puv, e.puv), (d.pvv, e.pvv)] {
+                assert!(distance(x, y) < 1e-13, "elevated patch {p}");
+            }
+            assert!(distance(d.p, e.p) < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn curvature_of_a_paraboloid_patch() {
+    // The biquadratic net of (x, y, (x² + y²)/2) over [−1, 1]² (x = 2u − 1): 1D Bernstein
+    // coefficients of (2t − 1)² are (1, −1, 1). At the centre n = +z and the surface bends towards
+    // it: K = 1, H = +1.
+    let c = [1.0, -1.0, 1.0];
+    let net = (0..3).flat_map(|i| (0..3).map(move |j| [i as f64 - 1.0, j as f64 - 1.0, 0.5 * (c[i] + c[j])])).collect();
+    let patch = g1cc::patches::BezierPatches::new(vec![2], net);
+    let k = curvature(&patch.evaluate(0, 0.5, 0.5, 2));
+    assert!((k.gauss - 1.0).abs() < 1e-14 && (k.mean - 1.0).abs() < 1e-14, "K = {}, H = {}", k.gauss, k.mean);
+    assert!((k.k1 - 1.0).abs() < 1e-7 && (k.k2 - 1.0).abs() < 1e-7);
+    let t = tessellate(&patch.elevated(3), 3);
+    assert_eq!((t.positions.len(), t.triangles.len()), (9, 8));
+    assert!((t.gauss[4] - 1.0).abs() < 1e-13 && distance(t.normals[4], [0.0, 0.0, 1.0]) < 1e-15, "{:?}", t.normals[4]);
+    assert_eq!(t.uv[5], [0.5, 1.0]);
+}

@@ -1,0 +1,178 @@
+"""Surfaces of Bézier patches built on a mesh: `build`, `Surface`, `Tessellation`.
+
+Patch k lies on face k of `Surface.mesh` (the mesh after preparation); its net `b_ij` (i along
+u) has `b_00` at the face's first vertex with u running towards its second vertex. Conventions:
+`docs/conventions.md`.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from g1cc import _core
+from g1cc.errors import MeshError
+from g1cc.mesh import Mesh
+
+SCHEMES = ("acc3",)
+DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
+TESSELLATION_FORMATS = (".obj", ".ply")
+
+
+@dataclass(frozen=True)
+class Tessellation:
+    """A k×k grid of samples per patch, vertices repeated along patch edges.
+
+    positions, normals: (n, 3) float64 (exact unit normals from the derivatives);
+    gauss, mean: (n,) curvatures; patch_ids: (n,) int64; uv: (n, 2) local parameters;
+    triangles: (t, 3) int64 vertex indices, counter-clockwise like the patches.
+    Vertex `p k² + a k + b` is sample (u, v) = (a, b)/(k − 1) of patch p.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    gauss: np.ndarray
+    mean: np.ndarray
+    patch_ids: np.ndarray
+    uv: np.ndarray
+    triangles: np.ndarray
+
+
+def _points(patch_ids, u, v):
+    patch_ids = np.ascontiguousarray(np.asarray(patch_ids).ravel(), dtype=np.int64)
+    u = np.ascontiguousarray(np.asarray(u, dtype=np.float64).ravel())
+    v = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+    if patch_ids.size == 1 and u.size > 1:
+        patch_ids = np.full(u.size, patch_ids[0], dtype=np.int64)
+    return patch_ids, u, v
+
+
+class Surface:
+    """Bézier patches approximating the Catmull–Clark limit of a mesh; made by `build`."""
+
+    __slots__ = ("_core", "_mesh")
+
+    def __init__(self, core: _core.Surface):
+        self._core = core
+        self._mesh = None
+
+    @property
+    def mesh(self) -> Mesh:
+        """The mesh the patches are built on (the input after the preparation steps)."""
+        if self._mesh is None:
+            self._mesh = Mesh._wrap(self._core.mesh)
+        return self._mesh
+
+    @property
+    def cage(self) -> Mesh:
+        """The mesh as given to `build`."""
+        return Mesh._wrap(self._core.cage)
+
+    @property
+    def scheme(self) -> str:
+        return self._core.scheme
+
+    @property
+    def preparation(self) -> dict:
+        """{"steps": Catmull-Clark steps taken before building, "reasons": [[str]]}."""
+        return self._core.preparation
+
+    @property
+    def patch_count(self) -> int:
+        return self._core.patch_count
+
+    @property
+    def degrees(self) -> np.ndarray:
+        """(P,) int64 degree of each patch (3 for bicubic, 5 for biquintic)."""
+        return self._core.degrees
+
+    @property
+    def face_of_patch(self) -> np.ndarray:
+        """(P,) int64 index into `mesh` faces of each patch's face."""
+        return self._core.face_of_patch
+
+    @property
+    def adjacency(self) -> dict:
+        """Per patch side s (0: v=0, 1: u=1, 2: v=1, 3: u=0): `neighbor` (P, 4) patch across it
+        (-1 on the boundary), `neighbor_side` (P, 4), `reversed` (P, 4) whether the neighbour's
+        side parameter runs against ours (see `docs/conventions.md`)."""
+        neighbor, side, reversed_ = self._core.adjacency()
+        return {"neighbor": neighbor, "neighbor_side": side, "reversed": reversed_}
+
+    def control_net(self, patch: int) -> np.ndarray:
+        """(d+1, d+1, 3) control points `b[i][j]` of one patch, i along u."""
+        points, offsets = self._core.control_points()
+        if not 0 <= patch < self.patch_count:
+            raise IndexError(f"patch {patch} is out of range (the surface has {self.patch_count} patches)")
+        d = int(self.degrees[patch])
+        return points[offsets[patch]:offsets[patch + 1]].reshape(d + 1, d + 1, 3)
+
+    def control_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """All control points (N, 3), nets one after the other, and the (P+1,) offsets: the rows
+        of `smoothing_matrix() @ mesh.vertices`."""
+        return self._core.control_points()
+
+    def evaluate(self, patch_ids, u, v, derivatives: int = 0) -> dict:
+        """Positions and derivatives at (patch, u, v) points: dict of (n, 3) arrays keyed
+        "P" (derivatives=0), plus "Pu", "Pv" (1), plus "Puu", "Puv", "Pvv" (2).
+        patch_ids: int array (or one id for all points); u, v: float arrays in [0, 1]."""
+        arrays = self._core.evaluate(*_points(patch_ids, u, v), derivatives)
+        return dict(zip(DERIVATIVE_KEYS, arrays))
+
+    def normals(self, patch_ids, u, v) -> np.ndarray:
+        """(n, 3) unit normals Pu × Pv / |Pu × Pv|."""
+        return self._core.normals(*_points(patch_ids, u, v))
+
+    def curvatures(self, patch_ids, u, v) -> dict:
+        """Curvatures at (patch, u, v): "gauss", "mean", "k1" ≥ "k2" (n,), and unit principal
+        directions "direction1", "direction2" (n, 3). Sign: with normal Pu × Pv, a sphere with
+        outward normals has mean curvature −1/r."""
+        keys = ("gauss", "mean", "k1", "k2", "direction1", "direction2")
+        return dict(zip(keys, self._core.curvatures(*_points(patch_ids, u, v))))
+
+    def smoothing_matrix(self):
+        """The smoothing operator S as a scipy.sparse.csr_matrix of shape (control points,
+        vertices of `mesh`): `S @ mesh.vertices` gives every control point, in the order of
+        `control_points()`. Every row sums to 1."""
+        from scipy.sparse import csr_matrix
+
+        indptr, indices, data, shape = self._core.smoothing_matrix_csr()
+        return csr_matrix((data, indices, indptr), shape=shape)
+
+    def update(self, vertices) -> None:
+        """New control points for moved vertices, topology untouched: `vertices` (V, 3) are the
+        cage's (refined again through the preparation steps) or those of `mesh`."""
+        self._core.update(np.ascontiguousarray(np.asarray(vertices, dtype=np.float64)))
+        self._mesh = None
+
+    def tessellate(self, samples: int = 8) -> Tessellation:
+        """A `samples`×`samples` grid per patch with exact normals and curvatures."""
+        return Tessellation(*self._core.tessellate(samples))
+
+    def save(self, path: str | os.PathLike, samples: int = 8) -> None:
+        """Writes the surface; the format comes from the extension: .obj (tessellation with
+        normals) or .ply (tessellation with normals, gauss, mean, patch, u, v)."""
+        suffix = Path(path).suffix.lower()
+        if suffix not in TESSELLATION_FORMATS:
+            raise MeshError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
+                            f"use one of {', '.join(TESSELLATION_FORMATS)}")
+        self._core.save_tessellation(os.fspath(path), samples)
+
+    def __repr__(self) -> str:
+        return f"Surface(scheme={self.scheme!r}, patches={self.patch_count})"
+
+
+def build(mesh: Mesh, scheme: str = "acc3", *, prepare: bool = True, boundary: str = "edge-only") -> Surface:
+    """Builds the Bézier surface of `mesh`.
+
+    scheme: "acc3" (Loop & Schaefer's bicubic patches). prepare: refine the mesh first when
+    the scheme needs it (ACC3: a polygon mesh becomes all quads after one Catmull–Clark step);
+    with prepare=False such a mesh raises `MeshError` naming the offending faces.
+    boundary: corner rule of those steps ("edge-only" or "edge-and-corner").
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
+    return Surface(_core.build_surface(mesh._core, scheme, prepare, boundary))
