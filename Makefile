@@ -34,6 +34,7 @@ test-python: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_mesh.py
+	$(BIN)/python bench/bench_surface.py
 
 clean:
 	rm -rf $(VENV) target

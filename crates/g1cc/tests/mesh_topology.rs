@@ -148,3 +148,14 @@ fn precondition_names_the_offending_faces() {
     assert_eq!(report.evs_with_irregular_ring.len(), 8);
     assert!(report.reasons()[0].contains("6 faces hold two or more extraordinary vertices"));
 }
+
+#[test]
+fn collapsed_torus_has_valence_six_and_three_evs() {
+    let mesh = Mesh::new(g1cc::mesh::primitives::torus_with_evs(20, 16, 3.0, 1.0, 4)).unwrap();
+    let s = statistics(&mesh);
+    assert_eq!(s.faces, 20 * 16 - 4);
+    assert_eq!(s.interior_ev_by_valence.get(&6), Some(&4));
+    assert_eq!(s.interior_ev_by_valence.get(&3), Some(&8));
+    assert_eq!(s.euler_characteristic, 0);
+    assert_eq!(s.prepare_steps, 1);
+}

@@ -297,3 +297,25 @@ fn curvature_of_a_paraboloid_patch() {
     assert!((t.gauss[4] - 1.0).abs() < 1e-13 && distance(t.normals[4], [0.0, 0.0, 1.0]) < 1e-15, "{:?}", t.normals[4]);
     assert_eq!(t.uv[5], [0.5, 1.0]);
 }
+
+#[test]
+fn grid_evaluation_equals_pointwise_evaluation() {
+    let surface = Surface::build(&prepared_spot_like(), BuildOptions::default()).unwrap();
+    let patches = surface.patches().elevated(5);
+    let (us, vs) = ([0.0, 0.3, 1.0], [0.1, 0.5, 0.7, 0.95]);
+    let bu: Vec<_> = us.iter().map(|&t| g1cc::patches::BernsteinBasis::new(5, t)).collect();
+    let bv: Vec<_> = vs.iter().map(|&t| g1cc::patches::BernsteinBasis::new(5, t)).collect();
+    let mut grid = vec![PointDerivatives::default(); 12];
+    for p in [0, 5, 11] {
+        patches.evaluate_grid_with(p, &bu, &bv, 2, &mut grid);
+        for (a, &u) in us.iter().enumerate() {
+            for (b, &v) in vs.iter().enumerate() {
+                let single = patches.evaluate(p, u, v, 2);
+                let g = grid[a * 4 + b];
+                for (x, y) in [(g.p, single.p), (g.pu, single.pu), (g.pv, single.pv), (g.puu, single.puu), (g.puv, single.puv), (g.pvv, single.pvv)] {
+                    assert!(distance(x, y) < 1e-13);
+                }
+            }
+        }
+    }
+}

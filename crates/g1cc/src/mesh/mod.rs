@@ -62,6 +62,24 @@ impl Mesh {
         Ok(Self { polygons, half_edges: self.half_edges.clone() })
     }
 
+    /// Moves the vertices in place (same count, all finite); the topology stays.
+    pub fn set_positions(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
+        if positions.len() != self.vertex_count() {
+            return Err(MeshError::Invalid(format!(
+                "expected {} vertex positions, got {}",
+                self.vertex_count(),
+                positions.len()
+            )));
+        }
+        if let Some((vertex, value)) =
+            positions.iter().enumerate().find_map(|(v, p)| p.iter().find(|x| !x.is_finite()).map(|&x| (v, x)))
+        {
+            return Err(MeshError::NonFiniteVertex { vertex, value });
+        }
+        self.polygons.positions = positions;
+        Ok(())
+    }
+
     /// A mesh whose twins are already known, as Catmull–Clark refinement knows them: skips the
     /// checks, which hold by construction.
     pub(crate) fn from_known_twins(polygons: PolygonMesh, twin: Vec<u32>) -> Self {

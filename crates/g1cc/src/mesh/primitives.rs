@@ -49,3 +49,49 @@ pub fn grid(m: usize, n: usize) -> PolygonMesh {
         .collect();
     PolygonMesh::from_faces(positions, &faces)
 }
+
+/// The `m × n` torus of [`torus`] with `collapses` quads removed by merging two opposite
+/// corners, spread over the grid: each makes one vertex of valence 6 beside two of valence 3,
+/// an all-quad mesh with extraordinary vertices (not isolated: `prepare` separates them).
+pub fn torus_with_evs(m: usize, n: usize, major: f64, minor: f64, collapses: usize) -> PolygonMesh {
+    let base = torus(m, n, major, minor);
+    let side = (collapses as f64).sqrt().ceil().max(1.0) as usize;
+    let mut chosen = Vec::new();
+    'outer: for a in 0..side {
+        for b in 0..side {
+            if chosen.len() == collapses {
+                break 'outer;
+            }
+            let (i, j) = ((2 * a + 1) * m / (2 * side), (2 * b + 1) * n / (2 * side));
+            chosen.push(i * n + j);
+        }
+    }
+    // Merge corner 2 of each chosen face into its corner 0, then drop the face.
+    let mut merged: Vec<u32> = (0..base.vertex_count() as u32).collect();
+    for &f in &chosen {
+        let face = base.face(f);
+        merged[face[2] as usize] = face[0];
+    }
+    let mut removed = vec![false; base.face_count()];
+    for &f in &chosen {
+        removed[f] = true;
+    }
+    let mut keep = vec![false; base.vertex_count()];
+    let faces: Vec<Vec<u32>> = (0..base.face_count())
+        .filter(|&f| !removed[f])
+        .map(|f| base.face(f).iter().map(|&v| merged[v as usize]).collect())
+        .collect();
+    for &v in faces.iter().flatten() {
+        keep[v as usize] = true;
+    }
+    let mut new_index = vec![u32::MAX; base.vertex_count()];
+    let mut positions = Vec::new();
+    for (v, &k) in keep.iter().enumerate() {
+        if k {
+            new_index[v] = positions.len() as u32;
+            positions.push(base.positions[v]);
+        }
+    }
+    let faces: Vec<Vec<u32>> = faces.into_iter().map(|f| f.into_iter().map(|v| new_index[v as usize]).collect()).collect();
+    PolygonMesh::from_faces(positions, &faces)
+}

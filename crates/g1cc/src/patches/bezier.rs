@@ -87,6 +87,10 @@ impl BezierPatches {
     pub fn points(&self) -> &[[f64; 3]] {
         &self.points
     }
+    /// The control points, to overwrite in place (same degrees).
+    pub fn points_mut(&mut self) -> &mut [[f64; 3]] {
+        &mut self.points
+    }
     pub fn offsets(&self) -> &[u32] {
         &self.offsets
     }
@@ -137,6 +141,64 @@ impl BezierPatches {
     pub fn evaluate(&self, patch: usize, u: f64, v: f64, order: usize) -> PointDerivatives {
         let d = self.degree(patch);
         self.evaluate_with(patch, &BernsteinBasis::new(d, u), &BernsteinBasis::new(d, v), order)
+    }
+
+    /// Evaluation of `patch` on the tensor grid of parameters whose bases are `bu` × `bv`, into
+    /// `out[a · bv.len() + b]`: each net row is contracted with the v bases once, so a grid
+    /// costs about (d + 1) multiply-adds per point and output.
+    pub fn evaluate_grid_with(
+        &self,
+        patch: usize,
+        bu: &[BernsteinBasis],
+        bv: &[BernsteinBasis],
+        order: usize,
+        out: &mut [PointDerivatives],
+    ) {
+        let d = self.degree(patch);
+        let net = self.net(patch);
+        let (nu, nv) = (bu.len(), bv.len());
+        assert_eq!(out.len(), nu * nv);
+        // rows[i][b] = (Σ_j B_j(v_b) b_ij, its first and second v derivatives).
+        let mut rows = vec![[[0.0; 3]; 3]; (d + 1) * nv];
+        for i in 0..=d {
+            let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
+            for (b, basis) in bv.iter().enumerate() {
+                let q = &mut rows[i * nv + b];
+                for (j, point) in row.iter().enumerate() {
+                    for c in 0..3 {
+                        q[0][c] += basis.value[j] * point[c];
+                        if order >= 1 {
+                            q[1][c] += basis.first[j] * point[c];
+                        }
+                        if order >= 2 {
+                            q[2][c] += basis.second[j] * point[c];
+                        }
+                    }
+                }
+            }
+        }
+        for (a, basis) in bu.iter().enumerate() {
+            for b in 0..nv {
+                let mut result = PointDerivatives::default();
+                for i in 0..=d {
+                    let q = &rows[i * nv + b];
+                    let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
+                    for c in 0..3 {
+                        result.p[c] += value * q[0][c];
+                        if order >= 1 {
+                            result.pu[c] += first * q[0][c];
+                            result.pv[c] += value * q[1][c];
+                        }
+                        if order >= 2 {
+                            result.puu[c] += second * q[0][c];
+                            result.puv[c] += first * q[1][c];
+                            result.pvv[c] += value * q[2][c];
+                        }
+                    }
+                }
+                out[a * nv + b] = result;
+            }
+        }
     }
 
     /// Evaluation at many (patch, u, v) at once, in parallel.

@@ -69,8 +69,10 @@ impl Surface {
     /// New control points for moved vertices: `positions` are those of the cage (refined again
     /// through the preparation steps) or, when the counts differ, of the prepared mesh.
     pub fn update(&mut self, positions: &[[f64; 3]]) -> MeshResult<()> {
-        if let Some(bad) = positions.iter().flatten().find(|x| !x.is_finite()) {
-            return Err(MeshError::Invalid(format!("vertex positions must be finite, found {bad}")));
+        if let Some((vertex, value)) =
+            positions.iter().enumerate().find_map(|(v, p)| p.iter().find(|x| !x.is_finite()).map(|&x| (v, x)))
+        {
+            return Err(MeshError::NonFiniteVertex { vertex, value });
         }
         let prepared = if positions.len() == self.cage.vertex_count() {
             let mut current = positions.to_vec();
@@ -92,9 +94,8 @@ impl Surface {
                 positions.len()
             )));
         };
-        self.patches = BezierPatches::new(self.operator.degrees(), self.operator.apply(&prepared));
-        self.mesh = self.mesh.with_positions(prepared)?;
-        Ok(())
+        self.operator.apply_into(&prepared, self.patches.points_mut());
+        self.mesh.set_positions(prepared)
     }
 
     pub fn mesh(&self) -> &Mesh {

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::bezier::{BernsteinBasis, BezierPatches};
+use super::bezier::{BernsteinBasis, BezierPatches, PointDerivatives};
 use super::differential::{curvature, unit_normal};
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -19,7 +19,8 @@ pub struct Tessellation {
 }
 
 /// Sample `u = a/(k−1)`, `v = b/(k−1)` for a, b in 0..k on every patch (k ≥ 2); vertex
-/// `p k² + a k + b` is patch p's sample (a, b).
+/// `p k² + a k + b` is patch p's sample (a, b). Patches are evaluated in parallel straight into
+/// the output arrays.
 pub fn tessellate(patches: &BezierPatches, k: usize) -> Tessellation {
     assert!(k >= 2, "a tessellation needs at least 2 samples per side");
     let parameters: Vec<f64> = (0..k).map(|a| a as f64 / (k - 1) as f64).collect();
@@ -27,49 +28,52 @@ pub fn tessellate(patches: &BezierPatches, k: usize) -> Tessellation {
     for &d in patches.degrees() {
         bases[d as usize].get_or_insert_with(|| parameters.iter().map(|&t| BernsteinBasis::new(d as usize, t)).collect());
     }
-    let per_patch: Vec<_> = (0..patches.patch_count())
-        .into_par_iter()
-        .with_min_len(64)
-        .map(|p| {
-            let basis = bases[patches.degree(p)].as_ref().unwrap();
-            let mut samples = Vec::with_capacity(k * k);
-            for a in 0..k {
-                for b in 0..k {
-                    let d = patches.evaluate_with(p, &basis[a], &basis[b], 2);
-                    let c = curvature(&d);
-                    samples.push((d.p, unit_normal(&d), c.gauss, c.mean));
-                }
-            }
-            samples
-        })
-        .collect();
-    let count = patches.patch_count() * k * k;
+    let (count, per_patch) = (patches.patch_count() * k * k, k * k);
+    let cells = 2 * (k - 1) * (k - 1);
     let mut out = Tessellation {
-        positions: Vec::with_capacity(count),
-        normals: Vec::with_capacity(count),
-        gauss: Vec::with_capacity(count),
-        mean: Vec::with_capacity(count),
-        patch_ids: Vec::with_capacity(count),
-        uv: Vec::with_capacity(count),
-        triangles: Vec::with_capacity(2 * patches.patch_count() * (k - 1) * (k - 1)),
+        positions: vec![[0.0; 3]; count],
+        normals: vec![[0.0; 3]; count],
+        gauss: vec![0.0; count],
+        mean: vec![0.0; count],
+        patch_ids: vec![0; count],
+        uv: vec![[0.0; 2]; count],
+        triangles: vec![[0; 3]; cells * patches.patch_count()],
     };
-    for (p, samples) in per_patch.into_iter().enumerate() {
-        let base = (p * k * k) as u32;
-        for (s, (position, normal, gauss, mean)) in samples.into_iter().enumerate() {
-            out.positions.push(position);
-            out.normals.push(normal);
-            out.gauss.push(gauss);
-            out.mean.push(mean);
-            out.patch_ids.push(p as u32);
-            out.uv.push([parameters[s / k], parameters[s % k]]);
-        }
-        for a in 0..k - 1 {
-            for b in 0..k - 1 {
+    out.positions
+        .par_chunks_mut(per_patch)
+        .zip(out.normals.par_chunks_mut(per_patch))
+        .zip(out.gauss.par_chunks_mut(per_patch))
+        .zip(out.mean.par_chunks_mut(per_patch))
+        .zip(out.patch_ids.par_chunks_mut(per_patch))
+        .zip(out.uv.par_chunks_mut(per_patch))
+        .zip(out.triangles.par_chunks_mut(cells))
+        .enumerate()
+        .with_min_len(64)
+        .for_each_init(
+            || vec![PointDerivatives::default(); per_patch],
+            |grid, (p, ((((((positions, normals), gauss), mean), ids), uv), triangles))| {
+                let basis = bases[patches.degree(p)].as_ref().unwrap();
+                patches.evaluate_grid_with(p, basis, basis, 2, grid);
+                for (s, d) in grid.iter().enumerate() {
+                    let c = curvature(d);
+                    positions[s] = d.p;
+                    normals[s] = unit_normal(d);
+                    gauss[s] = c.gauss;
+                    mean[s] = c.mean;
+                    ids[s] = p as u32;
+                    uv[s] = [parameters[s / k], parameters[s % k]];
+                }
+                let base = (p * per_patch) as u32;
                 let at = |a: usize, b: usize| base + (a * k + b) as u32;
-                out.triangles.push([at(a, b), at(a + 1, b), at(a + 1, b + 1)]);
-                out.triangles.push([at(a, b), at(a + 1, b + 1), at(a, b + 1)]);
-            }
-        }
-    }
+                let mut t = 0;
+                for a in 0..k - 1 {
+                    for b in 0..k - 1 {
+                        triangles[t] = [at(a, b), at(a + 1, b), at(a + 1, b + 1)];
+                        triangles[t + 1] = [at(a, b), at(a + 1, b + 1), at(a, b + 1)];
+                        t += 2;
+                    }
+                }
+            },
+        );
     out
 }

@@ -95,16 +95,26 @@ impl SmoothingOperator {
 
     /// Control points `S · positions`, patch after patch (in parallel over patches).
     pub fn apply(&self, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        assert_eq!(positions.len(), self.vertex_count, "one position per mesh vertex");
         let mut points = vec![[0.0; 3]; self.control_point_count()];
+        self.apply_into(positions, &mut points);
+        points
+    }
+
+    /// `S · positions` written over `points` (one per control point): re-evaluation after the
+    /// vertices move reuses the memory of the previous control points, which at these sizes
+    /// costs less than fresh pages.
+    pub fn apply_into(&self, positions: &[[f64; 3]], points: &mut [[f64; 3]]) {
+        assert_eq!(positions.len(), self.vertex_count, "one position per mesh vertex");
+        assert_eq!(points.len(), self.control_point_count(), "one output per control point");
         let mut slices: Vec<&mut [[f64; 3]]> = Vec::with_capacity(self.patch_count());
-        let mut rest = points.as_mut_slice();
+        let mut rest = points;
         for p in 0..self.patch_count() {
             let (head, tail) = rest.split_at_mut((self.control_offsets[p + 1] - self.control_offsets[p]) as usize);
             slices.push(head);
             rest = tail;
         }
         slices.into_par_iter().enumerate().with_min_len(256).for_each(|(p, net)| {
+            net.fill([0.0; 3]);
             let stencil = self.stencil(p);
             for &(row, slot, w) in &self.mask(p).entries {
                 let q = positions[stencil[slot as usize] as usize];
@@ -114,7 +124,6 @@ impl SmoothingOperator {
                 target[2] += w * q[2];
             }
         });
-        points
     }
 
     /// S as compressed sparse rows `(indptr, indices, data)`, rows = control points, columns =
