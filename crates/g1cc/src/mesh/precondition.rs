@@ -1,5 +1,7 @@
 //! The precondition of the paper (Section 3): all faces are quads, no face holds more than one
-//! extraordinary vertex, and every extraordinary vertex's first ring is regular.
+//! extraordinary vertex, and every extraordinary vertex's first ring is regular: no other EV
+//! among the vertices of its faces and, for an interior EV, none of them on the boundary (the
+//! 2N+8 stencil needs the full 3×3 neighbourhoods of its regular corners).
 
 use serde::Serialize;
 
@@ -10,7 +12,8 @@ use super::Mesh;
 pub struct PreconditionReport {
     pub non_quad_faces: Vec<u32>,
     pub faces_with_several_evs: Vec<u32>,
-    /// EVs with another EV among the vertices of their faces.
+    /// EVs with another EV among the vertices of their faces, or interior EVs with a boundary
+    /// vertex among them.
     pub evs_with_irregular_ring: Vec<u32>,
 }
 
@@ -39,7 +42,7 @@ impl PreconditionReport {
         }
         if !self.evs_with_irregular_ring.is_empty() {
             reasons.push(format!(
-                "{} extraordinary vertices have another one in their first ring: {}",
+                "{} extraordinary vertices have another one, or the boundary, in their first ring: {}",
                 self.evs_with_irregular_ring.len(),
                 listed(&self.evs_with_irregular_ring)
             ));
@@ -61,10 +64,14 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
         }
     }
     for v in 0..mesh.vertex_count() as u32 {
+        let interior = !topology.is_boundary_vertex(v);
         if extraordinary[v as usize]
-            && topology
-                .outgoing(v)
-                .any(|h| topology.face_vertices(topology.face(h)).iter().any(|&w| w != v && extraordinary[w as usize]))
+            && topology.outgoing(v).any(|h| {
+                topology
+                    .face_vertices(topology.face(h))
+                    .iter()
+                    .any(|&w| w != v && (extraordinary[w as usize] || (interior && topology.is_boundary_vertex(w))))
+            })
         {
             report.evs_with_irregular_ring.push(v);
         }
@@ -74,8 +81,9 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
 
 /// How many Catmull–Clark steps `subdivision::prepare` will take, predicted from the topology
 /// alone: after one step every face is a quad and the extraordinary vertices are the old
-/// vertices (valences unchanged) and the centres of old non-quad faces; a child face holds one
-/// of each exactly when a non-quad face had an extraordinary vertex, which a second step fixes.
+/// vertices (valences unchanged) and the centres of old non-quad faces, the first ring of an
+/// interior EV is interior; a child face holds an old EV and a centre exactly when a non-quad
+/// face had an extraordinary vertex, which a second step fixes.
 pub fn prepare_steps_needed(mesh: &Mesh, report: &PreconditionReport) -> usize {
     if report.holds() {
         return 0;

@@ -6,29 +6,34 @@ use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
 use crate::mesh::precondition::PreconditionReport;
 use crate::mesh::{Mesh, MeshError, MeshResult};
-use crate::stencils::{assemble_acc3, SmoothingOperator};
-use crate::subdivision::{refine, refine_positions, BoundaryInterpolation, PrepareReport};
+use crate::schemes::g1::Strategy;
+use crate::stencils::{assemble_acc3, assemble_g1, SmoothingOperator};
+use crate::subdivision::{prepare, refine, refine_positions, BoundaryInterpolation, PrepareReport};
 
 /// Which approximation of the Catmull–Clark limit to build.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Scheme {
     /// Loop & Schaefer's bicubic patches (C0 at extraordinary vertices).
     Acc3,
+    /// The paper's surface: G1 biquintic patches around EVs, ACC3 elsewhere.
+    G1(Strategy),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
     pub scheme: Scheme,
-    /// Refine the mesh until the scheme can use it (for ACC3: one step makes a polygon mesh all
-    /// quads); otherwise such a mesh is an error naming the offending faces.
+    /// Refine the mesh until the scheme can use it (ACC3: one step makes a polygon mesh all
+    /// quads; G1: `subdivision::prepare`); otherwise such a mesh is an error naming the faces.
     pub prepare: bool,
     /// Corner rule of the Catmull–Clark steps of preparation.
     pub boundary: BoundaryInterpolation,
+    /// G1 only: elevate the ACC3 patches so that every patch has degree 5.
+    pub uniform_quintic: bool,
 }
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly }
+        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly, uniform_quintic: false }
     }
 }
 
@@ -49,7 +54,9 @@ impl Surface {
     pub fn build(cage: &Mesh, options: BuildOptions) -> MeshResult<Self> {
         let mut mesh = cage.clone();
         let mut preparation = PrepareReport::default();
-        if !mesh.is_all_quads() && options.prepare {
+        if matches!(options.scheme, Scheme::G1(_)) && options.prepare {
+            (mesh, preparation) = prepare(cage, options.boundary)?;
+        } else if !mesh.is_all_quads() && options.prepare {
             let report = PreconditionReport {
                 non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
                 ..Default::default()
@@ -60,6 +67,7 @@ impl Surface {
         }
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
+            Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic)?,
         };
         let patches = BezierPatches::new(operator.degrees(), operator.apply(mesh.positions()));
         let adjacency = PatchAdjacency::of_quad_mesh(&mesh);

@@ -2,7 +2,9 @@
 //! from a mesh and a scheme, and its application.
 
 pub mod acc3_assembly;
+pub mod g1_assembly;
 pub mod operator;
 
 pub use acc3_assembly::assemble_acc3;
+pub use g1_assembly::assemble_g1;
 pub use operator::{PatchMask, SmoothingOperator};

@@ -1,0 +1,87 @@
+//! Assembly of the G1 smoothing operator (the paper's surface): a biquintic patch from the G1
+//! masks on every face with an extraordinary vertex, over that face's 2N+8 stencil; ACC3 on
+//! every other face (bicubic, or elevated to degree 5 on request). The mesh must meet the
+//! paper's precondition (`mesh::precondition`).
+
+use std::collections::HashMap;
+
+use super::acc3_assembly::acc3_patch_mask;
+use super::operator::{PatchMask, SmoothingOperator};
+use crate::mesh::precondition;
+use crate::mesh::rings::{append_ring_stencil, ev_patch_stencil, RingPosition};
+use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::schemes::acc5::elevate_masks;
+use crate::schemes::frames::corner_to_patch;
+use crate::schemes::g1::{g1_stencil_masks, Strategy};
+
+/// The 36-point mask of the EV patch whose EV is face corner `corner`: the patch-1 masks, given
+/// in the EV's frame, placed in the face's frame.
+fn ev_patch_mask(valence: usize, corner: usize, strategy: Strategy) -> PatchMask {
+    let masks = g1_stencil_masks(valence, strategy);
+    let mut rows = vec![Vec::new(); 36];
+    for (a, row) in masks.iter().enumerate() {
+        for (b, mask) in row.iter().enumerate() {
+            let (i, j) = corner_to_patch(corner, a, b, 5);
+            rows[6 * i + j] = mask.clone();
+        }
+    }
+    PatchMask::from_dense(5, &rows)
+}
+
+/// A bicubic patch mask raised to degree 5.
+fn elevated(mask: &PatchMask) -> PatchMask {
+    let width = mask.entries.iter().map(|e| e.1 as usize + 1).max().unwrap_or(0);
+    let mut cubic = vec![vec![vec![0.0; width]; 4]; 4];
+    for &(r, slot, w) in &mask.entries {
+        cubic[r as usize / 4][r as usize % 4][slot as usize] += w;
+    }
+    let quintic = elevate_masks(&cubic);
+    PatchMask::from_dense(5, &quintic.into_iter().flatten().collect::<Vec<_>>())
+}
+
+/// The G1 operator; `uniform_quintic` elevates the ACC3 patches so every patch has degree 5.
+pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> MeshResult<SmoothingOperator> {
+    let report = precondition::check(mesh);
+    if !report.holds() {
+        return Err(MeshError::Invalid(format!(
+            "the G1 scheme needs the paper's precondition (prepare the mesh first): {}",
+            report.reasons().join("; ")
+        )));
+    }
+    let topology = mesh.topology();
+    let extraordinary = mesh.extraordinary_flags();
+    let mut operator = SmoothingOperator::new(mesh.vertex_count());
+    let mut acc3_masks: HashMap<[RingPosition; 4], u32> = HashMap::new();
+    let mut ev_masks: HashMap<(usize, usize), u32> = HashMap::new();
+    let mut stencil = Vec::with_capacity(64);
+    for f in 0..mesh.face_count() as u32 {
+        let corners = topology.face_halfedges(f);
+        let ev_corner = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]);
+        if let Some(c) = ev_corner {
+            let h = corners.start + c as u32;
+            let v = topology.origin(h);
+            if topology.is_boundary_vertex(v) {
+                return Err(MeshError::Invalid(format!(
+                    "vertex {v} is an extraordinary vertex on the boundary ({} faces): G1 patches around boundary EVs are not built yet",
+                    topology.face_valence(v)
+                )));
+            }
+            let valence = topology.face_valence(v);
+            let stencil = ev_patch_stencil(topology, h)?;
+            let mask = *ev_masks.entry((valence, c)).or_insert_with(|| operator.add_mask(ev_patch_mask(valence, c, strategy)));
+            operator.push_patch(&stencil, mask);
+            continue;
+        }
+        stencil.clear();
+        let mut positions = [RingPosition::Interior { faces: 0 }; 4];
+        for (c, h) in corners.enumerate() {
+            positions[c] = append_ring_stencil(topology, h, &mut stencil)?;
+        }
+        let mask = *acc3_masks.entry(positions).or_insert_with(|| {
+            let cubic = acc3_patch_mask(&positions);
+            operator.add_mask(if uniform_quintic { elevated(&cubic) } else { cubic })
+        });
+        operator.push_patch(&stencil, mask);
+    }
+    Ok(operator)
+}

@@ -1,0 +1,116 @@
+//! The G1 surface on meshes: C0 and G1 to round-off across every edge, the EV corner on the
+//! limit surface, ACC3 away from EV faces, update, and the precondition error.
+
+use g1cc::mesh::primitives::{cube, torus_with_evs};
+use g1cc::mesh::{Mesh, PolygonMesh, NONE};
+use g1cc::patches::adjacency::side_point;
+use g1cc::patches::differential::unit_normal;
+use g1cc::patches::{BuildOptions, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
+use g1cc::subdivision::{limit_points, BoundaryInterpolation};
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn jittered(mut polygons: PolygonMesh, amount: f64) -> PolygonMesh {
+    for (k, p) in polygons.positions.iter_mut().enumerate() {
+        for (c, x) in p.iter_mut().enumerate() {
+            *x += amount * ((k * 3 + c) as f64 * 1.618).sin();
+        }
+    }
+    polygons
+}
+
+fn g1(strategy: Strategy) -> BuildOptions {
+    BuildOptions { scheme: Scheme::G1(strategy), ..Default::default() }
+}
+
+/// Largest C0 gap and normal angle across all shared edges.
+fn continuity(surface: &Surface, samples: usize) -> (f64, f64) {
+    let (patches, adjacency) = (surface.patches(), surface.adjacency());
+    let (mut gap, mut angle) = (0.0f64, 0.0f64);
+    for p in 0..patches.patch_count() {
+        for s in 0..4 {
+            let q = adjacency.neighbor[p][s];
+            if q == NONE {
+                continue;
+            }
+            let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
+            for k in 0..samples {
+                let t = k as f64 / (samples - 1) as f64;
+                let (u, v) = side_point(s, t);
+                let (qu, qv) = side_point(qs, if reversed { 1.0 - t } else { t });
+                let (a, b) = (patches.evaluate(p, u, v, 1), patches.evaluate(q as usize, qu, qv, 1));
+                gap = gap.max(distance(a.p, b.p));
+                let (na, nb) = (unit_normal(&a), unit_normal(&b));
+                angle = angle.max(2.0 * (0.5 * distance(na, nb)).asin());
+            }
+        }
+    }
+    (gap, angle)
+}
+
+fn meshes() -> Vec<Mesh> {
+    vec![Mesh::new(jittered(cube(), 0.2)).unwrap(), Mesh::new(jittered(torus_with_evs(12, 10, 3.0, 1.0, 4), 0.05)).unwrap()]
+}
+
+#[test]
+fn g1_surface_is_g1_across_every_edge_for_every_strategy() {
+    for mesh in meshes() {
+        for strategy in [Strategy::CS_S, Strategy::CS_AS, Strategy::NCS_S, Strategy::NCS_AS] {
+            let surface = Surface::build(&mesh, g1(strategy)).unwrap();
+            let (gap, angle) = continuity(&surface, 17);
+            assert!(gap < 1e-13 && angle < 1e-10, "{strategy:?}: gap {gap}, angle {angle}");
+        }
+        let acc3 = Surface::build(&mesh, BuildOptions { prepare: true, ..Default::default() }).unwrap();
+        assert!(continuity(&acc3, 17).1 > 1e-3, "ACC3 of the same mesh is not G1");
+    }
+}
+
+#[test]
+fn ev_corners_are_limit_points_and_other_faces_are_acc3() {
+    for mesh in meshes() {
+        let surface = Surface::build(&mesh, g1(Strategy::CS_S)).unwrap();
+        let prepared = surface.mesh();
+        let limit = limit_points(prepared, BoundaryInterpolation::EdgeOnly).unwrap();
+        let acc3 = Surface::build(prepared, BuildOptions::default()).unwrap();
+        let extraordinary = prepared.extraordinary_flags();
+        for f in 0..prepared.face_count() {
+            let face = prepared.polygons().face(f);
+            match face.iter().position(|&v| extraordinary[v as usize]) {
+                Some(c) => {
+                    assert_eq!(surface.patches().degree(f), 5);
+                    let corner = [0, 30, 35, 5][c];
+                    assert!(distance(surface.patches().net(f)[corner], limit[face[c] as usize]) < 1e-14);
+                }
+                None => assert_eq!(surface.patches().net(f), acc3.patches().net(f), "face {f}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn uniform_quintic_changes_no_point_of_the_surface() {
+    let mesh = &meshes()[0];
+    let mixed = Surface::build(mesh, g1(Strategy::CS_S)).unwrap();
+    let uniform = Surface::build(mesh, BuildOptions { uniform_quintic: true, ..g1(Strategy::CS_S) }).unwrap();
+    assert!(uniform.patches().degrees().iter().all(|&d| d == 5));
+    for p in 0..mixed.patches().patch_count() {
+        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.3)] {
+            assert!(distance(mixed.patches().evaluate(p, u, v, 0).p, uniform.patches().evaluate(p, u, v, 0).p) < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn update_equals_a_fresh_build_and_unprepared_meshes_are_refused() {
+    let mesh = &meshes()[1];
+    let mut surface = Surface::build(mesh, g1(Strategy::NCS_S)).unwrap();
+    let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] + 0.01 * p[1], p[1], p[2] * 0.9]).collect();
+    surface.update(&moved).unwrap();
+    let fresh = Surface::build(&mesh.with_positions(moved).unwrap(), g1(Strategy::NCS_S)).unwrap();
+    assert_eq!(surface.patches(), fresh.patches());
+    let error = Surface::build(mesh, BuildOptions { prepare: false, ..g1(Strategy::CS_S) }).unwrap_err();
+    assert!(error.to_string().contains("faces hold two or more extraordinary vertices"), "{error}");
+}
