@@ -35,3 +35,55 @@ def torus_arrays(m: int, n: int, major: float = 3.0, minor: float = 1.0, seed: i
     index = lambda a, b: (a % m) * n + (b % n)  # noqa: E731
     faces = np.stack([index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)], axis=-1).reshape(-1, 4)
     return vertices, faces
+
+
+def side_uv(side, t):
+    """(u, v) on patch side 0 (v=0), 1 (u=1), 2 (v=1), 3 (u=0) at side parameter t."""
+    side, t = np.asarray(side), np.asarray(t)
+    u = np.where(side == 1, 1.0, np.where(side == 3, 0.0, t))
+    v = np.where(side == 0, 0.0, np.where(side == 2, 1.0, t))
+    return u, v
+
+
+def edge_continuity(surface, select=None, samples=9):
+    """Independent check of continuity across shared patch sides (picked by select(patch,
+    side)): the largest C0 gap, C1 mismatch (inward cross derivatives opposite, along-edge
+    derivatives equal) and angle between unit normals, from `evaluate` and `adjacency`."""
+    adjacency = surface.adjacency
+    patch, side = np.nonzero(adjacency["neighbor"] >= 0)
+    if select is not None:
+        keep = np.array([select(p, s) for p, s in zip(patch, side)], dtype=bool)
+        patch, side = patch[keep], side[keep]
+    other, other_side = adjacency["neighbor"][patch, side], adjacency["neighbor_side"][patch, side]
+    flip = np.repeat(adjacency["reversed"][patch, side], samples)
+    t = np.tile(np.linspace(0, 1, samples), patch.size)
+    P, S, Q, QS = (np.repeat(x, samples) for x in (patch, side, other, other_side))
+    TQ = np.where(flip, 1 - t, t)
+    a = surface.evaluate(P, *side_uv(S, t), derivatives=1)
+    b = surface.evaluate(Q, *side_uv(QS, TQ), derivatives=1)
+
+    def cross_along(d, s):
+        horizontal = ((s == 0) | (s == 2))[:, None]
+        sign = np.where((s == 0) | (s == 3), 1.0, -1.0)[:, None]
+        return np.where(horizontal, d["Pv"], d["Pu"]) * sign, np.where(horizontal, d["Pu"], d["Pv"])
+
+    (ca, aa), (cb, ab) = cross_along(a, S), cross_along(b, QS)
+    ab = np.where(flip[:, None], -ab, ab)
+    na, nb = np.cross(a["Pu"], a["Pv"]), np.cross(b["Pu"], b["Pv"])
+    na /= np.linalg.norm(na, axis=1, keepdims=True)
+    nb /= np.linalg.norm(nb, axis=1, keepdims=True)
+    return {
+        "gap": np.linalg.norm(a["P"] - b["P"], axis=1).max(initial=0.0),
+        "c1": max(np.linalg.norm(ca + cb, axis=1).max(initial=0.0), np.linalg.norm(aa - ab, axis=1).max(initial=0.0)),
+        "angle": (2 * np.arcsin(np.clip(np.linalg.norm(na - nb, axis=1) / 2, 0, 1))).max(initial=0.0),
+    }
+
+
+def extraordinary_flags(mesh):
+    """Per vertex: interior with valence != 4, or on the boundary with 3+ faces."""
+    flags = np.zeros(mesh.vertex_count, dtype=bool)
+    for v in range(mesh.vertex_count):
+        ring = mesh.one_ring(v)
+        faces = len(ring["faces"])
+        flags[v] = faces >= 3 if ring["is_boundary"] else faces != 4
+    return flags

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA, torus_arrays
+from conftest import DATA, edge_continuity, extraordinary_flags, torus_arrays
 
 RNG = np.random.default_rng(7)
 
@@ -81,59 +81,20 @@ def test_affine_maps_commute_with_building():
     np.testing.assert_allclose(affine(a), b, atol=1e-12 * np.abs(b).max())
 
 
-def edge_samples(surface, select, samples=7):
-    """Per shared edge (selected by select(patch, side)): C0 gap, C1 mismatch, normal angle."""
-    adjacency = surface.adjacency
-    patch, side = np.nonzero(adjacency["neighbor"] >= 0)
-    keep = np.array([select(p, s) for p, s in zip(patch, side)], dtype=bool)
-    patch, side = patch[keep], side[keep]
-    other, other_side = adjacency["neighbor"][patch, side], adjacency["neighbor_side"][patch, side]
-    reversed_ = adjacency["reversed"][patch, side]
-    t = np.linspace(0, 1, samples)
-    P, S, T = np.repeat(patch, samples), np.repeat(side, samples), np.tile(t, patch.size)
-    Q, QS = np.repeat(other, samples), np.repeat(other_side, samples)
-    TQ = np.where(np.repeat(reversed_, samples), 1 - T, T)
-
-    def side_uv(s, t):
-        return np.where(s == 1, 1.0, np.where(s == 3, 0.0, t)), np.where(s == 0, 0.0, np.where(s == 2, 1.0, t))
-
-    a = surface.evaluate(P, *side_uv(S, T), derivatives=1)
-    b = surface.evaluate(Q, *side_uv(QS, TQ), derivatives=1)
-
-    def cross_along(d, s):
-        sign = np.where((s == 0) | (s == 3), 1.0, -1.0)[:, None]
-        cross = np.where(((s == 0) | (s == 2))[:, None], d["Pv"], d["Pu"]) * sign
-        along = np.where(((s == 0) | (s == 2))[:, None], d["Pu"], d["Pv"])
-        return cross, along
-
-    ca, aa = cross_along(a, S)
-    cb, ab = cross_along(b, QS)
-    ab = np.where(np.repeat(reversed_, samples)[:, None], -ab, ab)
-    na, nb = surface.normals(P, *side_uv(S, T)), surface.normals(Q, *side_uv(QS, TQ))
-    gap = np.linalg.norm(a["P"] - b["P"], axis=1).max()
-    c1 = max(np.linalg.norm(ca + cb, axis=1).max(), np.linalg.norm(aa - ab, axis=1).max())
-    angle = np.arccos(np.clip(np.sum(na * nb, axis=1), -1, 1)).max()
-    return gap, c1, angle
-
-
 def test_c1_on_regular_edges_and_a_normal_jump_at_evs():
     mesh = g1cc.read_mesh(g1cc.default_mesh_path()).prepare()
     surface = g1cc.build(mesh)
-    info_ev = np.zeros(mesh.vertex_count, dtype=bool)
-    faces = mesh.faces
-    for v in range(mesh.vertex_count):
-        ring = mesh.one_ring(v)
-        info_ev[v] = not ring["is_boundary"] and len(ring["faces"]) != 4
+    ev, faces = extraordinary_flags(mesh), mesh.faces
 
     def touches_ev(p, s):
-        return info_ev[faces[p][s]] or info_ev[faces[p][(s + 1) % 4]]
+        return ev[faces[p][s]] or ev[faces[p][(s + 1) % 4]]
 
     scale = np.ptp(mesh.vertices, axis=0).max()
-    gap, c1, _ = edge_samples(surface, lambda p, s: not touches_ev(p, s))
-    assert gap < 1e-13 * scale and c1 < 1e-12 * scale
-    gap, _, angle = edge_samples(surface, touches_ev)
-    assert gap < 1e-13 * scale
-    assert angle > 1e-3  # ACC3 is only C0 there: the defect the G1 scheme removes
+    regular = edge_continuity(surface, lambda p, s: not touches_ev(p, s))
+    assert regular["gap"] < 1e-13 * scale and regular["c1"] < 1e-12 * scale
+    at_evs = edge_continuity(surface, touches_ev)
+    assert at_evs["gap"] < 1e-13 * scale
+    assert at_evs["angle"] > 1e-3  # ACC3 is only C0 there: the defect the G1 scheme removes
 
 
 def test_derivatives_match_finite_differences():

@@ -10,7 +10,8 @@ from g1cc import errors
 from g1cc.errors import *  # noqa: F403 (the exception classes, listed in errors.__all__)
 from g1cc.mesh import Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
+from g1cc.schemes import masks
 from g1cc.surface import Surface, Tessellation, build
 
-__all__ = [*errors.__all__, "Mesh", "Surface", "Tessellation", "build", "default_mesh_path", "read_mesh"]
+__all__ = [*errors.__all__, "Mesh", "Surface", "Tessellation", "build", "default_mesh_path", "masks", "read_mesh"]
 __version__ = "0.1.0"

@@ -17,6 +17,7 @@ from tqdm import tqdm
 from g1cc.errors import MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
+from g1cc.schemes import BASELINES, STRATEGIES, masks
 from g1cc.surface import SCHEMES, TESSELLATION_FORMATS, build
 
 EXAMPLES = """\
@@ -25,7 +26,8 @@ examples:
   g1cc info spot.obj --json                the same as JSON (keys of shared/meshes/manifest.json)
   g1cc subdivide spot.obj -n 2 -o spot2.obj  two Catmull-Clark steps
   g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
-  g1cc build spot.obj -o spot.ply --samples 12   ACC3 surface, tessellated with curvatures
+  g1cc build spot.obj --scheme g1 -o spot.ply   G1 surface (CS-S), tessellated with curvatures
+  g1cc masks --valence 6 --json            the paper's masks for patch 1 around a valence-6 EV
   g1cc demo                                run the demo on the bundled Spot mesh
 """
 
@@ -106,7 +108,8 @@ def command_prepare(args) -> None:
 
 def command_build(args) -> None:
     mesh = _read(args)
-    surface = build(mesh, args.scheme, prepare=not args.no_prepare, boundary=args.boundary)
+    surface = build(mesh, args.scheme, args.strategy, args.theta, prepare=not args.no_prepare,
+                    boundary=args.boundary, uniform_quintic=args.uniform_quintic)
     for output in args.output:
         if output.suffix.lower() not in TESSELLATION_FORMATS:
             raise MeshError(f"{output}: unknown output format; use one of {', '.join(TESSELLATION_FORMATS)}")
@@ -116,6 +119,7 @@ def command_build(args) -> None:
             surface.save(output, samples=args.samples)
             bar.update()
     summary = {"outputs": [str(o) for o in args.output], "scheme": surface.scheme,
+               "strategy": args.strategy if surface.scheme == "g1" else None,
                "patches": surface.patch_count, "preparation_steps": surface.preparation["steps"],
                "samples": args.samples}
     if args.json:
@@ -124,6 +128,20 @@ def command_build(args) -> None:
     for output in args.output:
         print(f"wrote {output}: {surface.scheme} surface, {surface.patch_count} patches, "
               f"{args.samples}x{args.samples} samples each")
+
+
+def command_masks(args) -> None:
+    result = masks(args.valence, args.strategy, args.theta)
+    labels = result.pop("labels")
+    if args.json:
+        print(json.dumps({"valence": args.valence, "strategy": args.strategy, "theta": args.theta,
+                          "labels": labels, "masks": {k: v.tolist() for k, v in result.items()}}))
+        return
+    print(f"masks of patch 1 around a vertex of valence {args.valence}, strategy {args.strategy}"
+          f"{'' if args.theta is None else f', theta {args.theta}'}; stencil:")
+    print("  " + " ".join(f"{label:>9}" for label in labels))
+    for key, weights in result.items():
+        print(f"{key} " + " ".join(f"{w:>9.5f}" for w in weights))
 
 
 def command_demo(args) -> None:
@@ -174,11 +192,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub = add("build", command_build, "build a Bezier surface and write it (tessellated)",
               "g1cc build cage.obj --scheme acc3 -o surface.ply --samples 12")
     sub.add_argument("--scheme", choices=SCHEMES, default="acc3", help="approximation scheme (default acc3)")
+    sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
+    sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
+    sub.add_argument("--uniform-quintic", action="store_true", help="G1: elevate every patch to degree 5")
     sub.add_argument("-o", "--output", type=Path, action="append", required=True,
                      help="output file (.obj or .ply); repeat for several")
     sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
     sub.add_argument("--no-prepare", action="store_true", help="fail instead of refining a non-quad mesh")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub = add("masks", command_masks, "print the masks of patch 1 around a vertex of valence N",
+              "g1cc masks --valence 6 --strategy cs-s --json", needs_mesh=False)
+    sub.add_argument("--valence", type=int, required=True, help="valence N >= 3 (4 gives the regular masks)")
+    sub.add_argument("--strategy", choices=STRATEGIES + BASELINES, default="cs-s", help="default cs-s")
+    sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
     add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
     return parser
 

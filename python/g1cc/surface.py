@@ -17,7 +17,7 @@ from g1cc import _core
 from g1cc.errors import MeshError
 from g1cc.mesh import Mesh
 
-SCHEMES = ("acc3",)
+SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply")
 
@@ -165,14 +165,20 @@ class Surface:
         return f"Surface(scheme={self.scheme!r}, patches={self.patch_count})"
 
 
-def build(mesh: Mesh, scheme: str = "acc3", *, prepare: bool = True, boundary: str = "edge-only") -> Surface:
+def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
+          prepare: bool = True, boundary: str = "edge-only", uniform_quintic: bool = False) -> Surface:
     """Builds the Bézier surface of `mesh`.
 
-    scheme: "acc3" (Loop & Schaefer's bicubic patches). prepare: refine the mesh first when
-    the scheme needs it (ACC3: a polygon mesh becomes all quads after one Catmull–Clark step);
-    with prepare=False such a mesh raises `MeshError` naming the offending faces.
+    scheme: "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices) or "g1"
+    (the paper: G1 biquintic patches on faces with an EV, ACC3 bicubic elsewhere).
+    strategy (g1): "cs-s" (default), "cs-as", "ncs-s", "ncs-as"; theta overrides its split
+    parameter θ of eq. (31) (any value but -1, or float("inf")).
+    prepare: refine the mesh first when the scheme needs it (ACC3: one Catmull–Clark step makes
+    a polygon mesh all quads; G1: steps until the paper's precondition holds); with
+    prepare=False such a mesh raises `MeshError` naming the offending faces.
     boundary: corner rule of those steps ("edge-only" or "edge-and-corner").
+    uniform_quintic (g1): elevate the ACC3 patches so that every patch has degree 5.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
-    return Surface(_core.build_surface(mesh._core, scheme, prepare, boundary))
+    return Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic))

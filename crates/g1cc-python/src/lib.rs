@@ -11,6 +11,9 @@ use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
 use g1cc::export::tessellation_files::write_tessellation;
 use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::{tessellate, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::schemes::acc5::{acc3_patch1, acc5_patch1};
+use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
+use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
 use g1cc::subdivision::{limit_frames, prepare, refine_levels, BoundaryInterpolation};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -215,11 +218,38 @@ impl PyMesh {
     }
 }
 
-fn scheme_from_name(name: &str) -> PyResult<Scheme> {
+fn scheme_from_name(name: &str, strategy: &str, theta: Option<f64>) -> PyResult<Scheme> {
     match name {
         "acc3" => Ok(Scheme::Acc3),
-        other => Err(PyValueError::new_err(format!("unknown scheme {other:?}; available: 'acc3'"))),
+        "g1" => Ok(Scheme::G1(Strategy::from_name(strategy, theta).map_err(PyValueError::new_err)?)),
+        other => Err(PyValueError::new_err(format!("unknown scheme {other:?}; available: 'acc3', 'g1'"))),
     }
+}
+
+/// Patch-1 masks around a vertex of valence `n` over the 2N+8 stencil, as a (d+1, d+1, 2N+8)
+/// array, and the stencil labels: strategy "acc3", "acc5", or a G1 strategy.
+#[pyfunction]
+#[pyo3(signature = (valence, strategy="cs-s", theta=None))]
+fn patch_masks<'py>(
+    py: Python<'py>,
+    valence: usize,
+    strategy: &str,
+    theta: Option<f64>,
+) -> PyResult<(Bound<'py, numpy::PyArray3<f64>>, Vec<String>)> {
+    if valence < 3 {
+        return Err(PyValueError::new_err(format!("valence must be at least 3, not {valence}")));
+    }
+    let space = EvNeighbourhood::new(valence);
+    let net = match strategy {
+        "acc3" => space.net_to_patch_stencil(&acc3_patch1(space)),
+        "acc5" => space.net_to_patch_stencil(&acc5_patch1(space)),
+        name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
+    }
+    .expect("patch-1 masks use only the 2N+8 stencil");
+    let (size, width) = (net.len(), net[0][0].len());
+    let flat: Vec<f64> = net.into_iter().flatten().flatten().collect();
+    let array = numpy::ndarray::Array3::from_shape_vec((size, size, width), flat).unwrap().into_pyarray(py);
+    Ok((array, space.stencil_labels()))
 }
 
 fn column<'py>(py: Python<'py>, rows: impl Iterator<Item = [f64; 3]>, count: usize) -> Bound<'py, PyArray2<f64>> {
@@ -301,6 +331,7 @@ impl PySurface {
     fn scheme(&self) -> &'static str {
         match self.surface.scheme() {
             Scheme::Acc3 => "acc3",
+            Scheme::G1(_) => "g1",
         }
     }
 
@@ -460,9 +491,24 @@ impl PySurface {
 
 /// Builds a surface on `mesh` with `scheme`.
 #[pyfunction]
-#[pyo3(signature = (mesh, scheme="acc3", prepare=true, boundary="edge-only"))]
-fn build_surface(py: Python<'_>, mesh: &PyMesh, scheme: &str, prepare: bool, boundary: &str) -> PyResult<PySurface> {
-    let options = BuildOptions { scheme: scheme_from_name(scheme)?, prepare, boundary: boundary_rule(boundary)? };
+#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary="edge-only", uniform_quintic=false))]
+#[allow(clippy::too_many_arguments)]
+fn build_surface(
+    py: Python<'_>,
+    mesh: &PyMesh,
+    scheme: &str,
+    strategy: &str,
+    theta: Option<f64>,
+    prepare: bool,
+    boundary: &str,
+    uniform_quintic: bool,
+) -> PyResult<PySurface> {
+    let options = BuildOptions {
+        scheme: scheme_from_name(scheme, strategy, theta)?,
+        prepare,
+        boundary: boundary_rule(boundary)?,
+        uniform_quintic,
+    };
     let mesh = &mesh.mesh;
     let surface = py.detach(|| Surface::build(mesh, options)).map_err(to_py_error)?;
     Ok(PySurface { surface })
@@ -483,6 +529,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySurface>()?;
     m.add_function(wrap_pyfunction!(read_mesh_file, m)?)?;
     m.add_function(wrap_pyfunction!(build_surface, m)?)?;
+    m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
     m.add("MeshError", py.get_type::<MeshErrorPy>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;

@@ -108,6 +108,11 @@ impl EvNeighbourhood {
         Some(slots.iter().map(|&s| x[s]).collect())
     }
 
+    /// A whole net of masks restricted to patch 1's stencil (`None` if any mask leaves it).
+    pub fn net_to_patch_stencil(&self, net: &[Vec<Vec<f64>>]) -> Option<Vec<Vec<Vec<f64>>>> {
+        net.iter().map(|row| row.iter().map(|mask| self.to_patch_stencil(mask)).collect()).collect()
+    }
+
     /// Zeroes the outer blocks: for masks that depend on the one-ring only (M10, M20, M11),
     /// whose outer weights are zero in exact arithmetic and round-off in floating point.
     pub fn one_ring_part(&self, x: &[f64]) -> Vec<f64> {

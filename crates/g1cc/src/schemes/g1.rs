@@ -248,15 +248,7 @@ pub fn g1_stencil_masks(n: usize, strategy: Strategy) -> StencilMasks {
         return masks.clone();
     }
     let space = EvNeighbourhood::new(n);
-    let net = g1_patch1(n, strategy);
-    let restricted: Vec<Vec<Vec<f64>>> = net
-        .iter()
-        .map(|row| {
-            row.iter()
-                .map(|mask| space.to_patch_stencil(mask).expect("patch-1 masks use only the 2N+8 stencil"))
-                .collect()
-        })
-        .collect();
+    let restricted = space.net_to_patch_stencil(&g1_patch1(n, strategy)).expect("patch-1 masks use only the 2N+8 stencil");
     let masks = Arc::new(restricted);
     cache.lock().unwrap().insert((n, strategy.key()), masks.clone());
     masks
