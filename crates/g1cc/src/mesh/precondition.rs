@@ -81,17 +81,18 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
 
 /// How many Catmull–Clark steps `subdivision::prepare` will take, predicted from the topology
 /// alone: after one step every face is a quad and the extraordinary vertices are the old
-/// vertices (valences unchanged) and the centres of old non-quad faces, the first ring of an
-/// interior EV is interior; a child face holds an old EV and a centre exactly when a non-quad
-/// face had an extraordinary vertex, which a second step fixes.
+/// vertices (valences unchanged) and the centres of old non-quad faces. An old EV's new ring is
+/// made of edge and face points, interior where it was; a centre's ring is its old face's
+/// vertices and edge points. So a second step is needed exactly when a non-quad face has an
+/// extraordinary vertex or a boundary vertex.
 pub fn prepare_steps_needed(mesh: &Mesh, report: &PreconditionReport) -> usize {
     if report.holds() {
         return 0;
     }
     let topology = mesh.topology();
-    let non_quad_with_ev = report
+    let needs_second_step = report
         .non_quad_faces
         .iter()
-        .any(|&f| topology.face_vertices(f).iter().any(|&v| mesh.is_extraordinary(v)));
-    if non_quad_with_ev { 2 } else { 1 }
+        .any(|&f| topology.face_vertices(f).iter().any(|&v| mesh.is_extraordinary(v) || topology.is_boundary_vertex(v)));
+    if needs_second_step { 2 } else { 1 }
 }

@@ -1,6 +1,6 @@
 //! `prepare`: Catmull–Clark steps until the paper's precondition holds (all quads, at most one
 //! extraordinary vertex per face, regular first rings). One step suffices for an all-quad mesh,
-//! two for a polygon mesh whose non-quad faces touch extraordinary vertices.
+//! two for a polygon mesh whose non-quad faces touch extraordinary vertices or the boundary.
 
 use serde::Serialize;
 
