@@ -87,3 +87,23 @@ def test_build_writes_tessellations(tmp_path):
     assert g1cc.read_mesh(ply).face_count == 732 * 8
     failed = run("build", g1cc.default_mesh_path(), "-o", tmp_path / "x.step", check=False)
     assert failed.returncode == 1 and "unknown output format" in failed.stderr
+
+
+def test_masks_command_prints_example_1():
+    result = run("masks", "--valence", "6", "--json")
+    payload = json.loads(result.stdout)
+    b10 = [w * 660 for w in payload["masks"]["b10"][:13]]
+    assert [round(w, 9) for w in b10] == [360, 76, 58, 22, 4, 22, 58, 19, 10, 1, 1, 10, 19]
+    assert payload["labels"][0] == "v" and len(payload["labels"]) == 20
+    text = run("masks", "--valence", "5", "--strategy", "acc3").stdout
+    assert "b33" in text and "b44" not in text
+    bad = run("masks", "--valence", "5", "--theta", "-1", check=False)
+    assert bad.returncode == 1 and "no solution" in bad.stderr
+
+
+def test_build_g1_from_the_command_line(tmp_path):
+    out = tmp_path / "g1.ply"
+    result = run("build", DATA / "gismo" / "ev_valence5_carpet.obj", "--scheme", "g1", "--strategy", "ncs-s",
+                 "-o", out, "--json")
+    summary = json.loads(result.stdout)
+    assert summary["scheme"] == "g1" and summary["strategy"] == "ncs-s" and summary["patches"] == 20

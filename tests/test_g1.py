@@ -14,7 +14,7 @@ STRATEGIES = ["cs-s", "cs-as", "ncs-s", "ncs-as"]
 MESHES = ["keenan/spot_quadrangulated.obj", "keenan/blub_quadrangulated.obj", "gismo/polycube.obj",
           "gismo/bitorus.obj", "gismo/ev_valence3_carpet.obj", "gismo/ev_valence5_carpet.obj",
           "gismo/ev_valence6_carpet.obj", "gismo/ev_valence8_carpet.obj", "gismo/ev_valence10_carpet.obj",
-          "opensubdiv/catmark_xord_interior.obj"]
+          "opensubdiv/catmark_xord_interior.obj", "opensubdiv/catmark_xord_boundary.obj"]
 RNG = np.random.default_rng(11)
 
 
@@ -62,7 +62,9 @@ def bernstein(d, t):
 
 
 def gluing_residual(surface, mesh):
-    """Largest residual of eq. (2) with a(u) = a0 (1-u)^2, b = -1 along every edge at an EV."""
+    """Largest residual of eq. (2) with a(u) = a0 (1-u)^2, b = -1 along every edge at an EV:
+    a0 = 2 cos(2 pi/N) around an interior EV, 2 cos(pi/kappa) across the inner edges of a
+    boundary EV with kappa faces (docs/scheme.md)."""
     worst = 0.0
     ev = extraordinary_flags(mesh)
     faces = mesh.faces
@@ -70,12 +72,10 @@ def gluing_residual(surface, mesh):
     B5, dB5 = np.array([bernstein(5, x) for x in t]), np.array([5 * (np.r_[0, bernstein(4, x)] - np.r_[bernstein(4, x), 0]) for x in t])
     for v in np.nonzero(ev)[0]:
         ring = mesh.one_ring(v)
-        if ring["is_boundary"]:
-            continue
         ring_faces = ring["faces"]
         n = len(ring_faces)
-        a0 = 2 * np.cos(2 * np.pi / n)
-        for k in range(n):
+        a0 = 2 * np.cos(np.pi / n) if ring["is_boundary"] else 2 * np.cos(2 * np.pi / n)
+        for k in range(1, n) if ring["is_boundary"] else range(n):
             f1, f0 = ring_faces[k], ring_faces[k - 1]
             n1 = ev_frame_net(surface, f1, list(faces[f1]).index(v))
             n0 = ev_frame_net(surface, f0, list(faces[f0]).index(v))

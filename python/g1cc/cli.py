@@ -213,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.function(args)
-    except (MeshError, OSError) as error:
+    except (MeshError, OSError, ValueError) as error:
         print(f"g1cc: error: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

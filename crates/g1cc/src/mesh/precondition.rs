@@ -1,7 +1,8 @@
 //! The precondition of the paper (Section 3): all faces are quads, no face holds more than one
 //! extraordinary vertex, and every extraordinary vertex's first ring is regular: no other EV
 //! among the vertices of its faces and, for an interior EV, none of them on the boundary (the
-//! 2N+8 stencil needs the full 3×3 neighbourhoods of its regular corners).
+//! 2N+8 stencil needs the full 3×3 neighbourhoods of its regular corners); for a boundary EV,
+//! the ends of its inner edges are interior (the G1 relations (9)–(10) hold there).
 
 use serde::Serialize;
 
@@ -12,8 +13,8 @@ use super::Mesh;
 pub struct PreconditionReport {
     pub non_quad_faces: Vec<u32>,
     pub faces_with_several_evs: Vec<u32>,
-    /// EVs with another EV among the vertices of their faces, or interior EVs with a boundary
-    /// vertex among them.
+    /// EVs with another EV among the vertices of their faces, interior EVs with a boundary
+    /// vertex among them, or boundary EVs with an inner edge ending on the boundary.
     pub evs_with_irregular_ring: Vec<u32>,
 }
 
@@ -64,15 +65,19 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
         }
     }
     for v in 0..mesh.vertex_count() as u32 {
+        if !extraordinary[v as usize] {
+            continue;
+        }
         let interior = !topology.is_boundary_vertex(v);
-        if extraordinary[v as usize]
-            && topology.outgoing(v).any(|h| {
-                topology
-                    .face_vertices(topology.face(h))
-                    .iter()
-                    .any(|&w| w != v && (extraordinary[w as usize] || (interior && topology.is_boundary_vertex(w))))
-            })
-        {
+        let ring_breaks = topology.outgoing(v).any(|h| {
+            topology
+                .face_vertices(topology.face(h))
+                .iter()
+                .any(|&w| w != v && (extraordinary[w as usize] || (interior && topology.is_boundary_vertex(w))))
+        });
+        let inner_edge_on_boundary = !interior
+            && topology.outgoing(v).any(|h| !topology.is_boundary_halfedge(h) && topology.is_boundary_vertex(topology.dest(h)));
+        if ring_breaks || inner_edge_on_boundary {
             report.evs_with_irregular_ring.push(v);
         }
     }

@@ -7,3 +7,4 @@ pub mod acc5;
 pub mod ev_neighbourhood;
 pub mod frames;
 pub mod g1;
+pub mod g1_boundary;

@@ -1,5 +1,7 @@
 //! Assembly of the G1 smoothing operator (the paper's surface): a biquintic patch from the G1
-//! masks on every face with an extraordinary vertex, over that face's 2N+8 stencil; ACC3 on
+//! masks on every face with an extraordinary vertex — over that face's 2N+8 stencil for an
+//! interior EV (masks cached per valence), over the union of its fan's stencils for a boundary
+//! EV (computed per vertex, since they depend on the fan's boundary configuration) — and ACC3 on
 //! every other face (bicubic, or elevated to degree 5 on request). The mesh must meet the
 //! paper's precondition (`mesh::precondition`).
 
@@ -10,9 +12,11 @@ use super::operator::{PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
 use crate::mesh::rings::{append_ring_stencil, ev_patch_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
-use crate::schemes::acc5::elevate_masks;
+use crate::mesh::Topology;
+use crate::schemes::acc5::{elevate_masks, MaskNet};
 use crate::schemes::frames::corner_to_patch;
 use crate::schemes::g1::{g1_stencil_masks, Strategy};
+use crate::schemes::g1_boundary::g1_boundary_fan;
 
 /// The 36-point mask of the EV patch whose EV is face corner `corner`: the patch-1 masks, given
 /// in the EV's frame, placed in the face's frame.
@@ -39,6 +43,61 @@ fn elevated(mask: &PatchMask) -> PatchMask {
     PatchMask::from_dense(5, &quintic.into_iter().flatten().collect::<Vec<_>>())
 }
 
+/// The ACC3 patch of face `f`: its stencil (the corners' ring vectors) and mask.
+fn acc3_patch(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
+    stencil.clear();
+    let mut positions = [RingPosition::Interior { faces: 0 }; 4];
+    for (c, h) in topology.face_halfedges(f).enumerate() {
+        positions[c] = append_ring_stencil(topology, h, stencil)?;
+    }
+    Ok(positions)
+}
+
+/// The κ biquintic patches around boundary EV `v`: ACC5 of the fan's ACC3 patches, made G1
+/// across the inner edges (schemes::g1_boundary). Each gets the union of the fan's stencils.
+fn boundary_fan_patches(topology: Topology<'_>, v: u32, strategy: Strategy) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
+    let fan: Vec<u32> = topology.outgoing(v).collect();
+    let mut union: Vec<u32> = Vec::new();
+    let mut per_face = Vec::new();
+    let mut stencil = Vec::new();
+    for &h in &fan {
+        let f = topology.face(h);
+        let positions = acc3_patch(topology, f, &mut stencil)?;
+        union.extend_from_slice(&stencil);
+        per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil.clone(), acc3_patch_mask(&positions)));
+    }
+    union.sort_unstable();
+    union.dedup();
+    let slot = |vertex: u32| union.binary_search(&vertex).unwrap();
+    let acc5: Vec<MaskNet> = per_face
+        .iter()
+        .map(|(_, corner, stencil, mask)| {
+            let mut face_frame = vec![vec![0.0; union.len()]; 16];
+            for &(r, s, w) in &mask.entries {
+                face_frame[r as usize][slot(stencil[s as usize])] += w;
+            }
+            let ev_frame: MaskNet =
+                (0..4).map(|a| (0..4).map(|b| { let (i, j) = corner_to_patch(*corner, a, b, 3); face_frame[4 * i + j].clone() }).collect()).collect();
+            elevate_masks(&ev_frame)
+        })
+        .collect();
+    let nets = g1_boundary_fan(&acc5, strategy);
+    Ok(per_face
+        .iter()
+        .zip(nets)
+        .map(|((f, corner, _, _), net)| {
+            let mut rows = vec![Vec::new(); 36];
+            for (a, row) in net.into_iter().enumerate() {
+                for (b, mask) in row.into_iter().enumerate() {
+                    let (i, j) = corner_to_patch(*corner, a, b, 5);
+                    rows[6 * i + j] = mask;
+                }
+            }
+            (*f, union.clone(), PatchMask::from_dense(5, &rows))
+        })
+        .collect())
+}
+
 /// The G1 operator; `uniform_quintic` elevates the ACC3 patches so every patch has degree 5.
 pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> MeshResult<SmoothingOperator> {
     let report = precondition::check(mesh);
@@ -53,30 +112,33 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
     let mut operator = SmoothingOperator::new(mesh.vertex_count());
     let mut acc3_masks: HashMap<[RingPosition; 4], u32> = HashMap::new();
     let mut ev_masks: HashMap<(usize, usize), u32> = HashMap::new();
+    let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
+    for v in 0..mesh.vertex_count() as u32 {
+        if extraordinary[v as usize] && topology.is_boundary_vertex(v) {
+            for (f, stencil, mask) in boundary_fan_patches(topology, v, strategy)? {
+                boundary_patches.insert(f, (stencil, mask));
+            }
+        }
+    }
     let mut stencil = Vec::with_capacity(64);
     for f in 0..mesh.face_count() as u32 {
+        if let Some((stencil, mask)) = boundary_patches.remove(&f) {
+            let id = operator.add_mask(mask);
+            operator.push_patch(&stencil, id);
+            continue;
+        }
         let corners = topology.face_halfedges(f);
         let ev_corner = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]);
         if let Some(c) = ev_corner {
             let h = corners.start + c as u32;
             let v = topology.origin(h);
-            if topology.is_boundary_vertex(v) {
-                return Err(MeshError::Invalid(format!(
-                    "vertex {v} is an extraordinary vertex on the boundary ({} faces): G1 patches around boundary EVs are not built yet",
-                    topology.face_valence(v)
-                )));
-            }
             let valence = topology.face_valence(v);
             let stencil = ev_patch_stencil(topology, h)?;
             let mask = *ev_masks.entry((valence, c)).or_insert_with(|| operator.add_mask(ev_patch_mask(valence, c, strategy)));
             operator.push_patch(&stencil, mask);
             continue;
         }
-        stencil.clear();
-        let mut positions = [RingPosition::Interior { faces: 0 }; 4];
-        for (c, h) in corners.enumerate() {
-            positions[c] = append_ring_stencil(topology, h, &mut stencil)?;
-        }
+        let positions = acc3_patch(topology, f, &mut stencil)?;
         let mask = *acc3_masks.entry(positions).or_insert_with(|| {
             let cubic = acc3_patch_mask(&positions);
             operator.add_mask(if uniform_quintic { elevated(&cubic) } else { cubic })
