@@ -1,15 +1,21 @@
 //! Benchmark of the ACC3 surface (driven by `bench/bench_surface.py`).
 //!
-//! `bench_surface FACES THREADS [REPEATS]`: on a jittered torus of about FACES quads with EVs,
-//! times (median of REPEATS) the ACC3 build, `update` (S applied to moved vertices), evaluation
-//! of P, Pu, Pv on a 16×16 grid per patch, tessellation with normals and curvatures (8×8 per
-//! patch), and a copy of the control points (the memory-bandwidth floor); prints one JSON line.
+//! `bench_surface FACES THREADS [REPEATS] [dense]`: on a jittered torus of about FACES quads with 96
+//! EVs, refined once so that they are isolated (the paper's precondition), times (median of
+//! REPEATS) the ACC3 build, the G1 (CS-S) build, `update` (S applied to moved vertices),
+//! evaluation of P, Pu, Pv on a 16×16 grid per patch, tessellation with normals and curvatures
+//! (8×8 per patch), and a copy of the control points (the memory-bandwidth floor); prints one
+//! JSON line. With `dense`, the mesh is instead a torus with 60% of its quads split into
+//! triangles, refined once (all quads, about a third of the vertices EVs of valence 3 to 8) and
+//! prepared by one more step.
 
 use std::time::Instant;
 
-use g1cc::mesh::primitives::torus_with_evs;
+use g1cc::mesh::primitives::{torus_with_evs, torus_with_triangles};
 use g1cc::mesh::Mesh;
-use g1cc::patches::{tessellate, BernsteinBasis, BuildOptions, PointDerivatives, Surface};
+use g1cc::patches::{tessellate, BernsteinBasis, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
+use g1cc::subdivision::{refine, BoundaryInterpolation};
 use rayon::prelude::*;
 
 fn median(repeats: usize, mut step: impl FnMut()) -> f64 {
@@ -40,13 +46,41 @@ fn main() {
     let repeats: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(3);
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
 
-    let side = (faces as f64).sqrt().round() as usize;
-    let mut polygons = torus_with_evs(side, side, 3.0, 1.0, 32);
+    let dense = args.get(4).map(String::as_str) == Some("dense");
+    let (mut polygons, steps) = if dense {
+        // About 4 × 4 × 1.6 faces per quad after two steps.
+        let side = ((faces as f64 / 25.6).sqrt()).round() as usize;
+        (torus_with_triangles(side, side, 0.6, 7), 2)
+    } else {
+        let side = ((faces as f64).sqrt() / 2.0).round() as usize;
+        (torus_with_evs(side, side, 3.0, 1.0, 32), 1)
+    };
     for (k, p) in polygons.positions.iter_mut().enumerate() {
         p[2] += 1e-3 * ((k as f64) * 0.618).sin();
     }
-    let mesh = Mesh::new(polygons).unwrap();
-    let options = BuildOptions::default();
+    let mut mesh = Mesh::new(polygons).unwrap();
+    let mut ev_fraction = 0.0;
+    for step in 0..steps {
+        mesh = refine(&mesh, BoundaryInterpolation::EdgeOnly).unwrap();
+        if step == 0 {
+            ev_fraction = mesh.extraordinary_flags().iter().filter(|&&e| e).count() as f64 / mesh.vertex_count() as f64;
+        }
+    }
+    assert!(g1cc::mesh::precondition::check(&mesh).holds());
+    let options = BuildOptions { prepare: false, ..Default::default() };
+    let g1_options = BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..options };
+    let g1_build = median(repeats, || {
+        std::hint::black_box(Surface::build(&mesh, g1_options).unwrap());
+    });
+    let mut operators = (None, None);
+    let acc3_assembly = median(repeats, || operators.0 = Some(g1cc::stencils::assemble_acc3(&mesh).unwrap()));
+    let g1_assembly = median(repeats, || operators.1 = Some(g1cc::stencils::assemble_g1(&mesh, Strategy::CS_S, false).unwrap()));
+    let acc3_apply = median(repeats, || {
+        std::hint::black_box(operators.0.as_ref().unwrap().apply(mesh.positions()));
+    });
+    let g1_apply = median(repeats, || {
+        std::hint::black_box(operators.1.as_ref().unwrap().apply(mesh.positions()));
+    });
 
     let mut surface = Surface::build(&mesh, options).unwrap();
     let build = median(repeats, || {
@@ -81,7 +115,7 @@ fn main() {
     });
     let evaluated = (patches.patch_count() * grid * grid) as f64;
     println!(
-        "{{\"faces\": {}, \"threads\": {threads}, \"build_s\": {build:.6}, \"update_s\": {update:.6}, \
+        "{{\"faces\": {}, \"ev_fraction_before_prepare\": {ev_fraction:.3}, \"threads\": {threads}, \"build_s\": {build:.6}, \"g1_build_s\": {g1_build:.6}, \"acc3_assembly_s\": {acc3_assembly:.6}, \"g1_assembly_s\": {g1_assembly:.6}, \"acc3_apply_s\": {acc3_apply:.6}, \"g1_apply_s\": {g1_apply:.6}, \"update_s\": {update:.6}, \
          \"evaluation_s\": {evaluation:.6}, \"evaluation_points_per_s\": {:.0}, \"tessellation_s\": {tessellation:.6}, \
          \"tessellation_points_per_s\": {:.0}, \"copy_s\": {copy:.6}, \"control_point_bytes\": {}, \"peak_bytes\": {}, \"checksum\": {checksum}}}",
         mesh.face_count(),

@@ -95,3 +95,27 @@ pub fn torus_with_evs(m: usize, n: usize, major: f64, minor: f64, collapses: usi
     let faces: Vec<Vec<u32>> = faces.into_iter().map(|f| f.into_iter().map(|v| new_index[v as usize]).collect()).collect();
     PolygonMesh::from_faces(positions, &faces)
 }
+
+/// The `m × n` torus of [`torus`] with about `fraction` of its quads split into two triangles
+/// along a pseudo-randomly chosen diagonal (deterministic in `seed`). One Catmull–Clark step
+/// turns it into an all-quad mesh dense with EVs: valence 3 at triangle centres, 4 to 8 at the
+/// old vertices (one more per diagonal through them).
+pub fn torus_with_triangles(m: usize, n: usize, fraction: f64, seed: u64) -> PolygonMesh {
+    let base = torus(m, n, 3.0, 1.0);
+    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut next = move || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(2 * base.face_count());
+    for face in base.faces() {
+        if next() < fraction {
+            let r = if next() < 0.5 { 0 } else { 1 };
+            faces.push(vec![face[r], face[r + 1], face[(r + 2) % 4]]);
+            faces.push(vec![face[r], face[(r + 2) % 4], face[(r + 3) % 4]]);
+        } else {
+            faces.push(face.to_vec());
+        }
+    }
+    PolygonMesh::from_faces(base.positions.clone(), &faces)
+}

@@ -126,44 +126,58 @@ pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
     one_ring_from(topology, h)
 }
 
-/// Ring of a regular interior vertex (valence 4, quads) from outgoing half-edge `start`:
-/// edge neighbours and the diagonal vertex of each face, counter-clockwise.
-fn regular_ring(topology: Topology<'_>, start: u32) -> MeshResult<([u32; 4], [u32; 4])> {
-    let ring = one_ring_from(topology, start)?;
-    if ring.is_boundary || ring.face_count() != 4 {
+/// Checks that `origin(h)` is a regular interior vertex (4 quads) for the 2N+8 stencil.
+fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
+    let v = topology.origin(h);
+    let quads = topology.outgoing(v).all(|g| topology.face_size(topology.face(g)) == 4);
+    if topology.is_boundary_vertex(v) || topology.face_valence(v) != 4 || !quads {
         return Err(MeshError::Invalid(format!(
-            "the 2N+8 stencil needs vertex {} to be a regular interior vertex (valence 4)",
-            ring.center
+            "the 2N+8 stencil needs vertex {v} to be a regular interior vertex (valence 4, quads)"
         )));
     }
-    let edges: [u32; 4] = ring.edge_neighbors.try_into().unwrap();
-    let diagonals: [u32; 4] = ring.face_neighbors.try_into().unwrap();
-    Ok((edges, diagonals))
+    Ok(())
 }
 
-/// The 2N+8 stencil of the quad `F_1 = (v, e_1, f_1, e_2)` whose half-edge `h` runs
-/// `v → e_1` (NOTES.md §1): the 2N+1 one-ring of `v` labelled from `e_1`, then the 7 vertices
-/// that complete the 4×4 grid of the patch's three regular corners, in patch-grid positions
-/// `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1), `e_1` at
-/// (2,1), `e_2` at (1,2); i along `v → e_1`). `e_1`, `f_1`, `e_2` must be regular interior.
-pub fn ev_patch_stencil(topology: Topology<'_>, h: u32) -> MeshResult<Vec<u32>> {
-    let ring = one_ring_from(topology, h)?;
-    if ring.is_boundary {
-        return Err(MeshError::Invalid(format!("vertex {} is on the boundary: no 2N+8 stencil", ring.center)));
+/// Appends the 2N+8 stencil of the quad `F_1 = (v, e_1, f_1, e_2)` whose half-edge `h` runs
+/// `v → e_1` (NOTES.md §1) to `out`: the 2N+1 one-ring of `v` labelled from `e_1`, then the 7
+/// vertices that complete the 4×4 grid of the patch's three regular corners, in patch-grid
+/// positions `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1),
+/// `e_1` at (2,1), `e_2` at (1,2); i along `v → e_1`). `v` must be interior and `e_1`, `f_1`,
+/// `e_2` regular interior vertices.
+pub fn append_ev_patch_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
+    let v = topology.origin(h);
+    if topology.is_boundary_vertex(v) {
+        return Err(MeshError::Invalid(format!("vertex {v} is on the boundary: no 2N+8 stencil")));
     }
-    let next = topology.next(h);
-    let (_, e1_diagonals) = regular_ring(topology, topology.twin(h))?;
-    let (f1_edges, f1_diagonals) = regular_ring(topology, topology.next(next))?;
-    let (_, e2_diagonals) = regular_ring(topology, topology.prev(h))?;
-    let mut stencil = ring.stencil();
-    stencil.extend_from_slice(&[
-        e1_diagonals[1],
-        f1_diagonals[1],
-        f1_edges[2],
-        f1_diagonals[2],
-        f1_edges[3],
-        f1_diagonals[3],
-        e2_diagonals[2],
+    let base = out.len();
+    append_ring_stencil(topology, h, out)?;
+    let (e1, f1, e2) = (topology.twin(h), topology.next(topology.next(h)), topology.prev(h));
+    for corner in [e1, f1, e2] {
+        if let Err(error) = require_regular(topology, corner) {
+            out.truncate(base);
+            return Err(error);
+        }
+    }
+    // Around a regular vertex, from outgoing half-edge s: the k-th edge neighbour is
+    // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))).
+    let rotate = |s: u32, k: usize| (0..k).fold(s, |g, _| topology.rotate_ccw(g));
+    let edge = |s: u32, k: usize| topology.dest(rotate(s, k));
+    let diagonal = |s: u32, k: usize| topology.dest(topology.next(rotate(s, k)));
+    out.extend_from_slice(&[
+        diagonal(e1, 1),
+        diagonal(f1, 1),
+        edge(f1, 2),
+        diagonal(f1, 2),
+        edge(f1, 3),
+        diagonal(f1, 3),
+        diagonal(e2, 2),
     ]);
+    Ok(())
+}
+
+/// The 2N+8 stencil of [`append_ev_patch_stencil`] as a vector.
+pub fn ev_patch_stencil(topology: Topology<'_>, h: u32) -> MeshResult<Vec<u32>> {
+    let mut stencil = Vec::new();
+    append_ev_patch_stencil(topology, h, &mut stencil)?;
     Ok(stencil)
 }

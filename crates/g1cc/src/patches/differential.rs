@@ -53,7 +53,8 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
     let direction = |k: f64| -> [f64; 3] {
         let first = [m - k * f, -(l - k * e)];
         let second = [nn - k * g, -(m - k * f)];
-        let [du, dv] = if first[0].hypot(first[1]) >= second[0].hypot(second[1]) { first } else { [second[0], second[1]] };
+        let norm2 = |x: [f64; 2]| x[0] * x[0] + x[1] * x[1];
+        let [du, dv] = if norm2(first) >= norm2(second) { first } else { second };
         let (du, dv) = if du == 0.0 && dv == 0.0 { (1.0, 0.0) } else { (du, dv) };
         unit([du * d.pu[0] + dv * d.pv[0], du * d.pu[1] + dv * d.pv[1], du * d.pu[2] + dv * d.pv[2]])
     };

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use super::acc3_assembly::acc3_patch_mask;
 use super::operator::{PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
-use crate::mesh::rings::{append_ring_stencil, ev_patch_stencil, RingPosition};
+use crate::mesh::rings::{append_ev_patch_stencil, append_ring_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::mesh::Topology;
 use crate::schemes::acc5::{elevate_masks, MaskNet};
@@ -133,7 +133,8 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             let h = corners.start + c as u32;
             let v = topology.origin(h);
             let valence = topology.face_valence(v);
-            let stencil = ev_patch_stencil(topology, h)?;
+            stencil.clear();
+            append_ev_patch_stencil(topology, h, &mut stencil)?;
             let mask = *ev_masks.entry((valence, c)).or_insert_with(|| operator.add_mask(ev_patch_mask(valence, c, strategy)));
             operator.push_patch(&stencil, mask);
             continue;
