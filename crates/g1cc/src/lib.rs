@@ -8,8 +8,9 @@
 //! - [`schemes`]: per-valence masks (ACC3);
 //! - [`stencils`]: the smoothing operator S, assembled from a mesh and a scheme;
 //! - [`patches`]: Bézier patches, evaluation, tessellation, the built `Surface`;
-//! - [`export`]: files written from patches and tessellations.
+//! - [`analysis`], [`export`]: consumers of patches (quality measures; files).
 
+pub mod analysis;
 pub mod export;
 pub mod mesh;
 pub mod patches;

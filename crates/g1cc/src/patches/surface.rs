@@ -127,6 +127,10 @@ impl Surface {
     pub fn scheme(&self) -> Scheme {
         self.options.scheme
     }
+    /// The corner rule of the preparation steps (and of the limit surface the patches approximate).
+    pub fn boundary(&self) -> BoundaryInterpolation {
+        self.options.boundary
+    }
     /// The face of `mesh()` each patch lies on (patch k is face k).
     pub fn face_of_patch(&self) -> Vec<u32> {
         (0..self.patches.patch_count() as u32).collect()

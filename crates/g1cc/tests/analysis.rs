@@ -1,0 +1,110 @@
+//! The analysis layer: the edge measures on hand-made patch pairs with known jumps, and zero on
+//! a patch cut in two; the distance to the limit on surfaces that reproduce it exactly.
+
+use g1cc::analysis::{edge_quality, edge_quality_of, limit_distance};
+use g1cc::mesh::primitives::{cube, torus};
+use g1cc::mesh::{Mesh, PolygonMesh};
+use g1cc::patches::{BezierPatches, BuildOptions, PatchAdjacency, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
+use g1cc::subdivision::BoundaryInterpolation;
+
+/// Two quads side by side: face 0 = (0, 1, 4, 3), face 1 = (1, 2, 5, 4); face 0's side 1 is
+/// face 1's side 3.
+fn strip() -> Mesh {
+    let positions = (0..6).map(|k| [(k % 3) as f64, (k / 3) as f64, 0.0]).collect();
+    Mesh::new(PolygonMesh::from_faces(positions, &[[0u32, 1, 4, 3], [1, 2, 5, 4]])).unwrap()
+}
+
+#[test]
+fn a_fold_of_known_angle_gives_the_known_jump() {
+    let mesh = strip();
+    let alpha: f64 = 0.3;
+    let (c, s) = (alpha.cos(), alpha.sin());
+    // Degree 1 nets, b_ij at i·2 + j: b00, b01, b10, b11.
+    let net0 = vec![[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
+    let net1 = vec![[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0 + c, 0.0, s], [1.0 + c, 1.0, s]];
+    let patches = BezierPatches::new(vec![1, 1], [net0, net1].concat());
+    let quality = edge_quality_of(&mesh, &patches, &PatchAdjacency::of_quad_mesh(&mesh), 8);
+    assert_eq!(quality.edges.len(), 1);
+    let jump = 2.0 * (alpha / 2.0).sin();
+    assert!((quality.normal_jump_l2 - jump).abs() < 1e-15, "{} vs {jump}", quality.normal_jump_l2);
+    assert!((quality.normal_angle_max_deg - alpha.to_degrees()).abs() < 1e-12);
+    assert!(quality.gauss_jump_max < 1e-15 && quality.c0_gap_max == 0.0);
+}
+
+/// Splits a bicubic net at u = 1/2 (de Casteljau along i).
+fn split_at_half(net: &[[f64; 3]]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let mut left = vec![[0.0; 3]; 16];
+    let mut right = vec![[0.0; 3]; 16];
+    for j in 0..4 {
+        let mut column: Vec<[f64; 3]> = (0..4).map(|i| net[4 * i + j]).collect();
+        let mut first = vec![column[0]];
+        let mut last = vec![column[3]];
+        for _ in 0..3 {
+            column = column.windows(2).map(|w| std::array::from_fn(|c| 0.5 * (w[0][c] + w[1][c]))).collect();
+            first.push(column[0]);
+            last.push(*column.last().unwrap());
+        }
+        for i in 0..4 {
+            left[4 * i + j] = first[i];
+            right[4 * i + j] = last[3 - i];
+        }
+    }
+    (left, right)
+}
+
+#[test]
+fn a_patch_cut_in_two_has_no_jump() {
+    let mesh = strip();
+    let net: Vec<[f64; 3]> = (0..16).map(|k| {
+        let (i, j) = ((k / 4) as f64, (k % 4) as f64);
+        [i, j, 0.3 * (i * j).sin() + 0.1 * i * i]
+    }).collect();
+    let (left, right) = split_at_half(&net);
+    let patches = BezierPatches::new(vec![3, 3], [left, right].concat());
+    let quality = edge_quality_of(&mesh, &patches, &PatchAdjacency::of_quad_mesh(&mesh), 8);
+    assert!(quality.normal_jump_l2 < 1e-15 && quality.c0_gap_max < 1e-15, "{quality:?}");
+    assert!(quality.gauss_jump_max < 1e-11 && quality.mean_jump_max < 1e-11, "{quality:?}");
+}
+
+#[test]
+fn g1_surfaces_have_no_normal_jump_and_acc3_has_one() {
+    let mut polygons = cube();
+    for (k, p) in polygons.positions.iter_mut().enumerate() {
+        p[k % 3] += 0.2 * (k as f64).sin();
+    }
+    let mesh = Mesh::new(polygons).unwrap();
+    let g1 = Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
+    let quality = edge_quality(&g1, 8);
+    assert!(quality.normal_jump_l2 < 1e-12 && quality.g1_residual_max < 1e-12, "{} {}", quality.normal_jump_l2, quality.g1_residual_max);
+    assert_eq!(quality.extraordinary_vertices.len(), 8);
+    let acc3 = edge_quality(&Surface::build(g1.mesh(), BuildOptions::default()).unwrap(), 8);
+    assert!(acc3.normal_jump_l2 > 1e-2 && acc3.g1_residual_max > 1e-2);
+}
+
+#[test]
+fn limit_distance_is_zero_where_the_surface_is_the_limit() {
+    // On a regular torus ACC3 is the Catmull–Clark limit (bicubic B-splines).
+    let mut polygons = torus(8, 6, 3.0, 1.0);
+    for (k, p) in polygons.positions.iter_mut().enumerate() {
+        p[2] += 0.1 * (k as f64 * 0.7).sin();
+    }
+    let surface = Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions::default()).unwrap();
+    let distance = limit_distance(&surface, 3, BoundaryInterpolation::EdgeOnly).unwrap();
+    assert_eq!(distance.projection_failures, 0);
+    assert!(distance.samples > 48 * 60);
+    assert!(distance.geometry_max < 1e-13 && distance.normal_max < 1e-12, "{distance:?}");
+}
+
+#[test]
+fn limit_distance_is_small_and_positive_near_evs() {
+    let mut polygons = cube();
+    for (k, p) in polygons.positions.iter_mut().enumerate() {
+        p[k % 3] += 0.2 * (k as f64).sin();
+    }
+    let mesh = Mesh::new(polygons).unwrap();
+    let g1 = Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
+    let distance = limit_distance(&g1, 3, BoundaryInterpolation::EdgeOnly).unwrap();
+    assert_eq!(distance.projection_failures, 0);
+    assert!(distance.geometry_max > 1e-6 && distance.geometry_max_relative < 1e-2, "{distance:?}");
+}
