@@ -478,6 +478,20 @@ impl PySurface {
         ))
     }
 
+    /// The edge measures as JSON-like data (see g1cc.analysis.edge_quality).
+    fn edge_quality<'py>(&self, py: Python<'py>, quadrature: usize) -> PyResult<Bound<'py, PyAny>> {
+        let surface = &self.surface;
+        let quality = py.detach(|| g1cc::analysis::edge_quality(surface, quadrature));
+        json_to_python(py, &quality)
+    }
+
+    /// Distance to the Catmull–Clark limit of `mesh` refined `levels` times.
+    fn limit_distance<'py>(&self, py: Python<'py>, levels: usize) -> PyResult<Bound<'py, PyAny>> {
+        let surface = &self.surface;
+        let distance = py.detach(|| g1cc::analysis::limit_distance(surface, levels, surface.boundary())).map_err(to_py_error)?;
+        json_to_python(py, &distance)
+    }
+
     /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
     /// curvatures, patch id and (u, v)).
     fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {

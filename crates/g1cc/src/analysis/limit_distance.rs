@@ -24,6 +24,10 @@ pub struct LimitDistance {
     pub normal_max: f64,
     pub normal_rms: f64,
     pub projection_failures: usize,
+    /// Samples whose closest point has no surface normal (`Pu ∥ Pv`, as at the corner of a
+    /// mesh corner's patch, where the smooth boundary curve runs through both sides): left out
+    /// of the normal errors.
+    pub degenerate_normals: usize,
     pub refinement_levels: usize,
 }
 
@@ -136,14 +140,17 @@ pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, 
 /// times (about 4^levels samples per face).
 pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
     let (positions, normals, starts) = limit_samples(surface, levels, boundary)?;
-    let results: Vec<(f64, f64, bool)> = (0..positions.len())
+    let results: Vec<(f64, Option<f64>, bool)> = (0..positions.len())
         .into_par_iter()
         .with_min_len(256)
         .map(|k| {
             let (patch, u, v, converged) = project(surface, positions[k], starts[k]);
             let d = surface.patches().evaluate(patch as usize, u, v, 1);
+            let cross = [d.pu[1] * d.pv[2] - d.pu[2] * d.pv[1], d.pu[2] * d.pv[0] - d.pu[0] * d.pv[2], d.pu[0] * d.pv[1] - d.pu[1] * d.pv[0]];
+            let regular = dot(cross, cross).sqrt() > 1e-8 * (dot(d.pu, d.pu) * dot(d.pv, d.pv)).sqrt();
             let normal = crate::patches::differential::unit_normal(&d);
-            (dot(sub(d.p, positions[k]), sub(d.p, positions[k])).sqrt(), dot(sub(normal, normals[k]), sub(normal, normals[k])).sqrt(), converged)
+            let normal_error = regular.then(|| dot(sub(normal, normals[k]), sub(normal, normals[k])).sqrt());
+            (dot(sub(d.p, positions[k]), sub(d.p, positions[k])).sqrt(), normal_error, converged)
         })
         .collect();
     let count = results.len().max(1) as f64;
@@ -163,9 +170,12 @@ pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterp
         geometry_rms,
         geometry_max_relative: geometry_max / diagonal,
         geometry_rms_relative: geometry_rms / diagonal,
-        normal_max: results.iter().map(|r| r.1).fold(0.0, f64::max),
-        normal_rms: (results.iter().map(|r| r.1 * r.1).sum::<f64>() / count).sqrt(),
+        normal_max: results.iter().filter_map(|r| r.1).fold(0.0, f64::max),
+        normal_rms: (results.iter().filter_map(|r| r.1).map(|e| e * e).sum::<f64>()
+            / results.iter().filter(|r| r.1.is_some()).count().max(1) as f64)
+            .sqrt(),
         projection_failures: results.iter().filter(|r| !r.2).count(),
+        degenerate_normals: results.iter().filter(|r| r.1.is_none()).count(),
         refinement_levels: levels,
     })
 }

@@ -1,0 +1,92 @@
+"""Analysis layer in Python: the paper's quality measures (Section 6), read from surfaces.
+
+- `edge_quality(surface)`: `[[n̂]]`, curvature jumps, C0 gaps, normal angles and the residual of
+  eq. (2), overall, per edge and per extraordinary vertex;
+- `limit_distance(surface)`: geometry and normal errors against the exact Catmull–Clark limit;
+- `convergence(mesh)`: both errors under refinement, for every scheme, with fitted rates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from g1cc.mesh import Mesh
+from g1cc.surface import Surface, build
+
+SCHEME_NAMES = ("acc3", "cs-s", "cs-as", "ncs-s", "ncs-as")
+EDGE_FIELDS = ("patch", "side", "neighbor", "neighbor_side", "c0_gap", "normal_angle_max_deg",
+               "normal_jump_l2", "gauss_jump_max", "mean_jump_max", "g1_residual")
+
+
+def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
+    """Measures across every shared patch edge, by `quadrature`-point Gauss–Legendre rules.
+
+    Returns `normal_jump_l2` ([[n̂]] = sqrt(Σ_e ∫_e |n̂_L − n̂_R|²)), `gauss_jump_max` (⟨c_G⟩),
+    `mean_jump_max` (⟨c_M⟩), `c0_gap_max`, `normal_angle_max_deg`, `g1_residual_max` (eq. (2)
+    with the gluing data of eq. (3) on edges at an EV); `edges`: a dict of (E,) arrays keyed
+    by EDGE_FIELDS plus `vertices` (E, 2) (g1_residual is NaN away from EVs); `worst_edges`:
+    indices into those arrays, by normal angle, largest first (at most 10);
+    `extraordinary_vertices`: a list of dicts (vertex, valence, is_boundary,
+    normal_angle_max_deg, g1_residual_max), worst first.
+    """
+    raw = surface._core.edge_quality(quadrature)
+    edges = raw.pop("edges")
+    arrays = {key: np.array([e[key] for e in edges], dtype=float if key not in ("patch", "side", "neighbor", "neighbor_side") else np.int64)
+              for key in EDGE_FIELDS}
+    for key in ("g1_residual",):
+        arrays[key] = np.array([np.nan if e[key] is None else e[key] for e in edges], dtype=float)
+    arrays["vertices"] = np.array([e["vertices"] for e in edges], dtype=np.int64).reshape(-1, 2)
+    raw["edges"] = arrays
+    raw["worst_edges"] = np.argsort(-arrays["normal_angle_max_deg"])[:10]
+    raw["extraordinary_vertices"] = sorted(raw["extraordinary_vertices"], key=lambda v: -v["normal_angle_max_deg"])
+    return raw
+
+
+def limit_distance(surface: Surface, samples_per_face: int = 64) -> dict:
+    """Distance to the exact Catmull–Clark limit: the limit points and normals of the surface's
+    mesh refined k times (4^k ≥ samples_per_face samples per face), each projected onto the
+    surface by Newton iteration from the face it descends from. Returns `geometry_max`,
+    `geometry_rms` (and `_relative`, divided by the bounding-box diagonal), `normal_max`,
+    `normal_rms` (|n̂_CC − n̂(P⊥)|), `projection_failures`, `samples`, `refinement_levels`."""
+    levels = max(0, math.ceil(math.log(max(samples_per_face, 1), 4)))
+    return surface._core.limit_distance(levels)
+
+
+def _scheme_surface(mesh: Mesh, scheme: str) -> Surface:
+    return build(mesh, "acc3") if scheme == "acc3" else build(mesh, "g1", scheme)
+
+
+def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_face: int = 16) -> dict:
+    """Errors against the limit of `mesh` when `mesh` is refined ℓ = 0..levels times first.
+
+    The limit is sampled identically at every level (the mesh refined to a fixed finest level),
+    so the errors are comparable. Returns `levels` (list), `errors[scheme]["geometry"|"normal"]`
+    (max over the samples, per level), `rates[scheme]["geometry"|"normal"]` (least-squares slope
+    of −log2(error) against ℓ) and `projection_failures[scheme]` (per level)."""
+    unknown = [s for s in schemes if s not in SCHEME_NAMES]
+    if unknown:
+        raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
+    finest = levels + max(0, math.ceil(math.log(max(samples_per_face, 1), 4))) + 2
+    errors = {s: {"geometry": [], "normal": []} for s in schemes}
+    failures = {s: [] for s in schemes}
+    current = mesh
+    for level in range(levels + 1):
+        for scheme in schemes:
+            surface = _scheme_surface(current, scheme)
+            extra = finest - level - surface.preparation["steps"]
+            result = surface._core.limit_distance(max(extra, 0))
+            errors[scheme]["geometry"].append(result["geometry_max"])
+            errors[scheme]["normal"].append(result["normal_max"])
+            failures[scheme].append(result["projection_failures"])
+        if level < levels:
+            current = current.subdivide()
+    x = np.arange(levels + 1, dtype=float)
+
+    def rate(values):
+        y = -np.log2(np.maximum(np.asarray(values), 1e-300))
+        return float(np.polyfit(x, y, 1)[0]) if len(values) > 1 else float("nan")
+
+    rates = {s: {kind: rate(errors[s][kind]) for kind in ("geometry", "normal")} for s in schemes}
+    return {"levels": list(range(levels + 1)), "errors": errors, "rates": rates, "projection_failures": failures}
