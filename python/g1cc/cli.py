@@ -28,6 +28,8 @@ examples:
   g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
   g1cc build spot.obj --scheme g1 -o spot.ply   G1 surface (CS-S), tessellated with curvatures
   g1cc masks --valence 6 --json            the paper's masks for patch 1 around a valence-6 EV
+  g1cc analyze spot.obj polycube.obj --strategy all --limit   Table 1 and 2 of the paper
+  g1cc convergence polycube.obj --levels 3 --plot rates.png   Fig. 10 of the paper
   g1cc demo                                run the demo on the bundled Spot mesh
 """
 
@@ -144,6 +146,104 @@ def command_masks(args) -> None:
         print(f"{key} " + " ".join(f"{w:>9.5f}" for w in weights))
 
 
+def _surfaces_to_analyze(args):
+    """(row name, scheme, strategy) for the schemes and strategies asked for."""
+    if args.scheme == "acc3":
+        return [("acc3", "acc3", None)]
+    strategies = STRATEGIES if args.strategy == "all" else (args.strategy,)
+    rows = [(s, "g1", s) for s in strategies]
+    return ([("acc3", "acc3", None)] if args.strategy == "all" else []) + rows
+
+
+def command_analyze(args) -> None:
+    from g1cc import analysis
+
+    rows = _surfaces_to_analyze(args)
+    results = {}
+    work = [(path, row) for path in args.mesh for row in rows]
+    with tqdm(total=len(work), desc="analyzing", unit="surface", disable=not _show_progress(args),
+              file=sys.stderr) as bar:
+        meshes = {path: read_mesh(path, reorient=args.reorient) for path in args.mesh}
+        for path, (name, scheme, strategy) in work:
+            mesh = meshes[path]
+            surface = build(mesh, "g1", strategy) if scheme == "g1" else build(build(mesh, "g1").mesh, "acc3")
+            quality = analysis.edge_quality(surface)
+            entry = {key: quality[key] for key in ("normal_jump_l2", "gauss_jump_max", "mean_jump_max",
+                                                   "c0_gap_max", "normal_angle_max_deg", "g1_residual_max")}
+            entry["worst_evs"] = quality["extraordinary_vertices"][:3]
+            if args.limit:
+                entry["limit"] = analysis.limit_distance(surface, samples_per_face=args.samples)
+            info = surface.mesh.info()
+            results.setdefault(str(path), {"info": {k: info[k] for k in ("vertices", "faces", "interior_ev_by_valence",
+                                                                          "boundary_ev_by_valence")},
+                                           "preparation_steps": surface.preparation["steps"], "schemes": {}})
+            results[str(path)]["schemes"][name] = entry
+            bar.update()
+    if args.json:
+        print(json.dumps(results))
+        return
+    names = [Path(p).stem for p in results]
+    print("Table 1: rows strategies, columns meshes ([[n]], <c_G>, <c_M>)")
+    print(f"{'':<10}{'':<8}" + "".join(f"{n[:14]:>15}" for n in names))
+    for name, _, _ in rows:
+        for key, label in (("normal_jump_l2", "[[n]]"), ("gauss_jump_max", "<c_G>"), ("mean_jump_max", "<c_M>")):
+            print(f"{name:<10}{label:<8}" + "".join(f"{results[p]['schemes'][name][key]:>15.2e}" for p in results))
+        if args.limit:
+            for key, label in (("geometry_max", "limit d"), ("normal_max", "limit n")):
+                print(f"{name:<10}{label:<8}" + "".join(f"{results[p]['schemes'][name]['limit'][key]:>15.2e}" for p in results))
+    print("\nTable 2: meshes after preparation")
+    print(f"{'mesh':<24}{'vertices':>10}{'faces':>10}  {'EVs by valence (interior; boundary)':<40}" +
+          "".join(f"{'[[n]] ' + n:>16}" for n, _, _ in rows))
+    for path, name in zip(results, names):
+        info = results[path]["info"]
+        evs = ", ".join(f"{k}:{v}" for k, v in info["interior_ev_by_valence"].items()) or "-"
+        bevs = ", ".join(f"{k}:{v}" for k, v in info["boundary_ev_by_valence"].items()) or "-"
+        print(f"{name[:23]:<24}{info['vertices']:>10}{info['faces']:>10}  {evs + '; ' + bevs:<40}" +
+              "".join(f"{results[path]['schemes'][n]['normal_jump_l2']:>16.2e}" for n, _, _ in rows))
+
+
+def command_convergence(args) -> None:
+    from g1cc import analysis
+
+    mesh = _read(args)
+    schemes = tuple(args.schemes.split(","))
+    study = analysis.convergence(mesh, levels=args.levels, schemes=schemes, samples_per_face=args.samples)
+    if args.plot:
+        _plot_convergence(study, args.plot, Path(args.mesh).stem)
+    if args.json:
+        print(json.dumps(study))
+        return
+    print(f"{'scheme':<8}{'kind':<10}" + "".join(f"{'level ' + str(l):>12}" for l in study["levels"]) + f"{'rate':>8}")
+    for scheme in schemes:
+        for kind in ("geometry", "normal"):
+            values = study["errors"][scheme][kind]
+            print(f"{scheme:<8}{kind:<10}" + "".join(f"{v:>12.3e}" for v in values) + f"{study['rates'][scheme][kind]:>8.2f}")
+    if args.plot:
+        print(f"wrote {args.plot}")
+
+
+def _plot_convergence(study, path, title) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=110)
+    for axis, kind in zip(axes, ("geometry", "normal")):
+        for scheme, errors in study["errors"].items():
+            axis.semilogy(study["levels"], errors[kind], marker="o",
+                          label=f"{scheme} (rate {study['rates'][scheme][kind]:.2f})")
+        axis.set_xlabel("refinement level")
+        axis.set_ylabel(f"{kind} error (max)")
+        axis.set_xticks(study["levels"])
+        axis.grid(True, which="both", alpha=0.3)
+        axis.legend(fontsize=8)
+    figure.suptitle(f"distance to the Catmull-Clark limit: {title}")
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
 def command_demo(args) -> None:
     path = default_mesh_path()
     mesh = read_mesh(path)
@@ -205,6 +305,26 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--valence", type=int, required=True, help="valence N >= 3 (4 gives the regular masks)")
     sub.add_argument("--strategy", choices=STRATEGIES + BASELINES, default="cs-s", help="default cs-s")
     sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
+    sub = commands.add_parser("analyze", help="the paper's quality measures (Tables 1 and 2)",
+                              description="the paper's quality measures (Tables 1 and 2) of one or more meshes",
+                              epilog="example:\n  g1cc analyze spot.obj polycube.obj --strategy all --limit --json",
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub.add_argument("mesh", type=Path, nargs="+", help="input meshes (.obj, .off, .ply)")
+    sub.add_argument("--reorient", action="store_true", help="flip inconsistently oriented faces instead of failing")
+    sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
+    sub.add_argument("--strategy", choices=STRATEGIES + ("all",), default="all",
+                     help="G1 strategy, or all (with ACC3 for comparison; default)")
+    sub.add_argument("--limit", action="store_true", help="also the distance to the Catmull-Clark limit")
+    sub.add_argument("--samples", type=int, default=16, help="limit samples per face (default 16)")
+    sub.add_argument("--json", action="store_true", help="machine-readable output")
+    sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    sub.set_defaults(function=command_analyze)
+    sub = add("convergence", command_convergence, "errors against the Catmull-Clark limit under refinement (Fig. 10)",
+              "g1cc convergence polycube.obj --levels 3 --plot rates.png")
+    sub.add_argument("--levels", type=int, default=3, help="levels 0..L (default 3)")
+    sub.add_argument("--schemes", default="acc3,cs-s,cs-as,ncs-s,ncs-as", help="comma-separated (default all five)")
+    sub.add_argument("--samples", type=int, default=16, help="limit samples per face of the finest level (default 16)")
+    sub.add_argument("--plot", type=Path, help="write the log-log plot (PNG) here")
     add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
     return parser
 
