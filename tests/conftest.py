@@ -80,10 +80,8 @@ def edge_continuity(surface, select=None, samples=9):
 
 
 def extraordinary_flags(mesh):
-    """Per vertex: interior with valence != 4, or on the boundary with 3+ faces."""
-    flags = np.zeros(mesh.vertex_count, dtype=bool)
-    for v in range(mesh.vertex_count):
-        ring = mesh.one_ring(v)
-        faces = len(ring["faces"])
-        flags[v] = faces >= 3 if ring["is_boundary"] else faces != 4
-    return flags
+    """Per vertex: interior with valence != 4, or on the boundary with 3+ faces (computed here
+    from the vertex classes, independently of the library's own flag)."""
+    classes = mesh.vertex_classes()
+    faces, boundary = classes["faces"], classes["boundary"]
+    return classes["used"] & np.where(boundary, faces >= 3, faces != 4)

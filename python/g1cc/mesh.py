@@ -146,6 +146,14 @@ class Mesh:
         frames = self._core.limit_frames(boundary)
         return frames[1], frames[2]
 
+    def vertex_classes(self) -> dict:
+        """Per vertex, (V,) arrays: "used" (by a face), "boundary", "faces" (number of faces
+        around it), "valence" (edges: faces, plus one on the boundary) and "extraordinary"
+        (interior with valence != 4, or boundary with 3+ faces)."""
+        used, boundary, faces, extraordinary = self._core.vertex_classes()
+        return {"used": used, "boundary": boundary, "faces": faces,
+                "valence": faces + (boundary & used), "extraordinary": extraordinary}
+
     def one_ring(self, vertex: int) -> dict:
         """Counter-clockwise one-ring: center, edge_neighbors (e_1..e_N, or e_0..e_k on the
         boundary), face_neighbors (f_i of face (v, e_i, f_i, e_i+1)), faces, is_boundary."""

@@ -20,12 +20,17 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 
-pyo3::create_exception!(_core, MeshErrorPy, PyValueError, "A mesh that could not be read, built or validated.");
-pyo3::create_exception!(_core, MeshReadError, MeshErrorPy, "The file is unreadable, empty or not valid syntax.");
-pyo3::create_exception!(_core, InvalidFaceError, MeshErrorPy, "A face is out of range, degenerate, or there is none.");
-pyo3::create_exception!(_core, NonFiniteVertexError, MeshErrorPy, "A vertex coordinate is NaN or infinite.");
-pyo3::create_exception!(_core, NonManifoldError, MeshErrorPy, "An edge with 3+ faces, or a vertex where fans meet.");
-pyo3::create_exception!(_core, OrientationError, MeshErrorPy, "Neighbouring faces are oriented inconsistently.");
+/// The Python exception classes (a module of their own: `MeshError` is also the core's type).
+mod exceptions {
+    use pyo3::exceptions::PyValueError;
+    pyo3::create_exception!(g1cc, MeshError, PyValueError, "A mesh that could not be read, built or validated.");
+    pyo3::create_exception!(g1cc, MeshReadError, MeshError, "The file is unreadable, empty or not valid syntax.");
+    pyo3::create_exception!(g1cc, InvalidFaceError, MeshError, "A face is out of range, degenerate, or there is none.");
+    pyo3::create_exception!(g1cc, NonFiniteVertexError, MeshError, "A vertex coordinate is NaN or infinite.");
+    pyo3::create_exception!(g1cc, NonManifoldError, MeshError, "An edge with 3+ faces, or a vertex where fans meet.");
+    pyo3::create_exception!(g1cc, OrientationError, MeshError, "Neighbouring faces are oriented inconsistently.");
+}
+use exceptions::{InvalidFaceError, MeshReadError, NonFiniteVertexError, NonManifoldError, OrientationError};
 
 fn to_py_error(error: MeshError) -> PyErr {
     let message = error.to_string();
@@ -37,7 +42,7 @@ fn to_py_error(error: MeshError) -> PyErr {
         MeshError::NonFiniteVertex { .. } => NonFiniteVertexError::new_err(message),
         MeshError::NonManifoldEdge { .. } | MeshError::NonManifoldVertex { .. } => NonManifoldError::new_err(message),
         MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
-        _ => MeshErrorPy::new_err(message),
+        _ => exceptions::MeshError::new_err(message),
     }
 }
 
@@ -172,6 +177,20 @@ impl PyMesh {
             points_to_numpy(py, &frames.tangents_v),
             points_to_numpy(py, &frames.normals),
         ))
+    }
+
+    /// (used, on the boundary, number of faces, extraordinary) per vertex.
+    #[allow(clippy::type_complexity)]
+    fn vertex_classes<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<bool>>) {
+        let t = self.mesh.topology();
+        let n = self.mesh.vertex_count() as u32;
+        let used: Vec<bool> = (0..n).map(|v| t.is_used(v)).collect();
+        let boundary: Vec<bool> = (0..n).map(|v| t.is_boundary_vertex(v)).collect();
+        let faces: Vec<i64> = (0..n).map(|v| if t.is_used(v) { t.face_valence(v) as i64 } else { 0 }).collect();
+        (used.into_pyarray(py), boundary.into_pyarray(py), faces.into_pyarray(py), self.mesh.extraordinary_flags().into_pyarray(py))
     }
 
     /// {"center", "edge_neighbors", "face_neighbors", "faces", "is_boundary"}
@@ -544,7 +563,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_mesh_file, m)?)?;
     m.add_function(wrap_pyfunction!(build_surface, m)?)?;
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
-    m.add("MeshError", py.get_type::<MeshErrorPy>())?;
+    m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;
     m.add("NonFiniteVertexError", py.get_type::<NonFiniteVertexError>())?;
