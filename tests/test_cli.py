@@ -68,9 +68,26 @@ def test_bad_usage_exits_2_and_help_has_examples():
     assert "example:" in run("subdivide", "--help").stdout
 
 
-def test_demo_prints_spot_statistics():
-    result = run("demo")
-    assert "Spot" in result.stdout and "precondition  holds" in result.stdout
+def test_demo_builds_spot_and_reports_the_g1_error(tmp_path):
+    result = run("demo", "--output-dir", tmp_path, "--json")
+    payload = json.loads(result.stdout)
+    assert payload["prepare"]["steps"] == 2 and payload["patches"] == 2928
+    assert payload["measures"]["cs-s"]["normal_jump_l2"] < 1e-10 < payload["measures"]["acc3"]["normal_jump_l2"]
+    assert all(Path(p).exists() for p in payload["written"])
+    text = run("demo", "--output-dir", tmp_path).stdout
+    assert "Spot" in text and "biquintic" in text
+
+
+def test_analyze_and_convergence_commands(tmp_path):
+    carpet = DATA / "gismo" / "ev_valence5_carpet.obj"
+    table = run("analyze", carpet, DATA / "gismo" / "bitorus.obj").stdout
+    assert "Table 1" in table and "cs-s" in table and "Table 2" in table
+    payload = json.loads(run("analyze", carpet, "--strategy", "cs-s", "--limit", "--json").stdout)
+    entry = payload[str(carpet)]["schemes"]["cs-s"]
+    assert entry["normal_jump_l2"] < 1e-12 and entry["limit"]["projection_failures"] == 0
+    plot = tmp_path / "rates.png"
+    out = run("convergence", carpet, "--levels", "1", "--schemes", "acc3,cs-s", "--plot", plot).stdout
+    assert "rate" in out and plot.stat().st_size > 1000
 
 
 def test_console_script_is_installed():

@@ -12,6 +12,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from tqdm import tqdm
 
 from g1cc.errors import MeshError
@@ -245,13 +247,35 @@ def _plot_convergence(study, path, title) -> None:
 
 
 def command_demo(args) -> None:
+    from g1cc import analysis
+
     path = default_mesh_path()
     mesh = read_mesh(path)
     info = mesh.info()
-    prepared, report = mesh.prepare(report=True)
-    prepared_info = prepared.info()
+    steps = ["prepare", "ACC3", "G1 CS-S", "measures", "write"]
+    with tqdm(total=len(steps), desc="demo", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
+        prepared, report = mesh.prepare(report=True)
+        bar.update()
+        acc3 = build(prepared, "acc3")
+        bar.update()
+        g1 = build(mesh, "g1", "cs-s")
+        bar.update()
+        measures = {name: {"edges": analysis.edge_quality(surface), "limit": analysis.limit_distance(surface, 16)}
+                    for name, surface in (("acc3", acc3), ("cs-s", g1))}
+        bar.update()
+        args.output_dir.mkdir(parents=True, exist_ok=True)
+        written = [args.output_dir / "spot_g1.ply", args.output_dir / "spot_acc3.ply", args.output_dir / "spot_prepared.obj"]
+        g1.save(written[0], samples=8)
+        acc3.save(written[1], samples=8)
+        prepared.write(written[2])
+        bar.update()
+    headline = {name: {"normal_jump_l2": m["edges"]["normal_jump_l2"],
+                       "normal_angle_max_deg": m["edges"]["normal_angle_max_deg"],
+                       "limit_geometry_max_relative": m["limit"]["geometry_max_relative"],
+                       "limit_normal_max": m["limit"]["normal_max"]} for name, m in measures.items()}
     if args.json:
-        print(json.dumps({"mesh": str(path), "info": info, "prepare": report, "prepared_info": prepared_info}))
+        print(json.dumps({"mesh": str(path), "info": info, "prepare": report, "patches": g1.patch_count,
+                          "measures": headline, "written": [str(w) for w in written]}))
         return
     print(f"g1cc demo: Keenan Crane's Spot control mesh ({path.name}, public domain)\n")
     print(describe(info))
@@ -259,8 +283,13 @@ def command_demo(args) -> None:
     for step, reasons in enumerate(report["reasons"], start=1):
         for reason in reasons:
             print(f"  step {step}: {reason}")
-    print()
-    print(describe(prepared_info))
+    degrees = np.bincount(g1.degrees, minlength=6)
+    print(f"\nG1 surface (CS-S): {g1.patch_count} patches, {degrees[3]} bicubic and {degrees[5]} biquintic")
+    print(f"{'':<9}{'[[n]]':>10}{'max normal angle':>18}{'distance to CC limit':>22}{'normal error':>14}")
+    for name, h in headline.items():
+        print(f"{name:<9}{h['normal_jump_l2']:>10.2e}{h['normal_angle_max_deg']:>16.2e} deg"
+              f"{h['limit_geometry_max_relative']:>17.2e} diag{h['limit_normal_max']:>14.2e}")
+    print("\nwrote " + ", ".join(str(w) for w in written))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -325,7 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--schemes", default="acc3,cs-s,cs-as,ncs-s,ncs-as", help="comma-separated (default all five)")
     sub.add_argument("--samples", type=int, default=16, help="limit samples per face of the finest level (default 16)")
     sub.add_argument("--plot", type=Path, help="write the log-log plot (PNG) here")
-    add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
+    sub = add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
+    sub.add_argument("--output-dir", type=Path, default=Path("demo-output"), help="where to write (default demo-output)")
     return parser
 
 
