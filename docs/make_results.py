@@ -12,13 +12,9 @@ import time
 from datetime import date
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-import g1cc  # noqa: E402
-from g1cc import analysis  # noqa: E402
+import g1cc
+from g1cc import analysis
+from g1cc.plots import plot_convergence
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -97,19 +93,7 @@ def main():
         bound = min(-2 * math.log2(subdominant_eigenvalue(n)) for n in valences)
         out.append(f"| {name} | {', '.join(map(str, valences))} | {bound:.2f} | " + " | ".join(
             f"{study['rates'][s]['geometry']:.2f} / {study['rates'][s]['normal']:.2f}" for s, _ in ROWS) + " |")
-        figure, axes = plt.subplots(1, 2, figsize=(9, 3.6), dpi=100)
-        for axis, kind in zip(axes, ("geometry", "normal")):
-            for scheme, errors in study["errors"].items():
-                axis.semilogy(study["levels"], errors[kind], marker="o", label=f"{scheme} ({study['rates'][scheme][kind]:.2f})")
-            axis.set_xlabel("refinement level")
-            axis.set_ylabel(f"max {kind} error")
-            axis.set_xticks(study["levels"])
-            axis.grid(True, which="both", alpha=0.3)
-            axis.legend(fontsize=7)
-        figure.suptitle(f"{name}: distance to the Catmull-Clark limit")
-        figure.tight_layout()
-        figure.savefig(IMAGES / f"convergence_{name}.png")
-        plt.close(figure)
+        plot_convergence(study, IMAGES / f"convergence_{name}.png", name)
     out += ["", "![polycube](images/convergence_polycube.png)", "", "![carpet5](images/convergence_carpet5.png)", ""]
     out.append(f"(generated in {time.time() - started:.0f} s)")
     (ROOT / "docs" / "results_tables.md").write_text("\n".join(out) + "\n")

@@ -211,7 +211,9 @@ def command_convergence(args) -> None:
     schemes = tuple(args.schemes.split(","))
     study = analysis.convergence(mesh, levels=args.levels, schemes=schemes, samples_per_face=args.samples)
     if args.plot:
-        _plot_convergence(study, args.plot, Path(args.mesh).stem)
+        from g1cc.plots import plot_convergence
+
+        plot_convergence(study, args.plot, Path(args.mesh).stem)
     if args.json:
         print(json.dumps(study))
         return
@@ -222,28 +224,6 @@ def command_convergence(args) -> None:
             print(f"{scheme:<8}{kind:<10}" + "".join(f"{v:>12.3e}" for v in values) + f"{study['rates'][scheme][kind]:>8.2f}")
     if args.plot:
         print(f"wrote {args.plot}")
-
-
-def _plot_convergence(study, path, title) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=110)
-    for axis, kind in zip(axes, ("geometry", "normal")):
-        for scheme, errors in study["errors"].items():
-            axis.semilogy(study["levels"], errors[kind], marker="o",
-                          label=f"{scheme} (rate {study['rates'][scheme][kind]:.2f})")
-        axis.set_xlabel("refinement level")
-        axis.set_ylabel(f"{kind} error (max)")
-        axis.set_xticks(study["levels"])
-        axis.grid(True, which="both", alpha=0.3)
-        axis.legend(fontsize=8)
-    figure.suptitle(f"distance to the Catmull-Clark limit: {title}")
-    figure.tight_layout()
-    figure.savefig(path)
-    plt.close(figure)
 
 
 def command_demo(args) -> None:

@@ -14,14 +14,8 @@ use g1cc::mesh::primitives::torus;
 use g1cc::mesh::Mesh;
 use g1cc::subdivision::{prepare, refine, BoundaryInterpolation};
 
-fn peak_resident_bytes() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        .map_or(0, |kb| kb * 1024)
-}
+mod bench_support;
+use bench_support::peak_resident_bytes;
 
 /// Bytes of the arrays that describe a mesh: positions, face offsets, face indices.
 fn array_bytes(mesh: &Mesh) -> usize {

@@ -9,8 +9,6 @@
 //! triangles, refined once (all quads, about a third of the vertices EVs of valence 3 to 8) and
 //! prepared by one more step.
 
-use std::time::Instant;
-
 use g1cc::mesh::primitives::{torus_with_evs, torus_with_triangles};
 use g1cc::mesh::Mesh;
 use g1cc::patches::{tessellate, BernsteinBasis, BuildOptions, PointDerivatives, Scheme, Surface};
@@ -18,26 +16,8 @@ use g1cc::schemes::g1::Strategy;
 use g1cc::subdivision::{refine, BoundaryInterpolation};
 use rayon::prelude::*;
 
-fn median(repeats: usize, mut step: impl FnMut()) -> f64 {
-    let mut times: Vec<f64> = (0..repeats.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            step();
-            start.elapsed().as_secs_f64()
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
-}
-
-fn peak_resident_bytes() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        .map_or(0, |kb| kb * 1024)
-}
+mod bench_support;
+use bench_support::{median, peak_resident_bytes};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -1,5 +1,8 @@
 //! Subdivision layer: Catmull–Clark refinement, limit masks and `prepare`.
 
+mod common;
+
+use common::distance;
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{Mesh, PolygonMesh};
@@ -7,9 +10,6 @@ use g1cc::subdivision::{limit_frames, limit_points, prepare, refine, refine_leve
 
 const EDGE_ONLY: BoundaryInterpolation = BoundaryInterpolation::EdgeOnly;
 
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
 
 /// A square pyramid: one quad and four triangles (a polygon mesh, apex of valence 4 over
 /// triangles, base corners of valence 3).

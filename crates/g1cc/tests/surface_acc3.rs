@@ -1,6 +1,9 @@
 //! The ACC3 surface: reproduction of bicubic B-splines, continuity across edges, corner points
 //! on the limit surface, the smoothing operator, evaluation, elevation, tessellation.
 
+mod common;
+
+use common::{distance, jittered};
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
 use g1cc::mesh::{Mesh, PolygonMesh, NONE};
 use g1cc::patches::adjacency::side_point;
@@ -9,18 +12,7 @@ use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::{tessellate, BuildOptions, Surface};
 use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation};
 
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
 
-fn jittered(mut polygons: PolygonMesh, amount: f64) -> PolygonMesh {
-    for (k, p) in polygons.positions.iter_mut().enumerate() {
-        for (c, x) in p.iter_mut().enumerate() {
-            *x += amount * ((k * 3 + c) as f64 * 1.618).sin();
-        }
-    }
-    polygons
-}
 
 fn build(polygons: PolygonMesh) -> Surface {
     Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions::default()).unwrap()

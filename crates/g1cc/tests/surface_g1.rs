@@ -1,26 +1,18 @@
 //! The G1 surface on meshes: C0 and G1 to round-off across every edge, the EV corner on the
 //! limit surface, ACC3 away from EV faces, update, and the precondition error.
 
+mod common;
+
+use common::{distance, jittered};
 use g1cc::mesh::primitives::{cube, torus_with_evs};
-use g1cc::mesh::{Mesh, PolygonMesh, NONE};
+use g1cc::mesh::{Mesh, NONE};
 use g1cc::patches::adjacency::side_point;
 use g1cc::patches::differential::unit_normal;
 use g1cc::patches::{BuildOptions, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 use g1cc::subdivision::{limit_points, BoundaryInterpolation};
 
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
 
-fn jittered(mut polygons: PolygonMesh, amount: f64) -> PolygonMesh {
-    for (k, p) in polygons.positions.iter_mut().enumerate() {
-        for (c, x) in p.iter_mut().enumerate() {
-            *x += amount * ((k * 3 + c) as f64 * 1.618).sin();
-        }
-    }
-    polygons
-}
 
 fn g1(strategy: Strategy) -> BuildOptions {
     BuildOptions { scheme: Scheme::G1(strategy), ..Default::default() }
