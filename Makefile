@@ -8,7 +8,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.g1cc-built
 REQUIREMENTS_STAMP := $(VENV)/.requirements
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
-PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pytest>=7' 'hypothesis>=6'
+# cadquery-ocp-novtk (OpenCascade) is a reader for the STEP tests, never a g1cc dependency.
+PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7'
 
 .PHONY: demo test test-rust test-python bench clean
 

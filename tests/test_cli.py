@@ -102,7 +102,7 @@ def test_build_writes_tessellations(tmp_path):
     summary = json.loads(result.stdout)
     assert summary["patches"] == 732 and summary["preparation_steps"] == 1
     assert g1cc.read_mesh(ply).face_count == 732 * 8
-    failed = run("build", g1cc.default_mesh_path(), "-o", tmp_path / "x.step", check=False)
+    failed = run("build", g1cc.default_mesh_path(), "-o", tmp_path / "x.xyz", check=False)
     assert failed.returncode == 1 and "unknown output format" in failed.stderr
 
 

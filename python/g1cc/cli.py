@@ -20,7 +20,7 @@ from g1cc.errors import MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
-from g1cc.surface import SCHEMES, TESSELLATION_FORMATS, build
+from g1cc.surface import SAVE_FORMATS, SCHEMES, build
 
 EXAMPLES = """\
 examples:
@@ -115,8 +115,8 @@ def command_build(args) -> None:
     surface = build(mesh, args.scheme, args.strategy, args.theta, prepare=not args.no_prepare,
                     boundary=args.boundary, uniform_quintic=args.uniform_quintic)
     for output in args.output:
-        if output.suffix.lower() not in TESSELLATION_FORMATS:
-            raise MeshError(f"{output}: unknown output format; use one of {', '.join(TESSELLATION_FORMATS)}")
+        if output.suffix.lower() not in SAVE_FORMATS:
+            raise MeshError(f"{output}: unknown output format; use one of {', '.join(SAVE_FORMATS)}")
     with tqdm(total=len(args.output), desc="writing", unit="file", disable=not _show_progress(args),
               file=sys.stderr) as bar:
         for output in args.output:
@@ -130,8 +130,8 @@ def command_build(args) -> None:
         print(json.dumps(summary))
         return
     for output in args.output:
-        print(f"wrote {output}: {surface.scheme} surface, {surface.patch_count} patches, "
-              f"{args.samples}x{args.samples} samples each")
+        detail = "exact patches" if output.suffix.lower() in (".step", ".stp") else f"{args.samples}x{args.samples} samples each"
+        print(f"wrote {output}: {surface.scheme} surface, {surface.patch_count} patches, {detail}")
 
 
 def command_masks(args) -> None:
@@ -305,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
     sub.add_argument("--uniform-quintic", action="store_true", help="G1: elevate every patch to degree 5")
     sub.add_argument("-o", "--output", type=Path, action="append", required=True,
-                     help="output file (.obj or .ply); repeat for several")
+                     help="output file (.step/.stp exact, .obj or .ply tessellated); repeat for several")
     sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
     sub.add_argument("--no-prepare", action="store_true", help="fail instead of refining a non-quad mesh")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")

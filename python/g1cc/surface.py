@@ -20,6 +20,8 @@ from g1cc.mesh import Mesh
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply")
+EXACT_FORMATS = (".step", ".stp")
+SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
 @dataclass(frozen=True)
@@ -152,14 +154,19 @@ class Surface:
         """A `samples`×`samples` grid per patch with exact normals and curvatures."""
         return Tessellation(*self._core.tessellate(samples))
 
-    def save(self, path: str | os.PathLike, samples: int = 8) -> None:
-        """Writes the surface; the format comes from the extension: .obj (tessellation with
-        normals) or .ply (tessellation with normals, gauss, mean, patch, u, v)."""
+    def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm") -> None:
+        """Writes the surface, atomically; the format comes from the extension:
+        .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
+        `unit` "mm", "cm", "m" or "in"), .obj (tessellation with normals) or .ply (tessellation
+        with normals, gauss, mean, patch, u, v; `samples` per patch side). See docs/formats.md."""
         suffix = Path(path).suffix.lower()
-        if suffix not in TESSELLATION_FORMATS:
+        if suffix in EXACT_FORMATS:
+            self._core.save_step(os.fspath(path), schema, unit)
+        elif suffix in TESSELLATION_FORMATS:
+            self._core.save_tessellation(os.fspath(path), samples)
+        else:
             raise MeshError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
-                            f"use one of {', '.join(TESSELLATION_FORMATS)}")
-        self._core.save_tessellation(os.fspath(path), samples)
+                            f"use one of {', '.join(SAVE_FORMATS)}")
 
     def __repr__(self) -> str:
         return f"Surface(scheme={self.scheme!r}, patches={self.patch_count})"

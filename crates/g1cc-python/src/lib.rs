@@ -511,6 +511,25 @@ impl PySurface {
         json_to_python(py, &distance)
     }
 
+    /// Writes the exact patches as STEP (schema "ap214" or "ap242"; unit "mm", "cm", "m", "in").
+    fn save_step(&self, py: Python<'_>, path: PathBuf, schema: &str, unit: &str) -> PyResult<()> {
+        use g1cc::export::step::{write_step, LengthUnit, StepOptions, StepSchema};
+        let schema = match schema {
+            "ap214" => StepSchema::Ap214,
+            "ap242" => StepSchema::Ap242,
+            other => return Err(PyValueError::new_err(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
+        };
+        let unit = match unit {
+            "mm" => LengthUnit::Millimetre,
+            "cm" => LengthUnit::Centimetre,
+            "m" => LengthUnit::Metre,
+            "in" => LengthUnit::Inch,
+            other => return Err(PyValueError::new_err(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
+        };
+        let surface = &self.surface;
+        py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
+    }
+
     /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
     /// curvatures, patch id and (u, v)).
     fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {

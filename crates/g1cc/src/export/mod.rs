@@ -2,4 +2,5 @@
 //! Every writer goes through `mesh::io::write_atomically`, so a failure never leaves a
 //! truncated file.
 
+pub mod step;
 pub mod tessellation_files;

@@ -1,0 +1,253 @@
+//! STEP (ISO 10303-21; AP214 by default, AP242 on request): every patch an exact
+//! `B_SPLINE_SURFACE_WITH_KNOTS` (Bézier knots, its own degree), the faces sewn into one shell:
+//! one `VERTEX_POINT` per mesh vertex and one `EDGE_CURVE` per mesh edge, shared by the faces on
+//! both sides. A closed mesh gives a `CLOSED_SHELL` in a `MANIFOLD_SOLID_BREP`; an open one an
+//! `OPEN_SHELL` in a `SHELL_BASED_SURFACE_MODEL`. Conventions: `docs/formats.md`.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::Path;
+
+use crate::mesh::io::write_atomically;
+use crate::mesh::{MeshResult, NONE};
+use crate::patches::Surface;
+
+/// Which application protocol the header names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepSchema {
+    Ap214,
+    Ap242,
+}
+
+/// Length unit of the file (the coordinates are written as they are).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LengthUnit {
+    Millimetre,
+    Centimetre,
+    Metre,
+    Inch,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepOptions {
+    pub schema: StepSchema,
+    pub unit: LengthUnit,
+}
+
+impl Default for StepOptions {
+    fn default() -> Self {
+        Self { schema: StepSchema::Ap214, unit: LengthUnit::Millimetre }
+    }
+}
+
+/// A Part 21 real: always with a decimal point and a capital E (`1.E0`, `-2.5E-3`), the
+/// shortest form that reads back to the same double.
+pub fn step_real(x: f64) -> String {
+    let text = format!("{x:E}");
+    let (mantissa, exponent) = text.split_once('E').unwrap();
+    if mantissa.contains('.') { format!("{mantissa}E{exponent}") } else { format!("{mantissa}.E{exponent}") }
+}
+
+
+/// Control points along side `side` of a net of degree `d`, from the side's first corner.
+fn side_points(net: &[[f64; 3]], d: usize, side: usize) -> Vec<[f64; 3]> {
+    let at = |i: usize, j: usize| net[i * (d + 1) + j];
+    match side {
+        0 => (0..=d).map(|i| at(i, 0)).collect(),
+        1 => (0..=d).map(|j| at(d, j)).collect(),
+        2 => (0..=d).rev().map(|i| at(i, d)).collect(),
+        _ => (0..=d).rev().map(|j| at(0, j)).collect(),
+    }
+}
+
+/// The current UTC time as ISO 8601 (`YYYY-MM-DDThh:mm:ss`), for the header.
+fn timestamp() -> String {
+    let seconds = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
+    let (days, rest) = (seconds.div_euclid(86_400), seconds.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let day_of_era = z - era * 146_097;
+    let year_of_era = (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let mp = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}", rest / 3600, rest / 60 % 60, rest % 60)
+}
+
+/// Entity numbering and text.
+struct Writer {
+    text: String,
+    next: usize,
+}
+
+impl Writer {
+    fn add(&mut self, entity: &str) -> usize {
+        let id = self.next;
+        self.next += 1;
+        let _ = writeln!(self.text, "#{id}={entity};");
+        id
+    }
+
+    fn point(&mut self, p: [f64; 3]) -> usize {
+        self.add(&format!("CARTESIAN_POINT('',({},{},{}))", step_real(p[0]), step_real(p[1]), step_real(p[2])))
+    }
+
+    /// `(#a,#b,…)`-ready list of new CARTESIAN_POINT entities.
+    fn point_list(&mut self, points: &[[f64; 3]]) -> String {
+        points.iter().map(|&p| format!("#{}", self.point(p))).collect::<Vec<_>>().join(",")
+    }
+}
+
+/// The whole Part 21 text of a surface.
+pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String {
+    let mesh = surface.mesh();
+    let topology = mesh.topology();
+    let patches = surface.patches();
+    let mut w = Writer { text: String::new(), next: 1 };
+
+    // Product and representation contexts.
+    let application = w.add("APPLICATION_CONTEXT('core data for automotive mechanical design processes')");
+    let (protocol_name, protocol_year) = match options.schema {
+        StepSchema::Ap214 => ("automotive_design", 2000),
+        StepSchema::Ap242 => ("ap242_managed_model_based_3d_engineering", 2014),
+    };
+    w.add(&format!("APPLICATION_PROTOCOL_DEFINITION('international standard','{protocol_name}',{protocol_year},#{application})"));
+    let product_context = w.add(&format!("PRODUCT_CONTEXT('',#{application},'mechanical')"));
+    let product = w.add(&format!("PRODUCT('{name}','{name}','g1cc G1 surface',(#{product_context}))"));
+    let formation = w.add(&format!("PRODUCT_DEFINITION_FORMATION('','',#{product})"));
+    let definition_context = w.add(&format!("PRODUCT_DEFINITION_CONTEXT('part definition',#{application},'design')"));
+    let definition = w.add(&format!("PRODUCT_DEFINITION('design','',#{formation},#{definition_context})"));
+    let definition_shape = w.add(&format!("PRODUCT_DEFINITION_SHAPE('','',#{definition})"));
+    let length_unit = match options.unit {
+        LengthUnit::Millimetre => w.add("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.))"),
+        LengthUnit::Centimetre => w.add("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.CENTI.,.METRE.))"),
+        LengthUnit::Metre => w.add("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT($,.METRE.))"),
+        LengthUnit::Inch => {
+            let mm = w.add("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.))");
+            let factor = w.add(&format!("LENGTH_MEASURE_WITH_UNIT(LENGTH_MEASURE(2.54E1),#{mm})"));
+            let dimensions = w.add("DIMENSIONAL_EXPONENTS(1.E0,0.E0,0.E0,0.E0,0.E0,0.E0,0.E0)");
+            w.add(&format!("(CONVERSION_BASED_UNIT('INCH',#{factor})LENGTH_UNIT()NAMED_UNIT(#{dimensions}))"))
+        }
+    };
+    let angle_unit = w.add("(NAMED_UNIT(*)PLANE_ANGLE_UNIT()SI_UNIT($,.RADIAN.))");
+    let solid_angle_unit = w.add("(NAMED_UNIT(*)SI_UNIT($,.STERADIAN.)SOLID_ANGLE_UNIT())");
+    let uncertainty = w.add(&format!(
+        "UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-7),#{length_unit},'distance_accuracy_value','confusion accuracy')"
+    ));
+    let context = w.add(&format!(
+        "(GEOMETRIC_REPRESENTATION_CONTEXT(3)GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((#{uncertainty}))\
+         GLOBAL_UNIT_ASSIGNED_CONTEXT((#{length_unit},#{angle_unit},#{solid_angle_unit}))REPRESENTATION_CONTEXT('',''))"
+    ));
+    let origin = w.add("CARTESIAN_POINT('',(0.E0,0.E0,0.E0))");
+    let z = w.add("DIRECTION('',(0.E0,0.E0,1.E0))");
+    let x = w.add("DIRECTION('',(1.E0,0.E0,0.E0))");
+    let placement = w.add(&format!("AXIS2_PLACEMENT_3D('',#{origin},#{z},#{x})"));
+
+    // One vertex per mesh vertex, at its patch corner.
+    let mut vertex_ids = vec![0usize; mesh.vertex_count()];
+    for f in 0..mesh.face_count() as u32 {
+        let d = patches.degree(f as usize);
+        let net = patches.net(f as usize);
+        for (c, &v) in topology.face_vertices(f).iter().enumerate() {
+            if vertex_ids[v as usize] == 0 {
+                let corner = [net[0], net[d * (d + 1)], net[d * (d + 1) + d], net[d]][c];
+                let point = w.point(corner);
+                vertex_ids[v as usize] = w.add(&format!("VERTEX_POINT('',#{point})"));
+            }
+        }
+    }
+    // One edge curve per mesh edge, running from origin to destination of its half-edge,
+    // drawn from the adjacent patch of the higher degree.
+    let mut edge_ids = vec![0usize; topology.edge_count()];
+    for e in 0..topology.edge_count() as u32 {
+        let h = topology.edge_halfedge(e);
+        let face = topology.face(h) as usize;
+        let side = (h - topology.face_halfedges(face as u32).start) as usize;
+        let mut d = patches.degree(face);
+        let mut points = side_points(patches.net(face), d, side);
+        let t = topology.twin(h);
+        if t != NONE {
+            let other = topology.face(t) as usize;
+            let other_degree = patches.degree(other);
+            if other_degree > d {
+                let other_side = (t - topology.face_halfedges(other as u32).start) as usize;
+                points = side_points(patches.net(other), other_degree, other_side);
+                points.reverse();
+                d = other_degree;
+            }
+        }
+        let list = w.point_list(&points);
+        let curve = w.add(&format!(
+            "B_SPLINE_CURVE_WITH_KNOTS('',{d},({list}),.UNSPECIFIED.,.F.,.F.,({},{}),(0.E0,1.E0),.UNSPECIFIED.)",
+            d + 1,
+            d + 1
+        ));
+        edge_ids[e as usize] =
+            w.add(&format!("EDGE_CURVE('',#{},#{},#{curve},.T.)", vertex_ids[topology.origin(h) as usize], vertex_ids[topology.dest(h) as usize]));
+    }
+    let mut faces = Vec::with_capacity(mesh.face_count());
+    for f in 0..mesh.face_count() as u32 {
+        let d = patches.degree(f as usize);
+        let net = patches.net(f as usize);
+        let rows: Vec<String> = (0..=d).map(|i| format!("({})", w.point_list(&net[i * (d + 1)..(i + 1) * (d + 1)]))).collect();
+        let surface_id = w.add(&format!(
+            "B_SPLINE_SURFACE_WITH_KNOTS('',{d},{d},({}),.UNSPECIFIED.,.F.,.F.,.F.,({},{}),({},{}),(0.E0,1.E0),(0.E0,1.E0),.UNSPECIFIED.)",
+            rows.join(","),
+            d + 1,
+            d + 1,
+            d + 1,
+            d + 1
+        ));
+        let oriented: Vec<String> = topology
+            .face_halfedges(f)
+            .map(|h| {
+                let e = topology.edge(h);
+                let forward = topology.edge_halfedge(e) == h;
+                format!("#{}", w.add(&format!("ORIENTED_EDGE('',*,*,#{},{})", edge_ids[e as usize], if forward { ".T." } else { ".F." })))
+            })
+            .collect();
+        let lp = w.add(&format!("EDGE_LOOP('',({}))", oriented.join(",")));
+        let bound = w.add(&format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+        faces.push(format!("#{}", w.add(&format!("ADVANCED_FACE('',(#{bound}),#{surface_id},.T.)"))));
+    }
+    let closed = (0..topology.edge_count() as u32).all(|e| !topology.is_boundary_edge(e));
+    let representation = if closed {
+        let shell = w.add(&format!("CLOSED_SHELL('',({}))", faces.join(",")));
+        let solid = w.add(&format!("MANIFOLD_SOLID_BREP('{name}',#{shell})"));
+        w.add(&format!("ADVANCED_BREP_SHAPE_REPRESENTATION('{name}',(#{placement},#{solid}),#{context})"))
+    } else {
+        let shell = w.add(&format!("OPEN_SHELL('',({}))", faces.join(",")));
+        let model = w.add(&format!("SHELL_BASED_SURFACE_MODEL('{name}',(#{shell}))"));
+        w.add(&format!("MANIFOLD_SURFACE_SHAPE_REPRESENTATION('{name}',(#{placement},#{model}),#{context})"))
+    };
+    w.add(&format!("SHAPE_DEFINITION_REPRESENTATION(#{definition_shape},#{representation})"));
+
+    let schema = match options.schema {
+        StepSchema::Ap214 => "AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }",
+        StepSchema::Ap242 => "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING_MIM_LF { 1 0 10303 442 1 1 4 }",
+    };
+    format!(
+        "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('g1cc surface: {} Bezier patches'),'2;1');\n\
+         FILE_NAME('{name}','{}',(''),(''),'g1cc','g1cc','');\nFILE_SCHEMA(('{schema}'));\nENDSEC;\n\
+         DATA;\n{}ENDSEC;\nEND-ISO-10303-21;\n",
+        patches.patch_count(),
+        timestamp(),
+        w.text
+    )
+}
+
+/// Writes the STEP file of a surface, atomically.
+pub fn write_step(surface: &Surface, path: &Path, options: StepOptions) -> MeshResult<()> {
+    let name: String = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("g1cc")
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' })
+        .collect();
+    let text = step_text(surface, &name, options);
+    write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
+}
