@@ -20,7 +20,7 @@ from g1cc.mesh import Mesh
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply")
-EXACT_FORMATS = (".step", ".stp")
+EXACT_FORMATS = (".step", ".stp", ".igs", ".iges")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
@@ -157,10 +157,12 @@ class Surface:
     def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm") -> None:
         """Writes the surface, atomically; the format comes from the extension:
         .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
-        `unit` "mm", "cm", "m" or "in"), .obj (tessellation with normals) or .ply (tessellation
+        `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .obj (tessellation with normals) or .ply (tessellation
         with normals, gauss, mean, patch, u, v; `samples` per patch side). See docs/formats.md."""
         suffix = Path(path).suffix.lower()
-        if suffix in EXACT_FORMATS:
+        if suffix in (".igs", ".iges"):
+            self._core.save_iges(os.fspath(path))
+        elif suffix in EXACT_FORMATS:
             self._core.save_step(os.fspath(path), schema, unit)
         elif suffix in TESSELLATION_FORMATS:
             self._core.save_tessellation(os.fspath(path), samples)

@@ -530,6 +530,12 @@ impl PySurface {
         py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
     }
 
+    /// Writes the exact patches as IGES 5.3 (entity 128 per patch).
+    fn save_iges(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let surface = &self.surface;
+        py.detach(|| g1cc::export::iges::write_iges(surface, &path)).map_err(to_py_error)
+    }
+
     /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
     /// curvatures, patch id and (u, v)).
     fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {

@@ -2,5 +2,6 @@
 //! Every writer goes through `mesh::io::write_atomically`, so a failure never leaves a
 //! truncated file.
 
+pub mod iges;
 pub mod step;
 pub mod tessellation_files;

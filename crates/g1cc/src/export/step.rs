@@ -62,6 +62,12 @@ fn side_points(net: &[[f64; 3]], d: usize, side: usize) -> Vec<[f64; 3]> {
 
 /// The current UTC time as ISO 8601 (`YYYY-MM-DDThh:mm:ss`), for the header.
 fn timestamp() -> String {
+    let [year, month, day, hour, minute, second] = utc_now();
+    format!("{year:04}-{month:02}-{day:02}T{hour:02}:{minute:02}:{second:02}")
+}
+
+/// The current UTC time as [year, month, day, hour, minute, second].
+pub(crate) fn utc_now() -> [i64; 6] {
     let seconds = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
     let (days, rest) = (seconds.div_euclid(86_400), seconds.rem_euclid(86_400));
     // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
@@ -74,7 +80,7 @@ fn timestamp() -> String {
     let day = day_of_year - (153 * mp + 2) / 5 + 1;
     let month = if mp < 10 { mp + 3 } else { mp - 9 };
     let year = year_of_era + era * 400 + i64::from(month <= 2);
-    format!("{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}", rest / 3600, rest / 60 % 60, rest % 60)
+    [year, month, day, rest / 3600, rest / 60 % 60, rest % 60]
 }
 
 /// Entity numbering and text.

@@ -1,4 +1,4 @@
-"""STEP export read back by a real, independent reader: OpenCascade (the `cadquery-ocp-novtk`
+"""STEP and IGES export read back by a real, independent reader: OpenCascade (the
 package, installed for the tests only). The file loads, the shape is valid, it has one face per
 patch, the shell is sewn (only the mesh's boundary edges are free), every face evaluates to our
 surface, and OpenCascade's own normals agree across every shared edge to 1e-9 rad for G1
@@ -132,3 +132,26 @@ def test_every_real_has_a_point_and_a_capital_e(tmp_path):
     assert text.startswith("ISO-10303-21;") and text.rstrip().endswith("END-ISO-10303-21;")
     with pytest.raises(ValueError, match="STEP schema"):
         surface.save(tmp_path / "x.step", schema="ap203")
+
+
+def test_iges_files_hold_one_exact_surface_per_patch(tmp_path):
+    from OCP.IGESControl import IGESControl_Reader
+
+    surface = g1cc.build(lopsided(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_xord_boundary.obj")), "g1")
+    path = tmp_path / "surface.igs"
+    surface.save(path)
+    lines = path.read_text().splitlines()
+    assert all(len(line) == 80 for line in lines) and lines[-1][72] == "T"
+    reader = IGESControl_Reader()
+    assert reader.ReadFile(str(path)) == IFSelect_RetDone
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    assert len(shapes(shape, TopAbs_FACE)) == surface.patch_count
+    geometry = occ_surfaces(shape, surface)
+    for k in range(surface.patch_count):
+        assert geometry[k].UDegree() == geometry[k].VDegree() == surface.degrees[k]
+        for u, v in ((0.2, 0.7), (0.9, 0.15)):
+            p = geometry[k].Value(u, v)
+            ours = surface.evaluate([k], [u], [v])["P"][0]
+            assert np.linalg.norm(np.array([p.X(), p.Y(), p.Z()]) - ours) <= 1e-12 * max(1, np.abs(ours).max())
+    assert occ_edge_angle(surface, geometry) <= 1e-9
