@@ -20,7 +20,7 @@ from g1cc.mesh import Mesh
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply")
-EXACT_FORMATS = (".step", ".stp", ".igs", ".iges")
+EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
@@ -154,14 +154,18 @@ class Surface:
         """A `samples`×`samples` grid per patch with exact normals and curvatures."""
         return Tessellation(*self._core.tessellate(samples))
 
-    def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm") -> None:
+    def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm",
+             smoothing_matrix: bool = False) -> None:
         """Writes the surface, atomically; the format comes from the extension:
         .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
-        `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .obj (tessellation with normals) or .ply (tessellation
+        `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .xml (G+Smo
+        multipatch with interfaces and boundary; `smoothing_matrix=True` adds S), .obj (tessellation with normals) or .ply (tessellation
         with normals, gauss, mean, patch, u, v; `samples` per patch side). See docs/formats.md."""
         suffix = Path(path).suffix.lower()
         if suffix in (".igs", ".iges"):
             self._core.save_iges(os.fspath(path))
+        elif suffix == ".xml":
+            self._core.save_gismo_xml(os.fspath(path), smoothing_matrix)
         elif suffix in EXACT_FORMATS:
             self._core.save_step(os.fspath(path), schema, unit)
         elif suffix in TESSELLATION_FORMATS:

@@ -530,6 +530,12 @@ impl PySurface {
         py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
     }
 
+    /// Writes the G+Smo XML multipatch, with the smoothing matrix if asked.
+    fn save_gismo_xml(&self, py: Python<'_>, path: PathBuf, smoothing_matrix: bool) -> PyResult<()> {
+        let surface = &self.surface;
+        py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
+    }
+
     /// Writes the exact patches as IGES 5.3 (entity 128 per patch).
     fn save_iges(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let surface = &self.surface;
