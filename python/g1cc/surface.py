@@ -19,8 +19,8 @@ from g1cc.mesh import Mesh
 
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
-TESSELLATION_FORMATS = (".obj", ".ply")
-EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml")
+TESSELLATION_FORMATS = (".obj", ".ply", ".stl")
+EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
@@ -159,13 +159,16 @@ class Surface:
         """Writes the surface, atomically; the format comes from the extension:
         .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
         `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .xml (G+Smo
-        multipatch with interfaces and boundary; `smoothing_matrix=True` adds S), .obj (tessellation with normals) or .ply (tessellation
-        with normals, gauss, mean, patch, u, v; `samples` per patch side). See docs/formats.md."""
+        multipatch with interfaces and boundary; `smoothing_matrix=True` adds S), .bv (BezierView),
+        .obj (tessellation with normals), .ply (tessellation with normals, gauss, mean, patch, u,
+        v) or .stl (binary); `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
         if suffix in (".igs", ".iges"):
             self._core.save_iges(os.fspath(path))
         elif suffix == ".xml":
             self._core.save_gismo_xml(os.fspath(path), smoothing_matrix)
+        elif suffix == ".bv":
+            self._core.save_bezierview(os.fspath(path))
         elif suffix in EXACT_FORMATS:
             self._core.save_step(os.fspath(path), schema, unit)
         elif suffix in TESSELLATION_FORMATS:

@@ -536,6 +536,12 @@ impl PySurface {
         py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
     }
 
+    /// Writes the exact patches as BezierView (`.bv`).
+    fn save_bezierview(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let surface = &self.surface;
+        py.detach(|| g1cc::export::bezierview::write_bezierview(surface, &path)).map_err(to_py_error)
+    }
+
     /// Writes the exact patches as IGES 5.3 (entity 128 per patch).
     fn save_iges(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let surface = &self.surface;

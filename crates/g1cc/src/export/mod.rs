@@ -2,6 +2,7 @@
 //! Every writer goes through `mesh::io::write_atomically`, so a failure never leaves a
 //! truncated file.
 
+pub mod bezierview;
 pub mod gismo_xml;
 pub mod iges;
 pub mod step;

@@ -1,5 +1,6 @@
-//! Tessellations as OBJ (positions, normals, faces `v//vn`) and binary little-endian PLY
-//! (positions, normals, and per-vertex `gauss`, `mean`, `patch`, `u`, `v` properties).
+//! Tessellations as OBJ (positions, normals, faces `v//vn`), binary little-endian PLY
+//! (positions, normals, and per-vertex `gauss`, `mean`, `patch`, `u`, `v` properties) and
+//! binary STL (triangles with the mean of their vertices' exact normals).
 
 use std::io::Write;
 use std::path::Path;
@@ -13,8 +14,9 @@ pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResul
     match extension.as_deref() {
         Some("obj") => write_atomically(path, |out| write_obj(tessellation, out)),
         Some("ply") => write_atomically(path, |out| write_ply(tessellation, out)),
+        Some("stl") => write_atomically(path, |out| write_stl(tessellation, out)),
         _ => Err(MeshError::Invalid(format!(
-            "{}: unknown tessellation format: the name must end in .obj or .ply",
+            "{}: unknown tessellation format: the name must end in .obj, .ply or .stl",
             path.display()
         ))),
     }
@@ -58,6 +60,28 @@ fn write_ply(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()> {
         for &i in tri {
             out.write_all(&(i as i32).to_le_bytes())?;
         }
+    }
+    Ok(())
+}
+
+fn write_stl(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()> {
+    let mut header = [0u8; 80];
+    let title = b"g1cc tessellation";
+    header[..title.len()].copy_from_slice(title);
+    out.write_all(&header)?;
+    out.write_all(&(t.triangles.len() as u32).to_le_bytes())?;
+    for tri in &t.triangles {
+        let n: [f64; 3] = std::array::from_fn(|c| tri.iter().map(|&i| t.normals[i as usize][c]).sum::<f64>());
+        let length = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(f64::MIN_POSITIVE);
+        for c in 0..3 {
+            out.write_all(&((n[c] / length) as f32).to_le_bytes())?;
+        }
+        for &i in tri {
+            for &x in &t.positions[i as usize] {
+                out.write_all(&(x as f32).to_le_bytes())?;
+            }
+        }
+        out.write_all(&[0, 0])?;
     }
     Ok(())
 }
