@@ -125,8 +125,8 @@ def test_tessellation_and_saving(tmp_path):
         surface.save(tmp_path / name, samples=4)
         back = g1cc.read_mesh(tmp_path / name)  # vertices repeated along patch edges: unused none
         assert back.face_count == 2 * 9 * surface.patch_count
-    with pytest.raises(g1cc.MeshError, match="cannot save a surface as .stl"):
-        surface.save(tmp_path / "surface.stl")
+    with pytest.raises(g1cc.MeshError, match="cannot save a surface as .dwg"):
+        surface.save(tmp_path / "surface.dwg")
 
 
 def test_bad_calls_raise_clear_errors():
