@@ -9,9 +9,9 @@ from g1cc import analysis
 from conftest import DATA
 from test_mesh import CUBE_FACES, CUBE_VERTICES
 
-G1_MESHES = ["keenan/spot_quadrangulated.obj", "gismo/polycube.obj", "gismo/bitorus.obj",
-             "gismo/ev_valence3_carpet.obj", "gismo/ev_valence5_carpet.obj", "gismo/ev_valence8_carpet.obj",
-             "opensubdiv/catmark_xord_interior.obj", "opensubdiv/catmark_xord_boundary.obj"]
+G1_MESHES = ["keenan/spot_quadrangulated.obj", "keenan/blub_quadrangulated.obj", "gismo/polycube.obj",
+             "gismo/bitorus.obj", "opensubdiv/catmark_xord_interior.obj", "opensubdiv/catmark_xord_boundary.obj"]
+G1_MESHES += [f"gismo/ev_valence{n}_carpet.obj" for n in (3, 5, 6, 8, 10)]
 
 
 @pytest.mark.parametrize("name", G1_MESHES)

@@ -159,3 +159,18 @@ fn collapsed_torus_has_valence_six_and_three_evs() {
     assert_eq!(s.euler_characteristic, 0);
     assert_eq!(s.prepare_steps, 1);
 }
+
+#[test]
+fn a_vertex_with_200000_faces_is_handled() {
+    // A triangle fan (a disc). With a search quadratic in the valence this would not finish.
+    let n = 200_000u32;
+    let mut positions = vec![[0.0, 0.0, 0.0]];
+    positions.extend((0..n).map(|k| {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        [t.cos(), t.sin(), 0.0]
+    }));
+    let faces: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+    let mesh = Mesh::new(PolygonMesh::from_faces(positions, &faces)).unwrap();
+    assert_eq!(mesh.topology().valence(0), n as usize);
+    assert_eq!(statistics(&mesh).boundary_loops, 1);
+}

@@ -1,4 +1,4 @@
-//! Half-edge topology over flat arrays (OpenSubdiv Vtr style), built in O(E · max valence):
+//! Half-edge topology over flat arrays (OpenSubdiv Vtr style), built in O(E log max valence):
 //! the arrays ([`HalfEdges`]) and the navigation over them ([`Topology`]).
 //!
 //! Half-edge `h` is face corner `h` of `PolygonMesh::face_vertices`: it runs from that corner's
@@ -129,36 +129,33 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
         fill[v as usize] += 1;
     }
     drop(fill);
+    // Each vertex's outgoing half-edges sorted by destination, so that the half-edges between
+    // two vertices are found by binary search: O(E log max valence) even around a vertex with
+    // a million faces.
+    for v in 0..vertex_count {
+        outgoing[out_start[v] as usize..out_start[v + 1] as usize].sort_unstable_by_key(|&g| dest[g as usize]);
+    }
     let outgoing_of = |v: usize| &outgoing[out_start[v] as usize..out_start[v + 1] as usize];
+    let towards = |from: usize, to: usize| -> &[u32] {
+        let out = outgoing_of(from);
+        let begin = out.partition_point(|&g| (dest[g as usize] as usize) < to);
+        let end = out.partition_point(|&g| (dest[g as usize] as usize) <= to);
+        &out[begin..end]
+    };
     let face_of_halfedge = |h: u32| face_offsets.partition_point(|&o| o <= h) - 1;
 
     let mut twin = vec![NONE; halfedge_count];
     for h in 0..halfedge_count {
         let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
-        let mut other_same = NONE;
-        let mut same_count = 0;
-        for &g in outgoing_of(a) {
-            if dest[g as usize] as usize == b {
-                same_count += 1;
-                if g as usize != h {
-                    other_same = g;
-                }
-            }
-        }
-        let mut opposite_count = 0;
-        for &g in outgoing_of(b) {
-            if dest[g as usize] as usize == a {
-                opposite_count += 1;
-                twin[h] = g;
-            }
+        let same = towards(a, b);
+        let opposite = towards(b, a);
+        let (same_count, opposite_count) = (same.len(), opposite.len());
+        let other_same = same.iter().copied().find(|&g| g as usize != h).unwrap_or(NONE);
+        if let Some(&g) = opposite.first() {
+            twin[h] = g;
         }
         if same_count + opposite_count > 2 {
-            let mut faces: Vec<usize> = outgoing_of(a)
-                .iter()
-                .filter(|&&g| dest[g as usize] as usize == b)
-                .chain(outgoing_of(b).iter().filter(|&&g| dest[g as usize] as usize == a))
-                .map(|&g| face_of_halfedge(g))
-                .collect();
+            let mut faces: Vec<usize> = same.iter().chain(opposite).map(|&g| face_of_halfedge(g)).collect();
             faces.sort_unstable();
             return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
         }
