@@ -20,7 +20,7 @@ from g1cc.mesh import Mesh
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply", ".stl")
-EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv")
+EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv", ".3dm")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
@@ -160,6 +160,7 @@ class Surface:
         .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
         `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .xml (G+Smo
         multipatch with interfaces and boundary; `smoothing_matrix=True` adds S), .bv (BezierView),
+        .3dm (Rhino, one NURBS surface per patch; needs the rhino3dm package),
         .obj (tessellation with normals), .ply (tessellation with normals, gauss, mean, patch, u,
         v) or .stl (binary); `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
@@ -169,6 +170,10 @@ class Surface:
             self._core.save_gismo_xml(os.fspath(path), smoothing_matrix)
         elif suffix == ".bv":
             self._core.save_bezierview(os.fspath(path))
+        elif suffix == ".3dm":
+            from g1cc.rhino import write_3dm
+
+            write_3dm(self, path)
         elif suffix in EXACT_FORMATS:
             self._core.save_step(os.fspath(path), schema, unit)
         elif suffix in TESSELLATION_FORMATS:

@@ -1,0 +1,47 @@
+"""Export layer: Rhino `.3dm` files through the `rhino3dm` package (openNURBS), one NURBS
+surface per patch (polynomial: weights 1, Bézier knots `0^d 1^d` in openNURBS's convention
+without the two end knots, control points `Points[i, j] = b_ij` with i along u). rhino3dm is
+needed only for this format (`pip install rhino3dm`)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from g1cc.errors import MeshError
+
+
+def write_3dm(surface, path: str | os.PathLike) -> None:
+    """Writes every patch of `surface` as a NURBS surface of a Rhino 7 file, atomically."""
+    try:
+        import rhino3dm
+    except ImportError:
+        raise MeshError(f"{path}: writing .3dm needs the rhino3dm package (pip install rhino3dm)") from None
+    model = rhino3dm.File3dm()
+    model.Settings.ModelUnitSystem = rhino3dm.UnitSystem.Millimeters
+    points, offsets = surface.control_points()
+    for k, degree in enumerate(surface.degrees):
+        d = int(degree)
+        nurbs = rhino3dm.NurbsSurface.Create(3, False, d + 1, d + 1, d + 1, d + 1)
+        for knot in range(2 * d):
+            nurbs.KnotsU[knot] = nurbs.KnotsV[knot] = 0.0 if knot < d else 1.0
+        net = points[offsets[k]:offsets[k + 1]]
+        for i in range(d + 1):
+            for j in range(d + 1):
+                x, y, z = net[i * (d + 1) + j]
+                nurbs.Points[i, j] = rhino3dm.Point4d(float(x), float(y), float(z), 1.0)
+        attributes = rhino3dm.ObjectAttributes()
+        attributes.Name = f"patch {k}"
+        model.Objects.AddSurface(nurbs, attributes)
+    target = Path(path)
+    handle, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".3dm")
+    os.close(handle)
+    try:
+        if not model.Write(temporary, 7):
+            raise MeshError(f"{path}: rhino3dm could not write the file")
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, target)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
