@@ -20,7 +20,7 @@ from g1cc.mesh import Mesh
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply", ".stl")
-EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv", ".3dm")
+EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv", ".3dm", ".vtu")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
 
@@ -155,12 +155,14 @@ class Surface:
         return Tessellation(*self._core.tessellate(samples))
 
     def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm",
-             smoothing_matrix: bool = False) -> None:
+             smoothing_matrix: bool = False, tessellated: bool = False) -> None:
         """Writes the surface, atomically; the format comes from the extension:
         .step/.stp (exact B-spline patches sewn into one shell; `schema` "ap214" or "ap242",
         `unit` "mm", "cm", "m" or "in"), .igs/.iges (IGES 5.3, entity 128 per patch), .xml (G+Smo
         multipatch with interfaces and boundary; `smoothing_matrix=True` adds S), .bv (BezierView),
-        .3dm (Rhino, one NURBS surface per patch; needs the rhino3dm package),
+        .3dm (Rhino, one NURBS surface per patch; needs the rhino3dm package), .vtu (exact
+        VTK_BEZIER_QUADRILATERAL cells; `tessellated=True`: triangles with normals, curvatures,
+        patch id and (u, v) as point data),
         .obj (tessellation with normals), .ply (tessellation with normals, gauss, mean, patch, u,
         v) or .stl (binary); `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
@@ -170,6 +172,8 @@ class Surface:
             self._core.save_gismo_xml(os.fspath(path), smoothing_matrix)
         elif suffix == ".bv":
             self._core.save_bezierview(os.fspath(path))
+        elif suffix == ".vtu":
+            self._core.save_vtu(os.fspath(path), tessellated, samples)
         elif suffix == ".3dm":
             from g1cc.rhino import write_3dm
 

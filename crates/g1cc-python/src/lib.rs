@@ -536,6 +536,20 @@ impl PySurface {
         py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
     }
 
+    /// Writes a `.vtu`: exact Bézier cells, or a tessellation with `samples` per side.
+    fn save_vtu(&self, py: Python<'_>, path: PathBuf, tessellated: bool, samples: usize) -> PyResult<()> {
+        use g1cc::export::vtk::{bezier_vtu_text, tessellation_vtu_text, write_vtu};
+        if tessellated && samples < 2 {
+            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+        }
+        let patches = self.surface.patches();
+        py.detach(|| {
+            let text = if tessellated { tessellation_vtu_text(&tessellate(patches, samples)) } else { bezier_vtu_text(patches) };
+            write_vtu(&text, &path)
+        })
+        .map_err(to_py_error)
+    }
+
     /// Writes the exact patches as BezierView (`.bv`).
     fn save_bezierview(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let surface = &self.surface;

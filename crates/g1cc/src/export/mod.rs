@@ -7,3 +7,4 @@ pub mod gismo_xml;
 pub mod iges;
 pub mod step;
 pub mod tessellation_files;
+pub mod vtk;
