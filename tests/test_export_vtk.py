@@ -54,4 +54,4 @@ def test_tessellated_vtu_carries_point_data(tmp_path, surface):
     meshio = pytest.importorskip("meshio")
     mesh = meshio.read(path)
     assert sum(len(block.data) for block in mesh.cells) == len(t.triangles)
-    np.testing.assert_allclose(mesh.point_data["mean"], t.mean, rtol=1e-15)
+    np.testing.assert_allclose(np.ravel(mesh.point_data["mean"]), t.mean, rtol=1e-15)
