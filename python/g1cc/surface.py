@@ -19,7 +19,7 @@ from g1cc.mesh import Mesh
 
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
-TESSELLATION_FORMATS = (".obj", ".ply", ".stl")
+TESSELLATION_FORMATS = (".obj", ".ply", ".stl", ".glb")
 EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv", ".3dm", ".vtu")
 SAVE_FORMATS = EXACT_FORMATS + TESSELLATION_FORMATS
 
@@ -164,7 +164,8 @@ class Surface:
         VTK_BEZIER_QUADRILATERAL cells; `tessellated=True`: triangles with normals, curvatures,
         patch id and (u, v) as point data),
         .obj (tessellation with normals), .ply (tessellation with normals, gauss, mean, patch, u,
-        v) or .stl (binary); `samples` per patch side for the tessellations. See docs/formats.md."""
+        v), .stl (binary) or .glb (glTF 2.0 with normals and _GAUSS, _MEAN, _PATCH attributes);
+        `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
         if suffix in (".igs", ".iges"):
             self._core.save_iges(os.fspath(path))

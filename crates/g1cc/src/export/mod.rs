@@ -4,6 +4,7 @@
 
 pub mod bezierview;
 pub mod gismo_xml;
+pub mod gltf;
 pub mod iges;
 pub mod step;
 pub mod tessellation_files;

@@ -15,8 +15,9 @@ pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResul
         Some("obj") => write_atomically(path, |out| write_obj(tessellation, out)),
         Some("ply") => write_atomically(path, |out| write_ply(tessellation, out)),
         Some("stl") => write_atomically(path, |out| write_stl(tessellation, out)),
+        Some("glb") => super::gltf::write_glb(tessellation, path),
         _ => Err(MeshError::Invalid(format!(
-            "{}: unknown tessellation format: the name must end in .obj, .ply or .stl",
+            "{}: unknown tessellation format: the name must end in .obj, .ply, .stl or .glb",
             path.display()
         ))),
     }
