@@ -38,6 +38,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_mesh.py
 	$(BIN)/python bench/bench_surface.py
 	$(BIN)/python bench/bench_analysis.py
+	$(BIN)/python bench/bench_export.py
 
 clean:
 	rm -rf $(VENV) target

@@ -41,3 +41,15 @@ def test_binary_stl(tmp_path, surface):
     # Face normals point the same way as the exact normals.
     exact = tessellation.normals[tessellation.triangles].mean(axis=1)
     assert np.all(np.sum(mesh.face_normals * exact, axis=1) > 0)
+
+
+def test_meshio_reads_obj_ply_and_stl(tmp_path, surface):
+    meshio = pytest.importorskip("meshio", reason="meshio is not installed")
+    tessellation = surface.tessellate(3)
+    for suffix in (".obj", ".ply", ".stl"):
+        path = tmp_path / f"surface{suffix}"
+        surface.save(path, samples=3)
+        mesh = meshio.read(path)
+        assert sum(len(block.data) for block in mesh.cells) == len(tessellation.triangles), suffix
+        if suffix != ".stl":  # STL stores each triangle's corners on their own
+            np.testing.assert_allclose(mesh.points, tessellation.positions, atol=1e-12)

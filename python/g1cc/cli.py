@@ -20,7 +20,7 @@ from g1cc.errors import MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
-from g1cc.surface import SAVE_FORMATS, SCHEMES, build
+from g1cc.surface import EXACT_FORMATS, SAVE_FORMATS, SCHEMES, build
 
 EXAMPLES = """\
 examples:
@@ -28,7 +28,7 @@ examples:
   g1cc info spot.obj --json                the same as JSON (keys of shared/meshes/manifest.json)
   g1cc subdivide spot.obj -n 2 -o spot2.obj  two Catmull-Clark steps
   g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
-  g1cc build spot.obj --scheme g1 -o spot.ply   G1 surface (CS-S), tessellated with curvatures
+  g1cc build spot.obj --scheme g1 -o spot.step -o spot.glb   G1 surface (CS-S): exact STEP, glTF
   g1cc masks --valence 6 --json            the paper's masks for patch 1 around a valence-6 EV
   g1cc analyze spot.obj polycube.obj --strategy all --limit   Table 1 and 2 of the paper
   g1cc convergence polycube.obj --levels 3 --plot rates.png   Fig. 10 of the paper
@@ -120,7 +120,8 @@ def command_build(args) -> None:
     with tqdm(total=len(args.output), desc="writing", unit="file", disable=not _show_progress(args),
               file=sys.stderr) as bar:
         for output in args.output:
-            surface.save(output, samples=args.samples)
+            surface.save(output, samples=args.samples, schema=args.step_schema, unit=args.unit,
+                         smoothing_matrix=args.smoothing_matrix, tessellated=args.tessellated)
             bar.update()
     summary = {"outputs": [str(o) for o in args.output], "scheme": surface.scheme,
                "strategy": args.strategy if surface.scheme == "g1" else None,
@@ -130,7 +131,8 @@ def command_build(args) -> None:
         print(json.dumps(summary))
         return
     for output in args.output:
-        detail = "exact patches" if output.suffix.lower() in (".step", ".stp") else f"{args.samples}x{args.samples} samples each"
+        exact = output.suffix.lower() in EXACT_FORMATS and not (output.suffix.lower() == ".vtu" and args.tessellated)
+        detail = "exact patches" if exact else f"{args.samples}x{args.samples} samples each"
         print(f"wrote {output}: {surface.scheme} surface, {surface.patch_count} patches, {detail}")
 
 
@@ -308,6 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="output file (.step/.stp exact, .obj or .ply tessellated); repeat for several")
     sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
     sub.add_argument("--no-prepare", action="store_true", help="fail instead of refining a non-quad mesh")
+    sub.add_argument("--step-schema", choices=("ap214", "ap242"), default="ap214", help="STEP schema (default ap214)")
+    sub.add_argument("--unit", choices=("mm", "cm", "m", "in"), default="mm", help="STEP length unit (default mm)")
+    sub.add_argument("--smoothing-matrix", action="store_true", help="G+Smo .xml: include the smoothing matrix S")
+    sub.add_argument("--tessellated", action="store_true", help=".vtu: triangles with point data, not Bezier cells")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
     sub = add("masks", command_masks, "print the masks of patch 1 around a vertex of valence N",
               "g1cc masks --valence 6 --strategy cs-s --json", needs_mesh=False)
