@@ -1,6 +1,6 @@
 """STEP and IGES export read back by a real, independent reader: OpenCascade (the
 package, installed for the tests only). The file loads, the shape is valid, it has one face per
-patch, the shell is sewn (only the mesh's boundary edges are free), every face evaluates to our
+patch (with no warning in OpenCascade's check lists), the shell is sewn (only the mesh's boundary edges are free), every face evaluates to our
 surface, and OpenCascade's own normals agree across every shared edge to 1e-9 rad for G1
 surfaces (and visibly do not for ACC3)."""
 
@@ -33,9 +33,13 @@ def shapes(shape, kind):
 
 
 def read_step(path):
+    """The shape of a STEP file, checking that reading and transferring it raised no warning
+    and no failure (OpenCascade's check lists are empty)."""
     reader = STEPControl_Reader()
     assert reader.ReadFile(str(path)) == IFSelect_RetDone
+    assert reader.WS().ModelCheckList(False).IsEmpty(False), "warnings or failures while reading"
     assert reader.TransferRoots() >= 1
+    assert reader.WS().LastRunCheckList().IsEmpty(False), "warnings or failures while transferring"
     return reader.OneShape()
 
 
