@@ -3,12 +3,11 @@
 
 mod common;
 
-use common::{distance, jittered};
+use common::{continuity, distance, jittered};
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
-use g1cc::mesh::{Mesh, PolygonMesh, NONE};
-use g1cc::patches::adjacency::side_point;
+use g1cc::mesh::{Mesh, PolygonMesh};
 use g1cc::patches::bezier::PointDerivatives;
-use g1cc::patches::differential::{curvature, unit_normal};
+use g1cc::patches::differential::curvature;
 use g1cc::patches::{tessellate, BuildOptions, Surface};
 use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation};
 
@@ -52,48 +51,6 @@ fn acc3_on_a_regular_torus_is_the_uniform_bicubic_bspline() {
             }
         }
     }
-}
-
-/// Inward cross-boundary derivative and along-edge derivative of a side.
-fn side_derivatives(d: &PointDerivatives, side: usize) -> ([f64; 3], [f64; 3]) {
-    let neg = |a: [f64; 3]| a.map(|x| -x);
-    match side {
-        0 => (d.pv, d.pu),
-        1 => (neg(d.pu), d.pv),
-        2 => (neg(d.pv), d.pu),
-        _ => (d.pu, d.pv),
-    }
-}
-
-/// Largest C0 gap, C1 mismatch (|cross_A + cross_B| and |along_A ∓ along_B|) and normal angle
-/// across the sides for which `select(patch, side)` holds, sampled at `samples` points.
-fn continuity(surface: &Surface, samples: usize, select: impl Fn(usize, usize) -> bool) -> (f64, f64, f64) {
-    let (patches, adjacency) = (surface.patches(), surface.adjacency());
-    let (mut gap, mut c1, mut angle) = (0.0f64, 0.0f64, 0.0f64);
-    for p in 0..patches.patch_count() {
-        for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
-            if q == NONE || !select(p, s) {
-                continue;
-            }
-            let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
-            for k in 0..samples {
-                let t = k as f64 / (samples - 1) as f64;
-                let (u, v) = side_point(s, t);
-                let (qu, qv) = side_point(qs, if reversed { 1.0 - t } else { t });
-                let a = patches.evaluate(p, u, v, 1);
-                let b = patches.evaluate(q as usize, qu, qv, 1);
-                gap = gap.max(distance(a.p, b.p));
-                let (cross_a, along_a) = side_derivatives(&a, s);
-                let (cross_b, along_b) = side_derivatives(&b, qs);
-                let along_b = if reversed { along_b.map(|x| -x) } else { along_b };
-                c1 = c1.max(distance(cross_a, cross_b.map(|x| -x))).max(distance(along_a, along_b));
-                let dot: f64 = (0..3).map(|c| unit_normal(&a)[c] * unit_normal(&b)[c]).sum();
-                angle = angle.max(dot.clamp(-1.0, 1.0).acos());
-            }
-        }
-    }
-    (gap, c1, angle)
 }
 
 #[test]

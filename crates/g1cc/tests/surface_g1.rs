@@ -3,11 +3,9 @@
 
 mod common;
 
-use common::{distance, jittered};
+use common::{continuity, distance, jittered};
 use g1cc::mesh::primitives::{cube, torus_with_evs};
-use g1cc::mesh::{Mesh, NONE};
-use g1cc::patches::adjacency::side_point;
-use g1cc::patches::differential::unit_normal;
+use g1cc::mesh::Mesh;
 use g1cc::patches::{BuildOptions, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 use g1cc::subdivision::{limit_points, BoundaryInterpolation};
@@ -19,27 +17,8 @@ fn g1(strategy: Strategy) -> BuildOptions {
 }
 
 /// Largest C0 gap and normal angle across all shared edges.
-fn continuity(surface: &Surface, samples: usize) -> (f64, f64) {
-    let (patches, adjacency) = (surface.patches(), surface.adjacency());
-    let (mut gap, mut angle) = (0.0f64, 0.0f64);
-    for p in 0..patches.patch_count() {
-        for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
-            if q == NONE {
-                continue;
-            }
-            let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
-            for k in 0..samples {
-                let t = k as f64 / (samples - 1) as f64;
-                let (u, v) = side_point(s, t);
-                let (qu, qv) = side_point(qs, if reversed { 1.0 - t } else { t });
-                let (a, b) = (patches.evaluate(p, u, v, 1), patches.evaluate(q as usize, qu, qv, 1));
-                gap = gap.max(distance(a.p, b.p));
-                let (na, nb) = (unit_normal(&a), unit_normal(&b));
-                angle = angle.max(2.0 * (0.5 * distance(na, nb)).asin());
-            }
-        }
-    }
+fn gap_and_angle(surface: &Surface, samples: usize) -> (f64, f64) {
+    let (gap, _, angle) = continuity(surface, samples, |_, _| true);
     (gap, angle)
 }
 
@@ -52,11 +31,11 @@ fn g1_surface_is_g1_across_every_edge_for_every_strategy() {
     for mesh in meshes() {
         for strategy in [Strategy::CS_S, Strategy::CS_AS, Strategy::NCS_S, Strategy::NCS_AS] {
             let surface = Surface::build(&mesh, g1(strategy)).unwrap();
-            let (gap, angle) = continuity(&surface, 17);
+            let (gap, angle) = gap_and_angle(&surface, 17);
             assert!(gap < 1e-13 && angle < 1e-10, "{strategy:?}: gap {gap}, angle {angle}");
         }
         let acc3 = Surface::build(&mesh, BuildOptions { prepare: true, ..Default::default() }).unwrap();
-        assert!(continuity(&acc3, 17).1 > 1e-3, "ACC3 of the same mesh is not G1");
+        assert!(gap_and_angle(&acc3, 17).1 > 1e-3, "ACC3 of the same mesh is not G1");
     }
 }
 
