@@ -69,13 +69,15 @@ def test_bad_usage_exits_2_and_help_has_examples():
 
 
 def test_demo_builds_spot_and_reports_the_g1_error(tmp_path):
+    pytest.importorskip("pyvista", reason="the demo's report renders with pyvista")
     result = run("demo", "--output-dir", tmp_path, "--json")
     payload = json.loads(result.stdout)
-    assert payload["prepare"]["steps"] == 2 and payload["patches"] == 2928
+    assert payload["preparation_steps"] == 2 and payload["patches"] == 2928
     assert payload["measures"]["cs-s"]["normal_jump_l2"] < 1e-10 < payload["measures"]["acc3"]["normal_jump_l2"]
     assert all(Path(p).exists() for p in payload["written"])
-    text = run("demo", "--output-dir", tmp_path).stdout
-    assert "Spot" in text and "biquintic" in text
+    report = (tmp_path / "spot_report.html").read_text()
+    assert report.count("data:image/png;base64,") == 4 and "Table 1" in report
+    assert (tmp_path / "spot_g1.step").read_text().startswith("ISO-10303-21;")
 
 
 def test_analyze_and_convergence_commands(tmp_path):

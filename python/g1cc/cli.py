@@ -32,6 +32,7 @@ examples:
   g1cc masks --valence 6 --json            the paper's masks for patch 1 around a valence-6 EV
   g1cc analyze spot.obj polycube.obj --strategy all --limit   Table 1 and 2 of the paper
   g1cc convergence polycube.obj --levels 3 --plot rates.png   Fig. 10 of the paper
+  g1cc render spot.obj --mode isophotes --compare acc3,cs-s -o spot.png   Fig. 1 of the paper
   g1cc demo                                run the demo on the bundled Spot mesh
 """
 
@@ -228,45 +229,90 @@ def command_convergence(args) -> None:
         print(f"wrote {args.plot}")
 
 
+def _parse_size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise MeshError(f"--size must look like 800x600, not {text!r}") from None
+    if not (16 <= width <= 8192 and 16 <= height <= 8192):
+        raise MeshError(f"--size {text}: each side must be between 16 and 8192 pixels")
+    return width, height
+
+
+def _scheme_surfaces(mesh, names):
+    """Surfaces for scheme names ('acc3', or a G1 strategy), all on the mesh G1 prepares."""
+    prepared = build(mesh, "g1").mesh
+    surfaces = []
+    for name in names:
+        if name == "acc3":
+            surfaces.append(build(prepared, "acc3"))
+        elif name in STRATEGIES:
+            surfaces.append(build(prepared, "g1", name))
+        else:
+            raise MeshError(f"unknown scheme {name!r}; use acc3 or one of {', '.join(STRATEGIES)}")
+    return surfaces
+
+
+def command_render(args) -> None:
+    from g1cc.render import render, worst_ev
+
+    mesh = _read(args)
+    names = args.compare.split(",") if args.compare else [args.scheme if args.scheme == "acc3" else args.strategy]
+    size = _parse_size(args.size)
+    with tqdm(total=2, desc="rendering", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
+        surfaces = _scheme_surfaces(mesh, names)
+        bar.update()
+        ev = args.ev
+        if ev == -1:
+            ev = worst_ev(surfaces[0])
+        render(surfaces, args.output, mode=args.mode, size=size, ev=ev, samples=args.samples, stripes=args.stripes,
+               titles=[n.upper() for n in names] if len(names) > 1 else None)
+        bar.update()
+    summary = {"output": str(args.output), "mode": args.mode, "schemes": names, "ev": ev,
+               "size": [size[0] * len(names), size[1]]}
+    print(json.dumps(summary) if args.json else f"wrote {args.output}: {args.mode}, {', '.join(names)}"
+          + (f", zoom on vertex {ev}" if ev is not None else ""))
+
+
+def command_report(args) -> None:
+    from g1cc.report import write_report
+
+    mesh = _read(args)
+    with tqdm(total=4, desc="report", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
+        numbers = write_report(mesh, args.output, levels=args.levels, name=Path(args.mesh).stem, progress=bar.update)
+    if args.json:
+        print(json.dumps({"output": str(args.output), **numbers}))
+    else:
+        print(f"wrote {args.output}")
+
+
 def command_demo(args) -> None:
-    from g1cc import analysis
+    from g1cc.report import write_report
 
     path = default_mesh_path()
     mesh = read_mesh(path)
     info = mesh.info()
-    steps = ["prepare", "ACC3", "G1 CS-S", "measures", "write"]
-    with tqdm(total=len(steps), desc="demo", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
-        prepared, report = mesh.prepare(report=True)
-        bar.update()
-        acc3 = build(prepared, "acc3")
-        bar.update()
+    args.output_dir.mkdir(parents=True, exist_ok=True)
+    written = [args.output_dir / name for name in ("spot_g1.step", "spot_g1.glb", "spot_report.html")]
+    with tqdm(total=7, desc="demo", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
         g1 = build(mesh, "g1", "cs-s")
         bar.update()
-        measures = {name: {"edges": analysis.edge_quality(surface), "limit": analysis.limit_distance(surface, 16)}
-                    for name, surface in (("acc3", acc3), ("cs-s", g1))}
+        g1.save(written[0])
+        g1.save(written[1], samples=8)
         bar.update()
-        args.output_dir.mkdir(parents=True, exist_ok=True)
-        written = [args.output_dir / "spot_g1.ply", args.output_dir / "spot_acc3.ply", args.output_dir / "spot_prepared.obj"]
-        g1.save(written[0], samples=8)
-        acc3.save(written[1], samples=8)
-        prepared.write(written[2])
+        numbers = write_report(mesh, written[2], levels=2, name="Spot", progress=bar.update)
         bar.update()
-    headline = {name: {"normal_jump_l2": m["edges"]["normal_jump_l2"],
-                       "normal_angle_max_deg": m["edges"]["normal_angle_max_deg"],
-                       "limit_geometry_max_relative": m["limit"]["geometry_max_relative"],
-                       "limit_normal_max": m["limit"]["normal_max"]} for name, m in measures.items()}
+    headline = {name: numbers["quality"][name] for name in ("acc3", "cs-s")}
     if args.json:
-        print(json.dumps({"mesh": str(path), "info": info, "prepare": report, "patches": g1.patch_count,
-                          "measures": headline, "written": [str(w) for w in written]}))
+        print(json.dumps({"mesh": str(path), "info": info, "preparation_steps": numbers["preparation_steps"],
+                          "patches": g1.patch_count, "measures": headline, "rates": numbers["rates"],
+                          "written": [str(w) for w in written]}))
         return
     print(f"g1cc demo: Keenan Crane's Spot control mesh ({path.name}, public domain)\n")
     print(describe(info))
-    print(f"\nprepare: {report['steps']} Catmull-Clark step(s)")
-    for step, reasons in enumerate(report["reasons"], start=1):
-        for reason in reasons:
-            print(f"  step {step}: {reason}")
     degrees = np.bincount(g1.degrees, minlength=6)
-    print(f"\nG1 surface (CS-S): {g1.patch_count} patches, {degrees[3]} bicubic and {degrees[5]} biquintic")
+    print(f"\nprepared by {numbers['preparation_steps']} Catmull-Clark steps; G1 surface (CS-S): "
+          f"{g1.patch_count} patches, {degrees[3]} bicubic and {degrees[5]} biquintic")
     print(f"{'':<9}{'[[n]]':>10}{'max normal angle':>18}{'distance to CC limit':>22}{'normal error':>14}")
     for name, h in headline.items():
         print(f"{name:<9}{h['normal_jump_l2']:>10.2e}{h['normal_angle_max_deg']:>16.2e} deg"
@@ -315,6 +361,22 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--smoothing-matrix", action="store_true", help="G+Smo .xml: include the smoothing matrix S")
     sub.add_argument("--tessellated", action="store_true", help=".vtu: triangles with point data, not Bezier cells")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub = add("render", command_render, "draw a surface to a PNG (isophotes, zebra, curvature, patches)",
+              "g1cc render spot.obj --mode isophotes --compare acc3,cs-s --ev -1 -o spot.png")
+    from g1cc.render import MODES
+    sub.add_argument("--mode", choices=MODES, default="shaded", help="what to show (default shaded)")
+    sub.add_argument("-o", "--output", type=Path, required=True, help="output PNG")
+    sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
+    sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
+    sub.add_argument("--compare", help="comma-separated schemes side by side, e.g. acc3,cs-s,ncs-s")
+    sub.add_argument("--ev", type=int, help="zoom on this vertex of the prepared mesh (-1: the highest-valence EV)")
+    sub.add_argument("--size", default="800x600", help="size of each view, WxH (default 800x600)")
+    sub.add_argument("--samples", type=int, default=12, help="samples per patch side (default 12)")
+    sub.add_argument("--stripes", type=int, default=12, help="stripes for isophotes and zebra (default 12)")
+    sub = add("report", command_report, "write a self-contained HTML report (tables, convergence, renders)",
+              "g1cc report spot.obj -o report.html")
+    sub.add_argument("-o", "--output", type=Path, required=True, help="output HTML")
+    sub.add_argument("--levels", type=int, default=2, help="convergence levels 0..L (default 2)")
     sub = add("masks", command_masks, "print the masks of patch 1 around a vertex of valence N",
               "g1cc masks --valence 6 --strategy cs-s --json", needs_mesh=False)
     sub.add_argument("--valence", type=int, required=True, help="valence N >= 3 (4 gives the regular masks)")
