@@ -55,3 +55,14 @@ def test_compare_and_ev_zoom(tmp_path, surfaces):
     assert image.shape[:2] == (200, 600) and foreground.mean() > 0.5  # zoomed in: the surface fills the view
     with pytest.raises(ValueError, match="unknown render mode"):
         render(surfaces[1], tmp_path / "x.png", mode="wireframe")
+
+
+def test_golden_image_of_a_small_mesh(tmp_path):
+    # tests/data/golden/carpet3_isophotes.png was rendered by this code on this machine kind
+    # (Mesa llvmpipe through EGL); small differences in rasterisation are tolerated.
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence3_carpet.obj"), "g1")
+    path = tmp_path / "carpet3.png"
+    render(surface, path, mode="isophotes", size=(240, 180))
+    ours, golden = plt.imread(path)[..., :3], plt.imread(DATA / "golden" / "carpet3_isophotes.png")[..., :3]
+    assert ours.shape == golden.shape
+    assert np.abs(ours - golden).mean() < 0.01

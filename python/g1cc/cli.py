@@ -286,6 +286,19 @@ def command_report(args) -> None:
         print(f"wrote {args.output}")
 
 
+def command_view(args) -> None:
+    from g1cc import viewer
+
+    mesh = _read(args)
+    surface = build(mesh, "g1", args.strategy) if args.scheme == "g1" else build(mesh, "acc3")
+    if args.html:
+        viewer.write_html(surface, args.html, samples=args.samples)
+        print(json.dumps({"output": str(args.html)}) if args.json else f"wrote {args.html}")
+        return
+    viewer.serve(surface, samples=args.samples, open_browser=not args.no_browser,
+                 announce=lambda message: print(message, flush=True))
+
+
 def command_demo(args) -> None:
     from g1cc.report import write_report
 
@@ -373,6 +386,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--size", default="800x600", help="size of each view, WxH (default 800x600)")
     sub.add_argument("--samples", type=int, default=12, help="samples per patch side (default 12)")
     sub.add_argument("--stripes", type=int, default=12, help="stripes for isophotes and zebra (default 12)")
+    sub = add("view", command_view, "interactive viewer in the browser (or one self-contained HTML file)",
+              "g1cc view spot.obj --scheme g1 --html spot.html")
+    sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
+    sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
+    sub.add_argument("--html", type=Path, help="write one self-contained page instead of serving")
+    sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
+    sub.add_argument("--no-browser", action="store_true", help="serve without opening a browser")
     sub = add("report", command_report, "write a self-contained HTML report (tables, convergence, renders)",
               "g1cc report spot.obj -o report.html")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output HTML")

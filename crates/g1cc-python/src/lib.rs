@@ -550,6 +550,23 @@ impl PySurface {
         .map_err(to_py_error)
     }
 
+    /// The viewer's binary data (tessellation with `samples` per side, boundaries, EV points).
+    fn viewer_bytes<'py>(&self, py: Python<'py>, samples: usize) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        if samples < 2 {
+            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+        }
+        let surface = &self.surface;
+        let bytes = py.detach(|| -> Result<Vec<u8>, MeshError> {
+            let mesh = surface.mesh();
+            let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
+            let flags = mesh.extraordinary_flags();
+            let evs: Vec<[f64; 3]> = limit.iter().zip(&flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
+            Ok(g1cc::export::viewer_data::viewer_bytes(&tessellate(surface.patches(), samples), samples, &evs))
+        })
+        .map_err(to_py_error)?;
+        Ok(pyo3::types::PyBytes::new(py, &bytes))
+    }
+
     /// Writes the exact patches as BezierView (`.bv`).
     fn save_bezierview(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let surface = &self.surface;

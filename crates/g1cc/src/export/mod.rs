@@ -8,4 +8,5 @@ pub mod gltf;
 pub mod iges;
 pub mod step;
 pub mod tessellation_files;
+pub mod viewer_data;
 pub mod vtk;
