@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 from g1cc import analysis
+from g1cc.files import write_text_atomically
 from g1cc.surface import build
 
 SCHEMES = ("acc3", "cs-s", "cs-as", "ncs-s", "ncs-as")
@@ -91,10 +92,5 @@ td,th{{border:1px solid #ccc;padding:4px 8px;text-align:right}}td:first-child{{t
 <p>Measures as in Section 6 of Marsala, Mantzaflaris &amp; Mourrain (CAGD 99, 2022); see g1cc's docs/results.md.</p>
 </body></html>
 """
-    target = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".html")
-    with os.fdopen(handle, "w", encoding="utf-8") as out:
-        out.write(page)
-    os.chmod(temporary, 0o644)
-    os.replace(temporary, target)
+    write_text_atomically(path, page)
     return {"quality": quality, "rates": study["rates"], "ev": ev, "preparation_steps": g1.preparation["steps"]}

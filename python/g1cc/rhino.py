@@ -6,10 +6,9 @@ needed only for this format (`pip install rhino3dm`)."""
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 
 from g1cc.errors import MeshError
+from g1cc.files import atomic_target
 
 
 def write_3dm(surface, path: str | os.PathLike) -> None:
@@ -34,14 +33,6 @@ def write_3dm(surface, path: str | os.PathLike) -> None:
         attributes = rhino3dm.ObjectAttributes()
         attributes.Name = f"patch {k}"
         model.Objects.AddSurface(nurbs, attributes)
-    target = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".3dm")
-    os.close(handle)
-    try:
+    with atomic_target(path, ".3dm") as temporary:
         if not model.Write(temporary, 7):
             raise MeshError(f"{path}: rhino3dm could not write the file")
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)

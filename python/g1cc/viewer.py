@@ -17,6 +17,8 @@ import webbrowser
 from importlib import resources
 from pathlib import Path
 
+from g1cc.files import write_text_atomically
+
 ASSETS = ("three.module.min.js", "OrbitControls.js", "viewer.js")
 
 
@@ -41,12 +43,7 @@ def write_html(surface, path: str | os.PathLike, samples: int = 8) -> None:
                   "three/addons/controls/OrbitControls.js": _data_url(_asset("OrbitControls.js"))},
                  f"<script>window.G1CC_DATA = \"{data}\";</script>",
                  f'<script type="module">{_asset("viewer.js")}</script>')
-    target = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".html")
-    with os.fdopen(handle, "w", encoding="utf-8") as out:
-        out.write(page)
-    os.chmod(temporary, 0o644)
-    os.replace(temporary, target)
+    write_text_atomically(path, page)
 
 
 def prepare_site(surface, folder: Path, samples: int = 8) -> Path:
