@@ -12,14 +12,23 @@ RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml
 # export tests, never g1cc dependencies.
 PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pyvista>=0.43' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7' 'pygismo>=25' 'trimesh>=4' 'rhino3dm>=8' 'meshio>=5' 'vtk>=9.2'
 
+SYSTEM_STAMP := $(VENV)/.system-packages
+
 .PHONY: demo test test-rust test-python bench clean
+
+# Offscreen renders need Mesa's EGL: pick it when there is no display.
+export VTK_DEFAULT_OPENGL_WINDOW ?= vtkEGLRenderWindow
+
+$(SYSTEM_STAMP): scripts/install-system-packages.sh
+	bash scripts/install-system-packages.sh
+	mkdir -p $(VENV) && touch $@
 
 $(REQUIREMENTS_STAMP): Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check $(PY_REQUIREMENTS)
 	touch $@
 
-$(STAMP): $(REQUIREMENTS_STAMP) $(RUST_SOURCES)
+$(STAMP): $(SYSTEM_STAMP) $(REQUIREMENTS_STAMP) $(RUST_SOURCES)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(BIN)/maturin develop --release --quiet
 	touch $(STAMP)
 
