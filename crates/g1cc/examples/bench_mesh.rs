@@ -1,6 +1,10 @@
 //! Benchmark of the mesh and subdivision layers (driven by `bench/bench_mesh.py`).
 //!
 //! `bench_mesh generate N OUT.obj`: writes a jittered N×N-quad torus.
+//! `bench_mesh generate-evs N OUT.obj`: a jittered N×N torus with 32 collapsed quads (96 EVs),
+//! refined once so that the EVs are isolated (about 4N² quads).
+//! `bench_mesh generate-dense N OUT.obj`: a torus with 60% of its N×N quads split into
+//! triangles, refined twice (all quads, a third of the vertices EVs before the second step).
 //! `bench_mesh read|prepare MESH [REPEATS]`, `bench_mesh refine N [REPEATS]` (one step of the
 //! generated N×N torus): times the step (median of REPEATS runs) and
 //! prints one JSON line with the seconds, this process's peak resident memory and the size of
@@ -62,6 +66,24 @@ fn main() {
         "generate" => {
             let n: usize = args[2].parse().expect(usage);
             write_polygons(&jittered_torus(n), Path::new(&args[3])).unwrap();
+            return;
+        }
+        "generate-evs" | "generate-dense" => {
+            let n: usize = args[2].parse().expect(usage);
+            let (polygons, steps) = if args[1] == "generate-evs" {
+                (g1cc::mesh::primitives::torus_with_evs(n, n, 3.0, 1.0, 32), 1)
+            } else {
+                (g1cc::mesh::primitives::torus_with_triangles(n, n, 0.6, 7), 2)
+            };
+            let mut polygons = polygons;
+            for (k, p) in polygons.positions.iter_mut().enumerate() {
+                p[2] += 1e-3 * ((k as f64) * 0.618).sin();
+            }
+            let mut mesh = Mesh::new(polygons).unwrap();
+            for _ in 0..steps {
+                mesh = refine(&mesh, BoundaryInterpolation::EdgeOnly).unwrap();
+            }
+            write_polygons(mesh.polygons(), Path::new(&args[3])).unwrap();
             return;
         }
         "read" => median_seconds(repeats, load),

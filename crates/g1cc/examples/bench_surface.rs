@@ -5,7 +5,8 @@
 //! REPEATS) the ACC3 build, the G1 (CS-S) build, `update` (S applied to moved vertices),
 //! evaluation of P, Pu, Pv on a 16×16 grid per patch, tessellation with normals and curvatures
 //! (8×8 per patch), and a copy of the control points (the memory-bandwidth floor); prints one
-//! JSON line. With `dense`, the mesh is instead a torus with 60% of its quads split into
+//! JSON line. With a path `MESH.obj` as fourth argument, that mesh is used as it is (it must meet
+//! the paper's precondition; FACES is then ignored). With `dense`, the mesh is instead a torus with 60% of its quads split into
 //! triangles, refined once (all quads, about a third of the vertices EVs of valence 3 to 8) and
 //! prepared by one more step.
 
@@ -27,7 +28,10 @@ fn main() {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
 
     let dense = args.get(4).map(String::as_str) == Some("dense");
-    let (mut polygons, steps) = if dense {
+    let from_file = args.get(4).map(String::as_str).filter(|a| a.ends_with(".obj")).map(std::path::PathBuf::from);
+    let (mut polygons, steps) = if let Some(path) = &from_file {
+        (g1cc::mesh::io::read_polygons(path).unwrap().polygons, 0)
+    } else if dense {
         // About 4 × 4 × 1.6 faces per quad after two steps.
         let side = ((faces as f64 / 25.6).sqrt()).round() as usize;
         (torus_with_triangles(side, side, 0.6, 7), 2)
@@ -35,8 +39,10 @@ fn main() {
         let side = ((faces as f64).sqrt() / 2.0).round() as usize;
         (torus_with_evs(side, side, 3.0, 1.0, 32), 1)
     };
-    for (k, p) in polygons.positions.iter_mut().enumerate() {
-        p[2] += 1e-3 * ((k as f64) * 0.618).sin();
+    if from_file.is_none() {
+        for (k, p) in polygons.positions.iter_mut().enumerate() {
+            p[2] += 1e-3 * ((k as f64) * 0.618).sin();
+        }
     }
     let mut mesh = Mesh::new(polygons).unwrap();
     let mut ev_fraction = 0.0;

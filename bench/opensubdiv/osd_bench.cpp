@@ -1,0 +1,148 @@
+// OpenSubdiv side of bench/bench_vs_opensubdiv.py (never part of g1cc): on an OBJ mesh, times
+// (1) build: TopologyRefiner + adaptive refinement at ISOLATION + PatchTable (double precision,
+// Gregory end caps) + PatchMap + local points, (2) evaluation of P, Pu, Pv on a KxK grid per face,
+// (3) re-evaluation after the vertices move (local-point update + evaluation); prints one JSON
+// line with the seconds (median of REPEATS) and the peak resident memory.
+//
+//   osd_bench MESH.obj ISOLATION K REPEATS
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/ptexIndices.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace OpenSubdiv;
+
+struct Point {
+    double p[3] = {0, 0, 0};
+    void Clear(void * = nullptr) { p[0] = p[1] = p[2] = 0; }
+    void AddWithWeight(Point const &s, double w) { for (int c = 0; c < 3; ++c) p[c] += w * s.p[c]; }
+};
+
+static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+static long peak_bytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6) * 1024;
+    return 0;
+}
+
+struct Built {
+    std::unique_ptr<Far::TopologyRefiner> refiner;
+    std::unique_ptr<Far::PatchTable> table;
+    std::unique_ptr<Far::PatchMap> map;
+    std::vector<Point> vertices;  // refined levels, then local points
+};
+
+static Built build(Far::TopologyDescriptor const &descriptor, std::vector<Point> const &base, int isolation) {
+    Sdc::Options options;
+    options.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+    using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+    Built b;
+    b.refiner.reset(Factory::Create(descriptor, Factory::Options(Sdc::SCHEME_CATMARK, options)));
+    b.refiner->RefineAdaptive(Far::TopologyRefiner::AdaptiveOptions(isolation));
+    Far::PatchTableFactory::Options patch_options(isolation);
+    patch_options.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+    patch_options.SetPatchPrecision<double>();
+    b.table.reset(Far::PatchTableFactory::Create(*b.refiner, patch_options));
+    b.map.reset(new Far::PatchMap(*b.table));
+    int refined = b.refiner->GetNumVerticesTotal();
+    b.vertices.resize(refined + b.table->GetNumLocalPoints());
+    std::copy(base.begin(), base.end(), b.vertices.begin());
+    return b;
+}
+
+static void update(Built &b, std::vector<Point> const &base) {
+    std::copy(base.begin(), base.end(), b.vertices.begin());
+    Far::PrimvarRefinerReal<double> primvar(*b.refiner);
+    Point *source = b.vertices.data();
+    for (int level = 1; level <= b.refiner->GetMaxLevel(); ++level) {
+        Point *destination = source + b.refiner->GetLevel(level - 1).GetNumVertices();
+        primvar.Interpolate(level, source, destination);
+        source = destination;
+    }
+    if (b.table->GetNumLocalPoints())
+        b.table->GetLocalPointStencilTable<double>()->UpdateValues(b.vertices.data(), b.vertices.data() + b.refiner->GetNumVerticesTotal());
+}
+
+static double evaluate(Built const &b, int k) {
+    Far::PtexIndices ptex(*b.refiner);
+    double checksum = 0, wp[20], wu[20], wv[20];
+    int faces = b.refiner->GetLevel(0).GetNumFaces();
+    for (int f = 0; f < faces; ++f) {
+        int face = ptex.GetFaceId(f);
+        for (int a = 0; a < k; ++a)
+            for (int c = 0; c < k; ++c) {
+                double u = double(a) / (k - 1), v = double(c) / (k - 1);
+                Far::PatchTable::PatchHandle const *handle = b.map->FindPatch(face, u, v);
+                b.table->EvaluateBasis(*handle, u, v, wp, wu, wv);
+                Far::ConstIndexArray cvs = b.table->GetPatchVertices(*handle);
+                double p = 0, pu = 0, pv = 0;
+                for (int i = 0; i < cvs.size(); ++i) {
+                    Point const &q = b.vertices[cvs[i]];
+                    p += wp[i] * q.p[0];
+                    pu += wu[i] * q.p[1];
+                    pv += wv[i] * q.p[2];
+                }
+                checksum += p + pu + pv;
+            }
+    }
+    return checksum;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 5) { std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS\n"); return 2; }
+    int isolation = std::atoi(argv[2]), k = std::atoi(argv[3]), repeats = std::atoi(argv[4]);
+    std::ifstream in(argv[1]);
+    std::vector<Point> base;
+    std::vector<int> sizes, indices;
+    std::string line;
+    while (std::getline(in, line)) {
+        std::istringstream words(line);
+        std::string key;
+        words >> key;
+        if (key == "v") { Point q; words >> q.p[0] >> q.p[1] >> q.p[2]; base.push_back(q); }
+        else if (key == "f") {
+            std::string token; int count = 0;
+            while (words >> token) { indices.push_back(std::stoi(token.substr(0, token.find('/'))) - 1); ++count; }
+            sizes.push_back(count);
+        }
+    }
+    Far::TopologyDescriptor descriptor;
+    descriptor.numVertices = (int)base.size();
+    descriptor.numFaces = (int)sizes.size();
+    descriptor.numVertsPerFace = sizes.data();
+    descriptor.vertIndicesPerFace = indices.data();
+    auto median = [&](auto step) {
+        std::vector<double> times;
+        for (int r = 0; r < std::max(1, repeats); ++r) { double t = now(); step(); times.push_back(now() - t); }
+        std::sort(times.begin(), times.end());
+        return times[times.size() / 2];
+    };
+    Built b;
+    double build_s = median([&] { b = build(descriptor, base, isolation); update(b, base); });
+    double checksum = 0;
+    double evaluation_s = median([&] { checksum = evaluate(b, k); });
+    std::vector<Point> moved = base;
+    for (auto &q : moved) q.p[0] *= 1.01;
+    double reevaluation_s = median([&] { update(b, moved); checksum += evaluate(b, k); });
+    std::printf("{\"faces\": %zu, \"isolation\": %d, \"k\": %d, \"build_s\": %.6f, \"evaluation_s\": %.6f, "
+                "\"reevaluation_s\": %.6f, \"patches\": %d, \"peak_bytes\": %ld, \"checksum\": %.6g}\n",
+                sizes.size(), isolation, k, build_s, evaluation_s, reevaluation_s, b.table->GetNumPatchesTotal(),
+                peak_bytes(), checksum);
+    return 0;
+}
