@@ -17,9 +17,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "../../tests/opensubdiv/read_obj.h"
 
 using namespace OpenSubdiv;
 
@@ -107,21 +108,9 @@ static double evaluate(Built const &b, int k) {
 int main(int argc, char **argv) {
     if (argc != 5) { std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS\n"); return 2; }
     int isolation = std::atoi(argv[2]), k = std::atoi(argv[3]), repeats = std::atoi(argv[4]);
-    std::ifstream in(argv[1]);
     std::vector<Point> base;
     std::vector<int> sizes, indices;
-    std::string line;
-    while (std::getline(in, line)) {
-        std::istringstream words(line);
-        std::string key;
-        words >> key;
-        if (key == "v") { Point q; words >> q.p[0] >> q.p[1] >> q.p[2]; base.push_back(q); }
-        else if (key == "f") {
-            std::string token; int count = 0;
-            while (words >> token) { indices.push_back(std::stoi(token.substr(0, token.find('/'))) - 1); ++count; }
-            sizes.push_back(count);
-        }
-    }
+    if (!read_obj(argv[1], base, sizes, indices)) { std::fprintf(stderr, "osd_bench: cannot read %s\n", argv[1]); return 1; }
     Far::TopologyDescriptor descriptor;
     descriptor.numVertices = (int)base.size();
     descriptor.numFaces = (int)sizes.size();

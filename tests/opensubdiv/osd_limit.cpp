@@ -9,10 +9,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "read_obj.h"
 
 using namespace OpenSubdiv;
 
@@ -29,33 +29,12 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "usage: osd_limit MESH.obj LEVELS\n");
         return 2;
     }
-    std::ifstream in(argv[1]);
-    if (!in) {
-        std::fprintf(stderr, "osd_limit: cannot read %s\n", argv[1]);
-        return 1;
-    }
     int levels = std::atoi(argv[2]);
     std::vector<Point> vertices;
     std::vector<int> sizes, indices;
-    std::string line;
-    while (std::getline(in, line)) {
-        std::istringstream words(line);
-        std::string key;
-        words >> key;
-        if (key == "v") {
-            Point q;
-            words >> q.p[0] >> q.p[1] >> q.p[2];
-            vertices.push_back(q);
-        } else if (key == "f") {
-            std::string token;
-            int count = 0;
-            while (words >> token) {
-                int index = std::stoi(token.substr(0, token.find('/')));
-                indices.push_back(index > 0 ? index - 1 : (int)vertices.size() + index);
-                ++count;
-            }
-            sizes.push_back(count);
-        }
+    if (!read_obj(argv[1], vertices, sizes, indices)) {
+        std::fprintf(stderr, "osd_limit: cannot read %s\n", argv[1]);
+        return 1;
     }
     Far::TopologyDescriptor descriptor;
     descriptor.numVertices = (int)vertices.size();
