@@ -190,7 +190,7 @@ impl PyMesh {
         let used: Vec<bool> = (0..n).map(|v| t.is_used(v)).collect();
         let boundary: Vec<bool> = (0..n).map(|v| t.is_boundary_vertex(v)).collect();
         let faces: Vec<i64> = (0..n).map(|v| if t.is_used(v) { t.face_valence(v) as i64 } else { 0 }).collect();
-        (used.into_pyarray(py), boundary.into_pyarray(py), faces.into_pyarray(py), self.mesh.extraordinary_flags().into_pyarray(py))
+        (used.into_pyarray(py), boundary.into_pyarray(py), faces.into_pyarray(py), self.mesh.extraordinary_flags().to_vec().into_pyarray(py))
     }
 
     /// {"center", "edge_neighbors", "face_neighbors", "faces", "is_boundary"}
@@ -560,7 +560,7 @@ impl PySurface {
             let mesh = surface.mesh();
             let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
             let flags = mesh.extraordinary_flags();
-            let evs: Vec<[f64; 3]> = limit.iter().zip(&flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
+            let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
             Ok(g1cc::export::viewer_data::viewer_bytes(&tessellate(surface.patches(), samples), samples, &evs))
         })
         .map_err(to_py_error)?;

@@ -5,7 +5,11 @@ mod common;
 
 use common::{continuity, distance, jittered};
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
+use g1cc::mesh::rings::{append_ring_stencil, regular_grid, RingPosition};
 use g1cc::mesh::{Mesh, PolygonMesh};
+use g1cc::schemes::acc3::{bspline_patch_net, bspline_patch_rows};
+use g1cc::schemes::frames::corner_to_patch;
+use g1cc::stencils::acc3_assembly::acc3_patch_mask;
 use g1cc::patches::bezier::PointDerivatives;
 use g1cc::patches::differential::curvature;
 use g1cc::patches::{tessellate, BuildOptions, Surface};
@@ -266,5 +270,57 @@ fn grid_evaluation_equals_pointwise_evaluation() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn bspline_patches_equal_the_acc3_corner_masks_of_a_regular_face() {
+    // The centre face of a 3×3 grid has four regular corners and 16 distinct grid vertices.
+    let mesh = Mesh::new(jittered(grid(3, 3), 0.2)).unwrap();
+    let topology = mesh.topology();
+    let centre = 4;
+    let grid_stencil =
+        regular_grid(topology, centre, |c, a, b| corner_to_patch(c, a, b, 3)).expect("the centre face is regular");
+    let mut ring_stencil = Vec::new();
+    for h in topology.face_halfedges(centre) {
+        append_ring_stencil(topology, h, &mut ring_stencil).unwrap();
+    }
+    let ring_mask = acc3_patch_mask(&[RingPosition::Interior { faces: 4 }; 4]);
+    let mut from_rings = [[0.0; 3]; 16];
+    for &(r, slot, w) in &ring_mask.entries {
+        let q = mesh.positions()[ring_stencil[slot as usize] as usize];
+        for c in 0..3 {
+            from_rings[r as usize][c] += w * q[c];
+        }
+    }
+    let from_grid = bspline_patch_net(&std::array::from_fn(|k| mesh.positions()[grid_stencil[k] as usize]));
+    for k in 0..16 {
+        assert!(distance(from_grid[k], from_rings[k]) <= 1e-14, "control point {k}");
+    }
+    // Masks summing to one, as every ACC3 mask does.
+    for row in bspline_patch_rows() {
+        assert!((row.iter().sum::<f64>() - 1.0).abs() <= 1e-15);
+    }
+}
+
+#[test]
+fn nets_computed_when_asked_equal_the_stored_nets() {
+    let mesh = g1cc::subdivision::refine(&prepared_spot_like(), BoundaryInterpolation::EdgeOnly).unwrap();
+    let mut surface = Surface::build(&mesh, BuildOptions { prepare: false, ..Default::default() }).unwrap();
+    let operator = surface.operator();
+    let bspline = (0..operator.patch_count()).filter(|&p| operator.is_bspline_patch(p)).count();
+    assert!(bspline > 0 && bspline < operator.patch_count(), "both kinds of patch: {bspline}");
+    let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] + 0.1 * p[1], p[1], 1.2 * p[2]]).collect();
+    surface.update(&moved).unwrap();
+    // Before anything asked for all nets, evaluation computes the B-spline nets one by one.
+    let before: Vec<PointDerivatives> =
+        (0..surface.patches().patch_count()).map(|p| surface.patches().evaluate(p, 0.3, 0.8, 2)).collect();
+    let applied = surface.operator().apply(&moved);
+    let stored = surface.patches().points();
+    for (k, (a, b)) in stored.iter().zip(&applied).enumerate() {
+        assert!(distance(*a, *b) <= 1e-13, "control point {k}");
+    }
+    for (p, d) in before.iter().enumerate() {
+        assert_eq!(*d, surface.patches().evaluate(p, 0.3, 0.8, 2), "patch {p}: the same numbers either way");
     }
 }

@@ -63,14 +63,34 @@ fn ev_corners_are_limit_points_and_other_faces_are_acc3() {
 
 #[test]
 fn uniform_quintic_changes_no_point_of_the_surface() {
-    let mesh = &meshes()[0];
-    let mixed = Surface::build(mesh, g1(Strategy::CS_S)).unwrap();
-    let uniform = Surface::build(mesh, BuildOptions { uniform_quintic: true, ..g1(Strategy::CS_S) }).unwrap();
-    assert!(uniform.patches().degrees().iter().all(|&d| d == 5));
-    for p in 0..mixed.patches().patch_count() {
-        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.3)] {
-            assert!(distance(mixed.patches().evaluate(p, u, v, 0).p, uniform.patches().evaluate(p, u, v, 0).p) < 1e-14);
+    for mesh in &meshes() {
+        let mixed = Surface::build(mesh, g1(Strategy::CS_S)).unwrap();
+        let uniform = Surface::build(mesh, BuildOptions { uniform_quintic: true, ..g1(Strategy::CS_S) }).unwrap();
+        assert!(uniform.patches().degrees().iter().all(|&d| d == 5));
+        for p in 0..mixed.patches().patch_count() {
+            for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.3)] {
+                assert!(distance(mixed.patches().evaluate(p, u, v, 0).p, uniform.patches().evaluate(p, u, v, 0).p) < 1e-13);
+            }
         }
+    }
+}
+
+#[test]
+fn surfaces_are_identical_with_one_thread_and_with_several() {
+    // Large enough that the assembly and the nets are split into many tasks.
+    let mesh = Mesh::new(jittered(torus_with_evs(120, 100, 3.0, 1.0, 40), 0.05)).unwrap();
+    let build = |threads: usize, options: BuildOptions| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let surface = Surface::build(&mesh, options).unwrap();
+            let csr = surface.operator().to_csr();
+            (surface.patches().points().to_vec(), csr)
+        })
+    };
+    for options in [BuildOptions::default(), g1(Strategy::CS_S), BuildOptions { uniform_quintic: true, ..g1(Strategy::NCS_AS) }] {
+        let one = build(1, options);
+        assert!(one.0.len() > 100_000);
+        assert_eq!(one, build(4, options), "{options:?}");
     }
 }
 

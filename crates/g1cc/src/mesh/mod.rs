@@ -16,12 +16,17 @@ pub use error::{MeshError, MeshResult};
 pub use polygon_mesh::{PolygonMesh, Tag};
 pub use topology::{HalfEdges, Topology, NONE};
 
+use std::sync::Arc;
+
 /// A validated manifold, consistently oriented polygon mesh with its topology. Vertices no face
 /// uses are kept (so indices match the input) but stay out of the topology.
+///
+/// Cloning is cheap: the arrays are shared (a surface keeps the mesh it was built on without
+/// copying it), and moving the vertices of one clone copies what it shares first.
 #[derive(Clone, Debug)]
 pub struct Mesh {
-    polygons: PolygonMesh,
-    half_edges: HalfEdges,
+    polygons: Arc<PolygonMesh>,
+    half_edges: Arc<HalfEdges>,
 }
 
 impl Mesh {
@@ -30,7 +35,7 @@ impl Mesh {
     pub fn new(polygons: PolygonMesh) -> MeshResult<Self> {
         polygons.validate_arrays()?;
         let half_edges = HalfEdges::build(&polygons)?;
-        Ok(Self { polygons, half_edges })
+        Ok(Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) })
     }
 
     /// Like [`Mesh::new`], but flips faces of orientable components into agreement first.
@@ -38,11 +43,11 @@ impl Mesh {
     pub fn new_reoriented(mut polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
         polygons.validate_arrays()?;
         match HalfEdges::build(&polygons) {
-            Ok(half_edges) => Ok((Self { polygons, half_edges }, 0)),
+            Ok(half_edges) => Ok((Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }, 0)),
             Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {
                 let flipped = orientation::orient_consistently(&mut polygons)?;
                 let half_edges = HalfEdges::build(&polygons)?;
-                Ok((Self { polygons, half_edges }, flipped))
+                Ok((Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }, flipped))
             }
             Err(other) => Err(other),
         }
@@ -50,16 +55,9 @@ impl Mesh {
 
     /// The same connectivity with new vertex positions (same count, all finite).
     pub fn with_positions(&self, positions: Vec<[f64; 3]>) -> MeshResult<Self> {
-        if positions.len() != self.vertex_count() {
-            return Err(MeshError::Invalid(format!(
-                "expected {} vertex positions, got {}",
-                self.vertex_count(),
-                positions.len()
-            )));
-        }
-        let polygons = PolygonMesh { positions, ..self.polygons.clone() };
-        polygons.validate_arrays()?;
-        Ok(Self { polygons, half_edges: self.half_edges.clone() })
+        let mut moved = self.clone();
+        moved.set_positions(positions)?;
+        Ok(moved)
     }
 
     /// Moves the vertices in place (same count, all finite); the topology stays.
@@ -76,7 +74,18 @@ impl Mesh {
         {
             return Err(MeshError::NonFiniteVertex { vertex, value });
         }
-        self.polygons.positions = positions;
+        match Arc::get_mut(&mut self.polygons) {
+            Some(polygons) => polygons.positions = positions,
+            None => {
+                let shared = &self.polygons;
+                self.polygons = Arc::new(PolygonMesh {
+                    positions,
+                    face_offsets: shared.face_offsets.clone(),
+                    face_vertices: shared.face_vertices.clone(),
+                    tags: shared.tags.clone(),
+                })
+            }
+        }
         Ok(())
     }
 
@@ -84,7 +93,7 @@ impl Mesh {
     /// checks, which hold by construction.
     pub(crate) fn from_known_twins(polygons: PolygonMesh, twin: Vec<u32>) -> Self {
         let half_edges = HalfEdges::from_twins(&polygons, twin);
-        Self { polygons, half_edges }
+        Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }
     }
 
     pub fn polygons(&self) -> &PolygonMesh {
@@ -119,8 +128,22 @@ impl Mesh {
         if t.is_boundary_vertex(v) { t.face_valence(v) >= 3 } else { t.face_valence(v) != 4 }
     }
 
-    /// Extraordinary flag of every vertex.
-    pub fn extraordinary_flags(&self) -> Vec<bool> {
-        (0..self.vertex_count() as u32).map(|v| self.is_extraordinary(v)).collect()
+    /// Extraordinary flag of every vertex (computed once per topology). A manifold vertex has
+    /// as many faces as corners, so one pass over the faces counts them all, where turning
+    /// around each vertex would chase twins.
+    pub fn extraordinary_flags(&self) -> &[bool] {
+        self.half_edges.extraordinary.get_or_init(|| {
+            let mut corners = vec![0u32; self.vertex_count()];
+            for &v in &self.polygons.face_vertices {
+                corners[v as usize] += 1;
+            }
+            let t = self.topology();
+            (0..self.vertex_count() as u32)
+                .map(|v| {
+                    let faces = corners[v as usize];
+                    t.is_used(v) && if t.is_boundary_vertex(v) { faces >= 3 } else { faces != 4 }
+                })
+                .collect()
+        })
     }
 }

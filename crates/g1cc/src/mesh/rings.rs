@@ -117,6 +117,45 @@ pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -
     Ok(if boundary { RingPosition::Boundary { faces, position } } else { RingPosition::Interior { faces } })
 }
 
+/// The 4×4 vertex grid of quad `f` when its four corners are regular interior vertices (four
+/// quads each), `None` otherwise: `grid[4 a + b]` with the face's corners at (1, 1), (2, 1),
+/// (2, 2), (1, 2) in its own order, a along its first edge (the patch's u). Each corner
+/// contributes itself and the three vertices beyond it, placed by `corner_frame(corner, a, b)`
+/// (the frame map of `schemes::frames::corner_to_patch` at degree 3, which the caller passes so
+/// that this layer stays free of patches). Faces around the corners must be quads.
+pub fn regular_grid(
+    topology: Topology<'_>,
+    f: u32,
+    corner_frame: impl Fn(usize, usize, usize) -> (usize, usize),
+) -> Option<[u32; 16]> {
+    let mut grid = [0u32; 16];
+    for (c, s) in topology.face_halfedges(f).enumerate() {
+        // Around a regular vertex, from outgoing half-edge s: the k-th edge neighbour is
+        // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))).
+        let r1 = topology.rotate_ccw(s);
+        if r1 == NONE {
+            return None;
+        }
+        let r2 = topology.rotate_ccw(r1);
+        if r2 == NONE {
+            return None;
+        }
+        let r3 = topology.rotate_ccw(r2);
+        if r3 == NONE || topology.rotate_ccw(r3) != s {
+            return None;
+        }
+        let place = |a: usize, b: usize| {
+            let (i, j) = corner_frame(c, a, b);
+            4 * i + j
+        };
+        grid[place(1, 1)] = topology.origin(s);
+        grid[place(0, 1)] = topology.dest(r2);
+        grid[place(1, 0)] = topology.dest(r3);
+        grid[place(0, 0)] = topology.dest(topology.next(r2));
+    }
+    Some(grid)
+}
+
 /// The one-ring of `v` starting at its first outgoing half-edge.
 pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
     let h = topology.vertex_halfedge(v);

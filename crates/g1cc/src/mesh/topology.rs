@@ -31,6 +31,8 @@ pub struct HalfEdges {
     /// counter-clockwise from it sweeps the whole fan), else the one with the smallest index;
     /// `NONE` for a vertex no face uses.
     vertex_halfedge: Vec<u32>,
+    /// `Mesh::extraordinary_flags`, kept once asked for (the topology never changes).
+    pub(crate) extraordinary: std::sync::OnceLock<Vec<bool>>,
 }
 
 impl HalfEdges {
@@ -75,7 +77,7 @@ impl HalfEdges {
                 vertex_halfedge[v] = h as u32;
             }
         }
-        Self { uniform_face_size, face_of, twin, edge_of, edge_halfedge, vertex_halfedge }
+        Self { uniform_face_size, face_of, twin, edge_of, edge_halfedge, vertex_halfedge, extraordinary: Default::default() }
     }
 
     /// Every used vertex has one fan: at most one boundary outgoing half-edge, and turning
@@ -206,6 +208,8 @@ impl<'a> Topology<'a> {
     pub fn face(&self, h: u32) -> u32 {
         match self.half_edges.uniform_face_size {
             0 => self.half_edges.face_of[h as usize],
+            // Quads are the common case, and a shift costs a cycle where a division costs 25.
+            4 => h >> 2,
             size => h / size,
         }
     }
@@ -224,6 +228,7 @@ impl<'a> Topology<'a> {
                 let end = self.polygons.face_offsets[self.face(h) as usize + 1];
                 if h + 1 == end { self.polygons.face_offsets[self.face(h) as usize] } else { h + 1 }
             }
+            4 => (h & !3) | ((h + 1) & 3),
             size => if (h + 1) % size == 0 { h + 1 - size } else { h + 1 },
         }
     }
@@ -234,6 +239,7 @@ impl<'a> Topology<'a> {
                 let start = self.polygons.face_offsets[self.face(h) as usize];
                 if h == start { self.polygons.face_offsets[self.face(h) as usize + 1] - 1 } else { h - 1 }
             }
+            4 => (h & !3) | (h.wrapping_sub(1) & 3),
             size => if h % size == 0 { h + size - 1 } else { h - 1 },
         }
     }

@@ -2,7 +2,14 @@
 //! nets indexed `[i][j]` with i along u, stored row by row (`b_ij` at `i (d + 1) + j`).
 //! Evaluation with derivatives up to second order, and degree elevation.
 
+use std::sync::{Arc, OnceLock};
+
 use rayon::prelude::*;
+
+use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
+use crate::schemes::acc3::bspline_patch_net;
+use crate::stencils::operator::split_at_starts;
+use crate::stencils::SmoothingOperator;
 
 /// The largest degree the fixed-size evaluation buffers hold.
 pub const MAX_DEGREE: usize = 15;
@@ -54,11 +61,69 @@ impl BernsteinBasis {
 }
 
 /// Patches of (possibly) different degrees.
-#[derive(Clone, Debug, Default, PartialEq)]
+///
+/// A surface's patches are stored factored, as OpenSubdiv stores its regular patches: a
+/// B-spline patch (a regular face's ACC3 patch) is its 16 vertex indices in the smoothing
+/// operator, and its net is computed when a patch is evaluated (80 multiply-adds, against 384
+/// bytes a net to store and to fill at build time); the other nets are stored. All nets come
+/// into being together the first time `points` or `net` asks for them.
+#[derive(Clone, Debug)]
 pub struct BezierPatches {
     degrees: Vec<u8>,
     offsets: Vec<u32>,
-    points: Vec<[f64; 3]>,
+    nets: Nets,
+}
+
+#[derive(Clone, Debug)]
+enum Nets {
+    Stored(Vec<[f64; 3]>),
+    Factored(Box<FactoredNets>),
+}
+
+#[derive(Clone, Debug)]
+struct FactoredNets {
+    operator: Arc<SmoothingOperator>,
+    /// The mesh S applies to (its arrays are shared, not copied).
+    mesh: Mesh,
+    /// Per patch: where its net starts in `stored`, `NONE` for a B-spline patch.
+    stored_starts: Vec<u32>,
+    stored: Vec<[f64; 3]>,
+    /// Every net, the first time they are asked for together.
+    all: OnceLock<Vec<[f64; 3]>>,
+}
+
+impl FactoredNets {
+    fn bspline_net(&self, patch: usize) -> [[f64; 3]; 16] {
+        let (stencil, positions) = (self.operator.stencil(patch), self.mesh.positions());
+        bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize]))
+    }
+
+    /// The nets of the patches that are not B-spline patches, `S_p · positions`, in patch order.
+    fn store_nets(&mut self) {
+        let operator = &self.operator;
+        let positions = self.mesh.positions();
+        let stored_patches: Vec<u32> = (0..self.stored_starts.len() as u32).filter(|&p| self.stored_starts[p as usize] != NONE).collect();
+        let chunks: Vec<Vec<[f64; 3]>> = stored_patches
+            .par_chunks(256)
+            .map(|patches| {
+                let mut nets = Vec::new();
+                for &p in patches {
+                    let start = nets.len();
+                    nets.resize(start + operator.mask(p as usize).control_point_count(), [0.0; 3]);
+                    operator.patch_net_into(p as usize, positions, &mut nets[start..]);
+                }
+                nets
+            })
+            .collect();
+        self.stored = chunks.concat();
+        self.all = OnceLock::new();
+    }
+}
+
+impl PartialEq for BezierPatches {
+    fn eq(&self, other: &Self) -> bool {
+        self.degrees == other.degrees && self.points() == other.points()
+    }
 }
 
 impl BezierPatches {
@@ -72,7 +137,49 @@ impl BezierPatches {
             offsets.push(offsets.last().unwrap() + n * n);
         }
         assert_eq!(*offsets.last().unwrap() as usize, points.len(), "one net of (d + 1)² points per patch");
-        Self { degrees, offsets, points }
+        Self { degrees, offsets, nets: Nets::Stored(points) }
+    }
+
+    /// The patches `S · V` of a smoothing operator over the vertices V of `mesh`, stored
+    /// factored (see the type).
+    pub fn factored(operator: Arc<SmoothingOperator>, mesh: Mesh) -> Self {
+        assert_eq!(mesh.vertex_count(), operator.vertex_count(), "S applies to this mesh's vertices");
+        let degrees = operator.degrees();
+        let offsets = operator.control_offsets.clone();
+        let mut stored_starts = Vec::with_capacity(operator.patch_count());
+        let mut stored_count = 0u32;
+        for p in 0..operator.patch_count() {
+            if operator.is_bspline_patch(p) {
+                stored_starts.push(NONE);
+            } else {
+                stored_starts.push(stored_count);
+                stored_count += operator.mask(p).control_point_count() as u32;
+            }
+        }
+        let mut nets = FactoredNets { operator, mesh, stored_starts, stored: Vec::new(), all: OnceLock::new() };
+        nets.store_nets();
+        Self { degrees, offsets, nets: Nets::Factored(Box::new(nets)) }
+    }
+
+    /// Moves the vertices of a factored surface's mesh (same count, all finite) and follows
+    /// them. The patches of [`BezierPatches::new`] have no vertices to move.
+    pub fn move_vertices(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
+        match &mut self.nets {
+            Nets::Factored(nets) => {
+                nets.mesh.set_positions(positions)?;
+                nets.store_nets();
+                Ok(())
+            }
+            Nets::Stored(_) => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
+        }
+    }
+
+    /// The mesh of a factored surface, whose vertices S applies to.
+    pub fn mesh(&self) -> Option<&Mesh> {
+        match &self.nets {
+            Nets::Factored(nets) => Some(&nets.mesh),
+            Nets::Stored(_) => None,
+        }
     }
 
     pub fn patch_count(&self) -> usize {
@@ -84,25 +191,58 @@ impl BezierPatches {
     pub fn degrees(&self) -> &[u8] {
         &self.degrees
     }
+    /// Every net, one after the other (computed the first time for factored patches).
     pub fn points(&self) -> &[[f64; 3]] {
-        &self.points
-    }
-    /// The control points, to overwrite in place (same degrees).
-    pub fn points_mut(&mut self) -> &mut [[f64; 3]] {
-        &mut self.points
+        match &self.nets {
+            Nets::Stored(points) => points,
+            Nets::Factored(nets) => nets.all.get_or_init(|| {
+                let mut points = vec![[0.0; 3]; *self.offsets.last().unwrap() as usize];
+                let starts: Vec<usize> = (0..self.patch_count()).step_by(1024).map(|p| self.offsets[p] as usize).collect();
+                split_at_starts(&mut points, &starts).into_par_iter().enumerate().for_each(|(task, part)| {
+                    let first = task * 1024;
+                    let base = self.offsets[first] as usize;
+                    for p in first..self.patch_count().min(first + 1024) {
+                        let target = &mut part[self.offsets[p] as usize - base..self.offsets[p + 1] as usize - base];
+                        let mut scratch = [[0.0; 3]; 16];
+                        target.copy_from_slice(self.net_with(p, &mut scratch));
+                    }
+                });
+                points
+            }),
+        }
     }
     pub fn offsets(&self) -> &[u32] {
         &self.offsets
     }
-    /// The net of one patch, `b_ij` at `i (d + 1) + j`.
+    /// The net of one patch, `b_ij` at `i (d + 1) + j` (see [`BezierPatches::points`]).
     pub fn net(&self, patch: usize) -> &[[f64; 3]] {
-        &self.points[self.offsets[patch] as usize..self.offsets[patch + 1] as usize]
+        &self.points()[self.offsets[patch] as usize..self.offsets[patch + 1] as usize]
+    }
+
+    /// The net of one patch without computing the others: stored, or computed into `scratch`.
+    pub fn net_with<'a>(&'a self, patch: usize, scratch: &'a mut [[f64; 3]; 16]) -> &'a [[f64; 3]] {
+        match &self.nets {
+            Nets::Stored(points) => &points[self.offsets[patch] as usize..self.offsets[patch + 1] as usize],
+            Nets::Factored(nets) => {
+                if let Some(all) = nets.all.get() {
+                    return &all[self.offsets[patch] as usize..self.offsets[patch + 1] as usize];
+                }
+                let start = nets.stored_starts[patch];
+                if start == NONE {
+                    *scratch = nets.bspline_net(patch);
+                    return &scratch[..];
+                }
+                let count = (self.offsets[patch + 1] - self.offsets[patch]) as usize;
+                &nets.stored[start as usize..start as usize + count]
+            }
+        }
     }
 
     /// Position and derivatives of `patch` at (u, v) from precomputed bases.
     pub fn evaluate_with(&self, patch: usize, bu: &BernsteinBasis, bv: &BernsteinBasis, order: usize) -> PointDerivatives {
         let d = self.degree(patch);
-        let net = self.net(patch);
+        let mut scratch = [[0.0; 3]; 16];
+        let net = self.net_with(patch, &mut scratch);
         let mut out = PointDerivatives::default();
         for i in 0..=d {
             let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
@@ -155,7 +295,8 @@ impl BezierPatches {
         out: &mut [PointDerivatives],
     ) {
         let d = self.degree(patch);
-        let net = self.net(patch);
+        let mut scratch = [[0.0; 3]; 16];
+        let net = self.net_with(patch, &mut scratch);
         let (nu, nv) = (bu.len(), bv.len());
         assert_eq!(out.len(), nu * nv);
         // rows[i][b] = (Σ_j B_j(v_b) b_ij, its first and second v derivatives).
@@ -218,7 +359,8 @@ impl BezierPatches {
         for p in 0..self.patch_count() {
             let d = self.degree(p);
             assert!(target >= d, "cannot elevate degree {d} to {target}");
-            let mut net = self.net(p).to_vec();
+            let mut scratch = [[0.0; 3]; 16];
+            let mut net = self.net_with(p, &mut scratch).to_vec();
             for from in d..target {
                 net = elevate_once(&net, from);
             }

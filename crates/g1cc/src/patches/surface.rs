@@ -2,6 +2,8 @@
 //! its Bézier patches (patch k on face k of that mesh) and their adjacency. `update` follows a
 //! moving cage by re-applying S, without touching any topology.
 
+use std::sync::{Arc, OnceLock};
+
 use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
 use crate::mesh::precondition::PreconditionReport;
@@ -41,13 +43,12 @@ impl Default for BuildOptions {
 pub struct Surface {
     /// The mesh as given (the cage `update` takes positions for).
     cage: Mesh,
-    /// The mesh the patches are built on: the cage after the preparation steps.
-    mesh: Mesh,
     options: BuildOptions,
     preparation: PrepareReport,
-    operator: SmoothingOperator,
+    operator: Arc<SmoothingOperator>,
     patches: BezierPatches,
-    adjacency: PatchAdjacency,
+    /// Made when first asked for: evaluation never needs it, analysis and export do.
+    adjacency: OnceLock<PatchAdjacency>,
 }
 
 impl Surface {
@@ -69,9 +70,9 @@ impl Surface {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
             Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic)?,
         };
-        let patches = BezierPatches::new(operator.degrees(), operator.apply(mesh.positions()));
-        let adjacency = PatchAdjacency::of_quad_mesh(&mesh);
-        Ok(Self { cage: cage.clone(), mesh, options, preparation, operator, patches, adjacency })
+        let operator = Arc::new(operator);
+        let patches = BezierPatches::factored(operator.clone(), mesh);
+        Ok(Self { cage: cage.clone(), options, preparation, operator, patches, adjacency: OnceLock::new() })
     }
 
     /// New control points for moved vertices: `positions` are those of the cage (refined again
@@ -92,22 +93,22 @@ impl Surface {
                 }
             }
             current
-        } else if positions.len() == self.mesh.vertex_count() {
+        } else if positions.len() == self.mesh().vertex_count() {
             positions.to_vec()
         } else {
             return Err(MeshError::Invalid(format!(
                 "expected {} cage positions (or {} of the prepared mesh), got {}",
                 self.cage.vertex_count(),
-                self.mesh.vertex_count(),
+                self.mesh().vertex_count(),
                 positions.len()
             )));
         };
-        self.operator.apply_into(&prepared, self.patches.points_mut());
-        self.mesh.set_positions(prepared)
+        self.patches.move_vertices(prepared)
     }
 
+    /// The mesh the patches are built on: the cage after the preparation steps.
     pub fn mesh(&self) -> &Mesh {
-        &self.mesh
+        self.patches.mesh().expect("a built surface's patches are factored over its mesh")
     }
     pub fn cage(&self) -> &Mesh {
         &self.cage
@@ -122,7 +123,7 @@ impl Surface {
         &self.patches
     }
     pub fn adjacency(&self) -> &PatchAdjacency {
-        &self.adjacency
+        self.adjacency.get_or_init(|| PatchAdjacency::of_quad_mesh(self.mesh()))
     }
     pub fn scheme(&self) -> Scheme {
         self.options.scheme

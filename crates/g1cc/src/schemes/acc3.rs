@@ -81,3 +81,68 @@ pub fn boundary_corner(k: usize, i: usize) -> CornerBlock {
         interior,
     }
 }
+
+/// Bézier points of one span of a uniform cubic B-spline from its four de Boor points:
+/// `b_i = Σ_k BSPLINE_TO_BEZIER[i][k] d_k`.
+pub const BSPLINE_TO_BEZIER: [[f64; 4]; 4] = [
+    [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0],
+    [0.0, 4.0 / 6.0, 2.0 / 6.0, 0.0],
+    [0.0, 2.0 / 6.0, 4.0 / 6.0, 0.0],
+    [0.0, 1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0],
+];
+
+/// On a face whose four corners are regular interior vertices ACC3 is the uniform bicubic
+/// B-spline patch of the face's 4×4 vertex grid (`g[4 a + b]`, as `mesh::rings::regular_grid`
+/// orders it). Its Bézier net, `M G Mᵀ` for `M = BSPLINE_TO_BEZIER`, computed one direction at
+/// a time (80 multiply-adds per coordinate instead of the 100 of the full mask), which is what
+/// lets a surface compute these nets when asked instead of storing them.
+pub fn bspline_patch_net(grid: &[[f64; 3]; 16]) -> [[f64; 3]; 16] {
+    let m = &BSPLINE_TO_BEZIER;
+    let mut rows = [[0.0; 3]; 16]; // rows[4 i + b] = Σ_a M[i][a] g[4 a + b]
+    for i in 0..4 {
+        for a in 0..4 {
+            let w = m[i][a];
+            if w != 0.0 {
+                for b in 0..4 {
+                    let g = grid[4 * a + b];
+                    let r = &mut rows[4 * i + b];
+                    r[0] += w * g[0];
+                    r[1] += w * g[1];
+                    r[2] += w * g[2];
+                }
+            }
+        }
+    }
+    let mut net = [[0.0; 3]; 16];
+    for i in 0..4 {
+        for j in 0..4 {
+            let n = &mut net[4 * i + j];
+            for b in 0..4 {
+                let w = m[j][b];
+                if w != 0.0 {
+                    let r = rows[4 * i + b];
+                    n[0] += w * r[0];
+                    n[1] += w * r[1];
+                    n[2] += w * r[2];
+                }
+            }
+        }
+    }
+    net
+}
+
+/// The mask form of [`bspline_patch_net`]: row `4 i + j` over the 16 grid slots.
+pub fn bspline_patch_rows() -> Vec<Vec<f64>> {
+    let m = &BSPLINE_TO_BEZIER;
+    let mut rows = vec![vec![0.0; 16]; 16];
+    for i in 0..4 {
+        for j in 0..4 {
+            for a in 0..4 {
+                for b in 0..4 {
+                    rows[4 * i + j][4 * a + b] = m[i][a] * m[j][b];
+                }
+            }
+        }
+    }
+    rows
+}

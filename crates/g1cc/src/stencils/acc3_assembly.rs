@@ -1,13 +1,12 @@
 //! Assembly of the ACC3 smoothing operator of an all-quad mesh: each face gets a bicubic patch
 //! whose four corner blocks come from the ACC3 masks of its corners (schemes::acc3), with each
-//! corner's own valence and boundary rules. Stencil of a patch: the four corners' ring vectors,
-//! corner 0 first.
-
-use std::collections::HashMap;
+//! corner's own valence and boundary rules. Stencil of a patch: its 4×4 vertex grid when its
+//! corners are regular (a B-spline patch, which needs no mask of its own), else the four
+//! corners' ring vectors, corner 0 first.
 
 use super::operator::{PatchMask, SmoothingOperator};
-use crate::mesh::rings::{append_ring_stencil, RingPosition};
-use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::mesh::rings::{append_ring_stencil, regular_grid, RingPosition};
+use crate::mesh::{Mesh, MeshError, MeshResult, Topology};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
 use crate::schemes::frames::corner_to_patch;
 
@@ -44,8 +43,8 @@ pub fn acc3_patch_mask(corners: &[RingPosition; 4]) -> PatchMask {
 
 /// The ACC3 operator: patch k is face k. Faces must all be quads (the error names the others).
 pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
-    let non_quads: Vec<usize> = (0..mesh.face_count()).filter(|&f| mesh.polygons().face(f).len() != 4).collect();
-    if !non_quads.is_empty() {
+    if !mesh.is_all_quads() {
+        let non_quads: Vec<usize> = (0..mesh.face_count()).filter(|&f| mesh.polygons().face(f).len() != 4).collect();
         let shown: Vec<String> = non_quads.iter().take(10).map(usize::to_string).collect();
         return Err(MeshError::Invalid(format!(
             "ACC3 needs an all-quad mesh, but {} faces are not quads: {}{} (prepare the mesh first)",
@@ -55,17 +54,29 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
         )));
     }
     let topology = mesh.topology();
-    let mut operator = SmoothingOperator::new(mesh.vertex_count());
-    let mut mask_ids: HashMap<[RingPosition; 4], u32> = HashMap::new();
-    let mut stencil = Vec::with_capacity(64);
-    for f in 0..mesh.face_count() as u32 {
-        stencil.clear();
-        let mut corners = [RingPosition::Interior { faces: 0 }; 4];
-        for (c, h) in topology.face_halfedges(f).enumerate() {
-            corners[c] = append_ring_stencil(topology, h, &mut stencil)?;
-        }
-        let mask = *mask_ids.entry(corners).or_insert_with(|| operator.add_mask(acc3_patch_mask(&corners)));
-        operator.push_patch(&stencil, mask);
+    SmoothingOperator::assemble(
+        mesh.vertex_count(),
+        mesh.face_count(),
+        |f, stencil| gather_acc3_patch(topology, f, stencil),
+        |corners| Ok(acc3_patch_mask(corners)),
+    )
+}
+
+/// Appends the stencil of face f's ACC3 patch: its 4×4 grid when its corners are regular (a
+/// B-spline patch, `None`), else its corners' ring vectors, keyed by their ring positions.
+pub(crate) fn gather_acc3_patch(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<Option<[RingPosition; 4]>> {
+    if let Some(grid) = regular_grid(topology, f, |c, a, b| corner_to_patch(c, a, b, 3)) {
+        stencil.extend_from_slice(&grid);
+        return Ok(None);
     }
-    Ok(operator)
+    append_corner_rings(topology, f, stencil).map(Some)
+}
+
+/// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions.
+pub(crate) fn append_corner_rings(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
+    let mut corners = [RingPosition::Interior { faces: 0 }; 4];
+    for (c, h) in topology.face_halfedges(f).enumerate() {
+        corners[c] = append_ring_stencil(topology, h, stencil)?;
+    }
+    Ok(corners)
 }

@@ -7,10 +7,10 @@
 
 use std::collections::HashMap;
 
-use super::acc3_assembly::acc3_patch_mask;
+use super::acc3_assembly::{acc3_patch_mask, append_corner_rings, gather_acc3_patch};
 use super::operator::{PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
-use crate::mesh::rings::{append_ev_patch_stencil, append_ring_stencil, RingPosition};
+use crate::mesh::rings::{append_ev_patch_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::mesh::Topology;
 use crate::schemes::acc5::{elevate_masks, MaskNet};
@@ -43,16 +43,6 @@ fn elevated(mask: &PatchMask) -> PatchMask {
     PatchMask::from_dense(5, &quintic.into_iter().flatten().collect::<Vec<_>>())
 }
 
-/// The ACC3 patch of face `f`: its stencil (the corners' ring vectors) and mask.
-fn acc3_patch(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
-    stencil.clear();
-    let mut positions = [RingPosition::Interior { faces: 0 }; 4];
-    for (c, h) in topology.face_halfedges(f).enumerate() {
-        positions[c] = append_ring_stencil(topology, h, stencil)?;
-    }
-    Ok(positions)
-}
-
 /// The κ biquintic patches around boundary EV `v`: ACC5 of the fan's ACC3 patches, made G1
 /// across the inner edges (schemes::g1_boundary). Each gets the union of the fan's stencils.
 fn boundary_fan_patches(topology: Topology<'_>, v: u32, strategy: Strategy) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
@@ -62,7 +52,8 @@ fn boundary_fan_patches(topology: Topology<'_>, v: u32, strategy: Strategy) -> M
     let mut stencil = Vec::new();
     for &h in &fan {
         let f = topology.face(h);
-        let positions = acc3_patch(topology, f, &mut stencil)?;
+        stencil.clear();
+        let positions = append_corner_rings(topology, f, &mut stencil)?;
         union.extend_from_slice(&stencil);
         per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil.clone(), acc3_patch_mask(&positions)));
     }
@@ -109,9 +100,6 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
     }
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
-    let mut operator = SmoothingOperator::new(mesh.vertex_count());
-    let mut acc3_masks: HashMap<[RingPosition; 4], u32> = HashMap::new();
-    let mut ev_masks: HashMap<(usize, usize), u32> = HashMap::new();
     let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
     for v in 0..mesh.vertex_count() as u32 {
         if extraordinary[v as usize] && topology.is_boundary_vertex(v) {
@@ -120,31 +108,41 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             }
         }
     }
-    let mut stencil = Vec::with_capacity(64);
-    for f in 0..mesh.face_count() as u32 {
-        if let Some((stencil, mask)) = boundary_patches.remove(&f) {
-            let id = operator.add_mask(mask);
-            operator.push_patch(&stencil, id);
-            continue;
+    let gather = |f: u32, stencil: &mut Vec<u32>| -> MeshResult<Option<G1Patch>> {
+        if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
+            stencil.extend_from_slice(fan_stencil);
+            return Ok(Some(G1Patch::BoundaryFan(f)));
         }
         let corners = topology.face_halfedges(f);
-        let ev_corner = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]);
-        if let Some(c) = ev_corner {
+        if let Some(c) = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]) {
             let h = corners.start + c as u32;
-            let v = topology.origin(h);
-            let valence = topology.face_valence(v);
-            stencil.clear();
-            append_ev_patch_stencil(topology, h, &mut stencil)?;
-            let mask = *ev_masks.entry((valence, c)).or_insert_with(|| operator.add_mask(ev_patch_mask(valence, c, strategy)));
-            operator.push_patch(&stencil, mask);
-            continue;
+            append_ev_patch_stencil(topology, h, stencil)?;
+            return Ok(Some(G1Patch::Extraordinary { valence: topology.face_valence(topology.origin(h)), corner: c }));
         }
-        let positions = acc3_patch(topology, f, &mut stencil)?;
-        let mask = *acc3_masks.entry(positions).or_insert_with(|| {
-            let cubic = acc3_patch_mask(&positions);
-            operator.add_mask(if uniform_quintic { elevated(&cubic) } else { cubic })
-        });
-        operator.push_patch(&stencil, mask);
-    }
-    Ok(operator)
+        if uniform_quintic {
+            return Ok(Some(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?)));
+        }
+        Ok(gather_acc3_patch(topology, f, stencil)?.map(G1Patch::Acc3))
+    };
+    SmoothingOperator::assemble(mesh.vertex_count(), mesh.face_count(), gather, |key| {
+        Ok(match *key {
+            G1Patch::BoundaryFan(f) => boundary_patches[&f].1.clone(),
+            G1Patch::Extraordinary { valence, corner } => ev_patch_mask(valence, corner, strategy),
+            G1Patch::Acc3(positions) => {
+                let cubic = acc3_patch_mask(&positions);
+                if uniform_quintic { elevated(&cubic) } else { cubic }
+            }
+        })
+    })
+}
+
+/// The mask key of one patch of the G1 surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum G1Patch {
+    /// An ACC3 patch (elevated when every patch is quintic), by its corners' ring positions.
+    Acc3([RingPosition; 4]),
+    /// A face at an interior EV: masks per valence and the EV's corner of the face.
+    Extraordinary { valence: usize, corner: usize },
+    /// A face of a boundary EV's fan: masks of its own.
+    BoundaryFan(u32),
 }

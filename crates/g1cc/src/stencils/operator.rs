@@ -4,7 +4,13 @@
 //! the same local configuration (valences, boundary position, scheme), so a million-patch S costs
 //! about one stencil per patch, and the dense per-configuration masks are computed once.
 
+use std::collections::HashMap;
+use std::hash::Hash;
+
 use rayon::prelude::*;
+
+use crate::mesh::MeshResult;
+use crate::schemes::acc3::bspline_patch_rows;
 
 /// The masks of one patch over its stencil, by control point `r = i (d + 1) + j` (i along u).
 #[derive(Clone, Debug, PartialEq)]
@@ -40,34 +46,94 @@ pub struct SmoothingOperator {
     pub(crate) vertex_count: usize,
     /// Per patch: the first control point (P + 1 entries).
     pub(crate) control_offsets: Vec<u32>,
-    /// Per patch: its stencil, `stencil_vertices[stencil_offsets[p]..stencil_offsets[p + 1]]`.
-    pub(crate) stencil_offsets: Vec<u32>,
-    pub(crate) stencil_vertices: Vec<u32>,
+    /// The stencils, in blocks of `PATCHES_PER_TASK` patches as the parallel assembly gathered
+    /// them (joining them would copy a quarter of a gigabyte on a 4M-face mesh for nothing).
+    stencil_blocks: Vec<Vec<u32>>,
+    /// Per patch: where its stencil ends in its block.
+    stencil_ends: Vec<u32>,
     /// Per patch: the id of its mask in `masks`.
     pub(crate) patch_masks: Vec<u32>,
     pub(crate) masks: Vec<PatchMask>,
 }
 
+/// The id of the mask of B-spline patches in every operator: a regular face's ACC3 patch, over
+/// its 4×4 vertex grid (`schemes::acc3::bspline_patch_net`).
+pub const BSPLINE_MASK: u32 = 0;
+
+/// Patches per task of the parallel assembly and application: large enough that a task's
+/// overhead is noise, small enough that two cores share a 10k-patch mesh evenly.
+const PATCHES_PER_TASK: usize = 2048;
+
+/// What one task of [`SmoothingOperator::assemble`] gathered.
+struct GatheredPatches<K> {
+    stencil_ends: Vec<u32>,
+    stencil_vertices: Vec<u32>,
+    keyed: Vec<(u32, K)>,
+}
+
 impl SmoothingOperator {
-    /// Starts an operator over `vertex_count` mesh vertices.
-    pub fn new(vertex_count: usize) -> Self {
-        Self { vertex_count, control_offsets: vec![0], stencil_offsets: vec![0], ..Default::default() }
-    }
+    /// Assembles S over `patch_count` patches in parallel. `gather(p, stencil)` appends patch
+    /// p's stencil and returns the key of its mask, or `None` for a B-spline patch (whose stencil
+    /// is its 16-vertex grid); `mask_of` makes the mask of each distinct key once. Keys are
+    /// numbered in patch order and the first error in patch order is returned, so the operator
+    /// and the error are the same with any number of threads.
+    pub fn assemble<K, G, M>(vertex_count: usize, patch_count: usize, gather: G, mut mask_of: M) -> MeshResult<Self>
+    where
+        K: Hash + Eq + Send + Sync,
+        G: Fn(u32, &mut Vec<u32>) -> MeshResult<Option<K>> + Sync,
+        M: FnMut(&K) -> MeshResult<PatchMask>,
+    {
+        let tasks: Vec<MeshResult<GatheredPatches<K>>> = (0..patch_count.div_ceil(PATCHES_PER_TASK))
+            .into_par_iter()
+            .map(|task| {
+                let patches = task * PATCHES_PER_TASK..patch_count.min((task + 1) * PATCHES_PER_TASK);
+                let mut gathered = GatheredPatches {
+                    stencil_ends: Vec::with_capacity(patches.len()),
+                    stencil_vertices: Vec::with_capacity(16 * patches.len()),
+                    keyed: Vec::new(),
+                };
+                for p in patches {
+                    if let Some(key) = gather(p as u32, &mut gathered.stencil_vertices)? {
+                        gathered.keyed.push((p as u32, key));
+                    }
+                    gathered.stencil_ends.push(gathered.stencil_vertices.len() as u32);
+                }
+                Ok(gathered)
+            })
+            .collect();
+        let tasks = tasks.into_iter().collect::<MeshResult<Vec<_>>>()?;
 
-    /// Adds a mask to the shared table and returns its id.
-    pub fn add_mask(&mut self, mask: PatchMask) -> u32 {
-        self.masks.push(mask);
-        (self.masks.len() - 1) as u32
-    }
+        let mut masks = vec![PatchMask::from_dense(3, &bspline_patch_rows())];
+        let mut patch_masks = vec![BSPLINE_MASK; patch_count];
+        let mut ids: HashMap<&K, u32> = HashMap::new();
+        for (p, key) in tasks.iter().flat_map(|t| &t.keyed) {
+            let id = match ids.get(key) {
+                Some(&id) => id,
+                None => {
+                    masks.push(mask_of(key)?);
+                    let id = (masks.len() - 1) as u32;
+                    ids.insert(key, id);
+                    id
+                }
+            };
+            patch_masks[*p as usize] = id;
+        }
+        drop(ids);
 
-    /// Appends a patch: its stencil and the id of its mask.
-    pub fn push_patch(&mut self, stencil: &[u32], mask: u32) {
-        let degree = self.masks[mask as usize].degree;
-        let last = *self.control_offsets.last().unwrap();
-        self.control_offsets.push(last + ((degree + 1) * (degree + 1)) as u32);
-        self.stencil_vertices.extend_from_slice(stencil);
-        self.stencil_offsets.push(self.stencil_vertices.len() as u32);
-        self.patch_masks.push(mask);
+        let mut stencil_ends = Vec::with_capacity(patch_count);
+        let mut stencil_blocks = Vec::with_capacity(tasks.len());
+        for task in tasks {
+            stencil_ends.extend_from_slice(&task.stencil_ends);
+            stencil_blocks.push(task.stencil_vertices);
+        }
+
+        let mut control_offsets = Vec::with_capacity(patch_count + 1);
+        control_offsets.push(0u32);
+        for &id in &patch_masks {
+            let last = *control_offsets.last().unwrap();
+            control_offsets.push(last + masks[id as usize].control_point_count() as u32);
+        }
+        Ok(Self { vertex_count, control_offsets, stencil_blocks, stencil_ends, patch_masks, masks })
     }
 
     pub fn patch_count(&self) -> usize {
@@ -87,10 +153,29 @@ impl SmoothingOperator {
         (0..self.patch_count()).map(|p| self.degree(p) as u8).collect()
     }
     pub fn stencil(&self, patch: usize) -> &[u32] {
-        &self.stencil_vertices[self.stencil_offsets[patch] as usize..self.stencil_offsets[patch + 1] as usize]
+        let start = if patch % PATCHES_PER_TASK == 0 { 0 } else { self.stencil_ends[patch - 1] as usize };
+        &self.stencil_blocks[patch / PATCHES_PER_TASK][start..self.stencil_ends[patch] as usize]
     }
     pub fn mask(&self, patch: usize) -> &PatchMask {
         &self.masks[self.patch_masks[patch] as usize]
+    }
+    /// Whether patch p is a B-spline patch: its stencil is its 4×4 grid and its net
+    /// `schemes::acc3::bspline_patch_net` of it.
+    pub fn is_bspline_patch(&self, patch: usize) -> bool {
+        self.patch_masks[patch] == BSPLINE_MASK
+    }
+
+    /// The net of one patch, `S_p · positions`, written over `net`.
+    pub fn patch_net_into(&self, patch: usize, positions: &[[f64; 3]], net: &mut [[f64; 3]]) {
+        net.fill([0.0; 3]);
+        let stencil = self.stencil(patch);
+        for &(row, slot, w) in &self.mask(patch).entries {
+            let q = positions[stencil[slot as usize] as usize];
+            let target = &mut net[row as usize];
+            target[0] += w * q[0];
+            target[1] += w * q[1];
+            target[2] += w * q[2];
+        }
     }
 
     /// Control points `S · positions`, patch after patch (in parallel over patches).
@@ -106,22 +191,14 @@ impl SmoothingOperator {
     pub fn apply_into(&self, positions: &[[f64; 3]], points: &mut [[f64; 3]]) {
         assert_eq!(positions.len(), self.vertex_count, "one position per mesh vertex");
         assert_eq!(points.len(), self.control_point_count(), "one output per control point");
-        let mut slices: Vec<&mut [[f64; 3]]> = Vec::with_capacity(self.patch_count());
-        let mut rest = points;
-        for p in 0..self.patch_count() {
-            let (head, tail) = rest.split_at_mut((self.control_offsets[p + 1] - self.control_offsets[p]) as usize);
-            slices.push(head);
-            rest = tail;
-        }
-        slices.into_par_iter().enumerate().with_min_len(256).for_each(|(p, net)| {
-            net.fill([0.0; 3]);
-            let stencil = self.stencil(p);
-            for &(row, slot, w) in &self.mask(p).entries {
-                let q = positions[stencil[slot as usize] as usize];
-                let target = &mut net[row as usize];
-                target[0] += w * q[0];
-                target[1] += w * q[1];
-                target[2] += w * q[2];
+        let task_starts: Vec<usize> =
+            (0..self.patch_count()).step_by(PATCHES_PER_TASK).map(|p| self.control_offsets[p] as usize).collect();
+        split_at_starts(points, &task_starts).into_par_iter().enumerate().for_each(|(task, nets)| {
+            let first = task * PATCHES_PER_TASK;
+            let base = self.control_offsets[first] as usize;
+            for p in first..self.patch_count().min(first + PATCHES_PER_TASK) {
+                let range = self.control_offsets[p] as usize - base..self.control_offsets[p + 1] as usize - base;
+                self.patch_net_into(p, positions, &mut nets[range]);
             }
         });
     }
@@ -156,4 +233,16 @@ impl SmoothingOperator {
         }
         (indptr, indices, data)
     }
+}
+
+/// `values` cut at the given starts (the first must be 0) into consecutive mutable parts.
+pub(crate) fn split_at_starts<'a, T>(mut values: &'a mut [T], starts: &[usize]) -> Vec<&'a mut [T]> {
+    let mut parts = Vec::with_capacity(starts.len());
+    for (k, &start) in starts.iter().enumerate() {
+        let end = starts.get(k + 1).copied().unwrap_or(start + values.len());
+        let (head, tail) = values.split_at_mut(end - start);
+        parts.push(head);
+        values = tail;
+    }
+    parts
 }
