@@ -94,16 +94,24 @@ impl PolygonMesh {
 }
 
 fn check_face_vertices(face: usize, vertices: &[u32]) -> MeshResult<()> {
-    let mut sorted = vertices.to_vec();
-    sorted.sort_unstable();
-    sorted.dedup();
-    if sorted.len() < 3 {
+    // Counted without allocating for the usual small faces: a million faces would otherwise
+    // cost a million allocations.
+    let distinct = match vertices.len() {
+        0..=8 => (0..vertices.len()).filter(|&i| !vertices[..i].contains(&vertices[i])).count(),
+        _ => {
+            let mut sorted = vertices.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            sorted.len()
+        }
+    };
+    if distinct < 3 {
         return Err(MeshError::DegenerateFace {
             face,
-            reason: format!("it has {} distinct vertices {:?}; a face needs at least 3", sorted.len(), vertices),
+            reason: format!("it has {distinct} distinct vertices {vertices:?}; a face needs at least 3"),
         });
     }
-    if sorted.len() != vertices.len() {
+    if distinct != vertices.len() {
         let repeated = vertices.iter().find(|v| vertices.iter().filter(|w| w == v).count() > 1).unwrap();
         return Err(MeshError::DegenerateFace { face, reason: format!("it lists vertex {repeated} twice in {vertices:?} (0-based ids)") });
     }

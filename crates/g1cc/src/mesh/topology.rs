@@ -6,11 +6,19 @@
 //! `face_offsets[f]..face_offsets[f + 1]` and no index array is stored for `next`/`prev`.
 //! Boundary half-edges have no twin (`NONE`). Conventions: `docs/conventions.md`.
 
+use rayon::prelude::*;
+
 use super::error::{MeshError, MeshResult};
 use super::polygon_mesh::PolygonMesh;
 
 /// Marks a missing half-edge, face or vertex.
 pub const NONE: u32 = u32::MAX;
+
+/// Up to this many outgoing half-edges a vertex's are scanned, above it sorted and searched.
+const SCANNED_VALENCE: usize = 16;
+
+/// Half-edges per task of the parallel twin search.
+const HALFEDGES_PER_TASK: usize = 1 << 14;
 
 /// The half-edge arrays of a mesh. They hold no face data of their own: [`Topology`] views
 /// them together with the mesh's [`PolygonMesh`].
@@ -92,13 +100,14 @@ impl HalfEdges {
             }
         }
         let topology = Topology { polygons, half_edges: self };
-        for v in 0..polygons.vertex_count() {
+        let non_manifold = (0..polygons.vertex_count()).into_par_iter().with_min_len(4096).find_first(|&v| {
             let start = self.vertex_halfedge[v];
-            if start != NONE && (boundary_outgoing[v] > 1 || topology.fan_from(start).count() != corners[v] as usize) {
-                return Err(MeshError::NonManifoldVertex { vertex: v });
-            }
+            start != NONE && (boundary_outgoing[v] > 1 || topology.fan_from(start).count() != corners[v] as usize)
+        });
+        match non_manifold {
+            Some(vertex) => Err(MeshError::NonManifoldVertex { vertex }),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -131,47 +140,77 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
         fill[v as usize] += 1;
     }
     drop(fill);
-    // Each vertex's outgoing half-edges sorted by destination, so that the half-edges between
-    // two vertices are found by binary search: O(E log max valence) even around a vertex with
-    // a million faces.
+    // Half-edges between two vertices are found by scanning the origin's outgoing half-edges
+    // when it has few, by binary search once they are sorted by destination when it has many:
+    // O(E log max valence) even around a vertex with a million faces, and no sorting at all
+    // for the usual valences.
     for v in 0..vertex_count {
-        outgoing[out_start[v] as usize..out_start[v + 1] as usize].sort_unstable_by_key(|&g| dest[g as usize]);
+        let out = &mut outgoing[out_start[v] as usize..out_start[v + 1] as usize];
+        if out.len() > SCANNED_VALENCE {
+            out.sort_unstable_by_key(|&g| dest[g as usize]);
+        }
     }
-    let outgoing_of = |v: usize| &outgoing[out_start[v] as usize..out_start[v + 1] as usize];
-    let towards = |from: usize, to: usize| -> &[u32] {
-        let out = outgoing_of(from);
-        let begin = out.partition_point(|&g| (dest[g as usize] as usize) < to);
-        let end = out.partition_point(|&g| (dest[g as usize] as usize) <= to);
-        &out[begin..end]
+    let outgoing = &outgoing;
+    let dest = &dest;
+    // The half-edges from `from` to `to`: how many, and the first two.
+    let towards = |from: usize, to: usize| -> (usize, [u32; 2]) {
+        let mut out = &outgoing[out_start[from] as usize..out_start[from + 1] as usize];
+        if out.len() > SCANNED_VALENCE {
+            let begin = out.partition_point(|&g| (dest[g as usize] as usize) < to);
+            let end = out.partition_point(|&g| (dest[g as usize] as usize) <= to);
+            out = &out[begin..end];
+        }
+        let mut found = (0, [NONE; 2]);
+        for &g in out {
+            if dest[g as usize] as usize == to {
+                if found.0 < 2 {
+                    found.1[found.0] = g;
+                }
+                found.0 += 1;
+            }
+        }
+        found
     };
     let face_of_halfedge = |h: u32| face_offsets.partition_point(|&o| o <= h) - 1;
 
     let mut twin = vec![NONE; halfedge_count];
-    for h in 0..halfedge_count {
-        let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
-        let same = towards(a, b);
-        let opposite = towards(b, a);
-        let (same_count, opposite_count) = (same.len(), opposite.len());
-        let other_same = same.iter().copied().find(|&g| g as usize != h).unwrap_or(NONE);
-        if let Some(&g) = opposite.first() {
-            twin[h] = g;
-        }
-        if same_count + opposite_count > 2 {
-            let mut faces: Vec<usize> = same.iter().chain(opposite).map(|&g| face_of_halfedge(g)).collect();
-            faces.sort_unstable();
-            return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
-        }
-        if same_count == 2 {
-            let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
-            return Err(MeshError::InconsistentOrientation {
-                face_a: fa.min(fb),
-                face_b: fa.max(fb),
-                a: a.min(b),
-                b: a.max(b),
-                orientable: super::orientation::is_orientable(polygons),
-            });
-        }
-    }
+    let tasks: Vec<MeshResult<()>> = twin
+        .par_chunks_mut(HALFEDGES_PER_TASK)
+        .enumerate()
+        .map(|(task, twins)| {
+            for (k, twin) in twins.iter_mut().enumerate() {
+                let h = task * HALFEDGES_PER_TASK + k;
+                let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
+                let (same_count, same) = towards(a, b);
+                let (opposite_count, opposite) = towards(b, a);
+                *twin = opposite[0];
+                if same_count + opposite_count > 2 {
+                    let mut faces: Vec<usize> = outgoing[out_start[a] as usize..out_start[a + 1] as usize]
+                        .iter()
+                        .filter(|&&g| dest[g as usize] as usize == b)
+                        .chain(outgoing[out_start[b] as usize..out_start[b + 1] as usize].iter().filter(|&&g| dest[g as usize] as usize == a))
+                        .map(|&g| face_of_halfedge(g))
+                        .collect();
+                    faces.sort_unstable();
+                    return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
+                }
+                if same_count == 2 {
+                    let other_same = if same[0] as usize == h { same[1] } else { same[0] };
+                    let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
+                    return Err(MeshError::InconsistentOrientation {
+                        face_a: fa.min(fb),
+                        face_b: fa.max(fb),
+                        a: a.min(b),
+                        b: a.max(b),
+                        orientable: super::orientation::is_orientable(polygons),
+                    });
+                }
+            }
+            Ok(())
+        })
+        .collect();
+    // The first error in half-edge order, whatever the number of threads.
+    tasks.into_iter().collect::<MeshResult<()>>()?;
     Ok(twin)
 }
 
