@@ -1,10 +1,15 @@
-// OpenSubdiv side of bench/bench_vs_opensubdiv.py (never part of g1cc): on an OBJ mesh, times
-// (1) build: TopologyRefiner + adaptive refinement at ISOLATION + PatchTable (double precision,
-// Gregory end caps) + PatchMap + local points, (2) evaluation of P, Pu, Pv on a KxK grid per face,
-// (3) re-evaluation after the vertices move (local-point update + evaluation); prints one JSON
-// line with the seconds (median of REPEATS) and the peak resident memory.
+// OpenSubdiv side of bench/bench_vs_opensubdiv.py (never part of g1cc), the twin of g1cc's
+// bench_vs_opensubdiv example. On an OBJ mesh, with OMP_NUM_THREADS threads for evaluation (Far's
+// tables are built on one thread; the evaluation loop is the one Osd::OmpEvaluator runs: patch
+// lookup and basis evaluation per point, in parallel over faces), `time` prints one JSON line
+// with the medians of REPEATS runs of (1) build: TopologyRefiner + adaptive refinement at
+// ISOLATION + PatchTable (double precision, Gregory end caps) + PatchMap + local points,
+// (2) evaluation of P, Pu, Pv on a KxK grid per face, (3) re-evaluation after the vertices move
+// (local-point update + evaluation); `tessellate` the same for (4) tessellation: KxK samples per
+// face with exact unit normals (Pu x Pv) and two triangles per grid cell; `memory` builds once
+// and prints the peak resident memory.
 //
-//   osd_bench MESH.obj ISOLATION K REPEATS
+//   osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/primvarRefiner.h>
@@ -12,6 +17,7 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -80,34 +86,77 @@ static void update(Built &b, std::vector<Point> const &base) {
         b.table->GetLocalPointStencilTable<double>()->UpdateValues(b.vertices.data(), b.vertices.data() + b.refiner->GetNumVerticesTotal());
 }
 
-static double evaluate(Built const &b, int k) {
+// Calls sample(face, a, c, P, Pu, Pv) for the KxK grid of every base face, in parallel over faces.
+template <class Sample>
+static void for_each_sample(Built const &b, int k, Sample sample) {
     Far::PtexIndices ptex(*b.refiner);
-    double checksum = 0, wp[20], wu[20], wv[20];
     int faces = b.refiner->GetLevel(0).GetNumFaces();
+#pragma omp parallel for schedule(dynamic, 64)
     for (int f = 0; f < faces; ++f) {
         int face = ptex.GetFaceId(f);
+        double wp[20], wu[20], wv[20];
         for (int a = 0; a < k; ++a)
             for (int c = 0; c < k; ++c) {
                 double u = double(a) / (k - 1), v = double(c) / (k - 1);
                 Far::PatchTable::PatchHandle const *handle = b.map->FindPatch(face, u, v);
                 b.table->EvaluateBasis(*handle, u, v, wp, wu, wv);
                 Far::ConstIndexArray cvs = b.table->GetPatchVertices(*handle);
-                double p = 0, pu = 0, pv = 0;
+                Point p, pu, pv;
                 for (int i = 0; i < cvs.size(); ++i) {
                     Point const &q = b.vertices[cvs[i]];
-                    p += wp[i] * q.p[0];
-                    pu += wu[i] * q.p[1];
-                    pv += wv[i] * q.p[2];
+                    p.AddWithWeight(q, wp[i]);
+                    pu.AddWithWeight(q, wu[i]);
+                    pv.AddWithWeight(q, wv[i]);
                 }
-                checksum += p + pu + pv;
+                sample(f, a, c, p, pu, pv);
             }
     }
+}
+
+static double evaluate(Built const &b, int k) {
+    int faces = b.refiner->GetLevel(0).GetNumFaces();
+    std::vector<double> sums(faces, 0.0);
+    for_each_sample(b, k, [&](int f, int, int, Point const &p, Point const &pu, Point const &pv) {
+        sums[f] += p.p[0] + pu.p[1] + pv.p[2];
+    });
+    double checksum = 0;
+    for (double s : sums) checksum += s;
     return checksum;
 }
 
+struct Tessellation {
+    std::vector<double> positions, normals;
+    std::vector<int> triangles;
+};
+
+static Tessellation tessellate(Built const &b, int k) {
+    size_t faces = b.refiner->GetLevel(0).GetNumFaces();
+    Tessellation t;
+    t.positions.resize(faces * k * k * 3);
+    t.normals.resize(faces * k * k * 3);
+    t.triangles.resize(faces * (k - 1) * (k - 1) * 6);
+    for_each_sample(b, k, [&](int f, int a, int c, Point const &p, Point const &pu, Point const &pv) {
+        size_t s = (size_t(f) * k + a) * k + c;
+        double n[3] = {pu.p[1] * pv.p[2] - pu.p[2] * pv.p[1], pu.p[2] * pv.p[0] - pu.p[0] * pv.p[2],
+                       pu.p[0] * pv.p[1] - pu.p[1] * pv.p[0]};
+        double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int i = 0; i < 3; ++i) {
+            t.positions[3 * s + i] = p.p[i];
+            t.normals[3 * s + i] = length > 0 ? n[i] / length : 0;
+        }
+        if (a + 1 < k && c + 1 < k) {
+            int base = f * k * k, *tri = &t.triangles[(size_t(f) * (k - 1) * (k - 1) + a * (k - 1) + c) * 6];
+            int s00 = base + a * k + c, s10 = s00 + k, s11 = s10 + 1, s01 = s00 + 1;
+            tri[0] = s00, tri[1] = s10, tri[2] = s11, tri[3] = s00, tri[4] = s11, tri[5] = s01;
+        }
+    });
+    return t;
+}
+
 int main(int argc, char **argv) {
-    if (argc != 5) { std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS\n"); return 2; }
+    if (argc != 6) { std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory\n"); return 2; }
     int isolation = std::atoi(argv[2]), k = std::atoi(argv[3]), repeats = std::atoi(argv[4]);
+    std::string mode = argv[5];
     std::vector<Point> base;
     std::vector<int> sizes, indices;
     if (!read_obj(argv[1], base, sizes, indices)) { std::fprintf(stderr, "osd_bench: cannot read %s\n", argv[1]); return 1; }
@@ -116,6 +165,12 @@ int main(int argc, char **argv) {
     descriptor.numFaces = (int)sizes.size();
     descriptor.numVertsPerFace = sizes.data();
     descriptor.vertIndicesPerFace = indices.data();
+    if (mode == "memory") {
+        Built b = build(descriptor, base, isolation);
+        update(b, base);
+        std::printf("{\"patches\": %d, \"peak_bytes\": %ld}\n", b.table->GetNumPatchesTotal(), peak_bytes());
+        return 0;
+    }
     auto median = [&](auto step) {
         std::vector<double> times;
         for (int r = 0; r < std::max(1, repeats); ++r) { double t = now(); step(); times.push_back(now() - t); }
@@ -123,6 +178,15 @@ int main(int argc, char **argv) {
         return times[times.size() / 2];
     };
     Built b;
+    if (mode == "tessellate") {
+        b = build(descriptor, base, isolation);
+        update(b, base);
+        double checksum = 0;
+        double tessellation_s = median([&] { Tessellation t = tessellate(b, k); checksum += t.normals[0]; });
+        std::printf("{\"faces\": %zu, \"k\": %d, \"tessellation_s\": %.6f, \"checksum\": %.6g}\n", sizes.size(), k,
+                    tessellation_s, checksum);
+        return 0;
+    }
     double build_s = median([&] { b = build(descriptor, base, isolation); update(b, base); });
     double checksum = 0;
     double evaluation_s = median([&] { checksum = evaluate(b, k); });
@@ -130,8 +194,8 @@ int main(int argc, char **argv) {
     for (auto &q : moved) q.p[0] *= 1.01;
     double reevaluation_s = median([&] { update(b, moved); checksum += evaluate(b, k); });
     std::printf("{\"faces\": %zu, \"isolation\": %d, \"k\": %d, \"build_s\": %.6f, \"evaluation_s\": %.6f, "
-                "\"reevaluation_s\": %.6f, \"patches\": %d, \"peak_bytes\": %ld, \"checksum\": %.6g}\n",
-                sizes.size(), isolation, k, build_s, evaluation_s, reevaluation_s, b.table->GetNumPatchesTotal(),
-                peak_bytes(), checksum);
+                "\"reevaluation_s\": %.6f, \"patches\": %d, \"checksum\": %.6g}\n",
+                sizes.size(), isolation, k, build_s, evaluation_s, reevaluation_s,
+                b.table->GetNumPatchesTotal(), checksum);
     return 0;
 }

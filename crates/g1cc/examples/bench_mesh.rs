@@ -5,6 +5,7 @@
 //! refined once so that the EVs are isolated (about 4N² quads).
 //! `bench_mesh generate-dense N OUT.obj`: a torus with 60% of its N×N quads split into
 //! triangles, refined twice (all quads, a third of the vertices EVs before the second step).
+//! `bench_mesh write-prepared MESH OUT.obj`: writes MESH prepared for the paper (`prepare`).
 //! `bench_mesh read|prepare MESH [REPEATS]`, `bench_mesh refine N [REPEATS]` (one step of the
 //! generated N×N torus): times the step (median of REPEATS runs) and
 //! prints one JSON line with the seconds, this process's peak resident memory and the size of
@@ -84,6 +85,10 @@ fn main() {
                 mesh = refine(&mesh, BoundaryInterpolation::EdgeOnly).unwrap();
             }
             write_polygons(mesh.polygons(), Path::new(&args[3])).unwrap();
+            return;
+        }
+        "write-prepared" => {
+            write_polygons(prepare(&load(), BoundaryInterpolation::EdgeOnly).unwrap().0.polygons(), Path::new(&args[3])).unwrap();
             return;
         }
         "read" => median_seconds(repeats, load),

@@ -35,17 +35,41 @@ pub struct Curvature {
     pub direction2: [f64; 3],
 }
 
-/// Gauss, mean and principal curvatures from second-order derivatives.
-pub fn curvature(d: &PointDerivatives) -> Curvature {
+/// The unit normal and the two fundamental forms `(E, F, G)`, `(L, M, N)` at a point, `None`
+/// where the first is degenerate.
+fn fundamental_forms(d: &PointDerivatives) -> ([f64; 3], Option<([f64; 3], [f64; 3])>) {
     let n = unit_normal(d);
     let (e, f, g) = (dot(d.pu, d.pu), dot(d.pu, d.pv), dot(d.pv, d.pv));
-    let (l, m, nn) = (dot(d.puu, n), dot(d.puv, n), dot(d.pvv, n));
-    let det = e * g - f * f;
-    if det <= 0.0 {
-        return Curvature::default();
+    if e * g - f * f <= 0.0 {
+        return (n, None);
     }
-    let gauss = (l * nn - m * m) / det;
-    let mean = (e * nn - 2.0 * f * m + g * l) / (2.0 * det);
+    (n, Some(([e, f, g], [dot(d.puu, n), dot(d.puv, n), dot(d.pvv, n)])))
+}
+
+fn gauss_and_mean([e, f, g]: [f64; 3], [l, m, nn]: [f64; 3]) -> (f64, f64) {
+    let det = e * g - f * f;
+    ((l * nn - m * m) / det, (e * nn - 2.0 * f * m + g * l) / (2.0 * det))
+}
+
+/// Unit normal, Gauss and mean curvature: what a tessellation stores, without the principal
+/// directions that [`curvature`] also computes (they cost as much again).
+pub fn normal_gauss_mean(d: &PointDerivatives) -> ([f64; 3], f64, f64) {
+    match fundamental_forms(d) {
+        (n, Some((first, second))) => {
+            let (gauss, mean) = gauss_and_mean(first, second);
+            (n, gauss, mean)
+        }
+        (n, None) => (n, 0.0, 0.0),
+    }
+}
+
+/// Gauss, mean and principal curvatures from second-order derivatives.
+pub fn curvature(d: &PointDerivatives) -> Curvature {
+    let (n, Some((first, second))) = fundamental_forms(d) else {
+        return Curvature::default();
+    };
+    let ([e, f, g], [l, m, nn]) = (first, second);
+    let (gauss, mean) = gauss_and_mean(first, second);
     let root = (mean * mean - gauss).max(0.0).sqrt();
     let (k1, k2) = (mean + root, mean - root);
     // Principal direction (du, dv) for k: (L − kE) du + (M − kF) dv = 0, or the same with the

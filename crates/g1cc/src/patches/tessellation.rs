@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::bezier::{BernsteinBasis, BezierPatches, PointDerivatives};
-use super::differential::{curvature, unit_normal};
+use super::differential::normal_gauss_mean;
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Tessellation {
@@ -55,11 +55,8 @@ pub fn tessellate(patches: &BezierPatches, k: usize) -> Tessellation {
                 let basis = bases[patches.degree(p)].as_ref().unwrap();
                 patches.evaluate_grid_with(p, basis, basis, 2, grid);
                 for (s, d) in grid.iter().enumerate() {
-                    let c = curvature(d);
                     positions[s] = d.p;
-                    normals[s] = unit_normal(d);
-                    gauss[s] = c.gauss;
-                    mean[s] = c.mean;
+                    (normals[s], gauss[s], mean[s]) = normal_gauss_mean(d);
                     ids[s] = p as u32;
                     uv[s] = [parameters[s / k], parameters[s % k]];
                 }

@@ -12,12 +12,22 @@ use rayon::prelude::*;
 use crate::mesh::MeshResult;
 use crate::schemes::acc3::bspline_patch_rows;
 
+/// The most control points of a mask applied dense (a biquintic net).
+const MAX_DENSE_ROWS: usize = 36;
+
 /// The masks of one patch over its stencil, by control point `r = i (d + 1) + j` (i along u).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PatchMask {
     pub degree: usize,
     /// (control point, stencil slot, weight), sorted by control point; zero weights left out.
     pub entries: Vec<(u16, u16, f64)>,
+    /// For a mostly dense mask (the G1 masks of an EV patch), the same weights dense, stencil
+    /// slot after stencil slot (`columns[slot · rows + r]`, `rows` = control points): applying
+    /// it is then one multiply-add per weight in loops the compiler vectorises, with no index
+    /// to decode. Each control point still sums its terms in slot order, and a zero weight adds
+    /// exactly nothing, so the result is the sum over `entries` to the last bit. Empty for a
+    /// sparse mask (ACC3 over four rings), where the entries are cheaper.
+    columns: Vec<f64>,
 }
 
 impl PatchMask {
@@ -32,7 +42,15 @@ impl PatchMask {
                 }
             }
         }
-        Self { degree, entries }
+        let width = rows.iter().map(Vec::len).max().unwrap_or(0);
+        let mut columns = Vec::new();
+        if rows.len() <= MAX_DENSE_ROWS && 2 * entries.len() >= width * rows.len() {
+            columns = vec![0.0; width * rows.len()];
+            for &(r, slot, w) in &entries {
+                columns[slot as usize * rows.len() + r as usize] = w;
+            }
+        }
+        Self { degree, entries, columns }
     }
 
     pub fn control_point_count(&self) -> usize {
@@ -167,14 +185,31 @@ impl SmoothingOperator {
 
     /// The net of one patch, `S_p · positions`, written over `net`.
     pub fn patch_net_into(&self, patch: usize, positions: &[[f64; 3]], net: &mut [[f64; 3]]) {
-        net.fill([0.0; 3]);
         let stencil = self.stencil(patch);
-        for &(row, slot, w) in &self.mask(patch).entries {
-            let q = positions[stencil[slot as usize] as usize];
-            let target = &mut net[row as usize];
-            target[0] += w * q[0];
-            target[1] += w * q[1];
-            target[2] += w * q[2];
+        let mask = self.mask(patch);
+        let rows = mask.control_point_count();
+        if mask.columns.is_empty() {
+            net.fill([0.0; 3]);
+            for &(row, slot, w) in &mask.entries {
+                let q = positions[stencil[slot as usize] as usize];
+                let target = &mut net[row as usize];
+                target[0] += w * q[0];
+                target[1] += w * q[1];
+                target[2] += w * q[2];
+            }
+            return;
+        }
+        let (mut x, mut y, mut z) = ([0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS]);
+        for (column, &vertex) in mask.columns.chunks_exact(rows).zip(stencil) {
+            let q = positions[vertex as usize];
+            for r in 0..rows {
+                x[r] += column[r] * q[0];
+                y[r] += column[r] * q[1];
+                z[r] += column[r] * q[2];
+            }
+        }
+        for (r, point) in net.iter_mut().enumerate().take(rows) {
+            *point = [x[r], y[r], z[r]];
         }
     }
 

@@ -1,0 +1,89 @@
+//! g1cc side of `bench/bench_vs_opensubdiv.py`, the twin of `bench/opensubdiv/osd_bench.cpp`.
+//!
+//! `bench_vs_opensubdiv MESH.obj acc3|g1 K REPEATS time|tessellate|memory`: on a mesh that
+//! meets the paper's precondition, with `RAYON_NUM_THREADS` threads. `time` prints one JSON line
+//! with the medians of REPEATS runs of (1) the build from the arrays in memory (topology +
+//! surface) and from a mesh with its topology (surface only), (2) evaluation of P, Pu, Pv on a
+//! K×K grid per face, (3) re-evaluation after the vertices move (`update` + evaluation);
+//! `tessellate` the same for (4) tessellation, K×K samples per face with exact normals (and
+//! Gauss and mean curvature); `memory` builds once and prints the peak resident memory.
+
+use g1cc::mesh::Mesh;
+use g1cc::patches::{tessellate, BernsteinBasis, BezierPatches, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
+use rayon::prelude::*;
+
+mod bench_support;
+use bench_support::{median, peak_resident_bytes};
+
+/// The sum of P, Pu, Pv over a K×K grid on every patch (a checksum the optimiser must keep).
+fn evaluate_grids(patches: &BezierPatches, k: usize) -> f64 {
+    let bases: Vec<Vec<BernsteinBasis>> =
+        (0..=5).map(|d| (0..k).map(|a| BernsteinBasis::new(d, a as f64 / (k - 1) as f64)).collect()).collect();
+    (0..patches.patch_count())
+        .into_par_iter()
+        .with_min_len(64)
+        .map_init(
+            || vec![PointDerivatives::default(); k * k],
+            |out, p| {
+                let basis = &bases[patches.degree(p)];
+                patches.evaluate_grid_with(p, basis, basis, 1, out);
+                out.iter().map(|d| d.p[0] + d.pu[1] + d.pv[2]).sum::<f64>()
+            },
+        )
+        .sum()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let usage = "usage: bench_vs_opensubdiv MESH.obj acc3|g1 K REPEATS time|tessellate|memory";
+    if args.len() != 6 {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    }
+    let polygons = g1cc::mesh::io::read_polygons(std::path::Path::new(&args[1])).unwrap_or_else(|e| panic!("{e}")).polygons;
+    let scheme = match args[2].as_str() {
+        "acc3" => Scheme::Acc3,
+        "g1" => Scheme::G1(Strategy::CS_S),
+        other => panic!("unknown scheme {other}; {usage}"),
+    };
+    let k: usize = args[3].parse().expect(usage);
+    let repeats: usize = args[4].parse().expect(usage);
+    let options = BuildOptions { scheme, prepare: false, ..Default::default() };
+    if args[5] == "memory" {
+        let mesh = Mesh::new(polygons).unwrap();
+        let surface = Surface::build(&mesh, options).unwrap();
+        println!("{{\"patches\": {}, \"peak_bytes\": {}}}", surface.patches().patch_count(), peak_resident_bytes());
+        return;
+    }
+    let mesh = Mesh::new(polygons.clone()).unwrap();
+    if args[5] == "tessellate" {
+        let surface = Surface::build(&mesh, options).unwrap();
+        let tessellation_s = median(repeats, || {
+            std::hint::black_box(tessellate(surface.patches(), k));
+        });
+        println!("{{\"faces\": {}, \"k\": {k}, \"tessellation_s\": {tessellation_s:.6}}}", mesh.face_count());
+        return;
+    }
+    assert!(g1cc::mesh::precondition::check(&mesh).holds(), "{} does not meet the paper's precondition", args[1]);
+    let build_s = median(repeats, || {
+        let mesh = Mesh::new(polygons.clone()).unwrap();
+        std::hint::black_box(Surface::build(&mesh, options).unwrap());
+    });
+    let mut surface = Surface::build(&mesh, options).unwrap();
+    let surface_s = median(repeats, || surface = Surface::build(&mesh, options).unwrap());
+    let mut checksum = 0.0;
+    let evaluation_s = median(repeats, || checksum = evaluate_grids(surface.patches(), k));
+    let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] * 1.01, p[1], p[2]]).collect();
+    let reevaluation_s = median(repeats, || {
+        surface.update(&moved).unwrap();
+        checksum += evaluate_grids(surface.patches(), k);
+    });
+    println!(
+        "{{\"faces\": {}, \"threads\": {}, \"k\": {k}, \"build_s\": {build_s:.6}, \"surface_s\": {surface_s:.6}, \
+         \"evaluation_s\": {evaluation_s:.6}, \"reevaluation_s\": {reevaluation_s:.6}, \
+         \"checksum\": {checksum}}}",
+        mesh.face_count(),
+        rayon::current_num_threads(),
+    );
+}
