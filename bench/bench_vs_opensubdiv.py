@@ -1,20 +1,32 @@
 #!/usr/bin/env python3
 """g1cc against OpenSubdiv on the same meshes, in one run on the same machine (issue:
-performance). OpenSubdiv (Debian's libosd-dev, double precision, Gregory end caps, EDGE_ONLY)
-is driven by bench/opensubdiv/osd_bench.cpp, compiled here; g1cc by the bench_surface example.
-Single thread for both. Steps: build (mesh in memory -> evaluable surface; OpenSubdiv at
-isolation 0 and 2), evaluation of P, Pu, Pv on a 16x16 grid per face, re-evaluation after the
-vertices move. Prints medians and the ratio OpenSubdiv / g1cc (above 1: g1cc is faster). Peak
-memory is not compared yet: the g1cc example also tessellates in the same process.
+performance). OpenSubdiv 3.5 (Debian's libosd-dev, double precision, Gregory end caps,
+EDGE_ONLY) runs through bench/opensubdiv/osd_bench.cpp, compiled here; g1cc through its twin,
+the bench_vs_opensubdiv example. Both read the same OBJ, which meets the paper's precondition,
+and the two programs take turns (ROUNDS alternations, each the median of REPEATS runs).
 
-    python bench/bench_vs_opensubdiv.py [--quick]
+Steps: (1) build from the arrays in memory: g1cc topology + surface (ACC3 and G1 CS-S) against
+TopologyRefiner + PatchTable + PatchMap + local points at isolation 0 (one patch per face, like
+ours) and at OpenSubdiv's default isolation 10; also g1cc's surface from a mesh that has its
+topology (what `g1cc.build(mesh)` does); (2) evaluation of P, Pu, Pv on a KxK grid per face,
+K = 8 and 16; (3) re-evaluation after the vertices move (K = 16); (4) tessellation, 8x8 samples
+per face with exact normals; peak resident memory of a process that reads the mesh and builds.
+Threads: 1 and 2 (rayon for g1cc; OpenMP over faces for OpenSubdiv's evaluation, whose table
+construction is single-threaded). Prints one line per measurement with the ratio
+OpenSubdiv / g1cc (above 1: g1cc is faster) and writes the table as Markdown to
+bench/out/vs_opensubdiv.md.
+
+    python bench/bench_vs_opensubdiv.py            # every mesh (about 15 minutes)
+    python bench/bench_vs_opensubdiv.py --quick    # 10k and 100k tori and Spot, under a minute
 """
 
 import argparse
+import datetime
 import json
 import os
 import platform
 import shutil
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -22,50 +34,138 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "bench" / "out"
 EXAMPLES = ROOT / "target" / "release" / "examples"
+OSD = OUT / "osd_bench"
+DEFAULT_ISOLATION = 10  # Far::PatchTableFactory::Options() and its adaptive refinement
+
+# name, how to make it (bench_mesh subcommand and argument), faces after preparation
+MESHES = {
+    "torus 10k": ("generate-evs", "50"),
+    "torus 100k": ("generate-evs", "158"),
+    "torus 1M": ("generate-evs", "500"),
+    "dense 100k": ("generate-dense", "69"),
+    "dense 400k": ("generate-dense", "139"),
+    "Spot": ("write-prepared", str(ROOT / "tests/data/keenan/spot_quadrangulated.obj")),
+    "Blub": ("write-prepared", str(ROOT / "tests/data/keenan/blub_quadrangulated.obj")),
+    "car": ("write-prepared", str(ROOT / "tests/data/opensubdiv/catmark_car.obj")),
+}
+QUICK = ["torus 10k", "torus 100k", "Spot"]
 
 
-def run_json(command):
-    return json.loads(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
+def run_json(command, threads):
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
+    result = subprocess.run([str(c) for c in command], capture_output=True, text=True, env=env)
+    if result.returncode != 0:
+        sys.exit(f"{command[0]} failed: {result.stderr.strip()}")
+    return json.loads(result.stdout)
+
+
+def mesh_file(name):
+    kind, argument = MESHES[name]
+    path = OUT / (name.replace(" ", "_") + ".obj")
+    if not path.exists():
+        command = [EXAMPLES / "bench_mesh", kind, argument, path]
+        subprocess.run([str(c) for c in command], check=True)
+    return path
+
+
+class Alternation:
+    """Runs each registered command once per round, in turn, and keeps the median per key."""
+
+    def __init__(self, rounds, threads):
+        self.rounds, self.threads, self.commands = rounds, threads, {}
+
+    def add(self, key, command):
+        self.commands[key] = command
+
+    def run(self):
+        results = {key: [] for key in self.commands}
+        for _ in range(self.rounds):
+            for key, command in self.commands.items():
+                results[key].append(run_json(command, self.threads))
+        return {key: {field: statistics.median(r[field] for r in runs) for field in runs[0]}
+                for key, runs in results.items()}
+
+
+def measure(path, threads, quick):
+    faces = sum(1 for line in open(path) if line.startswith("f "))
+    large = faces > 200_000
+    rounds, repeats = (1, 1) if quick or large else (2, 3)
+    ours, osd = EXAMPLES / "bench_vs_opensubdiv", OSD
+    runs = Alternation(rounds, threads)
+    for k in (8, 16):
+        for scheme in ("acc3", "g1"):
+            runs.add(f"{scheme} {k}", [ours, path, scheme, k, repeats, "time"])
+        runs.add(f"osd0 {k}", [osd, path, 0, k, repeats, "time"])
+    if not quick:
+        runs.add("osd default 8", [osd, path, DEFAULT_ISOLATION, 8, repeats, "time"])
+    runs.add("g1 tess", [ours, path, "g1", 8, repeats, "tessellate"])
+    runs.add("osd0 tess", [osd, path, 0, 8, repeats, "tessellate"])
+    runs.add("g1 memory", [ours, path, "g1", 8, 1, "memory"])
+    runs.add("acc3 memory", [ours, path, "acc3", 8, 1, "memory"])
+    runs.add("osd0 memory", [osd, path, 0, 8, 1, "memory"])
+    r = runs.run()
+    ns = lambda result, k: 1e9 * result["evaluation_s"] / (faces * k * k)
+    rows = [
+        ("build ACC3 (topology + surface) vs isolation 0, s", r["acc3 8"]["build_s"], r["osd0 8"]["build_s"]),
+        ("build G1 (topology + surface) vs isolation 0, s", r["g1 8"]["build_s"], r["osd0 8"]["build_s"]),
+        ("build ACC3 (surface of a mesh) vs isolation 0, s", r["acc3 8"]["surface_s"], r["osd0 8"]["build_s"]),
+        ("build G1 (surface of a mesh) vs isolation 0, s", r["g1 8"]["surface_s"], r["osd0 8"]["build_s"]),
+    ]
+    if not quick:
+        rows.append((f"build G1 (topology + surface) vs default (isolation {DEFAULT_ISOLATION}), s",
+                     r["g1 8"]["build_s"], r["osd default 8"]["build_s"]))
+    rows += [
+        ("evaluation P, Pu, Pv, 8x8, ns per point", ns(r["g1 8"], 8), ns(r["osd0 8"], 8)),
+        ("evaluation P, Pu, Pv, 16x16, ns per point", ns(r["g1 16"], 16), ns(r["osd0 16"], 16)),
+    ]
+    if not quick:
+        rows.append((f"evaluation 8x8 vs default (isolation {DEFAULT_ISOLATION}), ns per point",
+                     ns(r["g1 8"], 8), ns(r["osd default 8"], 8)))
+    rows += [
+        ("move + evaluation 16x16, s", r["g1 16"]["reevaluation_s"], r["osd0 16"]["reevaluation_s"]),
+        ("tessellation 8x8 with normals, s", r["g1 tess"]["tessellation_s"], r["osd0 tess"]["tessellation_s"]),
+        ("peak memory, read + build G1 vs isolation 0, MiB", r["g1 memory"]["peak_bytes"] / 2**20,
+         r["osd0 memory"]["peak_bytes"] / 2**20),
+        ("peak memory, read + build ACC3 vs isolation 0, MiB", r["acc3 memory"]["peak_bytes"] / 2**20,
+         r["osd0 memory"]["peak_bytes"] / 2**20),
+    ]
+    return faces, rows
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="10k and 100k faces, one repetition (well under a minute)")
+    parser.add_argument("--quick", action="store_true", help="10k and 100k tori and Spot, one repetition")
+    parser.add_argument("--meshes", help="comma-separated subset of: " + ", ".join(MESHES))
+    parser.add_argument("--threads", default="1,2", help="thread counts to run (default 1,2)")
     args = parser.parse_args()
     if not Path("/usr/include/opensubdiv/far/patchTable.h").exists() or shutil.which("g++") is None:
-        print("OpenSubdiv (libosd-dev) and g++ are needed", file=sys.stderr)
+        print("OpenSubdiv (libosd-dev) and g++ are needed (scripts/install-system-packages.sh installs them)",
+              file=sys.stderr)
         return 1
     OUT.mkdir(parents=True, exist_ok=True)
-    osd = OUT / "osd_bench"
-    subprocess.run(["g++", "-O2", "-std=c++17", "-o", str(osd), str(ROOT / "bench" / "opensubdiv" / "osd_bench.cpp"),
-                    "-losdCPU"], check=True)
+    subprocess.run(["g++", "-O2", "-std=c++17", "-fopenmp", "-o", str(OSD),
+                    str(ROOT / "bench" / "opensubdiv" / "osd_bench.cpp"), "-losdCPU"], check=True)
     subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "g1cc", "--example", "bench_mesh",
-                    "--example", "bench_surface"], cwd=ROOT, check=True)
-    repeats = 1 if args.quick else 3
-    meshes = [("torus-evs", n) for n in ((50, 158) if args.quick else (50, 158, 500))]
-    meshes += [] if args.quick else [("dense", 63)]
-    env = dict(os.environ, RAYON_NUM_THREADS="1")
-    print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores; single thread")
-    print(f"{'mesh':<22}{'step':<24}{'g1cc':>10}{'OpenSubdiv':>12}{'OSD/g1cc':>10}")
-    for kind, n in meshes:
-        path = OUT / f"{kind}_{n}.obj"
-        if not path.exists():
-            subprocess.run([str(EXAMPLES / "bench_mesh"), "generate-evs" if kind == "torus-evs" else "generate-dense",
-                            str(n), str(path)], check=True)
-        ours = run_json([str(EXAMPLES / "bench_surface"), "0", "1", str(repeats), str(path)])
-        osd0 = run_json([str(osd), str(path), "0", "16", str(repeats)])
-        osd2 = run_json([str(osd), str(path), "2", "16", str(repeats)])
-        name = f"{kind} {ours['faces']}"
-        points = ours["faces"] * 256
-        rows = [
-            ("build ACC3 vs iso 0", ours["build_s"], osd0["build_s"]),
-            ("build G1 vs iso 0", ours["g1_build_s"], osd0["build_s"]),
-            ("build G1 vs iso 2", ours["g1_build_s"], osd2["build_s"]),
-            ("eval 16x16 (ns/point)", 1e9 / ours["evaluation_points_per_s"], 1e9 * osd0["evaluation_s"] / points),
-            ("move + eval (s)", ours["update_s"] + points / ours["evaluation_points_per_s"], osd0["reevaluation_s"]),
-        ]
-        for step, g1cc_value, osd_value in rows:
-            print(f"{name:<22}{step:<24}{g1cc_value:>10.4g}{osd_value:>12.4g}{osd_value / g1cc_value:>10.2f}")
+                    "--example", "bench_vs_opensubdiv"], cwd=ROOT, check=True)
+    names = args.meshes.split(",") if args.meshes else (QUICK if args.quick else list(MESHES))
+    unknown = [n for n in names if n not in MESHES]
+    if unknown:
+        parser.error(f"unknown meshes {unknown}; known: {', '.join(MESHES)}")
+    thread_counts = [int(t) for t in args.threads.split(",")]
+    header = f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, {datetime.date.today()}"
+    print(header)
+    print(f"{'mesh':<22}{'threads':>8}  {'step':<62}{'g1cc':>10}{'OpenSubdiv':>12}{'OSD/g1cc':>10}")
+    table = [header, "", "| mesh | faces | threads | step | g1cc | OpenSubdiv | OpenSubdiv / g1cc |",
+             "|---|---:|---:|---|---:|---:|---:|"]
+    for name in names:
+        path = mesh_file(name)
+        for threads in thread_counts:
+            faces, rows = measure(path, threads, args.quick)
+            for step, ours, theirs in rows:
+                print(f"{name:<22}{threads:>8}  {step:<62}{ours:>10.4g}{theirs:>12.4g}{theirs / ours:>10.2f}", flush=True)
+                face_count = f"{faces:,}".replace(",", " ")
+                table.append(f"| {name} | {face_count} | {threads} | {step} | {ours:.4g} | {theirs:.4g} | {theirs / ours:.2f} |")
+    (OUT / ("vs_opensubdiv_quick.md" if args.quick else "vs_opensubdiv.md")).write_text("\n".join(table) + "\n")
     return 0
 
 

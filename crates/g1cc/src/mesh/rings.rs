@@ -128,20 +128,25 @@ pub fn regular_grid(
     f: u32,
     corner_frame: impl Fn(usize, usize, usize) -> (usize, usize),
 ) -> Option<[u32; 16]> {
+    // Around a corner with outgoing half-edge s in this face, turning counter-clockwise
+    // (`rotate_ccw`) gives r1, r2, r3 and back to s exactly when it has four faces. r1 is the
+    // twin of the face's previous edge and r3 follows the twin of s, so one twin per face edge
+    // and two more per corner decide everything (the chains stay short, which is what a
+    // million faces cost: twelve loads, not sixteen one after the other).
+    let edges = topology.face_halfedges(f);
+    let mut twins = [NONE; 4];
+    for (c, h) in edges.clone().enumerate() {
+        twins[c] = topology.twin(h);
+        if twins[c] == NONE {
+            return None;
+        }
+    }
     let mut grid = [0u32; 16];
-    for (c, s) in topology.face_halfedges(f).enumerate() {
-        // Around a regular vertex, from outgoing half-edge s: the k-th edge neighbour is
-        // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))).
-        let r1 = topology.rotate_ccw(s);
-        if r1 == NONE {
-            return None;
-        }
+    for (c, s) in edges.enumerate() {
+        let r1 = twins[(c + 3) % 4];
+        let r3 = topology.next(twins[c]);
         let r2 = topology.rotate_ccw(r1);
-        if r2 == NONE {
-            return None;
-        }
-        let r3 = topology.rotate_ccw(r2);
-        if r3 == NONE || topology.rotate_ccw(r3) != s {
+        if r2 == NONE || topology.rotate_ccw(r2) != r3 {
             return None;
         }
         let place = |a: usize, b: usize| {

@@ -14,6 +14,33 @@ use super::polygon_mesh::PolygonMesh;
 /// Marks a missing half-edge, face or vertex.
 pub const NONE: u32 = u32::MAX;
 
+/// Undirected edges: edges are numbered in the order of their first half-edge.
+#[derive(Clone, Debug)]
+struct Edges {
+    /// Edge id of each half-edge.
+    edge_of: Vec<u32>,
+    /// Per edge, its half-edge with the smaller index.
+    edge_halfedge: Vec<u32>,
+}
+
+impl Edges {
+    fn number(twin: &[u32]) -> Self {
+        // Pushed in order, never pre-filled: at this size, touching memory twice costs more
+        // than the arithmetic.
+        let mut edge_of = Vec::with_capacity(twin.len());
+        let mut edge_halfedge = Vec::with_capacity(twin.len() / 2 + 1);
+        for (h, &t) in twin.iter().enumerate() {
+            if t == NONE || (h as u32) < t {
+                edge_of.push(edge_halfedge.len() as u32);
+                edge_halfedge.push(h as u32);
+            } else {
+                edge_of.push(edge_of[t as usize]);
+            }
+        }
+        Self { edge_of, edge_halfedge }
+    }
+}
+
 /// Up to this many outgoing half-edges a vertex's are scanned, above it sorted and searched.
 const SCANNED_VALENCE: usize = 16;
 
@@ -30,11 +57,8 @@ pub struct HalfEdges {
     face_of: Vec<u32>,
     /// Opposite half-edge, `NONE` on the boundary.
     twin: Vec<u32>,
-    /// Undirected edge id of each half-edge; edges are numbered in the order of their first
-    /// half-edge.
-    edge_of: Vec<u32>,
-    /// Per edge, its half-edge with the smaller index.
-    edge_halfedge: Vec<u32>,
+    /// The undirected edges, numbered when first asked for (building a surface never asks).
+    edges: std::sync::OnceLock<Edges>,
     /// Outgoing half-edge per vertex: the boundary one for a boundary vertex (so that turning
     /// counter-clockwise from it sweeps the whole fan), else the one with the smallest index;
     /// `NONE` for a vertex no face uses.
@@ -47,9 +71,9 @@ impl HalfEdges {
     /// Builds and validates the half-edges: non-manifold edges, inconsistent orientation and
     /// non-manifold vertices are errors. `polygons` must have passed `validate_arrays`.
     pub fn build(polygons: &PolygonMesh) -> MeshResult<Self> {
-        let twin = find_twins(polygons)?;
+        let (twin, out_start) = find_twins(polygons)?;
         let half_edges = Self::from_twins(polygons, twin);
-        half_edges.check_manifold_vertices(polygons)?;
+        half_edges.check_manifold_vertices(polygons, &out_start)?;
         Ok(half_edges)
     }
 
@@ -66,43 +90,32 @@ impl HalfEdges {
                 face_of[w[0] as usize..w[1] as usize].fill(f as u32);
             }
         }
-        // Pushed in order, never pre-filled: at this size, touching memory twice costs more
-        // than the arithmetic.
-        let mut edge_of = Vec::with_capacity(halfedge_count);
-        let mut edge_halfedge = Vec::with_capacity(halfedge_count / 2 + 1);
         let mut vertex_halfedge = vec![NONE; polygons.vertex_count()];
         for h in 0..halfedge_count {
             let t = twin[h];
-            if t == NONE || (h as u32) < t {
-                edge_of.push(edge_halfedge.len() as u32);
-                edge_halfedge.push(h as u32);
-            } else {
-                edge_of.push(edge_of[t as usize]);
-            }
             let v = polygons.face_vertices[h] as usize;
             let current = vertex_halfedge[v];
             if current == NONE || (t == NONE && twin[current as usize] != NONE) {
                 vertex_halfedge[v] = h as u32;
             }
         }
-        Self { uniform_face_size, face_of, twin, edge_of, edge_halfedge, vertex_halfedge, extraordinary: Default::default() }
+        Self { uniform_face_size, face_of, twin, edges: Default::default(), vertex_halfedge, extraordinary: Default::default() }
+    }
+
+    fn edges(&self) -> &Edges {
+        self.edges.get_or_init(|| Edges::number(&self.twin))
     }
 
     /// Every used vertex has one fan: at most one boundary outgoing half-edge, and turning
     /// around it from its first outgoing half-edge meets all its corners.
-    fn check_manifold_vertices(&self, polygons: &PolygonMesh) -> MeshResult<()> {
-        let mut corners = vec![0u32; polygons.vertex_count()];
-        let mut boundary_outgoing = vec![0u8; polygons.vertex_count()];
-        for (h, &v) in polygons.face_vertices.iter().enumerate() {
-            corners[v as usize] += 1;
-            if self.twin[h] == NONE {
-                boundary_outgoing[v as usize] = boundary_outgoing[v as usize].saturating_add(1);
-            }
-        }
+    /// `out_start[v]..out_start[v + 1]` counts the corners of v. A second boundary half-edge
+    /// leaving v would start a fan of its own, which the turn from the first cannot reach, so
+    /// counting the turn's steps finds both kinds of non-manifold vertex.
+    fn check_manifold_vertices(&self, polygons: &PolygonMesh, out_start: &[u32]) -> MeshResult<()> {
         let topology = Topology { polygons, half_edges: self };
         let non_manifold = (0..polygons.vertex_count()).into_par_iter().with_min_len(4096).find_first(|&v| {
             let start = self.vertex_halfedge[v];
-            start != NONE && (boundary_outgoing[v] > 1 || topology.fan_from(start).count() != corners[v] as usize)
+            start != NONE && topology.fan_from(start).count() != (out_start[v + 1] - out_start[v]) as usize
         });
         match non_manifold {
             Some(vertex) => Err(MeshError::NonManifoldVertex { vertex }),
@@ -112,8 +125,9 @@ impl HalfEdges {
 }
 
 /// Twins through the outgoing half-edges of each vertex (counting sort by origin), with the
-/// non-manifold-edge and orientation checks.
-fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
+/// non-manifold-edge and orientation checks; also where each vertex's outgoing half-edges start
+/// in that sort (V + 1 entries).
+fn find_twins(polygons: &PolygonMesh) -> MeshResult<(Vec<u32>, Vec<u32>)> {
     let vertex_count = polygons.vertex_count();
     let face_vertices = &polygons.face_vertices;
     let face_offsets = &polygons.face_offsets;
@@ -133,10 +147,12 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
     for v in 0..vertex_count {
         out_start[v + 1] += out_start[v];
     }
+    // Each vertex's outgoing half-edges as (destination, half-edge) pairs, so that looking for
+    // the half-edges between two vertices reads one short run of memory.
     let mut fill = out_start.clone();
-    let mut outgoing = vec![0u32; halfedge_count];
+    let mut outgoing = vec![(0u32, 0u32); halfedge_count];
     for (h, &v) in face_vertices.iter().enumerate() {
-        outgoing[fill[v as usize] as usize] = h as u32;
+        outgoing[fill[v as usize] as usize] = (dest[h], h as u32);
         fill[v as usize] += 1;
     }
     drop(fill);
@@ -147,7 +163,7 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
     for v in 0..vertex_count {
         let out = &mut outgoing[out_start[v] as usize..out_start[v + 1] as usize];
         if out.len() > SCANNED_VALENCE {
-            out.sort_unstable_by_key(|&g| dest[g as usize]);
+            out.sort_unstable();
         }
     }
     let outgoing = &outgoing;
@@ -156,13 +172,13 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
     let towards = |from: usize, to: usize| -> (usize, [u32; 2]) {
         let mut out = &outgoing[out_start[from] as usize..out_start[from + 1] as usize];
         if out.len() > SCANNED_VALENCE {
-            let begin = out.partition_point(|&g| (dest[g as usize] as usize) < to);
-            let end = out.partition_point(|&g| (dest[g as usize] as usize) <= to);
+            let begin = out.partition_point(|g| (g.0 as usize) < to);
+            let end = out.partition_point(|g| (g.0 as usize) <= to);
             out = &out[begin..end];
         }
         let mut found = (0, [NONE; 2]);
-        for &g in out {
-            if dest[g as usize] as usize == to {
+        for &(d, g) in out {
+            if d as usize == to {
                 if found.0 < 2 {
                     found.1[found.0] = g;
                 }
@@ -173,6 +189,37 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
     };
     let face_of_halfedge = |h: u32| face_offsets.partition_point(|&o| o <= h) - 1;
 
+    // What is wrong at half-edge h, if anything: the edge it lies on has more than two
+    // half-edges, or two running the same way.
+    let check = |h: usize| -> MeshResult<()> {
+        let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
+        let (same_count, same) = towards(a, b);
+        let (opposite_count, _) = towards(b, a);
+        if same_count + opposite_count > 2 {
+            let between = |from: usize, to: usize| {
+                outgoing[out_start[from] as usize..out_start[from + 1] as usize].iter().filter(move |g| g.0 as usize == to)
+            };
+            let mut faces: Vec<usize> = between(a, b).chain(between(b, a)).map(|g| face_of_halfedge(g.1)).collect();
+            faces.sort_unstable();
+            return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
+        }
+        if same_count == 2 {
+            let other_same = if same[0] as usize == h { same[1] } else { same[0] };
+            let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
+            return Err(MeshError::InconsistentOrientation {
+                face_a: fa.min(fb),
+                face_b: fa.max(fb),
+                a: a.min(b),
+                b: a.max(b),
+                orientable: super::orientation::is_orientable(polygons),
+            });
+        }
+        Ok(())
+    };
+    // Every edge with something wrong has a half-edge that does not see exactly one opposite
+    // (two a → b half-edges: the b → a ones see two, or, if there are none, the a → b ones see
+    // none), so only those are checked in the parallel pass; the usual interior half-edge
+    // costs one scan.
     let mut twin = vec![NONE; halfedge_count];
     let tasks: Vec<MeshResult<()>> = twin
         .par_chunks_mut(HALFEDGES_PER_TASK)
@@ -180,38 +227,20 @@ fn find_twins(polygons: &PolygonMesh) -> MeshResult<Vec<u32>> {
         .map(|(task, twins)| {
             for (k, twin) in twins.iter_mut().enumerate() {
                 let h = task * HALFEDGES_PER_TASK + k;
-                let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
-                let (same_count, same) = towards(a, b);
-                let (opposite_count, opposite) = towards(b, a);
+                let (opposite_count, opposite) = towards(dest[h] as usize, face_vertices[h] as usize);
                 *twin = opposite[0];
-                if same_count + opposite_count > 2 {
-                    let mut faces: Vec<usize> = outgoing[out_start[a] as usize..out_start[a + 1] as usize]
-                        .iter()
-                        .filter(|&&g| dest[g as usize] as usize == b)
-                        .chain(outgoing[out_start[b] as usize..out_start[b + 1] as usize].iter().filter(|&&g| dest[g as usize] as usize == a))
-                        .map(|&g| face_of_halfedge(g))
-                        .collect();
-                    faces.sort_unstable();
-                    return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
-                }
-                if same_count == 2 {
-                    let other_same = if same[0] as usize == h { same[1] } else { same[0] };
-                    let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
-                    return Err(MeshError::InconsistentOrientation {
-                        face_a: fa.min(fb),
-                        face_b: fa.max(fb),
-                        a: a.min(b),
-                        b: a.max(b),
-                        orientable: super::orientation::is_orientable(polygons),
-                    });
+                if opposite_count != 1 {
+                    check(h)?;
                 }
             }
             Ok(())
         })
         .collect();
-    // The first error in half-edge order, whatever the number of threads.
-    tasks.into_iter().collect::<MeshResult<()>>()?;
-    Ok(twin)
+    if tasks.iter().any(Result::is_err) {
+        // The error users see is the first in half-edge order, whatever the threads found.
+        (0..halfedge_count).try_for_each(check)?;
+    }
+    Ok((twin, out_start))
 }
 
 /// Half-edge navigation over a mesh: its faces ([`PolygonMesh`]) with their [`HalfEdges`].
@@ -232,7 +261,7 @@ impl<'a> Topology<'a> {
         self.polygons.face_vertices.len()
     }
     pub fn edge_count(&self) -> usize {
-        self.half_edges.edge_halfedge.len()
+        self.half_edges.edges().edge_halfedge.len()
     }
 
     #[inline]
@@ -258,7 +287,7 @@ impl<'a> Topology<'a> {
     }
     #[inline]
     pub fn edge(&self, h: u32) -> u32 {
-        self.half_edges.edge_of[h as usize]
+        self.half_edges.edges().edge_of[h as usize]
     }
     #[inline]
     pub fn next(&self, h: u32) -> u32 {
@@ -300,10 +329,10 @@ impl<'a> Topology<'a> {
 
     /// The half-edge of edge `e` (either direction).
     pub fn edge_halfedge(&self, e: u32) -> u32 {
-        self.half_edges.edge_halfedge[e as usize]
+        self.half_edges.edges().edge_halfedge[e as usize]
     }
     pub fn is_boundary_edge(&self, e: u32) -> bool {
-        self.is_boundary_halfedge(self.half_edges.edge_halfedge[e as usize])
+        self.is_boundary_halfedge(self.half_edges.edges().edge_halfedge[e as usize])
     }
 
     /// The first outgoing half-edge of `v` (its boundary one if `v` is on the boundary), `NONE`
