@@ -112,6 +112,8 @@ fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// The measures over every shared edge of a surface, with `quadrature` Gauss points per edge
 /// (the maxima are taken over the same points and the two ends).
 pub fn edge_quality(surface: &Surface, quadrature: usize) -> SurfaceQuality {
+    // Each patch is evaluated along four edges at scattered points: make every net once.
+    surface.patches().points();
     edge_quality_of(surface.mesh(), surface.patches(), surface.adjacency(), quadrature)
 }
 

@@ -140,6 +140,8 @@ pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, 
 /// times (about 4^levels samples per face).
 pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
     let (positions, normals, starts) = limit_samples(surface, levels, boundary)?;
+    // The projections evaluate patches many times at scattered points: make every net once.
+    surface.patches().points();
     let results: Vec<(f64, Option<f64>, bool)> = (0..positions.len())
         .into_par_iter()
         .with_min_len(256)

@@ -294,52 +294,68 @@ impl BezierPatches {
         order: usize,
         out: &mut [PointDerivatives],
     ) {
+        assert_eq!(out.len(), bu.len() * bv.len());
+        // One kernel per order, so that the loops carry no tests of what to compute.
+        match order {
+            0 => self.grid_kernel::<0>(patch, bu, bv, out),
+            1 => self.grid_kernel::<1>(patch, bu, bv, out),
+            _ => self.grid_kernel::<2>(patch, bu, bv, out),
+        }
+    }
+
+    fn grid_kernel<const ORDER: usize>(&self, patch: usize, bu: &[BernsteinBasis], bv: &[BernsteinBasis], out: &mut [PointDerivatives]) {
+        thread_local! {
+            // rows[i · nv + b] = (Σ_j B_j(v_b) b_ij, its first and second v derivatives), kept
+            // per thread: a fresh buffer per patch costs as much as a small grid.
+            static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
         let d = self.degree(patch);
         let mut scratch = [[0.0; 3]; 16];
         let net = self.net_with(patch, &mut scratch);
-        let (nu, nv) = (bu.len(), bv.len());
-        assert_eq!(out.len(), nu * nv);
-        // rows[i][b] = (Σ_j B_j(v_b) b_ij, its first and second v derivatives).
-        let mut rows = vec![[[0.0; 3]; 3]; (d + 1) * nv];
-        for i in 0..=d {
-            let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
-            for (b, basis) in bv.iter().enumerate() {
-                let q = &mut rows[i * nv + b];
-                for (j, point) in row.iter().enumerate() {
-                    for c in 0..3 {
-                        q[0][c] += basis.value[j] * point[c];
-                        if order >= 1 {
-                            q[1][c] += basis.first[j] * point[c];
-                        }
-                        if order >= 2 {
-                            q[2][c] += basis.second[j] * point[c];
-                        }
-                    }
-                }
-            }
-        }
-        for (a, basis) in bu.iter().enumerate() {
-            for b in 0..nv {
-                let mut result = PointDerivatives::default();
-                for i in 0..=d {
-                    let q = &rows[i * nv + b];
-                    let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
-                    for c in 0..3 {
-                        result.p[c] += value * q[0][c];
-                        if order >= 1 {
-                            result.pu[c] += first * q[0][c];
-                            result.pv[c] += value * q[1][c];
-                        }
-                        if order >= 2 {
-                            result.puu[c] += second * q[0][c];
-                            result.puv[c] += first * q[1][c];
-                            result.pvv[c] += value * q[2][c];
+        let nv = bv.len();
+        ROWS.with_borrow_mut(|rows| {
+            rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
+            for i in 0..=d {
+                let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
+                for (b, basis) in bv.iter().enumerate() {
+                    let mut q = [[0.0; 3]; 3];
+                    for (j, point) in row.iter().enumerate() {
+                        for c in 0..3 {
+                            q[0][c] += basis.value[j] * point[c];
+                            if ORDER >= 1 {
+                                q[1][c] += basis.first[j] * point[c];
+                            }
+                            if ORDER >= 2 {
+                                q[2][c] += basis.second[j] * point[c];
+                            }
                         }
                     }
+                    rows[i * nv + b] = q;
                 }
-                out[a * nv + b] = result;
             }
-        }
+            for (a, basis) in bu.iter().enumerate() {
+                for b in 0..nv {
+                    let mut result = PointDerivatives::default();
+                    for i in 0..=d {
+                        let q = &rows[i * nv + b];
+                        let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
+                        for c in 0..3 {
+                            result.p[c] += value * q[0][c];
+                            if ORDER >= 1 {
+                                result.pu[c] += first * q[0][c];
+                                result.pv[c] += value * q[1][c];
+                            }
+                            if ORDER >= 2 {
+                                result.puu[c] += second * q[0][c];
+                                result.puv[c] += first * q[1][c];
+                                result.pvv[c] += value * q[2][c];
+                            }
+                        }
+                    }
+                    out[a * nv + b] = result;
+                }
+            }
+        });
     }
 
     /// Evaluation at many (patch, u, v) at once, in parallel.
