@@ -15,6 +15,7 @@ pub mod topology;
 pub use error::{MeshError, MeshResult};
 pub use polygon_mesh::{PolygonMesh, Tag};
 pub use topology::{HalfEdges, Topology, NONE};
+use topology::VertexFlags;
 
 use std::sync::Arc;
 
@@ -128,22 +129,32 @@ impl Mesh {
         if t.is_boundary_vertex(v) { t.face_valence(v) >= 3 } else { t.face_valence(v) != 4 }
     }
 
-    /// Extraordinary flag of every vertex (computed once per topology). A manifold vertex has
-    /// as many faces as corners, so one pass over the faces counts them all, where turning
-    /// around each vertex would chase twins.
+    /// Extraordinary flag of every vertex (computed once per topology).
     pub fn extraordinary_flags(&self) -> &[bool] {
-        self.half_edges.extraordinary.get_or_init(|| {
+        &self.vertex_flags().extraordinary
+    }
+
+    /// Whether each vertex is a regular interior vertex (four faces around it).
+    pub fn regular_flags(&self) -> &[bool] {
+        &self.vertex_flags().regular
+    }
+
+    /// A manifold vertex has as many faces as corners, so one pass over the faces counts them
+    /// all, where turning around each vertex would chase twins.
+    fn vertex_flags(&self) -> &VertexFlags {
+        self.half_edges.vertex_flags.get_or_init(|| {
             let mut corners = vec![0u32; self.vertex_count()];
             for &v in &self.polygons.face_vertices {
                 corners[v as usize] += 1;
             }
             let t = self.topology();
-            (0..self.vertex_count() as u32)
-                .map(|v| {
-                    let faces = corners[v as usize];
-                    t.is_used(v) && if t.is_boundary_vertex(v) { faces >= 3 } else { faces != 4 }
-                })
-                .collect()
+            let (mut extraordinary, mut regular) = (Vec::with_capacity(corners.len()), Vec::with_capacity(corners.len()));
+            for (v, &faces) in corners.iter().enumerate() {
+                let (used, boundary) = (t.is_used(v as u32), t.is_boundary_vertex(v as u32));
+                extraordinary.push(used && if boundary { faces >= 3 } else { faces != 4 });
+                regular.push(used && !boundary && faces == 4);
+            }
+            VertexFlags { extraordinary, regular }
         })
     }
 }

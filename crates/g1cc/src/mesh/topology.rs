@@ -14,6 +14,14 @@ use super::polygon_mesh::PolygonMesh;
 /// Marks a missing half-edge, face or vertex.
 pub const NONE: u32 = u32::MAX;
 
+/// Two classes of vertex the surface layers ask about for every face.
+#[derive(Clone, Debug)]
+pub(crate) struct VertexFlags {
+    pub(crate) extraordinary: Vec<bool>,
+    /// Interior with four faces.
+    pub(crate) regular: Vec<bool>,
+}
+
 /// Undirected edges: edges are numbered in the order of their first half-edge.
 #[derive(Clone, Debug)]
 struct Edges {
@@ -63,8 +71,9 @@ pub struct HalfEdges {
     /// counter-clockwise from it sweeps the whole fan), else the one with the smallest index;
     /// `NONE` for a vertex no face uses.
     vertex_halfedge: Vec<u32>,
-    /// `Mesh::extraordinary_flags`, kept once asked for (the topology never changes).
-    pub(crate) extraordinary: std::sync::OnceLock<Vec<bool>>,
+    /// `Mesh::extraordinary_flags` and `Mesh::regular_flags`, kept once asked for (the
+    /// topology never changes).
+    pub(crate) vertex_flags: std::sync::OnceLock<VertexFlags>,
 }
 
 impl HalfEdges {
@@ -99,7 +108,7 @@ impl HalfEdges {
                 vertex_halfedge[v] = h as u32;
             }
         }
-        Self { uniform_face_size, face_of, twin, edges: Default::default(), vertex_halfedge, extraordinary: Default::default() }
+        Self { uniform_face_size, face_of, twin, edges: Default::default(), vertex_halfedge, vertex_flags: Default::default() }
     }
 
     fn edges(&self) -> &Edges {

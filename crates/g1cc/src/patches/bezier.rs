@@ -6,7 +6,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
+use crate::mesh::{MeshError, MeshResult, NONE};
 use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::split_at_starts;
 use crate::stencils::SmoothingOperator;
@@ -82,9 +82,8 @@ enum Nets {
 
 #[derive(Clone, Debug)]
 struct FactoredNets {
+    /// S, with the mesh it applies to.
     operator: Arc<SmoothingOperator>,
-    /// The mesh S applies to (its arrays are shared, not copied).
-    mesh: Mesh,
     /// Per patch: where its net starts in `stored`, `NONE` for a B-spline patch.
     stored_starts: Vec<u32>,
     stored: Vec<[f64; 3]>,
@@ -94,14 +93,14 @@ struct FactoredNets {
 
 impl FactoredNets {
     fn bspline_net(&self, patch: usize) -> [[f64; 3]; 16] {
-        let (stencil, positions) = (self.operator.stencil(patch), self.mesh.positions());
+        let (stencil, positions) = (self.operator.stencil(patch), self.operator.mesh().positions());
         bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize]))
     }
 
     /// The nets of the patches that are not B-spline patches, `S_p · positions`, in patch order.
     fn store_nets(&mut self) {
         let operator = &self.operator;
-        let positions = self.mesh.positions();
+        let positions = operator.mesh().positions();
         let stored_patches: Vec<u32> = (0..self.stored_starts.len() as u32).filter(|&p| self.stored_starts[p as usize] != NONE).collect();
         let chunks: Vec<Vec<[f64; 3]>> = stored_patches
             .par_chunks(256)
@@ -140,10 +139,9 @@ impl BezierPatches {
         Self { degrees, offsets, nets: Nets::Stored(points) }
     }
 
-    /// The patches `S · V` of a smoothing operator over the vertices V of `mesh`, stored
+    /// The patches `S · V` of a smoothing operator over the vertices V of its mesh, stored
     /// factored (see the type).
-    pub fn factored(operator: Arc<SmoothingOperator>, mesh: Mesh) -> Self {
-        assert_eq!(mesh.vertex_count(), operator.vertex_count(), "S applies to this mesh's vertices");
+    pub fn factored(operator: Arc<SmoothingOperator>) -> Self {
         let degrees = operator.degrees();
         let offsets = operator.control_offsets.clone();
         let mut stored_starts = Vec::with_capacity(operator.patch_count());
@@ -156,7 +154,7 @@ impl BezierPatches {
                 stored_count += operator.mask(p).control_point_count() as u32;
             }
         }
-        let mut nets = FactoredNets { operator, mesh, stored_starts, stored: Vec::new(), all: OnceLock::new() };
+        let mut nets = FactoredNets { operator, stored_starts, stored: Vec::new(), all: OnceLock::new() };
         nets.store_nets();
         Self { degrees, offsets, nets: Nets::Factored(Box::new(nets)) }
     }
@@ -166,7 +164,8 @@ impl BezierPatches {
     pub fn move_vertices(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
         match &mut self.nets {
             Nets::Factored(nets) => {
-                nets.mesh.set_positions(positions)?;
+                // Shared only with clones of this surface, which keep their own vertices.
+                Arc::make_mut(&mut nets.operator).move_vertices(positions)?;
                 nets.store_nets();
                 Ok(())
             }
@@ -174,10 +173,10 @@ impl BezierPatches {
         }
     }
 
-    /// The mesh of a factored surface, whose vertices S applies to.
-    pub fn mesh(&self) -> Option<&Mesh> {
+    /// The smoothing operator of a factored surface (with the mesh it applies to).
+    pub fn operator(&self) -> Option<&SmoothingOperator> {
         match &self.nets {
-            Nets::Factored(nets) => Some(&nets.mesh),
+            Nets::Factored(nets) => Some(&nets.operator),
             Nets::Stored(_) => None,
         }
     }

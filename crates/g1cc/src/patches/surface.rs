@@ -45,7 +45,7 @@ pub struct Surface {
     cage: Mesh,
     options: BuildOptions,
     preparation: PrepareReport,
-    operator: Arc<SmoothingOperator>,
+    /// The patches, factored over S and the mesh they are built on.
     patches: BezierPatches,
     /// Made when first asked for: evaluation never needs it, analysis and export do.
     adjacency: OnceLock<PatchAdjacency>,
@@ -70,9 +70,8 @@ impl Surface {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
             Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic)?,
         };
-        let operator = Arc::new(operator);
-        let patches = BezierPatches::factored(operator.clone(), mesh);
-        Ok(Self { cage: cage.clone(), options, preparation, operator, patches, adjacency: OnceLock::new() })
+        let patches = BezierPatches::factored(Arc::new(operator));
+        Ok(Self { cage: cage.clone(), options, preparation, patches, adjacency: OnceLock::new() })
     }
 
     /// New control points for moved vertices: `positions` are those of the cage (refined again
@@ -108,7 +107,7 @@ impl Surface {
 
     /// The mesh the patches are built on: the cage after the preparation steps.
     pub fn mesh(&self) -> &Mesh {
-        self.patches.mesh().expect("a built surface's patches are factored over its mesh")
+        self.operator().mesh()
     }
     pub fn cage(&self) -> &Mesh {
         &self.cage
@@ -117,7 +116,7 @@ impl Surface {
         &self.preparation
     }
     pub fn operator(&self) -> &SmoothingOperator {
-        &self.operator
+        self.patches.operator().expect("a built surface's patches are factored over S")
     }
     pub fn patches(&self) -> &BezierPatches {
         &self.patches

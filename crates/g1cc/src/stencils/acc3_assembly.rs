@@ -5,7 +5,7 @@
 //! corners' ring vectors, corner 0 first.
 
 use super::operator::{PatchMask, SmoothingOperator};
-use crate::mesh::rings::{append_ring_stencil, regular_grid, RingPosition};
+use crate::mesh::rings::{append_ring_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult, Topology};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
 use crate::schemes::frames::corner_to_patch;
@@ -53,20 +53,22 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
             if non_quads.len() > 10 { ", …" } else { "" }
         )));
     }
-    let topology = mesh.topology();
-    SmoothingOperator::assemble(
-        mesh.vertex_count(),
-        mesh.face_count(),
-        |f, stencil| gather_acc3_patch(topology, f, stencil),
-        |corners| Ok(acc3_patch_mask(corners)),
-    )
+    let (topology, regular) = (mesh.topology(), mesh.regular_flags());
+    SmoothingOperator::assemble(mesh, |f, stencil| gather_acc3_patch(topology, regular, f, stencil), |corners| {
+        Ok(acc3_patch_mask(corners))
+    })
 }
 
-/// Appends the stencil of face f's ACC3 patch: its 4×4 grid when its corners are regular (a
-/// B-spline patch, `None`), else its corners' ring vectors, keyed by their ring positions.
-pub(crate) fn gather_acc3_patch(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<Option<[RingPosition; 4]>> {
-    if let Some(grid) = regular_grid(topology, f, |c, a, b| corner_to_patch(c, a, b, 3)) {
-        stencil.extend_from_slice(&grid);
+/// Appends the stencil of face f's ACC3 patch, its corners' ring vectors, and returns their
+/// ring positions, or appends nothing and returns `None` when the corners are regular (a
+/// B-spline patch, whose stencil is its grid). `regular` is `Mesh::regular_flags`.
+pub(crate) fn gather_acc3_patch(
+    topology: Topology<'_>,
+    regular: &[bool],
+    f: u32,
+    stencil: &mut Vec<u32>,
+) -> MeshResult<Option<[RingPosition; 4]>> {
+    if topology.face_vertices(f).iter().all(|&v| regular[v as usize]) {
         return Ok(None);
     }
     append_corner_rings(topology, f, stencil).map(Some)

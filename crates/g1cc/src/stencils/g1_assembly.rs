@@ -98,7 +98,7 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             report.reasons().join("; ")
         )));
     }
-    let topology = mesh.topology();
+    let (topology, regular) = (mesh.topology(), mesh.regular_flags());
     let extraordinary = mesh.extraordinary_flags();
     let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
     for v in 0..mesh.vertex_count() as u32 {
@@ -109,22 +109,22 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
         }
     }
     let gather = |f: u32, stencil: &mut Vec<u32>| -> MeshResult<Option<G1Patch>> {
-        if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
-            stencil.extend_from_slice(fan_stencil);
-            return Ok(Some(G1Patch::BoundaryFan(f)));
-        }
         let corners = topology.face_halfedges(f);
         if let Some(c) = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]) {
             let h = corners.start + c as u32;
+            if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
+                stencil.extend_from_slice(fan_stencil);
+                return Ok(Some(G1Patch::BoundaryFan(f)));
+            }
             append_ev_patch_stencil(topology, h, stencil)?;
             return Ok(Some(G1Patch::Extraordinary { valence: topology.face_valence(topology.origin(h)), corner: c }));
         }
         if uniform_quintic {
             return Ok(Some(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?)));
         }
-        Ok(gather_acc3_patch(topology, f, stencil)?.map(G1Patch::Acc3))
+        Ok(gather_acc3_patch(topology, regular, f, stencil)?.map(G1Patch::Acc3))
     };
-    SmoothingOperator::assemble(mesh.vertex_count(), mesh.face_count(), gather, |key| {
+    SmoothingOperator::assemble(mesh, gather, |key| {
         Ok(match *key {
             G1Patch::BoundaryFan(f) => boundary_patches[&f].1.clone(),
             G1Patch::Extraordinary { valence, corner } => ev_patch_mask(valence, corner, strategy),

@@ -9,8 +9,10 @@ use std::hash::Hash;
 
 use rayon::prelude::*;
 
-use crate::mesh::MeshResult;
+use crate::mesh::rings::regular_grid;
+use crate::mesh::{Mesh, MeshResult};
 use crate::schemes::acc3::bspline_patch_rows;
+use crate::schemes::frames::corner_to_patch;
 
 /// The most control points of a mask applied dense (a biquintic net).
 const MAX_DENSE_ROWS: usize = 36;
@@ -59,9 +61,11 @@ impl PatchMask {
 }
 
 /// S in factored form; see the module documentation.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SmoothingOperator {
-    pub(crate) vertex_count: usize,
+    /// The mesh S applies to: its vertices are the columns, and its faces give the grids of
+    /// the B-spline patches, which are found when asked instead of stored.
+    mesh: Mesh,
     /// Per patch: the first control point (P + 1 entries).
     pub(crate) control_offsets: Vec<u32>,
     /// The stencils, in blocks of `PATCHES_PER_TASK` patches as the parallel assembly gathered
@@ -78,6 +82,23 @@ pub struct SmoothingOperator {
 /// its 4×4 vertex grid (`schemes::acc3::bspline_patch_net`).
 pub const BSPLINE_MASK: u32 = 0;
 
+/// The stencil of one patch: stored, or the 4×4 grid of a B-spline patch's face, found in the
+/// mesh when asked (sixteen indices a patch that a million-face surface need not keep).
+pub enum Stencil<'a> {
+    Stored(&'a [u32]),
+    Grid([u32; 16]),
+}
+
+impl std::ops::Deref for Stencil<'_> {
+    type Target = [u32];
+    fn deref(&self) -> &[u32] {
+        match self {
+            Stencil::Stored(vertices) => vertices,
+            Stencil::Grid(grid) => grid,
+        }
+    }
+}
+
 /// Patches per task of the parallel assembly and application: large enough that a task's
 /// overhead is noise, small enough that two cores share a 10k-patch mesh evenly.
 const PATCHES_PER_TASK: usize = 2048;
@@ -90,17 +111,19 @@ struct GatheredPatches<K> {
 }
 
 impl SmoothingOperator {
-    /// Assembles S over `patch_count` patches in parallel. `gather(p, stencil)` appends patch
-    /// p's stencil and returns the key of its mask, or `None` for a B-spline patch (whose stencil
-    /// is its 16-vertex grid); `mask_of` makes the mask of each distinct key once. Keys are
-    /// numbered in patch order and the first error in patch order is returned, so the operator
-    /// and the error are the same with any number of threads.
-    pub fn assemble<K, G, M>(vertex_count: usize, patch_count: usize, gather: G, mut mask_of: M) -> MeshResult<Self>
+    /// Assembles S over the faces of an all-quad `mesh` (patch p on face p) in parallel.
+    /// `gather(p, stencil)` appends patch p's stencil and returns the key of its mask, or
+    /// returns `None`, appending nothing, for a B-spline patch (a face with four regular
+    /// corners, whose stencil is its grid); `mask_of` makes the mask of each distinct key
+    /// once. Keys are numbered in patch order and the first error in patch order is returned,
+    /// so the operator and the error are the same with any number of threads.
+    pub fn assemble<K, G, M>(mesh: &Mesh, gather: G, mut mask_of: M) -> MeshResult<Self>
     where
         K: Hash + Eq + Send + Sync,
         G: Fn(u32, &mut Vec<u32>) -> MeshResult<Option<K>> + Sync,
         M: FnMut(&K) -> MeshResult<PatchMask>,
     {
+        let patch_count = mesh.face_count();
         let tasks: Vec<MeshResult<GatheredPatches<K>>> = (0..patch_count.div_ceil(PATCHES_PER_TASK))
             .into_par_iter()
             .map(|task| {
@@ -151,14 +174,22 @@ impl SmoothingOperator {
             let last = *control_offsets.last().unwrap();
             control_offsets.push(last + masks[id as usize].control_point_count() as u32);
         }
-        Ok(Self { vertex_count, control_offsets, stencil_blocks, stencil_ends, patch_masks, masks })
+        Ok(Self { mesh: mesh.clone(), control_offsets, stencil_blocks, stencil_ends, patch_masks, masks })
     }
 
     pub fn patch_count(&self) -> usize {
         self.patch_masks.len()
     }
     pub fn vertex_count(&self) -> usize {
-        self.vertex_count
+        self.mesh.vertex_count()
+    }
+    /// The mesh S applies to (with the positions it was last given).
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+    /// Moves the mesh's vertices (same count, all finite): S stays, `S · V` changes.
+    pub fn move_vertices(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
+        self.mesh.set_positions(positions)
     }
     /// Total number of control points (rows of S).
     pub fn control_point_count(&self) -> usize {
@@ -170,9 +201,13 @@ impl SmoothingOperator {
     pub fn degrees(&self) -> Vec<u8> {
         (0..self.patch_count()).map(|p| self.degree(p) as u8).collect()
     }
-    pub fn stencil(&self, patch: usize) -> &[u32] {
+    pub fn stencil(&self, patch: usize) -> Stencil<'_> {
+        if self.is_bspline_patch(patch) {
+            let grid = regular_grid(self.mesh.topology(), patch as u32, |c, a, b| corner_to_patch(c, a, b, 3));
+            return Stencil::Grid(grid.expect("a B-spline patch's face has four regular corners"));
+        }
         let start = if patch % PATCHES_PER_TASK == 0 { 0 } else { self.stencil_ends[patch - 1] as usize };
-        &self.stencil_blocks[patch / PATCHES_PER_TASK][start..self.stencil_ends[patch] as usize]
+        Stencil::Stored(&self.stencil_blocks[patch / PATCHES_PER_TASK][start..self.stencil_ends[patch] as usize])
     }
     pub fn mask(&self, patch: usize) -> &PatchMask {
         &self.masks[self.patch_masks[patch] as usize]
@@ -200,7 +235,7 @@ impl SmoothingOperator {
             return;
         }
         let (mut x, mut y, mut z) = ([0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS]);
-        for (column, &vertex) in mask.columns.chunks_exact(rows).zip(stencil) {
+        for (column, &vertex) in mask.columns.chunks_exact(rows).zip(stencil.iter()) {
             let q = positions[vertex as usize];
             for r in 0..rows {
                 x[r] += column[r] * q[0];
@@ -224,7 +259,7 @@ impl SmoothingOperator {
     /// vertices move reuses the memory of the previous control points, which at these sizes
     /// costs less than fresh pages.
     pub fn apply_into(&self, positions: &[[f64; 3]], points: &mut [[f64; 3]]) {
-        assert_eq!(positions.len(), self.vertex_count, "one position per mesh vertex");
+        assert_eq!(positions.len(), self.vertex_count(), "one position per mesh vertex");
         assert_eq!(points.len(), self.control_point_count(), "one output per control point");
         let task_starts: Vec<usize> =
             (0..self.patch_count()).step_by(PATCHES_PER_TASK).map(|p| self.control_offsets[p] as usize).collect();
