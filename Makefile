@@ -14,7 +14,7 @@ PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'm
 
 SYSTEM_STAMP := $(VENV)/.system-packages
 
-.PHONY: demo test test-rust test-python bench clean
+.PHONY: demo test test-rust test-python bench bench-quick clean
 
 # Offscreen renders need Mesa's EGL: pick it when there is no display.
 export VTK_DEFAULT_OPENGL_WINDOW ?= vtkEGLRenderWindow
@@ -48,6 +48,11 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_surface.py
 	$(BIN)/python bench/bench_analysis.py
 	$(BIN)/python bench/bench_export.py
+	$(BIN)/python bench/bench_vs_opensubdiv.py
+
+# Before a change to a hot path: the OpenSubdiv ratios on three meshes, under a minute.
+bench-quick: $(STAMP)
+	$(BIN)/python bench/bench_vs_opensubdiv.py --quick
 
 clean:
 	rm -rf $(VENV) target

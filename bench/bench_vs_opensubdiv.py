@@ -16,7 +16,7 @@ construction is single-threaded). Prints one line per measurement with the ratio
 OpenSubdiv / g1cc (above 1: g1cc is faster) and writes the table as Markdown to
 bench/out/vs_opensubdiv.md.
 
-    python bench/bench_vs_opensubdiv.py            # every mesh (about 15 minutes)
+    python bench/bench_vs_opensubdiv.py            # every mesh (about 20 minutes)
     python bench/bench_vs_opensubdiv.py --quick    # 10k and 100k tori and Spot, under a minute
 """
 
@@ -69,7 +69,9 @@ def mesh_file(name):
 
 
 class Alternation:
-    """Runs each registered command once per round, in turn, and keeps the median per key."""
+    """Runs each registered command once per round, in turn (in reverse order every other
+    round, so that neither program always meets the machine cold), and keeps the median per
+    key."""
 
     def __init__(self, rounds, threads):
         self.rounds, self.threads, self.commands = rounds, threads, {}
@@ -79,9 +81,10 @@ class Alternation:
 
     def run(self):
         results = {key: [] for key in self.commands}
-        for _ in range(self.rounds):
-            for key, command in self.commands.items():
-                results[key].append(run_json(command, self.threads))
+        for round_ in range(self.rounds):
+            keys = list(self.commands)
+            for key in keys if round_ % 2 == 0 else reversed(keys):
+                results[key].append(run_json(self.commands[key], self.threads))
         return {key: {field: statistics.median(r[field] for r in runs) for field in runs[0]}
                 for key, runs in results.items()}
 
@@ -89,7 +92,7 @@ class Alternation:
 def measure(path, threads, quick):
     faces = sum(1 for line in open(path) if line.startswith("f "))
     large = faces > 200_000
-    rounds, repeats = (1, 1) if quick or large else (2, 3)
+    rounds, repeats = (1, 1) if quick else (2, 1) if large else (2, 3)
     ours, osd = EXAMPLES / "bench_vs_opensubdiv", OSD
     runs = Alternation(rounds, threads)
     for k in (8, 16):
@@ -155,16 +158,20 @@ def main() -> int:
     header = f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, {datetime.date.today()}"
     print(header)
     print(f"{'mesh':<22}{'threads':>8}  {'step':<62}{'g1cc':>10}{'OpenSubdiv':>12}{'OSD/g1cc':>10}")
-    table = [header, "", "| mesh | faces | threads | step | g1cc | OpenSubdiv | OpenSubdiv / g1cc |",
-             "|---|---:|---:|---|---:|---:|---:|"]
+    results = {}  # (mesh, faces, step) -> {threads: (g1cc, OpenSubdiv)}
     for name in names:
         path = mesh_file(name)
         for threads in thread_counts:
             faces, rows = measure(path, threads, args.quick)
             for step, ours, theirs in rows:
                 print(f"{name:<22}{threads:>8}  {step:<62}{ours:>10.4g}{theirs:>12.4g}{theirs / ours:>10.2f}", flush=True)
-                face_count = f"{faces:,}".replace(",", " ")
-                table.append(f"| {name} | {face_count} | {threads} | {step} | {ours:.4g} | {theirs:.4g} | {theirs / ours:.2f} |")
+                results.setdefault((name, faces, step), {})[threads] = (ours, theirs)
+    columns = "".join(f" g1cc, {t} thread{'s' if t > 1 else ''} | OpenSubdiv | ratio |" for t in thread_counts)
+    table = [header, "", f"| mesh | step |{columns}", "|---|---|" + "---:|---:|---:|" * len(thread_counts)]
+    for (name, faces, step), by_threads in results.items():
+        cells = "".join(f" {ours:.4g} | {theirs:.4g} | {theirs / ours:.2f} |" for ours, theirs in by_threads.values())
+        face_count = f"{faces:,}".replace(",", " ")
+        table.append(f"| {name} ({face_count} faces) | {step} |{cells}")
     (OUT / ("vs_opensubdiv_quick.md" if args.quick else "vs_opensubdiv.md")).write_text("\n".join(table) + "\n")
     return 0
 

@@ -66,8 +66,11 @@ fn main() {
         return;
     }
     assert!(g1cc::mesh::precondition::check(&mesh).holds(), "{} does not meet the paper's precondition", args[1]);
+    // The arrays are handed over, not copied (OpenSubdiv reads its descriptor in place), so
+    // the copies each run consumes are made before the clock starts.
+    let mut inputs: Vec<_> = (0..repeats.max(1)).map(|_| polygons.clone()).collect();
     let build_s = median(repeats, || {
-        let mesh = Mesh::new(polygons.clone()).unwrap();
+        let mesh = Mesh::new(inputs.pop().unwrap()).unwrap();
         std::hint::black_box(Surface::build(&mesh, options).unwrap());
     });
     let mut surface = Surface::build(&mesh, options).unwrap();

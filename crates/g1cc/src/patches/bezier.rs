@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::mesh::{MeshError, MeshResult, NONE};
 use crate::schemes::acc3::bspline_patch_net;
-use crate::stencils::operator::split_at_starts;
+use crate::stencils::operator::for_each_net;
 use crate::stencils::SmoothingOperator;
 
 /// The largest degree the fixed-size evaluation buffers hold.
@@ -62,11 +62,11 @@ impl BernsteinBasis {
 
 /// Patches of (possibly) different degrees.
 ///
-/// A surface's patches are stored factored, as OpenSubdiv stores its regular patches: a
-/// B-spline patch (a regular face's ACC3 patch) is its 16 vertex indices in the smoothing
-/// operator, and its net is computed when a patch is evaluated (80 multiply-adds, against 384
-/// bytes a net to store and to fill at build time); the other nets are stored. All nets come
-/// into being together the first time `points` or `net` asks for them.
+/// A surface's patches are stored factored: a B-spline patch (a regular face's ACC3 patch) is
+/// just its face; its 4×4 vertex grid is found in the mesh and its net computed when the patch
+/// is evaluated (sixteen twin look-ups and 80 multiply-adds, against 384 bytes a net to store
+/// and to fill at build time, or the 64 bytes of indices OpenSubdiv keeps). The other nets are
+/// stored. All nets come into being together the first time `points` or `net` asks for them.
 #[derive(Clone, Debug)]
 pub struct BezierPatches {
     degrees: Vec<u8>,
@@ -86,6 +86,9 @@ struct FactoredNets {
     operator: Arc<SmoothingOperator>,
     /// Per patch: where its net starts in `stored`, `NONE` for a B-spline patch.
     stored_starts: Vec<u32>,
+    /// The patches whose nets are stored, and where each starts (one more entry at the end).
+    stored_patches: Vec<u32>,
+    stored_offsets: Vec<u32>,
     stored: Vec<[f64; 3]>,
     /// Every net, the first time they are asked for together.
     all: OnceLock<Vec<[f64; 3]>>,
@@ -97,24 +100,16 @@ impl FactoredNets {
         bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize]))
     }
 
-    /// The nets of the patches that are not B-spline patches, `S_p · positions`, in patch order.
+    /// The nets of the patches that are not B-spline patches, `S_p · positions`, written over
+    /// the previous ones (after a move, the same memory: no fresh pages to fault in).
     fn store_nets(&mut self) {
-        let operator = &self.operator;
+        let (operator, patches) = (&self.operator, &self.stored_patches);
         let positions = operator.mesh().positions();
-        let stored_patches: Vec<u32> = (0..self.stored_starts.len() as u32).filter(|&p| self.stored_starts[p as usize] != NONE).collect();
-        let chunks: Vec<Vec<[f64; 3]>> = stored_patches
-            .par_chunks(256)
-            .map(|patches| {
-                let mut nets = Vec::new();
-                for &p in patches {
-                    let start = nets.len();
-                    nets.resize(start + operator.mask(p as usize).control_point_count(), [0.0; 3]);
-                    operator.patch_net_into(p as usize, positions, &mut nets[start..]);
-                }
-                nets
-            })
-            .collect();
-        self.stored = chunks.concat();
+        if self.stored.is_empty() {
+            // Zeroed pages from the system, not zeros written before the nets are.
+            self.stored = vec![[0.0; 3]; *self.stored_offsets.last().unwrap() as usize];
+        }
+        for_each_net(&self.stored_offsets, &mut self.stored, |k, net| operator.patch_net_into(patches[k] as usize, positions, net));
         self.all = OnceLock::new();
     }
 }
@@ -145,16 +140,19 @@ impl BezierPatches {
         let degrees = operator.degrees();
         let offsets = operator.control_offsets.clone();
         let mut stored_starts = Vec::with_capacity(operator.patch_count());
-        let mut stored_count = 0u32;
+        let (mut stored_patches, mut stored_offsets) = (Vec::new(), vec![0u32]);
         for p in 0..operator.patch_count() {
             if operator.is_bspline_patch(p) {
                 stored_starts.push(NONE);
             } else {
-                stored_starts.push(stored_count);
-                stored_count += operator.mask(p).control_point_count() as u32;
+                let start = *stored_offsets.last().unwrap();
+                stored_starts.push(start);
+                stored_patches.push(p as u32);
+                stored_offsets.push(start + operator.mask(p).control_point_count() as u32);
             }
         }
-        let mut nets = FactoredNets { operator, stored_starts, stored: Vec::new(), all: OnceLock::new() };
+        let mut nets =
+            FactoredNets { operator, stored_starts, stored_patches, stored_offsets, stored: Vec::new(), all: OnceLock::new() };
         nets.store_nets();
         Self { degrees, offsets, nets: Nets::Factored(Box::new(nets)) }
     }
@@ -196,15 +194,9 @@ impl BezierPatches {
             Nets::Stored(points) => points,
             Nets::Factored(nets) => nets.all.get_or_init(|| {
                 let mut points = vec![[0.0; 3]; *self.offsets.last().unwrap() as usize];
-                let starts: Vec<usize> = (0..self.patch_count()).step_by(1024).map(|p| self.offsets[p] as usize).collect();
-                split_at_starts(&mut points, &starts).into_par_iter().enumerate().for_each(|(task, part)| {
-                    let first = task * 1024;
-                    let base = self.offsets[first] as usize;
-                    for p in first..self.patch_count().min(first + 1024) {
-                        let target = &mut part[self.offsets[p] as usize - base..self.offsets[p + 1] as usize - base];
-                        let mut scratch = [[0.0; 3]; 16];
-                        target.copy_from_slice(self.net_with(p, &mut scratch));
-                    }
+                for_each_net(&self.offsets, &mut points, |p, net| {
+                    let mut scratch = [[0.0; 3]; 16];
+                    net.copy_from_slice(self.net_with(p, &mut scratch));
                 });
                 points
             }),

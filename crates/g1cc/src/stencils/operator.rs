@@ -261,16 +261,7 @@ impl SmoothingOperator {
     pub fn apply_into(&self, positions: &[[f64; 3]], points: &mut [[f64; 3]]) {
         assert_eq!(positions.len(), self.vertex_count(), "one position per mesh vertex");
         assert_eq!(points.len(), self.control_point_count(), "one output per control point");
-        let task_starts: Vec<usize> =
-            (0..self.patch_count()).step_by(PATCHES_PER_TASK).map(|p| self.control_offsets[p] as usize).collect();
-        split_at_starts(points, &task_starts).into_par_iter().enumerate().for_each(|(task, nets)| {
-            let first = task * PATCHES_PER_TASK;
-            let base = self.control_offsets[first] as usize;
-            for p in first..self.patch_count().min(first + PATCHES_PER_TASK) {
-                let range = self.control_offsets[p] as usize - base..self.control_offsets[p + 1] as usize - base;
-                self.patch_net_into(p, positions, &mut nets[range]);
-            }
-        });
+        for_each_net(&self.control_offsets, points, |p, net| self.patch_net_into(p, positions, net));
     }
 
     /// S as compressed sparse rows `(indptr, indices, data)`, rows = control points, columns =
@@ -305,8 +296,22 @@ impl SmoothingOperator {
     }
 }
 
+/// Calls `fill(p, net)` on every patch's part of `points` (`offsets` as
+/// `SmoothingOperator::control_offsets`), in parallel over blocks of patches.
+pub(crate) fn for_each_net(offsets: &[u32], points: &mut [[f64; 3]], fill: impl Fn(usize, &mut [[f64; 3]]) + Sync) {
+    let patch_count = offsets.len() - 1;
+    let starts: Vec<usize> = (0..patch_count).step_by(PATCHES_PER_TASK).map(|p| offsets[p] as usize).collect();
+    split_at_starts(points, &starts).into_par_iter().enumerate().for_each(|(task, nets)| {
+        let first = task * PATCHES_PER_TASK;
+        let base = offsets[first] as usize;
+        for p in first..patch_count.min(first + PATCHES_PER_TASK) {
+            fill(p, &mut nets[offsets[p] as usize - base..offsets[p + 1] as usize - base]);
+        }
+    });
+}
+
 /// `values` cut at the given starts (the first must be 0) into consecutive mutable parts.
-pub(crate) fn split_at_starts<'a, T>(mut values: &'a mut [T], starts: &[usize]) -> Vec<&'a mut [T]> {
+fn split_at_starts<'a, T>(mut values: &'a mut [T], starts: &[usize]) -> Vec<&'a mut [T]> {
     let mut parts = Vec::with_capacity(starts.len());
     for (k, &start) in starts.iter().enumerate() {
         let end = starts.get(k + 1).copied().unwrap_or(start + values.len());
