@@ -105,3 +105,26 @@ fn update_equals_a_fresh_build_and_unprepared_meshes_are_refused() {
     let error = Surface::build(mesh, BuildOptions { prepare: false, ..g1(Strategy::CS_S) }).unwrap_err();
     assert!(error.to_string().contains("faces hold two or more extraordinary vertices"), "{error}");
 }
+
+#[test]
+fn dense_g1_masks_give_the_same_bits_as_their_sparse_entries() {
+    let mesh = &meshes()[1];
+    let surface = Surface::build(mesh, g1(Strategy::CS_S)).unwrap();
+    let (operator, positions) = (surface.operator(), surface.mesh().positions());
+    let mut checked = 0;
+    for p in (0..operator.patch_count()).filter(|&p| operator.degree(p) == 5) {
+        let mut net = vec![[0.0; 3]; 36];
+        operator.patch_net_into(p, positions, &mut net);
+        let stencil = operator.stencil(p);
+        let mut sparse = vec![[0.0; 3]; 36];
+        for &(r, slot, w) in &operator.mask(p).entries {
+            let q = positions[stencil[slot as usize] as usize];
+            for c in 0..3 {
+                sparse[r as usize][c] += w * q[c];
+            }
+        }
+        assert_eq!(net, sparse, "patch {p}");
+        checked += 1;
+    }
+    assert!(checked >= 16, "{checked} biquintic patches");
+}

@@ -234,17 +234,18 @@ impl SmoothingOperator {
             }
             return;
         }
-        let (mut x, mut y, mut z) = ([0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS], [0.0; MAX_DENSE_ROWS]);
-        for (column, &vertex) in mask.columns.chunks_exact(rows).zip(stencil.iter()) {
-            let q = positions[vertex as usize];
-            for r in 0..rows {
-                x[r] += column[r] * q[0];
-                y[r] += column[r] * q[1];
-                z[r] += column[r] * q[2];
-            }
+        let mut sums = [[0.0; MAX_DENSE_ROWS]; 3];
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            unsafe { accumulate_columns_avx2(&mask.columns, rows, &stencil, positions, &mut sums) };
+        } else {
+            accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);
         for (r, point) in net.iter_mut().enumerate().take(rows) {
-            *point = [x[r], y[r], z[r]];
+            *point = [sums[0][r], sums[1][r], sums[2][r]];
         }
     }
 
@@ -308,6 +309,35 @@ pub(crate) fn for_each_net(offsets: &[u32], points: &mut [[f64; 3]], fill: impl 
             fill(p, &mut nets[offsets[p] as usize - base..offsets[p + 1] as usize - base]);
         }
     });
+}
+
+/// `sums[c][r] += columns[slot · rows + r] · positions[stencil[slot]][c]`, slot after slot.
+#[inline(always)]
+fn accumulate_columns(columns: &[f64], rows: usize, stencil: &[u32], positions: &[[f64; 3]], sums: &mut [[f64; MAX_DENSE_ROWS]; 3]) {
+    let [x, y, z] = sums;
+    for (column, &vertex) in columns.chunks_exact(rows).zip(stencil) {
+        let q = positions[vertex as usize];
+        for r in 0..rows {
+            x[r] += column[r] * q[0];
+            y[r] += column[r] * q[1];
+            z[r] += column[r] * q[2];
+        }
+    }
+}
+
+/// [`accumulate_columns`] compiled for AVX2 (four lanes instead of two), chosen at run time so
+/// that the binary still runs on any x86-64. Multiplies and adds stay separate (no FMA), so the
+/// sums are the same bits on either path.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn accumulate_columns_avx2(
+    columns: &[f64],
+    rows: usize,
+    stencil: &[u32],
+    positions: &[[f64; 3]],
+    sums: &mut [[f64; MAX_DENSE_ROWS]; 3],
+) {
+    accumulate_columns(columns, rows, stencil, positions, sums)
 }
 
 /// `values` cut at the given starts (the first must be 0) into consecutive mutable parts.
