@@ -122,14 +122,10 @@ impl Mesh {
     /// An extraordinary vertex: interior with valence ≠ 4, or on the boundary with 3 or more
     /// faces (a corner, with one face, is not one). See `shared/meshes/README.md`.
     pub fn is_extraordinary(&self, v: u32) -> bool {
-        let t = self.topology();
-        if !t.is_used(v) {
-            return false;
-        }
-        if t.is_boundary_vertex(v) { t.face_valence(v) >= 3 } else { t.face_valence(v) != 4 }
+        self.extraordinary_flags()[v as usize]
     }
 
-    /// Extraordinary flag of every vertex (computed once per topology).
+    /// [`Mesh::is_extraordinary`] of every vertex (computed once per topology).
     pub fn extraordinary_flags(&self) -> &[bool] {
         &self.vertex_flags().extraordinary
     }

@@ -1,8 +1,9 @@
 //! Assembly of the ACC3 smoothing operator of an all-quad mesh: each face gets a bicubic patch
 //! whose four corner blocks come from the ACC3 masks of its corners (schemes::acc3), with each
-//! corner's own valence and boundary rules. Stencil of a patch: its 4×4 vertex grid when its
-//! corners are regular (a B-spline patch, which needs no mask of its own), else the four
-//! corners' ring vectors, corner 0 first.
+//! corner's own valence and boundary rules. Stencil of a patch: the four corners' ring vectors,
+//! corner 0 first, except on a face whose corners are all regular: that is a B-spline patch,
+//! which stores no stencil (the operator reads its 4×4 grid off the mesh) and shares the one
+//! B-spline mask.
 
 use super::operator::{PatchMask, SmoothingOperator};
 use crate::mesh::rings::{append_ring_stencil, RingPosition};

@@ -1,8 +1,11 @@
 //! The smoothing operator S (Definition 3 of the paper): all Bézier control points are
 //! `S · V` for the mesh vertices V. It is stored factored, as OpenSubdiv stores stencil tables:
 //! per patch a list of mesh vertices (its stencil) and the id of a mask shared by every patch with
-//! the same local configuration (valences, boundary position, scheme), so a million-patch S costs
-//! about one stencil per patch, and the dense per-configuration masks are computed once.
+//! the same local configuration (valences, boundary position, scheme), so the dense
+//! per-configuration masks are computed once. A B-spline patch (a face with four regular
+//! corners, almost every face of a large mesh) stores not even its stencil: its 4×4 vertex grid
+//! is read off the mesh when asked, so S costs a few bytes per patch plus the stencils of the
+//! patches near extraordinary vertices and the boundary.
 
 use std::collections::HashMap;
 use std::hash::Hash;
