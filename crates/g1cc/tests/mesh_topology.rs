@@ -174,3 +174,88 @@ fn a_vertex_with_200000_faces_is_handled() {
     assert_eq!(mesh.topology().valence(0), n as usize);
     assert_eq!(statistics(&mesh).boundary_loops, 1);
 }
+
+/// Every twin, and every vertex's first outgoing half-edge, of `mesh` as it was built.
+fn half_edge_arrays(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
+    let t = mesh.topology();
+    ((0..t.halfedge_count() as u32).map(|h| t.twin(h)).collect(), (0..t.vertex_count() as u32).map(|v| t.vertex_halfedge(v)).collect())
+}
+
+#[test]
+fn twins_found_from_the_arrays_match_those_refinement_knows() {
+    // Refinement derives its twins from the parent's; the search from the faces alone must
+    // find the same ones, and the same first half-edge per vertex, with and without boundary
+    // and with faces of mixed sizes before refinement.
+    use g1cc::subdivision::{refine, BoundaryInterpolation};
+    for polygons in [torus_with_triangles_for_tests(), grid(5, 4), cube(), g1cc::mesh::primitives::torus_with_evs(12, 10, 3.0, 1.0, 3)] {
+        let parent = Mesh::new(polygons).unwrap();
+        let refined = refine(&parent, BoundaryInterpolation::EdgeOnly).unwrap();
+        let searched = Mesh::new(refined.polygons().clone()).unwrap();
+        assert_eq!(half_edge_arrays(&searched), half_edge_arrays(&refined));
+        let t = searched.topology();
+        for h in 0..t.halfedge_count() as u32 {
+            let g = t.twin(h);
+            if g != g1cc::mesh::NONE {
+                assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (h, t.dest(h), t.origin(h)));
+            }
+        }
+    }
+}
+
+fn torus_with_triangles_for_tests() -> PolygonMesh {
+    g1cc::mesh::primitives::torus_with_triangles(9, 7, 0.5, 3)
+}
+
+#[test]
+fn mixed_faces_have_consistent_twins_and_fans() {
+    let mesh = Mesh::new(torus_with_triangles_for_tests()).unwrap();
+    let t = mesh.topology();
+    let mut corners = vec![0usize; t.vertex_count()];
+    for h in 0..t.halfedge_count() as u32 {
+        let g = t.twin(h);
+        assert_ne!(g, g1cc::mesh::NONE, "a closed torus has no boundary");
+        assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (h, t.dest(h), t.origin(h)));
+        corners[t.origin(h) as usize] += 1;
+    }
+    for v in 0..t.vertex_count() as u32 {
+        assert_eq!(t.face_valence(v), corners[v as usize]);
+    }
+}
+
+/// A closed fan (a cone without its base) of `n` triangles around `apex`, rim vertices
+/// `first..first + n`.
+fn cone(apex: u32, first: u32, n: u32) -> Vec<Vec<u32>> {
+    (0..n).map(|k| vec![apex, first + k, first + (k + 1) % n]).collect()
+}
+
+#[test]
+fn defects_around_vertices_of_high_valence_are_found() {
+    // Above 16 faces a vertex's corners are sorted and searched rather than compared pairwise;
+    // both ways must find the same defects.
+    for n in [5u32, 40] {
+        // Two closed fans around one vertex (a double cone, each with its own rim).
+        let mut faces = cone(0, 1, n);
+        faces.extend(cone(0, 1 + n, n).into_iter().map(|mut f| {
+            f.swap(1, 2);
+            f
+        }));
+        assert!(matches!(mesh(1 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "n = {n}");
+        // Two open fans (a bowtie of fans).
+        let faces: Vec<Vec<u32>> = (0..n).map(|k| vec![0, 1 + k, 2 + k]).chain((0..n).map(|k| vec![0, 3 + n + k, 4 + n + k])).collect();
+        assert!(matches!(mesh(5 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "n = {n}");
+        // A third face on a spoke of a closed fan.
+        let mut faces = cone(0, 1, n);
+        faces.push(vec![0, 1, 1 + n]);
+        match mesh(2 + n as usize, &faces) {
+            Err(MeshError::NonManifoldEdge { a: 0, b: 1, faces }) => assert_eq!(faces, vec![0, n as usize - 1, n as usize]),
+            other => panic!("n = {n}: expected a non-manifold edge, got {other:?}"),
+        }
+        // One face of a closed fan flipped.
+        let mut faces = cone(0, 1, n);
+        faces[2].swap(1, 2);
+        match mesh(1 + n as usize, &faces) {
+            Err(MeshError::InconsistentOrientation { face_a: 1, face_b: 2, a: 0, b: 3, .. }) => {}
+            other => panic!("n = {n}: expected an orientation error, got {other:?}"),
+        }
+    }
+}

@@ -73,23 +73,55 @@ impl PolygonMesh {
 
     /// The checks that need no topology: at least one face, indices in range, at least three
     /// distinct vertices and no repeated vertex per face, finite coordinates.
+    ///
+    /// Each check first runs over the whole array in a form the compiler vectorizes, and only
+    /// when it fails looks for the first offender to name.
     pub fn validate_arrays(&self) -> MeshResult<()> {
         if self.face_count() == 0 {
             return Err(MeshError::NoFaces);
         }
         let vertex_count = self.vertex_count();
-        for (f, face) in self.faces().enumerate() {
-            if let Some(&index) = face.iter().find(|&&v| v as usize >= vertex_count) {
-                return Err(MeshError::IndexOutOfRange { face: f, index: index as i64, vertex_count });
-            }
-            check_face_vertices(f, face)?;
+        if self.face_vertices.iter().fold(0, |max, &v| max.max(v)) as usize >= vertex_count {
+            let (face, index) = self
+                .faces()
+                .enumerate()
+                .find_map(|(f, face)| face.iter().find(|&&v| v as usize >= vertex_count).map(|&v| (f, v)))
+                .unwrap();
+            return Err(MeshError::IndexOutOfRange { face, index: index as i64, vertex_count });
         }
-        for (vertex, p) in self.positions.iter().enumerate() {
-            if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                return Err(MeshError::NonFiniteVertex { vertex, value });
+        if !self.faces_have_distinct_vertices() {
+            for (f, face) in self.faces().enumerate() {
+                check_face_vertices(f, face)?;
             }
+        }
+        // Exponent bits all set: infinite or NaN.
+        const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+        if self.positions.as_flattened().iter().fold(false, |bad, c| bad | (c.to_bits() & EXPONENT == EXPONENT)) {
+            let (vertex, value) = self
+                .positions
+                .iter()
+                .enumerate()
+                .find_map(|(v, p)| p.iter().find(|c| !c.is_finite()).map(|&c| (v, c)))
+                .unwrap();
+            return Err(MeshError::NonFiniteVertex { vertex, value });
         }
         Ok(())
+    }
+
+    /// Whether no face repeats a vertex, decided without branching for triangles and quads
+    /// (the faces of almost every mesh); a mesh with other faces is checked face by face.
+    fn faces_have_distinct_vertices(&self) -> bool {
+        let size = self.face_offsets[1] - self.face_offsets[0];
+        if !self.face_offsets.windows(2).all(|w| w[1] - w[0] == size) {
+            return false;
+        }
+        match size {
+            3 => self.face_vertices.chunks_exact(3).fold(true, |ok, f| ok & (f[0] != f[1]) & (f[1] != f[2]) & (f[0] != f[2])),
+            4 => self.face_vertices.chunks_exact(4).fold(true, |ok, f| {
+                ok & (f[0] != f[1]) & (f[0] != f[2]) & (f[0] != f[3]) & (f[1] != f[2]) & (f[1] != f[3]) & (f[2] != f[3])
+            }),
+            _ => false,
+        }
     }
 }
 

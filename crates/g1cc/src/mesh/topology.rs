@@ -49,11 +49,11 @@ impl Edges {
     }
 }
 
-/// Up to this many outgoing half-edges a vertex's are scanned, above it sorted and searched.
+/// Up to this many corners of a vertex are compared pairwise, above it sorted and searched.
 const SCANNED_VALENCE: usize = 16;
 
-/// Half-edges per task of the parallel twin search.
-const HALFEDGES_PER_TASK: usize = 1 << 14;
+/// Vertices per task of the parallel twin search.
+const VERTICES_PER_TASK: usize = 1 << 12;
 
 /// The half-edge arrays of a mesh. They hold no face data of their own: [`Topology`] views
 /// them together with the mesh's [`PolygonMesh`].
@@ -80,27 +80,17 @@ impl HalfEdges {
     /// Builds and validates the half-edges: non-manifold edges, inconsistent orientation and
     /// non-manifold vertices are errors. `polygons` must have passed `validate_arrays`.
     pub fn build(polygons: &PolygonMesh) -> MeshResult<Self> {
-        let (twin, out_start) = find_twins(polygons)?;
-        let half_edges = Self::from_twins(polygons, twin);
-        half_edges.check_manifold_vertices(polygons, &out_start)?;
+        let mut half_edges = Self::without_twins(polygons);
+        let (twin, vertex_halfedge) = link_corners(Topology { polygons, half_edges: &half_edges })?;
+        half_edges.twin = twin;
+        half_edges.vertex_halfedge = vertex_halfedge;
         Ok(half_edges)
     }
 
     /// Completes the arrays from known twins (of a mesh known to be manifold and oriented).
     pub(crate) fn from_twins(polygons: &PolygonMesh, twin: Vec<u32>) -> Self {
-        let halfedge_count = twin.len();
-        let sizes = polygons.face_offsets.windows(2).map(|w| w[1] - w[0]);
-        let first_size = polygons.face_offsets[1] - polygons.face_offsets[0];
-        let uniform_face_size = if sizes.clone().all(|s| s == first_size) { first_size } else { 0 };
-        let mut face_of = Vec::new();
-        if uniform_face_size == 0 {
-            face_of = vec![0u32; halfedge_count];
-            for (f, w) in polygons.face_offsets.windows(2).enumerate() {
-                face_of[w[0] as usize..w[1] as usize].fill(f as u32);
-            }
-        }
         let mut vertex_halfedge = vec![NONE; polygons.vertex_count()];
-        for h in 0..halfedge_count {
+        for h in 0..twin.len() {
             let t = twin[h];
             let v = polygons.face_vertices[h] as usize;
             let current = vertex_halfedge[v];
@@ -108,148 +98,243 @@ impl HalfEdges {
                 vertex_halfedge[v] = h as u32;
             }
         }
-        Self { uniform_face_size, face_of, twin, edges: Default::default(), vertex_halfedge, vertex_flags: Default::default() }
+        Self { twin, vertex_halfedge, ..Self::without_twins(polygons) }
+    }
+
+    /// The face arrays, which `next` and `prev` need, with no twins and no vertices yet.
+    fn without_twins(polygons: &PolygonMesh) -> Self {
+        let sizes = polygons.face_offsets.windows(2).map(|w| w[1] - w[0]);
+        let first_size = polygons.face_offsets[1] - polygons.face_offsets[0];
+        let uniform_face_size = if sizes.clone().all(|s| s == first_size) { first_size } else { 0 };
+        let mut face_of = Vec::new();
+        if uniform_face_size == 0 {
+            face_of = Vec::with_capacity(polygons.face_vertices.len());
+            for (f, size) in sizes.enumerate() {
+                face_of.extend(std::iter::repeat(f as u32).take(size as usize));
+            }
+        }
+        Self {
+            uniform_face_size,
+            face_of,
+            twin: Vec::new(),
+            edges: Default::default(),
+            vertex_halfedge: Vec::new(),
+            vertex_flags: Default::default(),
+        }
     }
 
     fn edges(&self) -> &Edges {
         self.edges.get_or_init(|| Edges::number(&self.twin))
     }
+}
 
-    /// Every used vertex has one fan: at most one boundary outgoing half-edge, and turning
-    /// around it from its first outgoing half-edge meets all its corners.
-    /// `out_start[v]..out_start[v + 1]` counts the corners of v. A second boundary half-edge
-    /// leaving v would start a fan of its own, which the turn from the first cannot reach, so
-    /// counting the turn's steps finds both kinds of non-manifold vertex.
-    fn check_manifold_vertices(&self, polygons: &PolygonMesh, out_start: &[u32]) -> MeshResult<()> {
-        let topology = Topology { polygons, half_edges: self };
-        let non_manifold = (0..polygons.vertex_count()).into_par_iter().with_min_len(4096).find_first(|&v| {
-            let start = self.vertex_halfedge[v];
-            start != NONE && topology.fan_from(start).count() != (out_start[v + 1] - out_start[v]) as usize
-        });
-        match non_manifold {
-            Some(vertex) => Err(MeshError::NonManifoldVertex { vertex }),
-            None => Ok(()),
-        }
+/// What the search for twins found wrong around a vertex; the error users see is worked out
+/// from it by [`first_edge_error`] or named directly.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Defect {
+    /// Two half-edges run between the vertex and one neighbour in the same direction (three
+    /// faces on an edge, or two faces disagreeing on orientation).
+    Edge,
+    /// The faces around the vertex form more than one fan.
+    Vertex(usize),
+}
+
+/// `twin` and `vertex_halfedge`, found vertex by vertex: every edge at `v` has its half-edges
+/// among `v`'s corners (the outgoing one is a corner, the incoming one precedes a corner in its
+/// face), so each vertex is matched on its own and the manifold checks are local too.
+///
+/// The corners of each vertex are first chained through the two output arrays themselves
+/// (`vertex_halfedge[v]` the first, `twin[h]` the one after `h`), and a vertex's chain is
+/// replaced by its results once read: no other memory is touched, and fresh memory is what
+/// costs most at this size (a page fault per 4 KiB).
+fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>)> {
+    let face_vertices = &topology.polygons.face_vertices;
+    // Zeroed memory comes from the system as it is, where a fill would touch it twice.
+    let mut twin = vec![0u32; face_vertices.len()];
+    let mut vertex_halfedge = vec![NONE; topology.polygons.vertex_count()];
+    // Chained from the last half-edge to the first, so that each chain runs in increasing order.
+    for (h, &v) in face_vertices.iter().enumerate().rev() {
+        twin[h] = vertex_halfedge[v as usize];
+        vertex_halfedge[v as usize] = h as u32;
+    }
+    let twin_access = DisjointAccess(twin.as_mut_ptr());
+    let twin_access = &twin_access;
+    let defects: Vec<Option<Defect>> = vertex_halfedge
+        .par_chunks_mut(VERTICES_PER_TASK)
+        .enumerate()
+        .map_init(FanScratch::default, |scratch, (task, starts)| {
+            let mut first_defect = None;
+            for (k, start) in starts.iter_mut().enumerate() {
+                match scratch.link(topology, *start, twin_access) {
+                    Ok(h) => *start = h,
+                    Err(defect) => {
+                        let defect = if defect == Defect::Edge { defect } else { Defect::Vertex(task * VERTICES_PER_TASK + k) };
+                        first_defect = Some(first_defect.map_or(defect, |d: Defect| d.min(defect)));
+                    }
+                }
+            }
+            first_defect
+        })
+        .collect();
+    // Edge errors come first, in half-edge order, then the first non-manifold vertex: the
+    // same error whatever the threads found first.
+    match defects.into_iter().flatten().min() {
+        None => Ok((twin, vertex_halfedge)),
+        Some(Defect::Edge) => Err(first_edge_error(topology)),
+        Some(Defect::Vertex(vertex)) => Err(MeshError::NonManifoldVertex { vertex }),
     }
 }
 
-/// Twins through the outgoing half-edges of each vertex (counting sort by origin), with the
-/// non-manifold-edge and orientation checks; also where each vertex's outgoing half-edges start
-/// in that sort (V + 1 entries).
-fn find_twins(polygons: &PolygonMesh) -> MeshResult<(Vec<u32>, Vec<u32>)> {
-    let vertex_count = polygons.vertex_count();
-    let face_vertices = &polygons.face_vertices;
-    let face_offsets = &polygons.face_offsets;
-    let halfedge_count = face_vertices.len();
-    // The vertex a half-edge points to, via its face's offsets.
-    let mut dest = vec![0u32; halfedge_count];
-    for w in face_offsets.windows(2) {
-        let (start, end) = (w[0] as usize, w[1] as usize);
-        for h in start..end {
-            dest[h] = face_vertices[if h + 1 == end { start } else { h + 1 }];
-        }
-    }
-    let mut out_start = vec![0u32; vertex_count + 1];
-    for &v in face_vertices {
-        out_start[v as usize + 1] += 1;
-    }
-    for v in 0..vertex_count {
-        out_start[v + 1] += out_start[v];
-    }
-    // Each vertex's outgoing half-edges as (destination, half-edge) pairs, so that looking for
-    // the half-edges between two vertices reads one short run of memory.
-    let mut fill = out_start.clone();
-    let mut outgoing = vec![(0u32, 0u32); halfedge_count];
-    for (h, &v) in face_vertices.iter().enumerate() {
-        outgoing[fill[v as usize] as usize] = (dest[h], h as u32);
-        fill[v as usize] += 1;
-    }
-    drop(fill);
-    // Half-edges between two vertices are found by scanning the origin's outgoing half-edges
-    // when it has few, by binary search once they are sorted by destination when it has many:
-    // O(E log max valence) even around a vertex with a million faces, and no sorting at all
-    // for the usual valences.
-    for v in 0..vertex_count {
-        let out = &mut outgoing[out_start[v] as usize..out_start[v + 1] as usize];
-        if out.len() > SCANNED_VALENCE {
-            out.sort_unstable();
-        }
-    }
-    let outgoing = &outgoing;
-    let dest = &dest;
-    // The half-edges from `from` to `to`: how many, and the first two.
-    let towards = |from: usize, to: usize| -> (usize, [u32; 2]) {
-        let mut out = &outgoing[out_start[from] as usize..out_start[from + 1] as usize];
-        if out.len() > SCANNED_VALENCE {
-            let begin = out.partition_point(|g| (g.0 as usize) < to);
-            let end = out.partition_point(|g| (g.0 as usize) <= to);
-            out = &out[begin..end];
-        }
-        let mut found = (0, [NONE; 2]);
-        for &(d, g) in out {
-            if d as usize == to {
-                if found.0 < 2 {
-                    found.1[found.0] = g;
+/// Reads and writes of `twin` from the vertex tasks. Half-edge `h` is a corner of one vertex
+/// only (its origin), and `twin[h]` is only read and written by the task of that vertex.
+struct DisjointAccess(*mut u32);
+// SAFETY: the pointer is only used at disjoint indices (above) while the vector it points into
+// is alive and not otherwise accessed.
+unsafe impl Sync for DisjointAccess {}
+
+/// Per-task scratch of [`FanScratch::link`], reused from vertex to vertex.
+#[derive(Default)]
+struct FanScratch {
+    /// Per corner `i`: its half-edge `v -> dest`, and the origin `src` of the half-edge before
+    /// it in its face (`src -> v`).
+    halfedge: Vec<u32>,
+    dest: Vec<u32>,
+    src: Vec<u32>,
+    /// Per corner `j`: the corner `i` whose twin precedes corner `j` in its face, which is the
+    /// next corner counter-clockwise.
+    ccw: Vec<u32>,
+    /// Above `SCANNED_VALENCE` corners: `(src, corner)` sorted, and the destinations sorted.
+    by_src: Vec<(u32, u32)>,
+    sorted_dest: Vec<u32>,
+}
+
+impl FanScratch {
+    /// Matches the corners of one vertex, chained from `first_corner` through `twin`: writes
+    /// the twin of each and returns the vertex's first outgoing half-edge (`NONE` for an
+    /// unused vertex). Few corners are compared pairwise, many sorted and searched, so a
+    /// vertex of k corners costs O(k log k).
+    fn link(&mut self, topology: Topology, first_corner: u32, twin: &DisjointAccess) -> Result<u32, Defect> {
+        let vertices = &topology.polygons.face_vertices;
+        // The columns grow to the largest valence seen and are written by index, not pushed.
+        let mut k = 0;
+        let mut h = first_corner;
+        while h != NONE {
+            if k == self.halfedge.len() {
+                for column in [&mut self.halfedge, &mut self.dest, &mut self.src, &mut self.ccw] {
+                    column.resize(2 * k + 8, 0);
                 }
-                found.0 += 1;
+            }
+            self.halfedge[k] = h;
+            self.dest[k] = vertices[topology.next(h) as usize];
+            self.src[k] = vertices[topology.prev(h) as usize];
+            k += 1;
+            // SAFETY: see `DisjointAccess`; `h` is a corner of this vertex.
+            h = unsafe { *twin.0.add(h as usize) };
+        }
+        if k == 0 {
+            return Ok(NONE);
+        }
+        let large = k > SCANNED_VALENCE;
+        if large {
+            self.by_src.clear();
+            self.by_src.extend(self.src[..k].iter().enumerate().map(|(j, &s)| (s, j as u32)));
+            self.by_src.sort_unstable();
+            self.sorted_dest.clear();
+            self.sorted_dest.extend_from_slice(&self.dest[..k]);
+            self.sorted_dest.sort_unstable();
+            if self.sorted_dest.windows(2).any(|w| w[0] == w[1]) {
+                return Err(Defect::Edge);
             }
         }
-        found
-    };
-    let face_of_halfedge = |h: u32| face_offsets.partition_point(|&o| o <= h) - 1;
-
-    // What is wrong at half-edge h, if anything: the edge it lies on has more than two
-    // half-edges, or two running the same way.
-    let check = |h: usize| -> MeshResult<()> {
-        let (a, b) = (face_vertices[h] as usize, dest[h] as usize);
-        let (same_count, same) = towards(a, b);
-        let (opposite_count, _) = towards(b, a);
-        if same_count + opposite_count > 2 {
-            let between = |from: usize, to: usize| {
-                outgoing[out_start[from] as usize..out_start[from + 1] as usize].iter().filter(move |g| g.0 as usize == to)
+        self.ccw[..k].fill(NONE);
+        let (dest, src) = (&self.dest[..k], &self.src[..k]);
+        // The fan starts at the first outgoing boundary half-edge, else at the first corner.
+        let mut first = None;
+        for i in 0..k {
+            let d = dest[i];
+            // How many half-edges run d -> v, and the corner after the last.
+            let (matches, j) = if large {
+                let begin = self.by_src.partition_point(|e| e.0 < d);
+                let end = self.by_src.partition_point(|e| e.0 <= d);
+                (end - begin, self.by_src.get(begin).map_or(0, |e| e.1 as usize))
+            } else {
+                if dest[..i].contains(&d) {
+                    return Err(Defect::Edge);
+                }
+                src.iter().enumerate().fold((0, 0), |found, (j, &s)| if s == d { (found.0 + 1, j) } else { found })
             };
-            let mut faces: Vec<usize> = between(a, b).chain(between(b, a)).map(|g| face_of_halfedge(g.1)).collect();
-            faces.sort_unstable();
-            return Err(MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces });
+            let opposite = match matches {
+                0 => {
+                    first = first.or(Some(i));
+                    NONE
+                }
+                1 => {
+                    self.ccw[j] = i as u32;
+                    topology.prev(self.halfedge[j])
+                }
+                _ => return Err(Defect::Edge),
+            };
+            // SAFETY: see `DisjointAccess`; the chain through this corner has been read.
+            unsafe { *twin.0.add(self.halfedge[i] as usize) = opposite };
         }
-        if same_count == 2 {
-            let other_same = if same[0] as usize == h { same[1] } else { same[0] };
-            let (fa, fb) = (face_of_halfedge(h as u32), face_of_halfedge(other_same));
-            return Err(MeshError::InconsistentOrientation {
+        let first = first.unwrap_or(0);
+        // One fan: turning counter-clockwise from the first corner meets all k of them.
+        let (mut corner, mut steps) = (first, 1);
+        while steps <= k {
+            let next = self.ccw[corner];
+            if next == NONE || next as usize == first {
+                break;
+            }
+            corner = next as usize;
+            steps += 1;
+        }
+        if steps != k {
+            return Err(Defect::Vertex(0));
+        }
+        Ok(self.halfedge[first])
+    }
+}
+
+/// The first half-edge, in index order, on an edge with more than two half-edges or with two
+/// running the same way, as the error for it. Only called once such an edge is known to exist.
+fn first_edge_error(topology: Topology) -> MeshError {
+    let polygons = topology.polygons;
+    // Each vertex's outgoing half-edges by destination, so that a huge fan costs O(k log k).
+    let mut outgoing: Vec<Vec<(u32, u32)>> = vec![Vec::new(); polygons.vertex_count()];
+    for h in 0..topology.halfedge_count() as u32 {
+        outgoing[topology.origin(h) as usize].push((topology.dest(h), h));
+    }
+    for out in &mut outgoing {
+        out.sort_unstable();
+    }
+    let between = |from: usize, to: usize| {
+        let out = &outgoing[from];
+        let begin = out.partition_point(|g| (g.0 as usize) < to);
+        let end = out.partition_point(|g| (g.0 as usize) <= to);
+        out[begin..end].iter().map(|g| g.1)
+    };
+    let face_of = |h: u32| topology.face(h) as usize;
+    for h in 0..topology.halfedge_count() as u32 {
+        let (a, b) = (topology.origin(h) as usize, topology.dest(h) as usize);
+        let (same, opposite) = (between(a, b).count(), between(b, a).count());
+        if same + opposite > 2 {
+            let mut faces: Vec<usize> = between(a, b).chain(between(b, a)).map(face_of).collect();
+            faces.sort_unstable();
+            return MeshError::NonManifoldEdge { a: a.min(b), b: a.max(b), faces };
+        }
+        if same == 2 {
+            let other_same = between(a, b).find(|&g| g != h).unwrap();
+            let (fa, fb) = (face_of(h), face_of(other_same));
+            return MeshError::InconsistentOrientation {
                 face_a: fa.min(fb),
                 face_b: fa.max(fb),
                 a: a.min(b),
                 b: a.max(b),
                 orientable: super::orientation::is_orientable(polygons),
-            });
+            };
         }
-        Ok(())
-    };
-    // Every edge with something wrong has a half-edge that does not see exactly one opposite
-    // (two a → b half-edges: the b → a ones see two, or, if there are none, the a → b ones see
-    // none), so only those are checked in the parallel pass; the usual interior half-edge
-    // costs one scan.
-    let mut twin = vec![NONE; halfedge_count];
-    let tasks: Vec<MeshResult<()>> = twin
-        .par_chunks_mut(HALFEDGES_PER_TASK)
-        .enumerate()
-        .map(|(task, twins)| {
-            for (k, twin) in twins.iter_mut().enumerate() {
-                let h = task * HALFEDGES_PER_TASK + k;
-                let (opposite_count, opposite) = towards(dest[h] as usize, face_vertices[h] as usize);
-                *twin = opposite[0];
-                if opposite_count != 1 {
-                    check(h)?;
-                }
-            }
-            Ok(())
-        })
-        .collect();
-    if tasks.iter().any(Result::is_err) {
-        // The error users see is the first in half-edge order, whatever the threads found.
-        (0..halfedge_count).try_for_each(check)?;
     }
-    Ok((twin, out_start))
+    unreachable!("an edge defect was reported but no half-edge shows it")
 }
 
 /// Half-edge navigation over a mesh: its faces ([`PolygonMesh`]) with their [`HalfEdges`].
