@@ -6,7 +6,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::mesh::{MeshError, MeshResult, NONE};
+use crate::mesh::{MeshError, MeshResult};
 use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::for_each_net;
 use crate::stencils::SmoothingOperator;
@@ -62,17 +62,25 @@ impl BernsteinBasis {
 
 /// Patches of (possibly) different degrees.
 ///
-/// A surface's patches are stored factored: a B-spline patch (a regular face's ACC3 patch) is
-/// just its face; its 4×4 vertex grid is found in the mesh and its net computed when the patch
-/// is evaluated (sixteen twin look-ups and 80 multiply-adds, against 384 bytes a net to store
-/// and to fill at build time, or the 64 bytes of indices OpenSubdiv keeps). The other nets are
-/// stored. All nets come into being together the first time `points` or `net` asks for them.
+/// A surface's patches are stored factored: each patch is its row block `S_p` of the smoothing
+/// operator (a stencil of mesh vertices and a mask shared by every patch of the same
+/// configuration), and its net `S_p · V` is computed when the patch is evaluated. A B-spline
+/// patch (a regular face's ACC3 patch) is just its face: its 4×4 vertex grid is found in the
+/// mesh (sixteen twin look-ups and 80 multiply-adds, against 384 bytes a net to store, or the
+/// 64 bytes of indices OpenSubdiv keeps); a biquintic patch costs 36 × (2N + 8) multiply-adds
+/// per coordinate, against 864 bytes of fresh memory a net, which at build time cost more than
+/// the arithmetic (a page fault per 4 KiB). All nets come into being together the first time
+/// `points` or `net` asks for them.
 #[derive(Clone, Debug)]
 pub struct BezierPatches {
     degrees: Vec<u8>,
     offsets: Vec<u32>,
     nets: Nets,
 }
+
+/// Room for the net of any patch a smoothing operator makes (biquintic: 36 points), which
+/// [`BezierPatches::net_with`] computes into.
+pub type NetScratch = [[f64; 3]; 36];
 
 #[derive(Clone, Debug)]
 enum Nets {
@@ -84,33 +92,22 @@ enum Nets {
 struct FactoredNets {
     /// S, with the mesh it applies to.
     operator: Arc<SmoothingOperator>,
-    /// Per patch: where its net starts in `stored`, `NONE` for a B-spline patch.
-    stored_starts: Vec<u32>,
-    /// The patches whose nets are stored, and where each starts (one more entry at the end).
-    stored_patches: Vec<u32>,
-    stored_offsets: Vec<u32>,
-    stored: Vec<[f64; 3]>,
     /// Every net, the first time they are asked for together.
     all: OnceLock<Vec<[f64; 3]>>,
 }
 
 impl FactoredNets {
-    fn bspline_net(&self, patch: usize) -> [[f64; 3]; 16] {
-        let (stencil, positions) = (self.operator.stencil(patch), self.operator.mesh().positions());
-        bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize]))
-    }
-
-    /// The nets of the patches that are not B-spline patches, `S_p · positions`, written over
-    /// the previous ones (after a move, the same memory: no fresh pages to fault in).
-    fn store_nets(&mut self) {
-        let (operator, patches) = (&self.operator, &self.stored_patches);
-        let positions = operator.mesh().positions();
-        if self.stored.is_empty() {
-            // Zeroed pages from the system, not zeros written before the nets are.
-            self.stored = vec![[0.0; 3]; *self.stored_offsets.last().unwrap() as usize];
+    /// `S_p · V` into `scratch`.
+    fn net_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
+        let (operator, positions) = (&self.operator, self.operator.mesh().positions());
+        if operator.is_bspline_patch(patch) {
+            let stencil = operator.stencil(patch);
+            scratch[..16].copy_from_slice(&bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize])));
+            return &scratch[..16];
         }
-        for_each_net(&self.stored_offsets, &mut self.stored, |k, net| operator.patch_net_into(patches[k] as usize, positions, net));
-        self.all = OnceLock::new();
+        let net = &mut scratch[..operator.mask(patch).control_point_count()];
+        operator.patch_net_into(patch, positions, net);
+        net
     }
 }
 
@@ -139,22 +136,7 @@ impl BezierPatches {
     pub fn factored(operator: Arc<SmoothingOperator>) -> Self {
         let degrees = operator.degrees();
         let offsets = operator.control_offsets.clone();
-        let mut stored_starts = Vec::with_capacity(operator.patch_count());
-        let (mut stored_patches, mut stored_offsets) = (Vec::new(), vec![0u32]);
-        for p in 0..operator.patch_count() {
-            if operator.is_bspline_patch(p) {
-                stored_starts.push(NONE);
-            } else {
-                let start = *stored_offsets.last().unwrap();
-                stored_starts.push(start);
-                stored_patches.push(p as u32);
-                stored_offsets.push(start + operator.mask(p).control_point_count() as u32);
-            }
-        }
-        let mut nets =
-            FactoredNets { operator, stored_starts, stored_patches, stored_offsets, stored: Vec::new(), all: OnceLock::new() };
-        nets.store_nets();
-        Self { degrees, offsets, nets: Nets::Factored(Box::new(nets)) }
+        Self { degrees, offsets, nets: Nets::Factored(Box::new(FactoredNets { operator, all: OnceLock::new() })) }
     }
 
     /// Moves the vertices of a factored surface's mesh (same count, all finite) and follows
@@ -164,7 +146,7 @@ impl BezierPatches {
             Nets::Factored(nets) => {
                 // Shared only with clones of this surface, which keep their own vertices.
                 Arc::make_mut(&mut nets.operator).move_vertices(positions)?;
-                nets.store_nets();
+                nets.all = OnceLock::new();
                 Ok(())
             }
             Nets::Stored(_) => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
@@ -195,7 +177,7 @@ impl BezierPatches {
             Nets::Factored(nets) => nets.all.get_or_init(|| {
                 let mut points = vec![[0.0; 3]; *self.offsets.last().unwrap() as usize];
                 for_each_net(&self.offsets, &mut points, |p, net| {
-                    let mut scratch = [[0.0; 3]; 16];
+                    let mut scratch: NetScratch = [[0.0; 3]; 36];
                     net.copy_from_slice(self.net_with(p, &mut scratch));
                 });
                 points
@@ -211,28 +193,21 @@ impl BezierPatches {
     }
 
     /// The net of one patch without computing the others: stored, or computed into `scratch`.
-    pub fn net_with<'a>(&'a self, patch: usize, scratch: &'a mut [[f64; 3]; 16]) -> &'a [[f64; 3]] {
+    pub fn net_with<'a>(&'a self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
+        let range = self.offsets[patch] as usize..self.offsets[patch + 1] as usize;
         match &self.nets {
-            Nets::Stored(points) => &points[self.offsets[patch] as usize..self.offsets[patch + 1] as usize],
-            Nets::Factored(nets) => {
-                if let Some(all) = nets.all.get() {
-                    return &all[self.offsets[patch] as usize..self.offsets[patch + 1] as usize];
-                }
-                let start = nets.stored_starts[patch];
-                if start == NONE {
-                    *scratch = nets.bspline_net(patch);
-                    return &scratch[..];
-                }
-                let count = (self.offsets[patch + 1] - self.offsets[patch]) as usize;
-                &nets.stored[start as usize..start as usize + count]
-            }
+            Nets::Stored(points) => &points[range],
+            Nets::Factored(nets) => match nets.all.get() {
+                Some(all) => &all[range],
+                None => nets.net_into(patch, scratch),
+            },
         }
     }
 
     /// Position and derivatives of `patch` at (u, v) from precomputed bases.
     pub fn evaluate_with(&self, patch: usize, bu: &BernsteinBasis, bv: &BernsteinBasis, order: usize) -> PointDerivatives {
         let d = self.degree(patch);
-        let mut scratch = [[0.0; 3]; 16];
+        let mut scratch: NetScratch = [[0.0; 3]; 36];
         let net = self.net_with(patch, &mut scratch);
         let mut out = PointDerivatives::default();
         for i in 0..=d {
@@ -301,7 +276,7 @@ impl BezierPatches {
             static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
         }
         let d = self.degree(patch);
-        let mut scratch = [[0.0; 3]; 16];
+        let mut scratch: NetScratch = [[0.0; 3]; 36];
         let net = self.net_with(patch, &mut scratch);
         let nv = bv.len();
         ROWS.with_borrow_mut(|rows| {
@@ -366,7 +341,7 @@ impl BezierPatches {
         for p in 0..self.patch_count() {
             let d = self.degree(p);
             assert!(target >= d, "cannot elevate degree {d} to {target}");
-            let mut scratch = [[0.0; 3]; 16];
+            let mut scratch: NetScratch = [[0.0; 3]; 36];
             let mut net = self.net_with(p, &mut scratch).to_vec();
             for from in d..target {
                 net = elevate_once(&net, from);

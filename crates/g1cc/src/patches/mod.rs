@@ -9,6 +9,6 @@ pub mod surface;
 pub mod tessellation;
 
 pub use adjacency::PatchAdjacency;
-pub use bezier::{BernsteinBasis, BezierPatches, PointDerivatives};
+pub use bezier::{BernsteinBasis, BezierPatches, NetScratch, PointDerivatives};
 pub use surface::{BuildOptions, Scheme, Surface};
 pub use tessellation::{tessellate, Tessellation};

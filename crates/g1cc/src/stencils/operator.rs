@@ -314,17 +314,52 @@ pub(crate) fn for_each_net(offsets: &[u32], points: &mut [[f64; 3]], fill: impl 
     });
 }
 
-/// `sums[c][r] += columns[slot · rows + r] · positions[stencil[slot]][c]`, slot after slot.
+/// Rows of a dense mask summed together: the three coordinates of 12 rows are nine AVX2
+/// registers, which stay in registers across all the columns (all 36 rows at once would need
+/// 27 and spill to memory at every column).
+const ROW_BLOCK: usize = 12;
+
+/// `sums[c][r] = Σ_slot columns[slot · rows + r] · positions[stencil[slot]][c]`, summed slot
+/// after slot (the order, hence the bits, of the sparse entries), a block of rows at a time.
 #[inline(always)]
 fn accumulate_columns(columns: &[f64], rows: usize, stencil: &[u32], positions: &[[f64; 3]], sums: &mut [[f64; MAX_DENSE_ROWS]; 3]) {
-    let [x, y, z] = sums;
+    let mut first = 0;
+    while rows - first >= ROW_BLOCK {
+        accumulate_row_block::<ROW_BLOCK>(columns, rows, first, stencil, positions, sums);
+        first += ROW_BLOCK;
+    }
+    while rows - first >= 4 {
+        accumulate_row_block::<4>(columns, rows, first, stencil, positions, sums);
+        first += 4;
+    }
+    while first < rows {
+        accumulate_row_block::<1>(columns, rows, first, stencil, positions, sums);
+        first += 1;
+    }
+}
+
+/// Rows `first..first + W` of [`accumulate_columns`].
+#[inline(always)]
+fn accumulate_row_block<const W: usize>(
+    columns: &[f64],
+    rows: usize,
+    first: usize,
+    stencil: &[u32],
+    positions: &[[f64; 3]],
+    sums: &mut [[f64; MAX_DENSE_ROWS]; 3],
+) {
+    let mut block = [[0.0; W]; 3];
     for (column, &vertex) in columns.chunks_exact(rows).zip(stencil) {
         let q = positions[vertex as usize];
-        for r in 0..rows {
-            x[r] += column[r] * q[0];
-            y[r] += column[r] * q[1];
-            z[r] += column[r] * q[2];
+        let weights: &[f64; W] = column[first..first + W].try_into().unwrap();
+        for r in 0..W {
+            block[0][r] += weights[r] * q[0];
+            block[1][r] += weights[r] * q[1];
+            block[2][r] += weights[r] * q[2];
         }
+    }
+    for (sum, part) in sums.iter_mut().zip(&block) {
+        sum[first..first + W].copy_from_slice(part);
     }
 }
 
