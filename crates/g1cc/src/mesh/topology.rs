@@ -224,12 +224,13 @@ impl FanScratch {
                     column.resize(2 * k + 8, 0);
                 }
             }
+            // SAFETY: see `DisjointAccess`; `h` is a corner of this vertex.
+            let after = unsafe { *twin.0.add(h as usize) };
             self.halfedge[k] = h;
             self.dest[k] = vertices[topology.next(h) as usize];
             self.src[k] = vertices[topology.prev(h) as usize];
             k += 1;
-            // SAFETY: see `DisjointAccess`; `h` is a corner of this vertex.
-            h = unsafe { *twin.0.add(h as usize) };
+            h = after;
         }
         if k == 0 {
             return Ok(NONE);
