@@ -129,14 +129,21 @@ impl HalfEdges {
 }
 
 /// What the search for twins found wrong around a vertex; the error users see is worked out
-/// from it by [`first_edge_error`] or named directly.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+/// from it by [`link_corners`].
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum Defect {
     /// Two half-edges run between the vertex and one neighbour in the same direction (three
     /// faces on an edge, or two faces disagreeing on orientation).
     Edge,
     /// The faces around the vertex form more than one fan.
-    Vertex(usize),
+    Fans,
+}
+
+/// The defects one task found: whether any edge is wrong, and the first vertex with fans.
+#[derive(Clone, Copy, Default)]
+struct TaskDefects {
+    edge: bool,
+    first_fans: Option<usize>,
 }
 
 /// `twin` and `vertex_halfedge`, found vertex by vertex: every edge at `v` has its half-edges
@@ -159,29 +166,29 @@ fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>)> {
     }
     let twin_access = DisjointAccess(twin.as_mut_ptr());
     let twin_access = &twin_access;
-    let defects: Vec<Option<Defect>> = vertex_halfedge
+    let defects: Vec<TaskDefects> = vertex_halfedge
         .par_chunks_mut(VERTICES_PER_TASK)
         .enumerate()
         .map_init(FanScratch::default, |scratch, (task, starts)| {
-            let mut first_defect = None;
+            let mut found = TaskDefects::default();
             for (k, start) in starts.iter_mut().enumerate() {
                 match scratch.link(topology, *start, twin_access) {
                     Ok(h) => *start = h,
-                    Err(defect) => {
-                        let defect = if defect == Defect::Edge { defect } else { Defect::Vertex(task * VERTICES_PER_TASK + k) };
-                        first_defect = Some(first_defect.map_or(defect, |d: Defect| d.min(defect)));
-                    }
+                    Err(Defect::Edge) => found.edge = true,
+                    Err(Defect::Fans) => found.first_fans = found.first_fans.or(Some(task * VERTICES_PER_TASK + k)),
                 }
             }
-            first_defect
+            found
         })
         .collect();
     // Edge errors come first, in half-edge order, then the first non-manifold vertex: the
     // same error whatever the threads found first.
-    match defects.into_iter().flatten().min() {
+    if defects.iter().any(|d| d.edge) {
+        return Err(first_edge_error(topology));
+    }
+    match defects.iter().find_map(|d| d.first_fans) {
+        Some(vertex) => Err(MeshError::NonManifoldVertex { vertex }),
         None => Ok((twin, vertex_halfedge)),
-        Some(Defect::Edge) => Err(first_edge_error(topology)),
-        Some(Defect::Vertex(vertex)) => Err(MeshError::NonManifoldVertex { vertex }),
     }
 }
 
@@ -290,7 +297,7 @@ impl FanScratch {
             steps += 1;
         }
         if steps != k {
-            return Err(Defect::Vertex(0));
+            return Err(Defect::Fans);
         }
         Ok(self.halfedge[first])
     }
