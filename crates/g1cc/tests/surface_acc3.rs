@@ -304,7 +304,7 @@ fn bspline_patches_equal_the_acc3_corner_masks_of_a_regular_face() {
 }
 
 #[test]
-fn nets_computed_when_asked_equal_the_stored_nets() {
+fn nets_computed_patch_by_patch_equal_s_applied_to_the_vertices() {
     let mesh = g1cc::subdivision::refine(&prepared_spot_like(), BoundaryInterpolation::EdgeOnly).unwrap();
     let mut surface = Surface::build(&mesh, BuildOptions { prepare: false, ..Default::default() }).unwrap();
     let operator = surface.operator();
@@ -312,7 +312,8 @@ fn nets_computed_when_asked_equal_the_stored_nets() {
     assert!(bspline > 0 && bspline < operator.patch_count(), "both kinds of patch: {bspline}");
     let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] + 0.1 * p[1], p[1], 1.2 * p[2]]).collect();
     surface.update(&moved).unwrap();
-    // Before anything asked for all nets, evaluation computes the B-spline nets one by one.
+    // Before anything asked for all nets, evaluation computes each patch's net on its own
+    // (B-spline patches from their grid, the others from their mask).
     let before: Vec<PointDerivatives> =
         (0..surface.patches().patch_count()).map(|p| surface.patches().evaluate(p, 0.3, 0.8, 2)).collect();
     let applied = surface.operator().apply(&moved);

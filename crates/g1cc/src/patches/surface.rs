@@ -1,6 +1,7 @@
 //! A built surface: the mesh it was built on (after preparation), its smoothing operator S,
 //! its Bézier patches (patch k on face k of that mesh) and their adjacency. `update` follows a
-//! moving cage by re-applying S, without touching any topology.
+//! moving cage by moving the mesh's vertices, without touching any topology: the nets are
+//! `S · V` of the new vertices when next evaluated.
 
 use std::sync::{Arc, OnceLock};
 
@@ -74,8 +75,8 @@ impl Surface {
         Ok(Self { cage: cage.clone(), options, preparation, patches, adjacency: OnceLock::new() })
     }
 
-    /// New control points for moved vertices: `positions` are those of the cage (refined again
-    /// through the preparation steps) or, when the counts differ, of the prepared mesh.
+    /// Follows moved vertices: `positions` are those of the cage (refined again through the
+    /// preparation steps) or, when the counts differ, of the prepared mesh.
     pub fn update(&mut self, positions: &[[f64; 3]]) -> MeshResult<()> {
         if let Some((vertex, value)) =
             positions.iter().enumerate().find_map(|(v, p)| p.iter().find(|x| !x.is_finite()).map(|&x| (v, x)))

@@ -254,18 +254,10 @@ impl SmoothingOperator {
 
     /// Control points `S · positions`, patch after patch (in parallel over patches).
     pub fn apply(&self, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let mut points = vec![[0.0; 3]; self.control_point_count()];
-        self.apply_into(positions, &mut points);
-        points
-    }
-
-    /// `S · positions` written over `points` (one per control point): re-evaluation after the
-    /// vertices move reuses the memory of the previous control points, which at these sizes
-    /// costs less than fresh pages.
-    pub fn apply_into(&self, positions: &[[f64; 3]], points: &mut [[f64; 3]]) {
         assert_eq!(positions.len(), self.vertex_count(), "one position per mesh vertex");
-        assert_eq!(points.len(), self.control_point_count(), "one output per control point");
-        for_each_net(&self.control_offsets, points, |p, net| self.patch_net_into(p, positions, net));
+        let mut points = vec![[0.0; 3]; self.control_point_count()];
+        for_each_net(&self.control_offsets, &mut points, |p, net| self.patch_net_into(p, positions, net));
+        points
     }
 
     /// S as compressed sparse rows `(indptr, indices, data)`, rows = control points, columns =
