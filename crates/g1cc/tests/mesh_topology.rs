@@ -184,14 +184,17 @@ fn half_edge_arrays(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
 #[test]
 fn twins_found_from_the_arrays_match_those_refinement_knows() {
     // Refinement derives its twins from the parent's; the search from the faces alone must
-    // find the same ones, and the same first half-edge per vertex, with and without boundary
-    // and with faces of mixed sizes before refinement.
+    // find the same ones, the same first half-edge per vertex and the same vertex classes,
+    // with and without boundary and with faces of mixed sizes before refinement.
     use g1cc::subdivision::{refine, BoundaryInterpolation};
     for polygons in [torus_with_triangles_for_tests(), grid(5, 4), cube(), g1cc::mesh::primitives::torus_with_evs(12, 10, 3.0, 1.0, 3)] {
         let parent = Mesh::new(polygons).unwrap();
         let refined = refine(&parent, BoundaryInterpolation::EdgeOnly).unwrap();
         let searched = Mesh::new(refined.polygons().clone()).unwrap();
         assert_eq!(half_edge_arrays(&searched), half_edge_arrays(&refined));
+        // The search classifies the vertices as it goes; refinement's mesh counts faces later.
+        assert_eq!(searched.extraordinary_flags(), refined.extraordinary_flags());
+        assert_eq!(searched.regular_flags(), refined.regular_flags());
         let t = searched.topology();
         for h in 0..t.halfedge_count() as u32 {
             let g = t.twin(h);
@@ -228,34 +231,51 @@ fn cone(apex: u32, first: u32, n: u32) -> Vec<Vec<u32>> {
     (0..n).map(|k| vec![apex, first + k, first + (k + 1) % n]).collect()
 }
 
+/// `faces` (triangles over `vertex_count` vertices) as they are, or each made a quad by a new
+/// vertex between its second and third corners: the twin search has its own code for quads.
+fn triangles_or_quads(vertex_count: usize, faces: Vec<Vec<u32>>, quads: bool) -> Result<Mesh, MeshError> {
+    if !quads {
+        return mesh(vertex_count, &faces);
+    }
+    let faces: Vec<Vec<u32>> =
+        faces.iter().enumerate().map(|(k, f)| vec![f[0], f[1], (vertex_count + k) as u32, f[2]]).collect();
+    mesh(vertex_count + faces.len(), &faces)
+}
+
 #[test]
 fn defects_around_vertices_of_high_valence_are_found() {
     // Above 16 faces a vertex's corners are sorted and searched rather than compared pairwise;
-    // both ways must find the same defects.
-    for n in [5u32, 40] {
+    // both ways must find the same defects, around triangles and around quads.
+    for (n, quads) in [(5u32, false), (40, false), (5, true), (40, true)] {
+        let mesh = |vertex_count: usize, faces: &[Vec<u32>]| triangles_or_quads(vertex_count, faces.to_vec(), quads);
+        let case = format!("n = {n}, quads: {quads}");
         // Two closed fans around one vertex (a double cone, each with its own rim).
         let mut faces = cone(0, 1, n);
         faces.extend(cone(0, 1 + n, n).into_iter().map(|mut f| {
             f.swap(1, 2);
             f
         }));
-        assert!(matches!(mesh(1 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "n = {n}");
+        assert!(matches!(mesh(1 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "{case}");
         // Two open fans (a bowtie of fans).
         let faces: Vec<Vec<u32>> = (0..n).map(|k| vec![0, 1 + k, 2 + k]).chain((0..n).map(|k| vec![0, 3 + n + k, 4 + n + k])).collect();
-        assert!(matches!(mesh(5 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "n = {n}");
+        assert!(matches!(mesh(5 + 2 * n as usize, &faces), Err(MeshError::NonManifoldVertex { vertex: 0 })), "{case}");
         // A third face on a spoke of a closed fan.
         let mut faces = cone(0, 1, n);
         faces.push(vec![0, 1, 1 + n]);
         match mesh(2 + n as usize, &faces) {
             Err(MeshError::NonManifoldEdge { a: 0, b: 1, faces }) => assert_eq!(faces, vec![0, n as usize - 1, n as usize]),
-            other => panic!("n = {n}: expected a non-manifold edge, got {other:?}"),
+            other => panic!("{case}: expected a non-manifold edge, got {other:?}"),
         }
         // One face of a closed fan flipped.
         let mut faces = cone(0, 1, n);
         faces[2].swap(1, 2);
         match mesh(1 + n as usize, &faces) {
             Err(MeshError::InconsistentOrientation { face_a: 1, face_b: 2, a: 0, b: 3, .. }) => {}
-            other => panic!("n = {n}: expected an orientation error, got {other:?}"),
+            other => panic!("{case}: expected an orientation error, got {other:?}"),
         }
+        // A closed fan alone is fine, and its apex has all n faces.
+        let fan = mesh(1 + n as usize, &cone(0, 1, n)).unwrap_or_else(|e| panic!("{case}: {e}"));
+        assert_eq!(fan.topology().valence(0), n as usize, "{case}");
+        assert!(!fan.topology().is_boundary_vertex(0), "{case}");
     }
 }

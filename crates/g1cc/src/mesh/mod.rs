@@ -135,7 +135,8 @@ impl Mesh {
         &self.vertex_flags().regular
     }
 
-    /// A manifold vertex has as many faces as corners, so one pass over the faces counts them
+    /// Found by the twin search; a mesh whose twins refinement derived counts them here. A
+    /// manifold vertex has as many faces as corners, so one pass over the faces counts them
     /// all, where turning around each vertex would chase twins.
     fn vertex_flags(&self) -> &VertexFlags {
         self.half_edges.vertex_flags.get_or_init(|| {
@@ -144,12 +145,11 @@ impl Mesh {
                 corners[v as usize] += 1;
             }
             let t = self.topology();
-            let (mut extraordinary, mut regular) = (Vec::with_capacity(corners.len()), Vec::with_capacity(corners.len()));
-            for (v, &faces) in corners.iter().enumerate() {
-                let (used, boundary) = (t.is_used(v as u32), t.is_boundary_vertex(v as u32));
-                extraordinary.push(used && if boundary { faces >= 3 } else { faces != 4 });
-                regular.push(used && !boundary && faces == 4);
-            }
+            let (extraordinary, regular) = corners
+                .iter()
+                .enumerate()
+                .map(|(v, &faces)| VertexFlags::classify(faces as usize, t.is_boundary_vertex(v as u32)))
+                .unzip();
             VertexFlags { extraordinary, regular }
         })
     }

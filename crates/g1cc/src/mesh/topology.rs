@@ -15,11 +15,21 @@ use super::polygon_mesh::PolygonMesh;
 pub const NONE: u32 = u32::MAX;
 
 /// Two classes of vertex the surface layers ask about for every face.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct VertexFlags {
     pub(crate) extraordinary: Vec<bool>,
     /// Interior with four faces.
     pub(crate) regular: Vec<bool>,
+}
+
+impl VertexFlags {
+    /// `(extraordinary, regular)` of a vertex in `faces` faces (0: unused), on the boundary
+    /// or not.
+    #[inline]
+    pub(crate) fn classify(faces: usize, boundary: bool) -> (bool, bool) {
+        let used = faces > 0;
+        (used && if boundary { faces >= 3 } else { faces != 4 }, used && !boundary && faces == 4)
+    }
 }
 
 /// Undirected edges: edges are numbered in the order of their first half-edge.
@@ -71,8 +81,8 @@ pub struct HalfEdges {
     /// counter-clockwise from it sweeps the whole fan), else the one with the smallest index;
     /// `NONE` for a vertex no face uses.
     vertex_halfedge: Vec<u32>,
-    /// `Mesh::extraordinary_flags` and `Mesh::regular_flags`, kept once asked for (the
-    /// topology never changes).
+    /// `Mesh::extraordinary_flags` and `Mesh::regular_flags`: found with the twins when these
+    /// are searched (each vertex's faces are counted there anyway), else when first asked for.
     pub(crate) vertex_flags: std::sync::OnceLock<VertexFlags>,
 }
 
@@ -81,9 +91,10 @@ impl HalfEdges {
     /// non-manifold vertices are errors. `polygons` must have passed `validate_arrays`.
     pub fn build(polygons: &PolygonMesh) -> MeshResult<Self> {
         let mut half_edges = Self::without_twins(polygons);
-        let (twin, vertex_halfedge) = link_corners(Topology { polygons, half_edges: &half_edges })?;
+        let (twin, vertex_halfedge, flags) = link_corners(Topology { polygons, half_edges: &half_edges })?;
         half_edges.twin = twin;
         half_edges.vertex_halfedge = vertex_halfedge;
+        half_edges.vertex_flags = flags.into();
         Ok(half_edges)
     }
 
@@ -146,7 +157,7 @@ struct TaskDefects {
     first_fans: Option<usize>,
 }
 
-/// `twin` and `vertex_halfedge`, found vertex by vertex: every edge at `v` has its half-edges
+/// `twin`, `vertex_halfedge` and the vertex flags, found vertex by vertex: every edge at `v` has its half-edges
 /// among `v`'s corners (the outgoing one is a corner, the incoming one precedes a corner in its
 /// face), so each vertex is matched on its own and the manifold checks are local too.
 ///
@@ -154,7 +165,7 @@ struct TaskDefects {
 /// (`vertex_halfedge[v]` the first, `twin[h]` the one after `h`), and a vertex's chain is
 /// replaced by its results once read: no other memory is touched, and fresh memory is what
 /// costs most at this size (a page fault per 4 KiB).
-fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>)> {
+fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>, VertexFlags)> {
     let face_vertices = &topology.polygons.face_vertices;
     // Zeroed memory comes from the system as it is, where a fill would touch it twice.
     let mut twin = vec![0u32; face_vertices.len()];
@@ -165,22 +176,12 @@ fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>)> {
         vertex_halfedge[v as usize] = h as u32;
     }
     let twin_access = DisjointAccess(twin.as_mut_ptr());
-    let twin_access = &twin_access;
-    let defects: Vec<TaskDefects> = vertex_halfedge
-        .par_chunks_mut(VERTICES_PER_TASK)
-        .enumerate()
-        .map_init(FanScratch::default, |scratch, (task, starts)| {
-            let mut found = TaskDefects::default();
-            for (k, start) in starts.iter_mut().enumerate() {
-                match scratch.link(topology, *start, twin_access) {
-                    Ok(h) => *start = h,
-                    Err(Defect::Edge) => found.edge = true,
-                    Err(Defect::Fans) => found.first_fans = found.first_fans.or(Some(task * VERTICES_PER_TASK + k)),
-                }
-            }
-            found
-        })
-        .collect();
+    let vertex_count = vertex_halfedge.len();
+    let mut flags = VertexFlags { extraordinary: vec![false; vertex_count], regular: vec![false; vertex_count] };
+    let defects = match topology.half_edges.uniform_face_size {
+        4 => link_vertices(face_vertices, Quads, &mut vertex_halfedge, &mut flags, &twin_access),
+        _ => link_vertices(face_vertices, topology, &mut vertex_halfedge, &mut flags, &twin_access),
+    };
     // Edge errors come first, in half-edge order, then the first non-manifold vertex: the
     // same error whatever the threads found first.
     if defects.iter().any(|d| d.edge) {
@@ -188,7 +189,70 @@ fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>)> {
     }
     match defects.iter().find_map(|d| d.first_fans) {
         Some(vertex) => Err(MeshError::NonManifoldVertex { vertex }),
-        None => Ok((twin, vertex_halfedge)),
+        None => Ok((twin, vertex_halfedge, flags)),
+    }
+}
+
+/// Replaces each vertex's chain start in `vertex_halfedge` by its first outgoing half-edge,
+/// writes the twins of its corners and its flags, in parallel tasks of consecutive vertices.
+fn link_vertices<C: FaceCycle>(
+    face_vertices: &[u32],
+    cycle: C,
+    vertex_halfedge: &mut [u32],
+    flags: &mut VertexFlags,
+    twin: &DisjointAccess,
+) -> Vec<TaskDefects> {
+    vertex_halfedge
+        .par_chunks_mut(VERTICES_PER_TASK)
+        .zip(flags.extraordinary.par_chunks_mut(VERTICES_PER_TASK))
+        .zip(flags.regular.par_chunks_mut(VERTICES_PER_TASK))
+        .enumerate()
+        .map_init(LargeFan::default, |large, (task, ((starts, extraordinary), regular))| {
+            let mut found = TaskDefects::default();
+            for (k, start) in starts.iter_mut().enumerate() {
+                match link_fan(face_vertices, cycle, *start, twin, large) {
+                    Ok(fan) => {
+                        *start = fan.first;
+                        (extraordinary[k], regular[k]) = VertexFlags::classify(fan.faces, fan.boundary);
+                    }
+                    Err(Defect::Edge) => found.edge = true,
+                    Err(Defect::Fans) => found.first_fans = found.first_fans.or(Some(task * VERTICES_PER_TASK + k)),
+                }
+            }
+            found
+        })
+        .collect()
+}
+
+/// `next` and `prev` within a face, with quads answered by bit operations: the twin search is
+/// compiled once for them (nearly every mesh after a subdivision step) and once for any mesh.
+trait FaceCycle: Copy + Send + Sync {
+    fn next(self, h: u32) -> u32;
+    fn prev(self, h: u32) -> u32;
+}
+
+#[derive(Clone, Copy)]
+struct Quads;
+
+impl FaceCycle for Quads {
+    #[inline]
+    fn next(self, h: u32) -> u32 {
+        (h & !3) | ((h + 1) & 3)
+    }
+    #[inline]
+    fn prev(self, h: u32) -> u32 {
+        (h & !3) | (h.wrapping_sub(1) & 3)
+    }
+}
+
+impl FaceCycle for Topology<'_> {
+    #[inline]
+    fn next(self, h: u32) -> u32 {
+        Topology::next(&self, h)
+    }
+    #[inline]
+    fn prev(self, h: u32) -> u32 {
+        Topology::prev(&self, h)
     }
 }
 
@@ -199,92 +263,64 @@ struct DisjointAccess(*mut u32);
 // is alive and not otherwise accessed.
 unsafe impl Sync for DisjointAccess {}
 
-/// Per-task scratch of [`FanScratch::link`], reused from vertex to vertex.
-#[derive(Default)]
-struct FanScratch {
-    /// Per corner `i`: its half-edge `v -> dest`, and the origin `src` of the half-edge before
-    /// it in its face (`src -> v`).
-    halfedge: Vec<u32>,
-    dest: Vec<u32>,
-    src: Vec<u32>,
+/// The corners of one vertex as columns: per corner `i`, its half-edge `v -> dest`, and the
+/// origin `src` of the half-edge before it in its face (`src -> v`).
+struct Corners<'c> {
+    halfedge: &'c mut [u32],
+    dest: &'c mut [u32],
+    src: &'c mut [u32],
     /// Per corner `j`: the corner `i` whose twin precedes corner `j` in its face, which is the
     /// next corner counter-clockwise.
-    ccw: Vec<u32>,
-    /// Above `SCANNED_VALENCE` corners: `(src, corner)` sorted, and the destinations sorted.
-    by_src: Vec<(u32, u32)>,
-    sorted_dest: Vec<u32>,
+    ccw: &'c mut [u32],
 }
 
-impl FanScratch {
-    /// Matches the corners of one vertex, chained from `first_corner` through `twin`: writes
-    /// the twin of each and returns the vertex's first outgoing half-edge (`NONE` for an
-    /// unused vertex). Few corners are compared pairwise, many sorted and searched, so a
-    /// vertex of k corners costs O(k log k).
-    fn link(&mut self, topology: Topology, first_corner: u32, twin: &DisjointAccess) -> Result<u32, Defect> {
-        let vertices = &topology.polygons.face_vertices;
-        // The columns grow to the largest valence seen and are written by index, not pushed.
-        let mut k = 0;
-        let mut h = first_corner;
-        while h != NONE {
-            if k == self.halfedge.len() {
-                for column in [&mut self.halfedge, &mut self.dest, &mut self.src, &mut self.ccw] {
-                    column.resize(2 * k + 8, 0);
-                }
-            }
+impl Corners<'_> {
+    /// Reads the chain from `h` into the columns, as far as they reach; returns how many
+    /// corners were read and the chain's rest (`NONE` when it ended).
+    #[inline]
+    fn gather<C: FaceCycle>(&mut self, vertices: &[u32], cycle: C, mut h: u32, twin: &DisjointAccess, mut k: usize) -> (usize, u32) {
+        while h != NONE && k < self.halfedge.len() {
             // SAFETY: see `DisjointAccess`; `h` is a corner of this vertex.
             let after = unsafe { *twin.0.add(h as usize) };
             self.halfedge[k] = h;
-            self.dest[k] = vertices[topology.next(h) as usize];
-            self.src[k] = vertices[topology.prev(h) as usize];
+            self.dest[k] = vertices[cycle.next(h) as usize];
+            self.src[k] = vertices[cycle.prev(h) as usize];
             k += 1;
             h = after;
         }
-        if k == 0 {
-            return Ok(NONE);
-        }
-        let large = k > SCANNED_VALENCE;
-        if large {
-            self.by_src.clear();
-            self.by_src.extend(self.src[..k].iter().enumerate().map(|(j, &s)| (s, j as u32)));
-            self.by_src.sort_unstable();
-            self.sorted_dest.clear();
-            self.sorted_dest.extend_from_slice(&self.dest[..k]);
-            self.sorted_dest.sort_unstable();
-            if self.sorted_dest.windows(2).any(|w| w[0] == w[1]) {
-                return Err(Defect::Edge);
-            }
-        }
+        (k, h)
+    }
+
+    /// Matches the first `k` corners, given how to find the corners whose `src` is a
+    /// destination (their count and the last), writes their twins and checks that they form
+    /// one fan.
+    #[inline]
+    fn link<C: FaceCycle>(
+        &mut self,
+        k: usize,
+        cycle: C,
+        twin: &DisjointAccess,
+        sources_of: impl Fn(&Self, usize) -> Result<(usize, usize), Defect>,
+    ) -> Result<Fan, Defect> {
         self.ccw[..k].fill(NONE);
-        let (dest, src) = (&self.dest[..k], &self.src[..k]);
         // The fan starts at the first outgoing boundary half-edge, else at the first corner.
         let mut first = None;
         for i in 0..k {
-            let d = dest[i];
-            // How many half-edges run d -> v, and the corner after the last.
-            let (matches, j) = if large {
-                let begin = self.by_src.partition_point(|e| e.0 < d);
-                let end = self.by_src.partition_point(|e| e.0 <= d);
-                (end - begin, self.by_src.get(begin).map_or(0, |e| e.1 as usize))
-            } else {
-                if dest[..i].contains(&d) {
-                    return Err(Defect::Edge);
-                }
-                src.iter().enumerate().fold((0, 0), |found, (j, &s)| if s == d { (found.0 + 1, j) } else { found })
-            };
-            let opposite = match matches {
-                0 => {
+            let opposite = match sources_of(self, i)? {
+                (0, _) => {
                     first = first.or(Some(i));
                     NONE
                 }
-                1 => {
+                (1, j) => {
                     self.ccw[j] = i as u32;
-                    topology.prev(self.halfedge[j])
+                    cycle.prev(self.halfedge[j])
                 }
                 _ => return Err(Defect::Edge),
             };
             // SAFETY: see `DisjointAccess`; the chain through this corner has been read.
             unsafe { *twin.0.add(self.halfedge[i] as usize) = opposite };
         }
+        let boundary = first.is_some();
         let first = first.unwrap_or(0);
         // One fan: turning counter-clockwise from the first corner meets all k of them.
         let (mut corner, mut steps) = (first, 1);
@@ -299,7 +335,96 @@ impl FanScratch {
         if steps != k {
             return Err(Defect::Fans);
         }
-        Ok(self.halfedge[first])
+        Ok(Fan { first: self.halfedge[first], faces: k, boundary })
+    }
+}
+
+/// What the twin search found around a manifold vertex.
+struct Fan {
+    /// The first outgoing half-edge (`NONE` for an unused vertex).
+    first: u32,
+    faces: usize,
+    boundary: bool,
+}
+
+/// Matches the corners of one vertex, chained from `first_corner` through `twin`: writes the
+/// twin of each and returns the vertex's fan. Up to `SCANNED_VALENCE` corners live on the stack and are compared pairwise; more
+/// are sorted and searched in `large`, so a vertex of k corners costs O(k log k).
+#[inline]
+fn link_fan<C: FaceCycle>(
+    vertices: &[u32],
+    cycle: C,
+    first_corner: u32,
+    twin: &DisjointAccess,
+    large: &mut LargeFan,
+) -> Result<Fan, Defect> {
+    let mut columns = [[0u32; SCANNED_VALENCE]; 4];
+    let [halfedge, dest, src, ccw] = &mut columns;
+    let mut few = Corners { halfedge, dest, src, ccw };
+    let (k, rest) = few.gather(vertices, cycle, first_corner, twin, 0);
+    if k == 0 {
+        return Ok(Fan { first: NONE, faces: 0, boundary: false });
+    }
+    if rest == NONE {
+        return few.link(k, cycle, twin, |corners, i| {
+            let d = corners.dest[i];
+            if corners.dest[..i].contains(&d) {
+                return Err(Defect::Edge);
+            }
+            let (src, mut found) = (&corners.src[..k], (0, 0));
+            for (j, &s) in src.iter().enumerate() {
+                if s == d {
+                    found = (found.0 + 1, j);
+                }
+            }
+            Ok(found)
+        });
+    }
+    large.link(vertices, cycle, &few, rest, twin)
+}
+
+/// Per-task scratch for vertices of more than `SCANNED_VALENCE` corners, reused from vertex to
+/// vertex: the four columns of [`Corners`], `(src, corner)` sorted, and the destinations sorted.
+#[derive(Default)]
+struct LargeFan {
+    columns: [Vec<u32>; 4],
+    by_src: Vec<(u32, u32)>,
+    sorted_dest: Vec<u32>,
+}
+
+impl LargeFan {
+    /// Continues the chain after the corners `few` read, then matches them all by search.
+    fn link<C: FaceCycle>(&mut self, vertices: &[u32], cycle: C, few: &Corners, mut rest: u32, twin: &DisjointAccess) -> Result<Fan, Defect> {
+        for (column, read) in self.columns.iter_mut().zip([&few.halfedge, &few.dest, &few.src]) {
+            column.clear();
+            column.extend_from_slice(read);
+        }
+        self.columns[3].resize(SCANNED_VALENCE, 0);
+        let mut k = SCANNED_VALENCE;
+        while rest != NONE {
+            for column in &mut self.columns {
+                column.resize(2 * k, 0);
+            }
+            let [halfedge, dest, src, ccw] = &mut self.columns;
+            (k, rest) = Corners { halfedge, dest, src, ccw }.gather(vertices, cycle, rest, twin, k);
+        }
+        self.by_src.clear();
+        self.by_src.extend(self.columns[2][..k].iter().enumerate().map(|(j, &s)| (s, j as u32)));
+        self.by_src.sort_unstable();
+        self.sorted_dest.clear();
+        self.sorted_dest.extend_from_slice(&self.columns[1][..k]);
+        self.sorted_dest.sort_unstable();
+        if self.sorted_dest.windows(2).any(|w| w[0] == w[1]) {
+            return Err(Defect::Edge);
+        }
+        let by_src = &self.by_src;
+        let [halfedge, dest, src, ccw] = &mut self.columns;
+        Corners { halfedge, dest, src, ccw }.link(k, cycle, twin, |corners, i| {
+            let d = corners.dest[i];
+            let begin = by_src.partition_point(|e| e.0 < d);
+            let end = by_src.partition_point(|e| e.0 <= d);
+            Ok((end - begin, by_src.get(begin).map_or(0, |e| e.1 as usize)))
+        })
     }
 }
 
