@@ -116,7 +116,7 @@ impl Mesh {
         self.polygons.face_count()
     }
     pub fn is_all_quads(&self) -> bool {
-        self.polygons.is_all_quads()
+        self.half_edges.is_all_quads()
     }
 
     /// An extraordinary vertex: interior with valence ≠ 4, or on the boundary with 3 or more

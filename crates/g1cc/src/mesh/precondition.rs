@@ -56,18 +56,23 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let mut report = PreconditionReport::default();
-    for f in 0..mesh.face_count() as u32 {
-        if topology.face_size(f) != 4 {
-            report.non_quad_faces.push(f);
-        }
-        if topology.face_vertices(f).iter().filter(|&&v| extraordinary[v as usize]).count() >= 2 {
-            report.faces_with_several_evs.push(f);
+    if !mesh.is_all_quads() {
+        report.non_quad_faces = (0..mesh.face_count() as u32).filter(|&f| topology.face_size(f) != 4).collect();
+    }
+    // Everything asked is about the faces around EVs, so only those are visited: a mesh of a
+    // million faces with a few dozen EVs costs a few hundred faces.
+    let evs: Vec<u32> = (0..mesh.vertex_count() as u32).filter(|&v| extraordinary[v as usize]).collect();
+    for &v in &evs {
+        for h in topology.outgoing(v) {
+            let f = topology.face(h);
+            if topology.face_vertices(f).iter().filter(|&&w| extraordinary[w as usize]).count() >= 2 {
+                report.faces_with_several_evs.push(f);
+            }
         }
     }
-    for v in 0..mesh.vertex_count() as u32 {
-        if !extraordinary[v as usize] {
-            continue;
-        }
+    report.faces_with_several_evs.sort_unstable();
+    report.faces_with_several_evs.dedup();
+    for &v in &evs {
         let interior = !topology.is_boundary_vertex(v);
         let ring_breaks = topology.outgoing(v).any(|h| {
             topology

@@ -134,6 +134,11 @@ impl HalfEdges {
         }
     }
 
+    /// Known from the face sizes, which were compared once at build.
+    pub(crate) fn is_all_quads(&self) -> bool {
+        self.uniform_face_size == 4
+    }
+
     fn edges(&self) -> &Edges {
         self.edges.get_or_init(|| Edges::number(&self.twin))
     }

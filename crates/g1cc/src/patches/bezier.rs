@@ -73,8 +73,6 @@ impl BernsteinBasis {
 /// `points` or `net` asks for them.
 #[derive(Clone, Debug)]
 pub struct BezierPatches {
-    degrees: Vec<u8>,
-    offsets: Vec<u32>,
     nets: Nets,
 }
 
@@ -84,7 +82,10 @@ pub type NetScratch = [[f64; 3]; 36];
 
 #[derive(Clone, Debug)]
 enum Nets {
-    Stored(Vec<[f64; 3]>),
+    /// Nets given one after the other, with each patch's degree and first point.
+    Stored { degrees: Vec<u8>, offsets: Vec<u32>, points: Vec<[f64; 3]> },
+    /// The degrees and offsets are those of S (made when first asked for: evaluation needs
+    /// neither).
     Factored(Box<FactoredNets>),
 }
 
@@ -113,7 +114,7 @@ impl FactoredNets {
 
 impl PartialEq for BezierPatches {
     fn eq(&self, other: &Self) -> bool {
-        self.degrees == other.degrees && self.points() == other.points()
+        self.degrees() == other.degrees() && self.points() == other.points()
     }
 }
 
@@ -128,15 +129,13 @@ impl BezierPatches {
             offsets.push(offsets.last().unwrap() + n * n);
         }
         assert_eq!(*offsets.last().unwrap() as usize, points.len(), "one net of (d + 1)² points per patch");
-        Self { degrees, offsets, nets: Nets::Stored(points) }
+        Self { nets: Nets::Stored { degrees, offsets, points } }
     }
 
     /// The patches `S · V` of a smoothing operator over the vertices V of its mesh, stored
     /// factored (see the type).
     pub fn factored(operator: Arc<SmoothingOperator>) -> Self {
-        let degrees = operator.degrees();
-        let offsets = operator.control_offsets.clone();
-        Self { degrees, offsets, nets: Nets::Factored(Box::new(FactoredNets { operator, all: OnceLock::new() })) }
+        Self { nets: Nets::Factored(Box::new(FactoredNets { operator, all: OnceLock::new() })) }
     }
 
     /// Moves the vertices of a factored surface's mesh (same count, all finite) and follows
@@ -149,7 +148,7 @@ impl BezierPatches {
                 nets.all = OnceLock::new();
                 Ok(())
             }
-            Nets::Stored(_) => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
+            Nets::Stored { .. } => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
         }
     }
 
@@ -157,26 +156,36 @@ impl BezierPatches {
     pub fn operator(&self) -> Option<&SmoothingOperator> {
         match &self.nets {
             Nets::Factored(nets) => Some(&nets.operator),
-            Nets::Stored(_) => None,
+            Nets::Stored { .. } => None,
         }
     }
 
     pub fn patch_count(&self) -> usize {
-        self.degrees.len()
+        match &self.nets {
+            Nets::Stored { degrees, .. } => degrees.len(),
+            Nets::Factored(nets) => nets.operator.patch_count(),
+        }
     }
     pub fn degree(&self, patch: usize) -> usize {
-        self.degrees[patch] as usize
+        match &self.nets {
+            Nets::Stored { degrees, .. } => degrees[patch] as usize,
+            Nets::Factored(nets) => nets.operator.degree(patch),
+        }
     }
     pub fn degrees(&self) -> &[u8] {
-        &self.degrees
+        match &self.nets {
+            Nets::Stored { degrees, .. } => degrees,
+            Nets::Factored(nets) => nets.operator.degrees(),
+        }
     }
     /// Every net, one after the other (computed the first time for factored patches).
     pub fn points(&self) -> &[[f64; 3]] {
         match &self.nets {
-            Nets::Stored(points) => points,
+            Nets::Stored { points, .. } => points,
             Nets::Factored(nets) => nets.all.get_or_init(|| {
-                let mut points = vec![[0.0; 3]; *self.offsets.last().unwrap() as usize];
-                for_each_net(&self.offsets, &mut points, |p, net| {
+                let offsets = self.offsets();
+                let mut points = vec![[0.0; 3]; *offsets.last().unwrap() as usize];
+                for_each_net(offsets, &mut points, |p, net| {
                     let mut scratch: NetScratch = [[0.0; 3]; 36];
                     net.copy_from_slice(self.net_with(p, &mut scratch));
                 });
@@ -184,21 +193,26 @@ impl BezierPatches {
             }),
         }
     }
+    /// Where each patch's net starts in [`BezierPatches::points`] (P + 1 entries).
     pub fn offsets(&self) -> &[u32] {
-        &self.offsets
+        match &self.nets {
+            Nets::Stored { offsets, .. } => offsets,
+            Nets::Factored(nets) => nets.operator.control_offsets(),
+        }
     }
     /// The net of one patch, `b_ij` at `i (d + 1) + j` (see [`BezierPatches::points`]).
     pub fn net(&self, patch: usize) -> &[[f64; 3]] {
-        &self.points()[self.offsets[patch] as usize..self.offsets[patch + 1] as usize]
+        let offsets = self.offsets();
+        &self.points()[offsets[patch] as usize..offsets[patch + 1] as usize]
     }
 
     /// The net of one patch without computing the others: stored, or computed into `scratch`.
     pub fn net_with<'a>(&'a self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
-        let range = self.offsets[patch] as usize..self.offsets[patch + 1] as usize;
+        let range = |offsets: &[u32]| offsets[patch] as usize..offsets[patch + 1] as usize;
         match &self.nets {
-            Nets::Stored(points) => &points[range],
+            Nets::Stored { offsets, points, .. } => &points[range(offsets)],
             Nets::Factored(nets) => match nets.all.get() {
-                Some(all) => &all[range],
+                Some(all) => &all[range(nets.operator.control_offsets())],
                 None => nets.net_into(patch, scratch),
             },
         }

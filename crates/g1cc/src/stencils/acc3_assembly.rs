@@ -5,7 +5,7 @@
 //! which stores no stencil (the operator reads its 4×4 grid off the mesh) and shares the one
 //! B-spline mask.
 
-use super::operator::{PatchMask, SmoothingOperator};
+use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use crate::mesh::rings::{append_ring_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult, Topology};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
@@ -55,7 +55,7 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
         )));
     }
     let (topology, regular) = (mesh.topology(), mesh.regular_flags());
-    SmoothingOperator::assemble(mesh, |f, stencil| gather_acc3_patch(topology, regular, f, stencil), |corners| {
+    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| gather_acc3_patch(topology, regular, f, stencil), |corners| {
         Ok(acc3_patch_mask(corners))
     })
 }

@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 
 use super::acc3_assembly::{acc3_patch_mask, append_corner_rings, gather_acc3_patch};
-use super::operator::{PatchMask, SmoothingOperator};
+use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
 use crate::mesh::rings::{append_ev_patch_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
@@ -124,7 +124,8 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
         }
         Ok(gather_acc3_patch(topology, regular, f, stencil)?.map(G1Patch::Acc3))
     };
-    SmoothingOperator::assemble(mesh, gather, |key| {
+    let candidates = if uniform_quintic { Candidates::All } else { Candidates::NearIrregularVertices };
+    SmoothingOperator::assemble(mesh, candidates, gather, |key| {
         Ok(match *key {
             G1Patch::BoundaryFan(f) => boundary_patches[&f].1.clone(),
             G1Patch::Extraordinary { valence, corner } => ev_patch_mask(valence, corner, strategy),

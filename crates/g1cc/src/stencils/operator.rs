@@ -9,6 +9,7 @@
 
 use std::collections::HashMap;
 use std::hash::Hash;
+use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
@@ -69,16 +70,31 @@ pub struct SmoothingOperator {
     /// The mesh S applies to: its vertices are the columns, and its faces give the grids of
     /// the B-spline patches, which are found when asked instead of stored.
     mesh: Mesh,
-    /// Per patch: the first control point (P + 1 entries).
-    pub(crate) control_offsets: Vec<u32>,
-    /// The stencils, in blocks of `PATCHES_PER_TASK` patches as the parallel assembly gathered
-    /// them (joining them would copy a quarter of a gigabyte on a 4M-face mesh for nothing).
+    /// Per patch: 0 for a B-spline patch, else one more than its index in `stored`. Zeroed
+    /// memory comes from the system untouched, and only the patches near extraordinary
+    /// vertices and the boundary are written, so a million B-spline patches cost no pass.
+    patch_slots: Vec<u32>,
+    /// The patches that are not B-spline patches, in patch order.
+    stored: Vec<StoredPatch>,
+    /// Their stencils, in blocks as the parallel assembly gathered them (joining them would
+    /// copy a quarter of a gigabyte on a 4M-face mesh of quintic patches for nothing).
     stencil_blocks: Vec<Vec<u32>>,
-    /// Per patch: where its stencil ends in its block.
-    stencil_ends: Vec<u32>,
-    /// Per patch: the id of its mask in `masks`.
-    pub(crate) patch_masks: Vec<u32>,
     pub(crate) masks: Vec<PatchMask>,
+    /// Per patch: the first control point (P + 1 entries), made when first asked for.
+    control_offsets: OnceLock<Vec<u32>>,
+    /// Per patch: its degree, made when first asked for.
+    degrees: OnceLock<Vec<u8>>,
+}
+
+/// A patch of S with a stencil of its own.
+#[derive(Clone, Copy, Debug)]
+struct StoredPatch {
+    /// The id of its mask in `masks`.
+    mask: u32,
+    /// Its stencil: the block, and where it ends there (it starts where the stored patch
+    /// before it ends, or at 0 if that one is in another block).
+    block: u32,
+    stencil_end: u32,
 }
 
 /// The id of the mask of B-spline patches in every operator: a regular face's ACC3 patch, over
@@ -106,41 +122,50 @@ impl std::ops::Deref for Stencil<'_> {
 /// overhead is noise, small enough that two cores share a 10k-patch mesh evenly.
 const PATCHES_PER_TASK: usize = 2048;
 
-/// What one task of [`SmoothingOperator::assemble`] gathered.
+/// What one task of [`SmoothingOperator::assemble`] gathered: the patches with a stencil of
+/// their own, where each stencil ends, and its mask key.
 struct GatheredPatches<K> {
-    stencil_ends: Vec<u32>,
     stencil_vertices: Vec<u32>,
-    keyed: Vec<(u32, K)>,
+    keyed: Vec<(u32, u32, K)>,
+}
+
+/// Which patches [`SmoothingOperator::assemble`] asks about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Candidates {
+    /// The faces with a corner that is not a regular interior vertex: every other face is a
+    /// B-spline patch.
+    NearIrregularVertices,
+    /// Every face (when every patch has a mask of its own, as when all are quintic).
+    All,
 }
 
 impl SmoothingOperator {
     /// Assembles S over the faces of an all-quad `mesh` (patch p on face p) in parallel.
-    /// `gather(p, stencil)` appends patch p's stencil and returns the key of its mask, or
-    /// returns `None`, appending nothing, for a B-spline patch (a face with four regular
-    /// corners, whose stencil is its grid); `mask_of` makes the mask of each distinct key
-    /// once. Keys are numbered in patch order and the first error in patch order is returned,
-    /// so the operator and the error are the same with any number of threads.
-    pub fn assemble<K, G, M>(mesh: &Mesh, gather: G, mut mask_of: M) -> MeshResult<Self>
+    /// `gather(p, stencil)` is called on the `candidates`, in patch order: it appends patch p's
+    /// stencil and returns the key of its mask, or returns `None`, appending nothing, for a
+    /// B-spline patch (a face with four regular corners, whose stencil is its grid); every
+    /// other face is a B-spline patch. `mask_of` makes the mask of each distinct key once.
+    /// Keys are numbered in patch order and the first error in patch order is returned, so the
+    /// operator and the error are the same with any number of threads.
+    pub fn assemble<K, G, M>(mesh: &Mesh, candidates: Candidates, gather: G, mut mask_of: M) -> MeshResult<Self>
     where
         K: Hash + Eq + Send + Sync,
         G: Fn(u32, &mut Vec<u32>) -> MeshResult<Option<K>> + Sync,
         M: FnMut(&K) -> MeshResult<PatchMask>,
     {
         let patch_count = mesh.face_count();
-        let tasks: Vec<MeshResult<GatheredPatches<K>>> = (0..patch_count.div_ceil(PATCHES_PER_TASK))
-            .into_par_iter()
-            .map(|task| {
-                let patches = task * PATCHES_PER_TASK..patch_count.min((task + 1) * PATCHES_PER_TASK);
-                let mut gathered = GatheredPatches {
-                    stencil_ends: Vec::with_capacity(patches.len()),
-                    stencil_vertices: Vec::with_capacity(16 * patches.len()),
-                    keyed: Vec::new(),
-                };
-                for p in patches {
-                    if let Some(key) = gather(p as u32, &mut gathered.stencil_vertices)? {
-                        gathered.keyed.push((p as u32, key));
+        let asked: Vec<u32> = match candidates {
+            Candidates::All => (0..patch_count as u32).collect(),
+            Candidates::NearIrregularVertices => faces_near_irregular_vertices(mesh),
+        };
+        let tasks: Vec<MeshResult<GatheredPatches<K>>> = asked
+            .par_chunks(PATCHES_PER_TASK)
+            .map(|patches| {
+                let mut gathered = GatheredPatches { stencil_vertices: Vec::new(), keyed: Vec::new() };
+                for &p in patches {
+                    if let Some(key) = gather(p, &mut gathered.stencil_vertices)? {
+                        gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
                     }
-                    gathered.stencil_ends.push(gathered.stencil_vertices.len() as u32);
                 }
                 Ok(gathered)
             })
@@ -148,40 +173,39 @@ impl SmoothingOperator {
         let tasks = tasks.into_iter().collect::<MeshResult<Vec<_>>>()?;
 
         let mut masks = vec![PatchMask::from_dense(3, &bspline_patch_rows())];
-        let mut patch_masks = vec![BSPLINE_MASK; patch_count];
+        let mut patch_slots = vec![0u32; patch_count];
+        let mut stored = Vec::with_capacity(tasks.iter().map(|t| t.keyed.len()).sum());
         let mut ids: HashMap<&K, u32> = HashMap::new();
-        for (p, key) in tasks.iter().flat_map(|t| &t.keyed) {
-            let id = match ids.get(key) {
-                Some(&id) => id,
-                None => {
-                    masks.push(mask_of(key)?);
-                    let id = (masks.len() - 1) as u32;
-                    ids.insert(key, id);
-                    id
-                }
-            };
-            patch_masks[*p as usize] = id;
+        for (block, task) in tasks.iter().enumerate() {
+            for (p, stencil_end, key) in &task.keyed {
+                let mask = match ids.get(key) {
+                    Some(&id) => id,
+                    None => {
+                        masks.push(mask_of(key)?);
+                        let id = (masks.len() - 1) as u32;
+                        ids.insert(key, id);
+                        id
+                    }
+                };
+                stored.push(StoredPatch { mask, block: block as u32, stencil_end: *stencil_end });
+                patch_slots[*p as usize] = stored.len() as u32;
+            }
         }
         drop(ids);
-
-        let mut stencil_ends = Vec::with_capacity(patch_count);
-        let mut stencil_blocks = Vec::with_capacity(tasks.len());
-        for task in tasks {
-            stencil_ends.extend_from_slice(&task.stencil_ends);
-            stencil_blocks.push(task.stencil_vertices);
-        }
-
-        let mut control_offsets = Vec::with_capacity(patch_count + 1);
-        control_offsets.push(0u32);
-        for &id in &patch_masks {
-            let last = *control_offsets.last().unwrap();
-            control_offsets.push(last + masks[id as usize].control_point_count() as u32);
-        }
-        Ok(Self { mesh: mesh.clone(), control_offsets, stencil_blocks, stencil_ends, patch_masks, masks })
+        let stencil_blocks = tasks.into_iter().map(|t| t.stencil_vertices).collect();
+        Ok(Self {
+            mesh: mesh.clone(),
+            patch_slots,
+            stored,
+            stencil_blocks,
+            masks,
+            control_offsets: OnceLock::new(),
+            degrees: OnceLock::new(),
+        })
     }
 
     pub fn patch_count(&self) -> usize {
-        self.patch_masks.len()
+        self.patch_slots.len()
     }
     pub fn vertex_count(&self) -> usize {
         self.mesh.vertex_count()
@@ -194,31 +218,53 @@ impl SmoothingOperator {
     pub fn move_vertices(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
         self.mesh.set_positions(positions)
     }
-    /// Total number of control points (rows of S).
+    /// Total number of control points (rows of S): sixteen a B-spline patch and those of the
+    /// stored patches' masks, without making the per-patch offsets.
     pub fn control_point_count(&self) -> usize {
-        *self.control_offsets.last().unwrap() as usize
+        let bspline = self.masks[BSPLINE_MASK as usize].control_point_count();
+        let stored: usize = self.stored.iter().map(|s| self.masks[s.mask as usize].control_point_count()).sum();
+        bspline * (self.patch_count() - self.stored.len()) + stored
+    }
+    /// Per patch, its first control point (P + 1 entries): where its net starts in `S · V`.
+    pub fn control_offsets(&self) -> &[u32] {
+        self.control_offsets.get_or_init(|| {
+            let mut offsets = Vec::with_capacity(self.patch_count() + 1);
+            offsets.push(0u32);
+            for p in 0..self.patch_count() {
+                offsets.push(offsets[p] + self.mask(p).control_point_count() as u32);
+            }
+            offsets
+        })
     }
     pub fn degree(&self, patch: usize) -> usize {
-        self.masks[self.patch_masks[patch] as usize].degree
+        self.mask(patch).degree
     }
-    pub fn degrees(&self) -> Vec<u8> {
-        (0..self.patch_count()).map(|p| self.degree(p) as u8).collect()
+    pub fn degrees(&self) -> &[u8] {
+        self.degrees.get_or_init(|| (0..self.patch_count()).map(|p| self.degree(p) as u8).collect())
     }
     pub fn stencil(&self, patch: usize) -> Stencil<'_> {
-        if self.is_bspline_patch(patch) {
+        let Some(index) = self.stored_index(patch) else {
             let grid = regular_grid(self.mesh.topology(), patch as u32, |c, a, b| corner_to_patch(c, a, b, 3));
             return Stencil::Grid(grid.expect("a B-spline patch's face has four regular corners"));
-        }
-        let start = if patch % PATCHES_PER_TASK == 0 { 0 } else { self.stencil_ends[patch - 1] as usize };
-        Stencil::Stored(&self.stencil_blocks[patch / PATCHES_PER_TASK][start..self.stencil_ends[patch] as usize])
+        };
+        let patch = self.stored[index];
+        let start = match index.checked_sub(1).map(|i| self.stored[i]) {
+            Some(before) if before.block == patch.block => before.stencil_end as usize,
+            _ => 0,
+        };
+        Stencil::Stored(&self.stencil_blocks[patch.block as usize][start..patch.stencil_end as usize])
     }
     pub fn mask(&self, patch: usize) -> &PatchMask {
-        &self.masks[self.patch_masks[patch] as usize]
+        let id = self.stored_index(patch).map_or(BSPLINE_MASK, |index| self.stored[index].mask);
+        &self.masks[id as usize]
     }
     /// Whether patch p is a B-spline patch: its stencil is its 4×4 grid and its net
     /// `schemes::acc3::bspline_patch_net` of it.
     pub fn is_bspline_patch(&self, patch: usize) -> bool {
-        self.patch_masks[patch] == BSPLINE_MASK
+        self.patch_slots[patch] == 0
+    }
+    fn stored_index(&self, patch: usize) -> Option<usize> {
+        (self.patch_slots[patch] as usize).checked_sub(1)
     }
 
     /// The net of one patch, `S_p · positions`, written over `net`.
@@ -256,7 +302,7 @@ impl SmoothingOperator {
     pub fn apply(&self, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
         assert_eq!(positions.len(), self.vertex_count(), "one position per mesh vertex");
         let mut points = vec![[0.0; 3]; self.control_point_count()];
-        for_each_net(&self.control_offsets, &mut points, |p, net| self.patch_net_into(p, positions, net));
+        for_each_net(self.control_offsets(), &mut points, |p, net| self.patch_net_into(p, positions, net));
         points
     }
 
@@ -290,6 +336,19 @@ impl SmoothingOperator {
         }
         (indptr, indices, data)
     }
+}
+
+/// The faces with a corner that is not a regular interior vertex, in increasing order: those
+/// around each such vertex, marked, so that the cost follows those vertices, not the faces.
+fn faces_near_irregular_vertices(mesh: &Mesh) -> Vec<u32> {
+    let topology = mesh.topology();
+    let mut near = vec![false; mesh.face_count()];
+    for (v, _) in mesh.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
+        for h in topology.outgoing(v as u32) {
+            near[topology.face(h) as usize] = true;
+        }
+    }
+    near.iter().enumerate().filter(|(_, &n)| n).map(|(f, _)| f as u32).collect()
 }
 
 /// Calls `fill(p, net)` on every patch's part of `points` (`offsets` as
