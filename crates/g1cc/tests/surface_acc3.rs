@@ -253,20 +253,22 @@ fn curvature_of_a_paraboloid_patch() {
 
 #[test]
 fn grid_evaluation_equals_pointwise_evaluation() {
+    // Same sums in the same order: equal to the bit, for the degrees with kernels of their own
+    // (3, 5) and any other, at every order, on whichever path (AVX2 or not) this CPU takes.
     let surface = Surface::build(&prepared_spot_like(), BuildOptions::default()).unwrap();
-    let patches = surface.patches().elevated(5);
-    let (us, vs) = ([0.0, 0.3, 1.0], [0.1, 0.5, 0.7, 0.95]);
-    let bu: Vec<_> = us.iter().map(|&t| g1cc::patches::BernsteinBasis::new(5, t)).collect();
-    let bv: Vec<_> = vs.iter().map(|&t| g1cc::patches::BernsteinBasis::new(5, t)).collect();
-    let mut grid = vec![PointDerivatives::default(); 12];
-    for p in [0, 5, 11] {
-        patches.evaluate_grid_with(p, &bu, &bv, 2, &mut grid);
-        for (a, &u) in us.iter().enumerate() {
-            for (b, &v) in vs.iter().enumerate() {
-                let single = patches.evaluate(p, u, v, 2);
-                let g = grid[a * 4 + b];
-                for (x, y) in [(g.p, single.p), (g.pu, single.pu), (g.pv, single.pv), (g.puu, single.puu), (g.puv, single.puv), (g.pvv, single.pvv)] {
-                    assert!(distance(x, y) < 1e-13);
+    let (us, vs) = ([0.0, 0.3, 1.0], [0.1, 0.5, 0.7, 0.95, 0.99]);
+    for patches in [surface.patches().clone(), surface.patches().elevated(4), surface.patches().elevated(5)] {
+        for p in [0, 5, 11] {
+            let d = patches.degree(p);
+            let bu: Vec<_> = us.iter().map(|&t| g1cc::patches::BernsteinBasis::new(d, t)).collect();
+            let bv: Vec<_> = vs.iter().map(|&t| g1cc::patches::BernsteinBasis::new(d, t)).collect();
+            for order in 0..=2 {
+                let mut grid = vec![PointDerivatives::default(); us.len() * vs.len()];
+                patches.evaluate_grid_with(p, &bu, &bv, order, &mut grid);
+                for (a, &u) in us.iter().enumerate() {
+                    for (b, &v) in vs.iter().enumerate() {
+                        assert_eq!(grid[a * vs.len() + b], patches.evaluate(p, u, v, order), "degree {d}, patch {p}, order {order}");
+                    }
                 }
             }
         }

@@ -289,52 +289,17 @@ impl BezierPatches {
             // per thread: a fresh buffer per patch costs as much as a small grid.
             static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
         }
-        let d = self.degree(patch);
         let mut scratch: NetScratch = [[0.0; 3]; 36];
         let net = self.net_with(patch, &mut scratch);
-        let nv = bv.len();
+        let d = self.degree(patch);
         ROWS.with_borrow_mut(|rows| {
-            rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
-            for i in 0..=d {
-                let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
-                for (b, basis) in bv.iter().enumerate() {
-                    let mut q = [[0.0; 3]; 3];
-                    for (j, point) in row.iter().enumerate() {
-                        for c in 0..3 {
-                            q[0][c] += basis.value[j] * point[c];
-                            if ORDER >= 1 {
-                                q[1][c] += basis.first[j] * point[c];
-                            }
-                            if ORDER >= 2 {
-                                q[2][c] += basis.second[j] * point[c];
-                            }
-                        }
-                    }
-                    rows[i * nv + b] = q;
-                }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                unsafe { contract_grid_avx2::<ORDER>(net, d, bu, bv, rows, out) };
+                return;
             }
-            for (a, basis) in bu.iter().enumerate() {
-                for b in 0..nv {
-                    let mut result = PointDerivatives::default();
-                    for i in 0..=d {
-                        let q = &rows[i * nv + b];
-                        let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
-                        for c in 0..3 {
-                            result.p[c] += value * q[0][c];
-                            if ORDER >= 1 {
-                                result.pu[c] += first * q[0][c];
-                                result.pv[c] += value * q[1][c];
-                            }
-                            if ORDER >= 2 {
-                                result.puu[c] += second * q[0][c];
-                                result.puv[c] += first * q[1][c];
-                                result.pvv[c] += value * q[2][c];
-                            }
-                        }
-                    }
-                    out[a * nv + b] = result;
-                }
-            }
+            contract_grid::<ORDER>(net, d, bu, bv, rows, out);
         });
     }
 
@@ -393,4 +358,94 @@ pub fn elevate_once(net: &[[f64; 3]], d: usize) -> Vec<[f64; 3]> {
         }
     }
     out
+}
+
+/// The grid evaluation of a net of degree `d` (see [`BezierPatches::evaluate_grid_with`]),
+/// with `rows` as scratch. Degrees 3 and 5 (a surface's patches) get code of their own, whose
+/// loops the compiler unrolls: the same arithmetic in the same order, so the same bits.
+#[inline(always)]
+fn contract_grid<const ORDER: usize>(
+    net: &[[f64; 3]],
+    d: usize,
+    bu: &[BernsteinBasis],
+    bv: &[BernsteinBasis],
+    rows: &mut Vec<[[f64; 3]; 3]>,
+    out: &mut [PointDerivatives],
+) {
+    match d {
+        3 => contract_net_rows::<ORDER>(net, 3, bu, bv, rows, out),
+        5 => contract_net_rows::<ORDER>(net, 5, bu, bv, rows, out),
+        d => contract_net_rows::<ORDER>(net, d, bu, bv, rows, out),
+    }
+}
+
+/// [`contract_grid`] at one degree: each net row contracted with the v bases once, then those
+/// with the u bases.
+#[inline(always)]
+fn contract_net_rows<const ORDER: usize>(
+    net: &[[f64; 3]],
+    d: usize,
+    bu: &[BernsteinBasis],
+    bv: &[BernsteinBasis],
+    rows: &mut Vec<[[f64; 3]; 3]>,
+    out: &mut [PointDerivatives],
+) {
+    let nv = bv.len();
+    rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
+    for i in 0..=d {
+        let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
+        for (b, basis) in bv.iter().enumerate() {
+            let mut q = [[0.0; 3]; 3];
+            for (j, point) in row.iter().enumerate() {
+                for c in 0..3 {
+                    q[0][c] += basis.value[j] * point[c];
+                    if ORDER >= 1 {
+                        q[1][c] += basis.first[j] * point[c];
+                    }
+                    if ORDER >= 2 {
+                        q[2][c] += basis.second[j] * point[c];
+                    }
+                }
+            }
+            rows[i * nv + b] = q;
+        }
+    }
+    for (a, basis) in bu.iter().enumerate() {
+        for b in 0..nv {
+            let mut result = PointDerivatives::default();
+            for i in 0..=d {
+                let q = &rows[i * nv + b];
+                let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
+                for c in 0..3 {
+                    result.p[c] += value * q[0][c];
+                    if ORDER >= 1 {
+                        result.pu[c] += first * q[0][c];
+                        result.pv[c] += value * q[1][c];
+                    }
+                    if ORDER >= 2 {
+                        result.puu[c] += second * q[0][c];
+                        result.puv[c] += first * q[1][c];
+                        result.pvv[c] += value * q[2][c];
+                    }
+                }
+            }
+            out[a * nv + b] = result;
+        }
+    }
+}
+
+/// [`contract_grid`] compiled for AVX2 (four lanes instead of two), chosen at run time so that
+/// the binary still runs on any x86-64. Multiplies and adds stay separate (no FMA), so the
+/// results are the same bits on either path.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn contract_grid_avx2<const ORDER: usize>(
+    net: &[[f64; 3]],
+    d: usize,
+    bu: &[BernsteinBasis],
+    bv: &[BernsteinBasis],
+    rows: &mut Vec<[[f64; 3]; 3]>,
+    out: &mut [PointDerivatives],
+) {
+    contract_grid::<ORDER>(net, d, bu, bv, rows, out)
 }
