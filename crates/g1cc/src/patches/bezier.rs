@@ -291,15 +291,15 @@ impl BezierPatches {
         }
         let mut scratch: NetScratch = [[0.0; 3]; 36];
         let net = self.net_with(patch, &mut scratch);
-        let d = self.degree(patch);
+        let grid = GridOfPatch { net, degree: self.degree(patch), bu, bv };
         ROWS.with_borrow_mut(|rows| {
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2, checked just above.
-                unsafe { contract_grid_avx2::<ORDER>(net, d, bu, bv, rows, out) };
+                unsafe { contract_grid_avx2::<ORDER>(grid, rows, out) };
                 return;
             }
-            contract_grid::<ORDER>(net, d, bu, bv, rows, out);
+            contract_grid::<ORDER>(grid, rows, out);
         });
     }
 
@@ -360,36 +360,32 @@ pub fn elevate_once(net: &[[f64; 3]], d: usize) -> Vec<[f64; 3]> {
     out
 }
 
-/// The grid evaluation of a net of degree `d` (see [`BezierPatches::evaluate_grid_with`]),
-/// with `rows` as scratch. Degrees 3 and 5 (a surface's patches) get code of their own, whose
-/// loops the compiler unrolls: the same arithmetic in the same order, so the same bits.
+/// One patch's net and degree, and the bases of a grid's parameters along u and v.
+#[derive(Clone, Copy)]
+struct GridOfPatch<'a> {
+    net: &'a [[f64; 3]],
+    degree: usize,
+    bu: &'a [BernsteinBasis],
+    bv: &'a [BernsteinBasis],
+}
+
+/// The grid evaluation (see [`BezierPatches::evaluate_grid_with`]), with `rows` as scratch.
+/// Degrees 3 and 5 (a surface's patches) get code of their own, whose loops the compiler
+/// unrolls: the same arithmetic in the same order, so the same bits.
 #[inline(always)]
-fn contract_grid<const ORDER: usize>(
-    net: &[[f64; 3]],
-    d: usize,
-    bu: &[BernsteinBasis],
-    bv: &[BernsteinBasis],
-    rows: &mut Vec<[[f64; 3]; 3]>,
-    out: &mut [PointDerivatives],
-) {
-    match d {
-        3 => contract_net_rows::<ORDER>(net, 3, bu, bv, rows, out),
-        5 => contract_net_rows::<ORDER>(net, 5, bu, bv, rows, out),
-        d => contract_net_rows::<ORDER>(net, d, bu, bv, rows, out),
+fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+    match grid.degree {
+        3 => contract_net_rows::<ORDER>(GridOfPatch { degree: 3, ..grid }, rows, out),
+        5 => contract_net_rows::<ORDER>(GridOfPatch { degree: 5, ..grid }, rows, out),
+        _ => contract_net_rows::<ORDER>(grid, rows, out),
     }
 }
 
 /// [`contract_grid`] at one degree: each net row contracted with the v bases once, then those
 /// with the u bases.
 #[inline(always)]
-fn contract_net_rows<const ORDER: usize>(
-    net: &[[f64; 3]],
-    d: usize,
-    bu: &[BernsteinBasis],
-    bv: &[BernsteinBasis],
-    rows: &mut Vec<[[f64; 3]; 3]>,
-    out: &mut [PointDerivatives],
-) {
+fn contract_net_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+    let GridOfPatch { net, degree: d, bu, bv } = grid;
     let nv = bv.len();
     rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
     for i in 0..=d {
@@ -439,13 +435,6 @@ fn contract_net_rows<const ORDER: usize>(
 /// results are the same bits on either path.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn contract_grid_avx2<const ORDER: usize>(
-    net: &[[f64; 3]],
-    d: usize,
-    bu: &[BernsteinBasis],
-    bv: &[BernsteinBasis],
-    rows: &mut Vec<[[f64; 3]; 3]>,
-    out: &mut [PointDerivatives],
-) {
-    contract_grid::<ORDER>(net, d, bu, bv, rows, out)
+unsafe fn contract_grid_avx2<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+    contract_grid::<ORDER>(grid, rows, out)
 }
