@@ -279,3 +279,34 @@ fn defects_around_vertices_of_high_valence_are_found() {
         assert!(!fan.topology().is_boundary_vertex(0), "{case}");
     }
 }
+
+#[test]
+fn large_meshes_get_the_same_topology_and_errors_with_one_thread_and_with_several() {
+    // Above 32768 vertices, and with more than one thread, the twin search runs in parallel
+    // tasks; below, or with one thread, on the calling thread. Both must agree, for quads and
+    // for mixed faces, on the arrays, the vertex classes and the first error.
+    let in_pool = |threads: usize, polygons: PolygonMesh| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| Mesh::new(polygons))
+    };
+    let quads = torus(200, 200, 3.0, 1.0);
+    let mixed = g1cc::mesh::primitives::torus_with_triangles(200, 200, 0.5, 3);
+    for polygons in [quads, mixed] {
+        assert!(polygons.vertex_count() > 1 << 15);
+        let (one, four) = (in_pool(1, polygons.clone()).unwrap(), in_pool(4, polygons.clone()).unwrap());
+        assert_eq!(half_edge_arrays(&one), half_edge_arrays(&four));
+        assert_eq!((one.extraordinary_flags(), one.regular_flags()), (four.extraordinary_flags(), four.regular_flags()));
+        let faces: Vec<Vec<u32>> = polygons.faces().map(<[u32]>::to_vec).collect();
+        let last = faces.len() - 1;
+        // One late face flipped, and a late face repeated (three faces on each of its edges).
+        let mut flipped = faces.clone();
+        flipped[last - 7].reverse();
+        let mut repeated = faces.clone();
+        repeated.push(faces[last - 3].clone());
+        for broken in [flipped, repeated] {
+            let broken = PolygonMesh::from_faces(polygons.positions.clone(), &broken);
+            let errors = [1, 4].map(|threads| in_pool(threads, broken.clone()).unwrap_err().to_string());
+            assert_eq!(errors[0], errors[1]);
+        }
+    }
+}

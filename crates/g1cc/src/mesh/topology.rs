@@ -65,6 +65,12 @@ const SCANNED_VALENCE: usize = 16;
 /// Vertices per task of the parallel twin search.
 const VERTICES_PER_TASK: usize = 1 << 12;
 
+/// Below this many vertices (under a millisecond of matching), or with one rayon thread, the
+/// twin search runs on the calling thread: handing work to rayon's threads and waiting for
+/// them costs 0.1–0.5 ms on a VM, as much as a small mesh's whole search, and a lone worker
+/// thread only moves the work to another core.
+const SEQUENTIAL_BELOW_VERTICES: usize = 1 << 15;
+
 /// The half-edge arrays of a mesh. They hold no face data of their own: [`Topology`] views
 /// them together with the mesh's [`PolygonMesh`].
 #[derive(Clone, Debug)]
@@ -207,26 +213,28 @@ fn link_vertices<C: FaceCycle>(
     flags: &mut VertexFlags,
     twin: &DisjointAccess,
 ) -> Vec<TaskDefects> {
-    vertex_halfedge
-        .par_chunks_mut(VERTICES_PER_TASK)
-        .zip(flags.extraordinary.par_chunks_mut(VERTICES_PER_TASK))
-        .zip(flags.regular.par_chunks_mut(VERTICES_PER_TASK))
-        .enumerate()
-        .map_init(LargeFan::default, |large, (task, ((starts, extraordinary), regular))| {
-            let mut found = TaskDefects::default();
-            for (k, start) in starts.iter_mut().enumerate() {
-                match link_fan(face_vertices, cycle, *start, twin, large) {
-                    Ok(fan) => {
-                        *start = fan.first;
-                        (extraordinary[k], regular[k]) = VertexFlags::classify(fan.faces, fan.boundary);
-                    }
-                    Err(Defect::Edge) => found.edge = true,
-                    Err(Defect::Fans) => found.first_fans = found.first_fans.or(Some(task * VERTICES_PER_TASK + k)),
+    let link_task = |large: &mut LargeFan, (task, ((starts, extraordinary), regular)): (usize, ((&mut [u32], &mut [bool]), &mut [bool]))| {
+        let mut found = TaskDefects::default();
+        for (k, start) in starts.iter_mut().enumerate() {
+            match link_fan(face_vertices, cycle, *start, twin, large) {
+                Ok(fan) => {
+                    *start = fan.first;
+                    (extraordinary[k], regular[k]) = VertexFlags::classify(fan.faces, fan.boundary);
                 }
+                Err(Defect::Edge) => found.edge = true,
+                Err(Defect::Fans) => found.first_fans = found.first_fans.or(Some(task * VERTICES_PER_TASK + k)),
             }
-            found
-        })
-        .collect()
+        }
+        found
+    };
+    let (extraordinary, regular) = (&mut flags.extraordinary, &mut flags.regular);
+    if vertex_halfedge.len() < SEQUENTIAL_BELOW_VERTICES || rayon::current_num_threads() == 1 {
+        let mut large = LargeFan::default();
+        let tasks = vertex_halfedge.chunks_mut(VERTICES_PER_TASK).zip(extraordinary.chunks_mut(VERTICES_PER_TASK));
+        return tasks.zip(regular.chunks_mut(VERTICES_PER_TASK)).enumerate().map(|task| link_task(&mut large, task)).collect();
+    }
+    let tasks = vertex_halfedge.par_chunks_mut(VERTICES_PER_TASK).zip(extraordinary.par_chunks_mut(VERTICES_PER_TASK));
+    tasks.zip(regular.par_chunks_mut(VERTICES_PER_TASK)).enumerate().map_init(LargeFan::default, link_task).collect()
 }
 
 /// `next` and `prev` within a face, with quads answered by bit operations: the twin search is

@@ -122,6 +122,10 @@ impl std::ops::Deref for Stencil<'_> {
 /// overhead is noise, small enough that two cores share a 10k-patch mesh evenly.
 const PATCHES_PER_TASK: usize = 2048;
 
+/// Below this many patches to gather (about a millisecond), the assembly runs on the calling
+/// thread.
+const SEQUENTIAL_BELOW_PATCHES: usize = 4 * PATCHES_PER_TASK;
+
 /// What one task of [`SmoothingOperator::assemble`] gathered: the patches with a stencil of
 /// their own, where each stencil ends, and its mask key.
 struct GatheredPatches<K> {
@@ -158,18 +162,23 @@ impl SmoothingOperator {
             Candidates::All => (0..patch_count as u32).collect(),
             Candidates::NearIrregularVertices => faces_near_irregular_vertices(mesh),
         };
-        let tasks: Vec<MeshResult<GatheredPatches<K>>> = asked
-            .par_chunks(PATCHES_PER_TASK)
-            .map(|patches| {
-                let mut gathered = GatheredPatches { stencil_vertices: Vec::new(), keyed: Vec::new() };
-                for &p in patches {
-                    if let Some(key) = gather(p, &mut gathered.stencil_vertices)? {
-                        gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
-                    }
+        let gather_task = |patches: &[u32]| {
+            let mut gathered = GatheredPatches { stencil_vertices: Vec::new(), keyed: Vec::new() };
+            for &p in patches {
+                if let Some(key) = gather(p, &mut gathered.stencil_vertices)? {
+                    gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
                 }
-                Ok(gathered)
-            })
-            .collect();
+            }
+            Ok(gathered)
+        };
+        // A few tasks (a large mesh with few EVs asks about a few hundred faces) run on the
+        // calling thread, as does everything with one rayon thread: handing them over would
+        // cost more than they do.
+        let tasks: Vec<MeshResult<GatheredPatches<K>>> = if asked.len() < SEQUENTIAL_BELOW_PATCHES || rayon::current_num_threads() == 1 {
+            asked.chunks(PATCHES_PER_TASK).map(gather_task).collect()
+        } else {
+            asked.par_chunks(PATCHES_PER_TASK).map(gather_task).collect()
+        };
         let tasks = tasks.into_iter().collect::<MeshResult<Vec<_>>>()?;
 
         let mut masks = vec![PatchMask::from_dense(3, &bspline_patch_rows())];
