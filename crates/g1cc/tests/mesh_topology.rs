@@ -273,6 +273,12 @@ fn defects_around_vertices_of_high_valence_are_found() {
             Err(MeshError::InconsistentOrientation { face_a: 1, face_b: 2, a: 0, b: 3, .. }) => {}
             other => panic!("{case}: expected an orientation error, got {other:?}"),
         }
+        // Two faces running along one edge the same way, with nothing on their other sides:
+        // neither half-edge from vertex 0 to vertex 1 has a twin.
+        match mesh(4, &[vec![0, 1, 2], vec![0, 1, 3]]) {
+            Err(MeshError::InconsistentOrientation { face_a: 0, face_b: 1, a: 0, b: 1, .. }) => {}
+            other => panic!("{case}: expected an orientation error on edge 0-1, got {other:?}"),
+        }
         // A closed fan alone is fine, and its apex has all n faces.
         let fan = mesh(1 + n as usize, &cone(0, 1, n)).unwrap_or_else(|e| panic!("{case}: {e}"));
         assert_eq!(fan.topology().valence(0), n as usize, "{case}");
