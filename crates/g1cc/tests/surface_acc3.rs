@@ -309,6 +309,7 @@ fn bspline_patches_equal_the_acc3_corner_masks_of_a_regular_face() {
 fn nets_computed_patch_by_patch_equal_s_applied_to_the_vertices() {
     let mesh = g1cc::subdivision::refine(&prepared_spot_like(), BoundaryInterpolation::EdgeOnly).unwrap();
     let mut surface = Surface::build(&mesh, BuildOptions { prepare: false, ..Default::default() }).unwrap();
+    assert!(std::ptr::eq(surface.patches().mesh().unwrap(), surface.mesh()), "the patches' mesh is the surface's");
     let operator = surface.operator();
     let bspline = (0..operator.patch_count()).filter(|&p| operator.is_bspline_patch(p)).count();
     assert!(bspline > 0 && bspline < operator.patch_count(), "both kinds of patch: {bspline}");

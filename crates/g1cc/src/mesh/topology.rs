@@ -204,6 +204,9 @@ fn link_corners(topology: Topology) -> MeshResult<(Vec<u32>, Vec<u32>, VertexFla
     }
 }
 
+/// One task of [`link_vertices`]: its number, and its vertices' chain starts and flags.
+type VertexTask<'a> = (usize, ((&'a mut [u32], &'a mut [bool]), &'a mut [bool]));
+
 /// Replaces each vertex's chain start in `vertex_halfedge` by its first outgoing half-edge,
 /// writes the twins of its corners and its flags, in parallel tasks of consecutive vertices.
 fn link_vertices<C: FaceCycle>(
@@ -213,7 +216,7 @@ fn link_vertices<C: FaceCycle>(
     flags: &mut VertexFlags,
     twin: &DisjointAccess,
 ) -> Vec<TaskDefects> {
-    let link_task = |large: &mut LargeFan, (task, ((starts, extraordinary), regular)): (usize, ((&mut [u32], &mut [bool]), &mut [bool]))| {
+    let link_task = |large: &mut LargeFan, (task, ((starts, extraordinary), regular)): VertexTask| {
         let mut found = TaskDefects::default();
         for (k, start) in starts.iter_mut().enumerate() {
             match link_fan(face_vertices, cycle, *start, twin, large) {
@@ -361,8 +364,9 @@ struct Fan {
 }
 
 /// Matches the corners of one vertex, chained from `first_corner` through `twin`: writes the
-/// twin of each and returns the vertex's fan. Up to `SCANNED_VALENCE` corners live on the stack and are compared pairwise; more
-/// are sorted and searched in `large`, so a vertex of k corners costs O(k log k).
+/// twin of each and returns the vertex's fan. Up to `SCANNED_VALENCE` corners live on the
+/// stack and are compared pairwise; more are sorted and searched in `large`, so a vertex of k
+/// corners costs O(k log k).
 #[inline]
 fn link_fan<C: FaceCycle>(
     vertices: &[u32],
@@ -536,7 +540,7 @@ impl<'a> Topology<'a> {
                 let end = self.polygons.face_offsets[self.face(h) as usize + 1];
                 if h + 1 == end { self.polygons.face_offsets[self.face(h) as usize] } else { h + 1 }
             }
-            4 => (h & !3) | ((h + 1) & 3),
+            4 => Quads.next(h),
             size => if (h + 1) % size == 0 { h + 1 - size } else { h + 1 },
         }
     }
@@ -547,7 +551,7 @@ impl<'a> Topology<'a> {
                 let start = self.polygons.face_offsets[self.face(h) as usize];
                 if h == start { self.polygons.face_offsets[self.face(h) as usize + 1] - 1 } else { h - 1 }
             }
-            4 => (h & !3) | (h.wrapping_sub(1) & 3),
+            4 => Quads.prev(h),
             size => if h % size == 0 { h + size - 1 } else { h - 1 },
         }
     }

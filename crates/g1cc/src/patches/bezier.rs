@@ -6,7 +6,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::mesh::{MeshError, MeshResult};
+use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::for_each_net;
 use crate::stencils::SmoothingOperator;
@@ -66,7 +66,7 @@ impl BernsteinBasis {
 /// operator (a stencil of mesh vertices and a mask shared by every patch of the same
 /// configuration), and its net `S_p · V` is computed when the patch is evaluated. A B-spline
 /// patch (a regular face's ACC3 patch) is just its face: its 4×4 vertex grid is found in the
-/// mesh (sixteen twin look-ups and 80 multiply-adds, against 384 bytes a net to store, or the
+/// mesh (twelve twin look-ups and 80 multiply-adds, against 384 bytes a net to store, or the
 /// 64 bytes of indices OpenSubdiv keeps); a biquintic patch costs 36 × (2N + 8) multiply-adds
 /// per coordinate, against 864 bytes of fresh memory a net, which at build time cost more than
 /// the arithmetic (a page fault per 4 KiB). All nets come into being together the first time
@@ -150,6 +150,11 @@ impl BezierPatches {
             }
             Nets::Stored { .. } => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
         }
+    }
+
+    /// The mesh of a factored surface, whose vertices S applies to.
+    pub fn mesh(&self) -> Option<&Mesh> {
+        self.operator().map(SmoothingOperator::mesh)
     }
 
     /// The smoothing operator of a factored surface (with the mesh it applies to).

@@ -54,25 +54,10 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
             if non_quads.len() > 10 { ", …" } else { "" }
         )));
     }
-    let (topology, regular) = (mesh.topology(), mesh.regular_flags());
-    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| gather_acc3_patch(topology, regular, f, stencil), |corners| {
+    let topology = mesh.topology();
+    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(topology, f, stencil), |corners| {
         Ok(acc3_patch_mask(corners))
     })
-}
-
-/// Appends the stencil of face f's ACC3 patch, its corners' ring vectors, and returns their
-/// ring positions, or appends nothing and returns `None` when the corners are regular (a
-/// B-spline patch, whose stencil is its grid). `regular` is `Mesh::regular_flags`.
-pub(crate) fn gather_acc3_patch(
-    topology: Topology<'_>,
-    regular: &[bool],
-    f: u32,
-    stencil: &mut Vec<u32>,
-) -> MeshResult<Option<[RingPosition; 4]>> {
-    if topology.face_vertices(f).iter().all(|&v| regular[v as usize]) {
-        return Ok(None);
-    }
-    append_corner_rings(topology, f, stencil).map(Some)
 }
 
 /// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions.

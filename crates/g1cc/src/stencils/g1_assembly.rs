@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use super::acc3_assembly::{acc3_patch_mask, append_corner_rings, gather_acc3_patch};
+use super::acc3_assembly::{acc3_patch_mask, append_corner_rings};
 use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
 use crate::mesh::rings::{append_ev_patch_stencil, RingPosition};
@@ -98,7 +98,7 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             report.reasons().join("; ")
         )));
     }
-    let (topology, regular) = (mesh.topology(), mesh.regular_flags());
+    let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
     for v in 0..mesh.vertex_count() as u32 {
@@ -108,22 +108,20 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             }
         }
     }
-    let gather = |f: u32, stencil: &mut Vec<u32>| -> MeshResult<Option<G1Patch>> {
+    let gather = |f: u32, stencil: &mut Vec<u32>| -> MeshResult<G1Patch> {
         let corners = topology.face_halfedges(f);
         if let Some(c) = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]) {
             let h = corners.start + c as u32;
             if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
                 stencil.extend_from_slice(fan_stencil);
-                return Ok(Some(G1Patch::BoundaryFan(f)));
+                return Ok(G1Patch::BoundaryFan(f));
             }
             append_ev_patch_stencil(topology, h, stencil)?;
-            return Ok(Some(G1Patch::Extraordinary { valence: topology.face_valence(topology.origin(h)), corner: c }));
+            return Ok(G1Patch::Extraordinary { valence: topology.face_valence(topology.origin(h)), corner: c });
         }
-        if uniform_quintic {
-            return Ok(Some(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?)));
-        }
-        Ok(gather_acc3_patch(topology, regular, f, stencil)?.map(G1Patch::Acc3))
+        Ok(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?))
     };
+    // Quintic everywhere, even the B-spline patches get masks of their own (elevated).
     let candidates = if uniform_quintic { Candidates::All } else { Candidates::NearIrregularVertices };
     SmoothingOperator::assemble(mesh, candidates, gather, |key| {
         Ok(match *key {

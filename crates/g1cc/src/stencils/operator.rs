@@ -146,15 +146,15 @@ pub enum Candidates {
 impl SmoothingOperator {
     /// Assembles S over the faces of an all-quad `mesh` (patch p on face p) in parallel.
     /// `gather(p, stencil)` is called on the `candidates`, in patch order: it appends patch p's
-    /// stencil and returns the key of its mask, or returns `None`, appending nothing, for a
-    /// B-spline patch (a face with four regular corners, whose stencil is its grid); every
-    /// other face is a B-spline patch. `mask_of` makes the mask of each distinct key once.
+    /// stencil and returns the key of its mask; every other face is a B-spline patch (four
+    /// regular corners: its stencil is its grid, its mask `BSPLINE_MASK`). `mask_of` makes the
+    /// mask of each distinct key once.
     /// Keys are numbered in patch order and the first error in patch order is returned, so the
     /// operator and the error are the same with any number of threads.
     pub fn assemble<K, G, M>(mesh: &Mesh, candidates: Candidates, gather: G, mut mask_of: M) -> MeshResult<Self>
     where
         K: Hash + Eq + Send + Sync,
-        G: Fn(u32, &mut Vec<u32>) -> MeshResult<Option<K>> + Sync,
+        G: Fn(u32, &mut Vec<u32>) -> MeshResult<K> + Sync,
         M: FnMut(&K) -> MeshResult<PatchMask>,
     {
         let patch_count = mesh.face_count();
@@ -165,9 +165,8 @@ impl SmoothingOperator {
         let gather_task = |patches: &[u32]| {
             let mut gathered = GatheredPatches { stencil_vertices: Vec::new(), keyed: Vec::new() };
             for &p in patches {
-                if let Some(key) = gather(p, &mut gathered.stencil_vertices)? {
-                    gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
-                }
+                let key = gather(p, &mut gathered.stencil_vertices)?;
+                gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
             }
             Ok(gathered)
         };
