@@ -10,7 +10,12 @@ TopologyRefiner + PatchTable + PatchMap + local points at isolation 0 (one patch
 ours) and at OpenSubdiv's default isolation 10; also g1cc's surface from a mesh that has its
 topology (what `g1cc.build(mesh)` does); (2) evaluation of P, Pu, Pv on a KxK grid per face,
 K = 8 and 16; (3) re-evaluation after the vertices move (K = 16); (4) tessellation, 8x8 samples
-per face with exact normals; peak resident memory of a process that reads the mesh and builds.
+per face with exact normals; peak resident memory of a process that reads the mesh and builds;
+(5) the public Python API as users call it (bench/python_api_timing.py: `Surface.evaluate` with
+derivatives 0, 1, 2, `normals` and `curvatures` on points grouped by patch, the same points in
+random order, and one point per patch; `evaluate_grid`; `tessellate`; `update` + `evaluate`)
+against OpenSubdiv evaluating the same points into fresh arrays (PatchMap lookup +
+EvaluateBasis + the weighted sum, osd_bench's `points` mode).
 Threads: 1 and 2 (rayon for g1cc; OpenMP over faces for OpenSubdiv's evaluation, whose table
 construction is single-threaded). Prints one line per measurement with the ratio
 OpenSubdiv / g1cc (above 1: g1cc is faster) and writes the table as Markdown to
@@ -49,10 +54,18 @@ MESHES = {
     "car": ("write-prepared", str(ROOT / "tests/data/opensubdiv/catmark_car.obj")),
 }
 QUICK = ["torus 10k", "torus 100k", "Spot"]
+# The Python-API rows: point sets (python_api_timing.py) and quantities (osd_bench `points`).
+PYTHON_CASES = ("grouped", "random", "one")
+PYTHON_CASE_NAMES = {"grouped": "8x8 per patch, grouped", "random": "the same points in random order",
+                     "one": "one point per patch"}
+PYTHON_QUANTITIES = ("p", "d1", "d2", "normals", "curvatures")
+PYTHON_CALLS = {"p": "evaluate P", "d1": "evaluate P, Pu, Pv", "d2": "evaluate to 2nd derivatives",
+                "normals": "normals", "curvatures": "curvatures"}
 
 
 def run_json(command, threads):
-    env = dict(os.environ, RAYON_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
+    # numpy's OpenBLAS threads spin while idle: one thread, or they take a core from the run.
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
     result = subprocess.run([str(c) for c in command], capture_output=True, text=True, env=env)
     if result.returncode != 0:
         sys.exit(f"{command[0]} failed: {result.stderr.strip()}")
@@ -106,6 +119,13 @@ def measure(path, threads, quick):
     runs.add("g1 memory", [ours, path, "g1", 8, 1, "memory"])
     runs.add("acc3 memory", [ours, path, "acc3", 8, 1, "memory"])
     runs.add("osd0 memory", [osd, path, 0, 8, 1, "memory"])
+    queries = OUT / "queries" / path.stem
+    # First in each odd round: it writes the point sets the OpenSubdiv runs read.
+    runs.add("python", [sys.executable, ROOT / "bench" / "python_api_timing.py", path, queries, repeats])
+    for case in PYTHON_CASES:
+        for quantity in PYTHON_QUANTITIES:
+            runs.add(f"osd {case} {quantity}", [osd, path, 0, 8, repeats, "points", queries / f"{case}.bin", quantity])
+    runs.add("osd update-d1", [osd, path, 0, 8, repeats, "points", queries / "grouped.bin", "update-d1"])
     r = runs.run()
     ns = lambda result, k: 1e9 * result["evaluation_s"] / (faces * k * k)
     rows = [
@@ -131,6 +151,25 @@ def measure(path, threads, quick):
          r["osd0 memory"]["peak_bytes"] / 2**20),
         ("peak memory, read + build ACC3 vs isolation 0, MiB", r["acc3 memory"]["peak_bytes"] / 2**20,
          r["osd0 memory"]["peak_bytes"] / 2**20),
+    ]
+    py = r["python"]
+    for case in PYTHON_CASES:
+        points = py["points one"] if case == "one" else py["points grouped"]
+        for quantity in PYTHON_QUANTITIES:
+            rows.append((f"Python {PYTHON_CALLS[quantity]}, {PYTHON_CASE_NAMES[case]}, ns per point",
+                         1e9 * py[f"{case} {quantity}"] / points, 1e9 * r[f"osd {case} {quantity}"]["seconds"] / points))
+    grouped = py["points grouped"]
+    kernel = ns(r["g1 8"], 8)
+    rows += [
+        ("Python evaluate_grid(8, derivatives=1) vs OpenSubdiv grouped, ns per point", 1e9 * py["grid d1"] / grouped,
+         1e9 * r["osd grouped d1"]["seconds"] / grouped),
+        ("Python evaluate_grid(8, derivatives=1) vs the Rust grid kernel (ratio >= 0.67 is within 1.5x), ns per point",
+         1e9 * py["grid d1"] / grouped, kernel),
+        ("Python tessellate(8, curvatures=False) vs tessellation 8x8 with normals, s", py["tessellate"],
+         r["osd0 tess"]["tessellation_s"]),
+        ("Python tessellate(8) with Gauss and mean curvature vs tessellation with normals, s",
+         py["tessellate curvatures"], r["osd0 tess"]["tessellation_s"]),
+        ("Python update + evaluate(P, Pu, Pv), grouped points, s", py["update-d1"], r["osd update-d1"]["seconds"]),
     ]
     return faces, rows
 

@@ -9,7 +9,15 @@
 // face with exact unit normals (Pu x Pv) and two triangles per grid cell; `memory` builds once
 // and prints the peak resident memory.
 //
+// `points FILE QUANTITY` evaluates the points of FILE (written by bench_vs_opensubdiv.py: a
+// little-endian int64 count n, then n int32 face ids, n float64 u, n float64 v) into fresh
+// output arrays, as a user of the public API would: QUANTITY "p" (P), "d1" (P, Pu, Pv), "d2"
+// (and Puu, Puv, Pvv), "normals" (unit Pu x Pv), "curvatures" (Gauss, mean, principal
+// curvatures and directions), or "update-d1" (local-point update after the vertices move, then
+// "d1"); it prints the median time.
+//
 //   osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory
+//   osd_bench MESH.obj ISOLATION K REPEATS points FILE QUANTITY
 #include <opensubdiv/far/patchMap.h>
 #include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/primvarRefiner.h>
@@ -153,8 +161,95 @@ static Tessellation tessellate(Built const &b, int k) {
     return t;
 }
 
+struct Query {
+    std::vector<int> faces;
+    std::vector<double> u, v;
+};
+
+static bool read_query(char const *path, Query &q) {
+    std::FILE *file = std::fopen(path, "rb");
+    if (!file) return false;
+    long long n = 0;
+    bool ok = std::fread(&n, sizeof n, 1, file) == 1 && n >= 0;
+    if (ok) {
+        q.faces.resize(n), q.u.resize(n), q.v.resize(n);
+        ok = std::fread(q.faces.data(), sizeof(int), n, file) == size_t(n) &&
+             std::fread(q.u.data(), sizeof(double), n, file) == size_t(n) &&
+             std::fread(q.v.data(), sizeof(double), n, file) == size_t(n);
+    }
+    std::fclose(file);
+    return ok;
+}
+
+static void cross(double const *a, double const *b, double *out) {
+    out[0] = a[1] * b[2] - a[2] * b[1], out[1] = a[2] * b[0] - a[0] * b[2], out[2] = a[0] * b[1] - a[1] * b[0];
+}
+static double dot(double const *a, double const *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Evaluates the query into fresh arrays (`order` derivatives; normals or curvatures derived
+// from them), in parallel over points; returns a checksum.
+static double evaluate_query(Built const &b, Query const &q, std::string const &quantity) {
+    size_t n = q.faces.size();
+    int order = quantity == "p" ? 0 : (quantity == "d2" || quantity == "curvatures") ? 2 : 1;
+    bool normals = quantity == "normals", curvatures = quantity == "curvatures";
+    int arrays = curvatures ? 0 : normals ? 1 : order == 0 ? 1 : order == 1 ? 3 : 6;
+    std::vector<std::vector<double>> out(arrays, std::vector<double>(3 * n));
+    std::vector<double> scalars(curvatures ? 4 * n : 0), directions(curvatures ? 6 * n : 0);
+    Far::PtexIndices ptex(*b.refiner);
+#pragma omp parallel for schedule(static, 2048)
+    for (long long k = 0; k < (long long)n; ++k) {
+        double w[6][20];
+        Far::PatchTable::PatchHandle const *handle = b.map->FindPatch(ptex.GetFaceId(q.faces[k]), q.u[k], q.v[k]);
+        if (order == 0) b.table->EvaluateBasis(*handle, q.u[k], q.v[k], w[0]);
+        else if (order == 1) b.table->EvaluateBasis(*handle, q.u[k], q.v[k], w[0], w[1], w[2]);
+        else b.table->EvaluateBasis(*handle, q.u[k], q.v[k], w[0], w[1], w[2], w[3], w[4], w[5]);
+        Far::ConstIndexArray cvs = b.table->GetPatchVertices(*handle);
+        int fields = order == 0 ? 1 : order == 1 ? 3 : 6;
+        Point d[6];
+        for (int i = 0; i < cvs.size(); ++i) {
+            Point const &p = b.vertices[cvs[i]];
+            for (int f = 0; f < fields; ++f) d[f].AddWithWeight(p, w[f][i]);
+        }
+        if (normals) {
+            double nn[3];
+            cross(d[1].p, d[2].p, nn);
+            double length = std::sqrt(dot(nn, nn));
+            for (int c = 0; c < 3; ++c) out[0][3 * k + c] = length > 0 ? nn[c] / length : 0;
+        } else if (curvatures) {
+            double nn[3];
+            cross(d[1].p, d[2].p, nn);
+            double length = std::sqrt(dot(nn, nn));
+            for (int c = 0; c < 3; ++c) nn[c] = length > 0 ? nn[c] / length : 0;
+            double e = dot(d[1].p, d[1].p), f = dot(d[1].p, d[2].p), g = dot(d[2].p, d[2].p);
+            double l = dot(d[3].p, nn), m = dot(d[4].p, nn), nv = dot(d[5].p, nn), det = e * g - f * f;
+            double gauss = det > 0 ? (l * nv - m * m) / det : 0, mean = det > 0 ? (e * nv - 2 * f * m + g * l) / (2 * det) : 0;
+            double root = std::sqrt(std::max(mean * mean - gauss, 0.0)), k1 = mean + root, k2 = mean - root;
+            double du = m - k1 * f, dv = -(l - k1 * e), t[3];
+            for (int c = 0; c < 3; ++c) t[c] = du * d[1].p[c] + dv * d[2].p[c];
+            double tl = std::sqrt(dot(t, t));
+            double d2[3];
+            cross(nn, t, d2);
+            double *s = &scalars[4 * k];
+            s[0] = gauss, s[1] = mean, s[2] = k1, s[3] = k2;
+            for (int c = 0; c < 3; ++c) directions[6 * k + c] = tl > 0 ? t[c] / tl : 0, directions[6 * k + 3 + c] = tl > 0 ? d2[c] / tl : 0;
+        } else {
+            for (int f = 0; f < fields; ++f)
+                for (int c = 0; c < 3; ++c) out[f][3 * k + c] = d[f].p[c];
+        }
+    }
+    double checksum = 0;
+    for (auto const &o : out) checksum += o[0] + o[3 * n - 1];
+    if (curvatures) checksum += scalars[0] + directions[0];
+    return checksum;
+}
+
 int main(int argc, char **argv) {
-    if (argc != 6) { std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory\n"); return 2; }
+    bool points_mode = argc == 8 && std::string(argv[5]) == "points";
+    if (argc != 6 && !points_mode) {
+        std::fprintf(stderr, "usage: osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory\n"
+                             "       osd_bench MESH.obj ISOLATION K REPEATS points FILE QUANTITY\n");
+        return 2;
+    }
     int isolation = std::atoi(argv[2]), k = std::atoi(argv[3]), repeats = std::atoi(argv[4]);
     std::string mode = argv[5];
     std::vector<Point> base;
@@ -178,6 +273,24 @@ int main(int argc, char **argv) {
         return times[times.size() / 2];
     };
     Built b;
+    if (points_mode) {
+        Query q;
+        if (!read_query(argv[6], q)) { std::fprintf(stderr, "osd_bench: cannot read %s\n", argv[6]); return 1; }
+        std::string quantity = argv[7];
+        bool update_first = quantity.rfind("update-", 0) == 0;
+        if (update_first) quantity = quantity.substr(7);
+        b = build(descriptor, base, isolation);
+        update(b, base);
+        std::vector<Point> moved = base;
+        for (auto &p : moved) p.p[0] *= 1.01;
+        double checksum = 0;
+        double seconds = median([&] {
+            if (update_first) update(b, moved);
+            checksum += evaluate_query(b, q, quantity);
+        });
+        std::printf("{\"points\": %zu, \"seconds\": %.6f, \"checksum\": %.6g}\n", q.faces.size(), seconds, checksum);
+        return 0;
+    }
     if (mode == "tessellate") {
         b = build(descriptor, base, isolation);
         update(b, base);

@@ -43,10 +43,64 @@ class Tessellation:
     triangles: np.ndarray
 
 
+CURVATURE_KEYS = ("gauss", "mean", "k1", "k2", "direction1", "direction2")
+
+
+def _integer(value, what: str) -> int:
+    """`value` as a Python int if it is an integer (bool excluded), else a TypeError."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{what} must be an integer, not {value!r}")
+    return int(value)
+
+
+def _patch_index(patch) -> int:
+    return _integer(patch, "patch")
+
+
+def _derivative_order(derivatives) -> int:
+    order = _integer(derivatives, "derivatives")
+    if order not in (0, 1, 2):
+        raise ValueError(f"derivatives must be 0, 1 or 2, not {order}")
+    return order
+
+
+def _sample_count(samples, least: int) -> int:
+    count = _integer(samples, "samples")
+    if count < least:
+        raise ValueError(f"samples must be at least {least}, not {count}")
+    return count
+
+
+def _patch_selection(patches):
+    if patches is None:
+        return None
+    ids = np.asarray(patches)
+    if ids.dtype.kind not in "iu":
+        raise TypeError(f"patches must be integers, not {ids.dtype}")
+    return np.ascontiguousarray(ids.ravel(), dtype=np.int64)
+
+
+def _grid_shape(array, samples: int):
+    return array.reshape(-1, samples, samples, *array.shape[1:])
+
+
+def _real_parameters(values, name: str) -> np.ndarray:
+    array = np.asarray(values)
+    if array.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be real numbers, not {array.dtype}")
+    return np.ascontiguousarray(array.ravel(), dtype=np.float64)
+
+
 def _points(patch_ids, u, v):
-    patch_ids = np.ascontiguousarray(np.asarray(patch_ids).ravel(), dtype=np.int64)
-    u = np.ascontiguousarray(np.asarray(u, dtype=np.float64).ravel())
-    v = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+    """The (patch, u, v) arrays of a query as contiguous int64 / float64 (no copy when they are
+    already); patch ids must be integers (a float id is refused, never truncated)."""
+    ids = np.asarray(patch_ids)
+    if ids.dtype.kind not in "iu":
+        raise TypeError(f"patch_ids must be integers, not {ids.dtype}")
+    if ids.dtype == np.uint64 and ids.size and ids.max() > np.iinfo(np.int64).max:
+        raise IndexError(f"patch id {ids.max()} is out of range")
+    patch_ids = np.ascontiguousarray(ids.ravel(), dtype=np.int64)
+    u, v = _real_parameters(u, "u"), _real_parameters(v, "v")
     if patch_ids.size == 1 and u.size > 1:
         patch_ids = np.full(u.size, patch_ids[0], dtype=np.int64)
     return patch_ids, u, v
@@ -105,12 +159,11 @@ class Surface:
         return {"neighbor": neighbor, "neighbor_side": side, "reversed": reversed_}
 
     def control_net(self, patch: int) -> np.ndarray:
-        """(d+1, d+1, 3) control points `b[i][j]` of one patch, i along u."""
-        points, offsets = self._core.control_points()
-        if not 0 <= patch < self.patch_count:
-            raise IndexError(f"patch {patch} is out of range (the surface has {self.patch_count} patches)")
-        d = int(self.degrees[patch])
-        return points[offsets[patch]:offsets[patch + 1]].reshape(d + 1, d + 1, 3)
+        """(d+1, d+1, 3) control points `b[i][j]` of one patch, i along u: that patch's net alone,
+        computed on each call (`control_points()` gives every net at once)."""
+        net = self._core.control_net(_patch_index(patch))
+        d = int(round(np.sqrt(net.shape[0]))) - 1
+        return net.reshape(d + 1, d + 1, 3)
 
     def control_points(self) -> tuple[np.ndarray, np.ndarray]:
         """All control points (N, 3), nets one after the other, and the (P+1,) offsets: the rows
@@ -120,9 +173,32 @@ class Surface:
     def evaluate(self, patch_ids, u, v, derivatives: int = 0) -> dict:
         """Positions and derivatives at (patch, u, v) points: dict of (n, 3) arrays keyed
         "P" (derivatives=0), plus "Pu", "Pv" (1), plus "Puu", "Puv", "Pvv" (2).
-        patch_ids: int array (or one id for all points); u, v: float arrays in [0, 1]."""
-        arrays = self._core.evaluate(*_points(patch_ids, u, v), derivatives)
+        patch_ids: int array (or one id for all points); u, v: float arrays in [0, 1].
+        Points may come in any order (each patch's net is computed about once per call); the
+        GIL is released while they are evaluated, and the values are the same bits for any
+        order and thread count."""
+        arrays = self._core.evaluate(*_points(patch_ids, u, v), _derivative_order(derivatives))
         return dict(zip(DERIVATIVE_KEYS, arrays))
+
+    def evaluate_grid(self, samples: int, patches=None, derivatives: int = 0) -> dict:
+        """A `samples`×`samples` grid on each patch, u = a/(samples−1), v = b/(samples−1)
+        (samples = 1: the patch centre): dict of (P, samples, samples, 3) arrays keyed as
+        `evaluate`, entry [s, a, b] on the s-th patch of `patches` (every patch when None)."""
+        selection = _patch_selection(patches)
+        arrays = self._core.evaluate_grid(_sample_count(samples, 1), selection, "derivatives",
+                                          _derivative_order(derivatives))
+        return {key: _grid_shape(array, samples) for key, array in zip(DERIVATIVE_KEYS, arrays)}
+
+    def normals_grid(self, samples: int, patches=None) -> np.ndarray:
+        """(P, samples, samples, 3) unit normals on the grid of `evaluate_grid`."""
+        array = self._core.evaluate_grid(_sample_count(samples, 1), _patch_selection(patches), "normals", 1)
+        return _grid_shape(array, samples)
+
+    def curvatures_grid(self, samples: int, patches=None) -> dict:
+        """`curvatures` on the grid of `evaluate_grid`: (P, samples, samples) scalars and
+        (P, samples, samples, 3) directions."""
+        arrays = self._core.evaluate_grid(_sample_count(samples, 1), _patch_selection(patches), "curvatures", 2)
+        return {key: _grid_shape(array, samples) for key, array in zip(CURVATURE_KEYS, arrays)}
 
     def normals(self, patch_ids, u, v) -> np.ndarray:
         """(n, 3) unit normals Pu × Pv / |Pu × Pv|."""
@@ -132,8 +208,7 @@ class Surface:
         """Curvatures at (patch, u, v): "gauss", "mean", "k1" ≥ "k2" (n,), and unit principal
         directions "direction1", "direction2" (n, 3). Sign: with normal Pu × Pv, a sphere with
         outward normals has mean curvature −1/r."""
-        keys = ("gauss", "mean", "k1", "k2", "direction1", "direction2")
-        return dict(zip(keys, self._core.curvatures(*_points(patch_ids, u, v))))
+        return dict(zip(CURVATURE_KEYS, self._core.curvatures(*_points(patch_ids, u, v))))
 
     def smoothing_matrix(self):
         """The smoothing operator S as a scipy.sparse.csr_matrix of shape (control points,
@@ -150,9 +225,15 @@ class Surface:
         self._core.update(np.ascontiguousarray(np.asarray(vertices, dtype=np.float64)))
         self._mesh = None
 
-    def tessellate(self, samples: int = 8) -> Tessellation:
-        """A `samples`×`samples` grid per patch with exact normals and curvatures."""
-        return Tessellation(*self._core.tessellate(samples))
+    def tessellate(self, samples: int = 8, *, curvatures: bool = True, dtype=np.float64) -> Tessellation:
+        """A `samples`×`samples` grid per patch with exact normals, and Gauss and mean curvature
+        unless `curvatures=False` (then `gauss` and `mean` are None, and the second derivatives
+        are never computed). dtype: np.float64 or np.float32 for the float arrays (what
+        renderers and glTF use); ids and triangles stay int64."""
+        single = np.dtype(dtype) == np.float32
+        if not single and np.dtype(dtype) != np.float64:
+            raise ValueError(f"dtype must be float64 or float32, not {np.dtype(dtype)}")
+        return Tessellation(*self._core.tessellate(_sample_count(samples, 2), bool(curvatures), single))
 
     def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm",
              smoothing_matrix: bool = False, tessellated: bool = False) -> None:

@@ -9,14 +9,18 @@ use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
 use g1cc::export::tessellation_files::write_tessellation;
-use g1cc::patches::differential::{curvature, unit_normal};
-use g1cc::patches::{tessellate, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::patches::evaluation::{
+    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PointError,
+    PointWriter, ShadingWriter,
+};
+use g1cc::patches::tessellation::{tessellation_connectivity, tessellation_size, TessellationError};
+use g1cc::patches::{tessellate, BezierPatches, BuildOptions, NetScratch, Scheme, Surface};
 use g1cc::schemes::acc5::{acc3_patch1, acc5_patch1};
 use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
 use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
 use g1cc::subdivision::{limit_frames, prepare, refine_levels, BoundaryInterpolation};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 
@@ -44,6 +48,11 @@ fn to_py_error(error: MeshError) -> PyErr {
         MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
         _ => exceptions::MeshError::new_err(message),
     }
+}
+
+/// A tessellation that cannot be made, as the error of the export that asked for it.
+fn to_mesh_error(error: TessellationError) -> MeshError {
+    MeshError::Invalid(error.to_string())
 }
 
 fn boundary_rule(name: &str) -> PyResult<BoundaryInterpolation> {
@@ -271,51 +280,204 @@ fn patch_masks<'py>(
     Ok((array, space.stencil_labels()))
 }
 
-fn column<'py>(py: Python<'py>, rows: impl Iterator<Item = [f64; 3]>, count: usize) -> Bound<'py, PyArray2<f64>> {
-    let mut flat = Vec::with_capacity(3 * count);
-    rows.for_each(|r| flat.extend_from_slice(&r));
-    Array2::from_shape_vec((count, 3), flat).unwrap().into_pyarray(py)
-}
-
 /// A built surface of Bézier patches (patch k on face k of `mesh`).
 #[pyclass(name = "Surface", module = "g1cc._core")]
 struct PySurface {
     surface: Surface,
 }
 
+/// A fresh (n, 3) float64 array, for the caller to fill entirely before it is returned.
+fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray2<f64>> {
+    // SAFETY: every caller writes all n × 3 entries before handing the array to Python (or
+    // drops it on error).
+    unsafe { PyArray2::<f64>::new(py, [n, 3], false) }
+}
+
+/// The entries of a fresh C-contiguous (n, 3) array as points (no other reference to it exists
+/// yet, so the mutable view is unique).
+fn points_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray2<T>>) -> &'a mut [[T; 3]] {
+    // SAFETY: arrays from `empty_points`/`empty_array` are C-contiguous, owned here only, and
+    // laid out as n rows of 3 entries.
+    unsafe {
+        let flat = array.as_slice_mut().expect("a fresh array is contiguous");
+        std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; 3]>(), flat.len() / 3)
+    }
+}
+
+fn scalars_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray1<T>>) -> &'a mut [T] {
+    // SAFETY: as `points_mut`.
+    unsafe { array.as_slice_mut().expect("a fresh array is contiguous") }
+}
+
+fn point_error(error: PointError) -> PyErr {
+    match error {
+        PointError::PatchOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
+        _ => PyValueError::new_err(error.to_string()),
+    }
+}
+
+fn tessellation_error(error: TessellationError) -> PyErr {
+    match error {
+        TessellationError::Points(e) => point_error(e),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+/// What one evaluation call computes, for any writer: points or grids.
+trait Evaluation: Sync {
+    /// Points the outputs hold.
+    fn len(&self) -> usize;
+    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError>;
+}
+
+/// Scattered points (patch, u, v), read from numpy's arrays in place.
+struct Points<'a> {
+    patches: &'a BezierPatches,
+    ids: &'a [i64],
+    u: &'a [f64],
+    v: &'a [f64],
+}
+
+impl Evaluation for Points<'_> {
+    fn len(&self) -> usize {
+        self.ids.len()
+    }
+    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError> {
+        evaluate_points(self.patches, self.ids, self.u, self.v, writer)
+    }
+}
+
+/// A k×k grid on each patch of a selection (all patches when `None`).
+struct Grids<'a> {
+    patches: &'a BezierPatches,
+    selection: Option<&'a [u32]>,
+    samples: usize,
+}
+
+impl Evaluation for Grids<'_> {
+    fn len(&self) -> usize {
+        self.selection.map_or(self.patches.patch_count(), <[u32]>::len) * self.samples * self.samples
+    }
+    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError> {
+        evaluate_grids(self.patches, self.selection, self.samples, writer)
+    }
+}
+
+fn contiguous<'a, T: numpy::Element>(array: &'a PyReadonlyArray1<'_, T>, name: &str) -> PyResult<&'a [T]> {
+    array.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous 1-D array")))
+}
+
+/// [P], [P, Pu, Pv] or [P, Pu, Pv, Puu, Puv, Pvv] by `order`, each a fresh (n, 3) array filled
+/// with the GIL released.
+fn derivative_arrays<'py>(py: Python<'py>, order: usize, evaluation: &impl Evaluation) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+    if order > 2 {
+        return Err(PyValueError::new_err(format!("derivatives must be 0, 1 or 2, not {order}")));
+    }
+    let n = evaluation.len();
+    let arrays: Vec<_> = (0..[1, 3, 6][order]).map(|_| empty_points(py, n)).collect();
+    let outputs: Vec<&mut [[f64; 3]]> = arrays.iter().map(points_mut).collect();
+    py.detach(|| match order {
+        0 => evaluation.run(&DerivativeWriter::<0>::new(outputs, n)?),
+        1 => evaluation.run(&DerivativeWriter::<1>::new(outputs, n)?),
+        _ => evaluation.run(&DerivativeWriter::<2>::new(outputs, n)?),
+    })
+    .map_err(point_error)?;
+    Ok(arrays)
+}
+
+fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = evaluation.len();
+    let array = empty_points(py, n);
+    let normals = points_mut(&array);
+    py.detach(|| evaluation.run(&NormalWriter::new(normals, n)?)).map_err(point_error)?;
+    Ok(array)
+}
+
+type CurvatureArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<CurvatureArrays<'py>> {
+    let n = evaluation.len();
+    // SAFETY: every entry is written below before the arrays reach Python.
+    let scalar = || unsafe { PyArray1::<f64>::new(py, [n], false) };
+    let (gauss, mean, k1, k2) = (scalar(), scalar(), scalar(), scalar());
+    let (direction1, direction2) = (empty_points(py, n), empty_points(py, n));
+    let outputs = CurvatureOutputs {
+        gauss: scalars_mut(&gauss),
+        mean: scalars_mut(&mean),
+        k1: scalars_mut(&k1),
+        k2: scalars_mut(&k2),
+        direction1: points_mut(&direction1),
+        direction2: points_mut(&direction2),
+    };
+    py.detach(|| evaluation.run(&CurvatureWriter::new(outputs, n)?)).map_err(point_error)?;
+    Ok((gauss, mean, k1, k2, direction1, direction2))
+}
+
+/// The most points one evaluation call writes (each at least 24 bytes): beyond it the call is
+/// refused before anything is allocated.
+const MAX_POINTS_PER_CALL: usize = 1 << 32;
+
 impl PySurface {
-    fn sample_points(
-        &self,
-        py: Python<'_>,
-        patch_ids: PyReadonlyArray1<i64>,
-        u: PyReadonlyArray1<f64>,
-        v: PyReadonlyArray1<f64>,
-        order: usize,
-    ) -> PyResult<Vec<PointDerivatives>> {
-        let count = self.surface.patches().patch_count();
-        let ids: Vec<u32> = patch_ids
-            .as_array()
-            .iter()
-            .map(|&p| {
-                u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
-                    PyIndexError::new_err(format!("patch id {p} is out of range (the surface has {count} patches)"))
-                })
-            })
-            .collect::<PyResult<_>>()?;
-        let (u, v) = (u.as_array().to_vec(), v.as_array().to_vec());
-        if u.len() != ids.len() || v.len() != ids.len() {
-            return Err(PyValueError::new_err(format!(
-                "patch_ids, u and v must have the same length ({}, {}, {})",
-                ids.len(),
-                u.len(),
-                v.len()
-            )));
-        }
-        if let Some(bad) = u.iter().chain(&v).find(|t| !(0.0..=1.0).contains(*t)) {
-            return Err(PyValueError::new_err(format!("parameters must lie in [0, 1], found {bad}")));
-        }
+    fn points<'a>(
+        &'a self,
+        ids: &'a PyReadonlyArray1<'_, i64>,
+        u: &'a PyReadonlyArray1<'_, f64>,
+        v: &'a PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Points<'a>> {
+        Ok(Points {
+            patches: self.surface.patches(),
+            ids: contiguous(ids, "patch_ids")?,
+            u: contiguous(u, "u")?,
+            v: contiguous(v, "v")?,
+        })
+    }
+
+    fn tessellate_as<'py, F: OutputFloat + numpy::Element>(&self, py: Python<'py>, samples: usize, curvatures: bool) -> PyResult<Bound<'py, PyAny>> {
         let patches = self.surface.patches();
-        Ok(py.detach(|| patches.evaluate_many(&ids, &u, &v, order)))
+        let (n, triangle_count) = tessellation_size(patches.patch_count(), samples).map_err(tessellation_error)?;
+        // SAFETY: every entry of every array is written below before they reach Python.
+        let (positions, normals, uv, patch_ids, triangles) = unsafe {
+            (
+                PyArray2::<F>::new(py, [n, 3], false),
+                PyArray2::<F>::new(py, [n, 3], false),
+                PyArray2::<F>::new(py, [n, 2], false),
+                PyArray1::<i64>::new(py, [n], false),
+                PyArray2::<i64>::new(py, [triangle_count, 3], false),
+            )
+        };
+        let curvature = curvatures.then(|| unsafe { (PyArray1::<F>::new(py, [n], false), PyArray1::<F>::new(py, [n], false)) });
+        {
+            let (p, nn) = (points_mut(&positions), points_mut(&normals));
+            // SAFETY: as `points_mut`, with rows of 2.
+            let uv_rows = unsafe {
+                let flat = uv.as_slice_mut().expect("a fresh array is contiguous");
+                std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[F; 2]>(), n)
+            };
+            let (ids, tris) = (scalars_mut(&patch_ids), points_mut(&triangles));
+            let curvature_slices = curvature.as_ref().map(|(g, m)| (scalars_mut(g), scalars_mut(m)));
+            py.detach(|| -> Result<(), PointError> {
+                let grids = Grids { patches, selection: None, samples };
+                match curvature_slices {
+                    Some((gauss, mean)) => grids.run(&ShadingWriter::with_curvature(p, nn, gauss, mean, n)?)?,
+                    None => grids.run(&ShadingWriter::new(p, nn, n)?)?,
+                }
+                tessellation_connectivity(samples, ids, uv_rows, tris);
+                Ok(())
+            })
+            .map_err(point_error)?;
+        }
+        let (gauss, mean) = match curvature {
+            Some((g, m)) => (g.into_any(), m.into_any()),
+            None => (py.None().into_bound(py), py.None().into_bound(py)),
+        };
+        Ok((positions, normals, gauss, mean, patch_ids, uv, triangles).into_pyobject(py)?.into_any())
     }
 }
 
@@ -387,59 +549,86 @@ impl PySurface {
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
-        patch_ids: PyReadonlyArray1<i64>,
-        u: PyReadonlyArray1<f64>,
-        v: PyReadonlyArray1<f64>,
+        patch_ids: PyReadonlyArray1<'py, i64>,
+        u: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
         order: usize,
     ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
-        if order > 2 {
-            return Err(PyValueError::new_err(format!("derivatives must be 0, 1 or 2, not {order}")));
-        }
-        let samples = self.sample_points(py, patch_ids, u, v, order)?;
-        let n = samples.len();
-        let fields: [fn(&PointDerivatives) -> [f64; 3]; 6] = [|d| d.p, |d| d.pu, |d| d.pv, |d| d.puu, |d| d.puv, |d| d.pvv];
-        let wanted = [1, 3, 6][order];
-        Ok(fields[..wanted].iter().map(|f| column(py, samples.iter().map(f), n)).collect())
+        derivative_arrays(py, order, &self.points(&patch_ids, &u, &v)?)
     }
 
     fn normals<'py>(
         &self,
         py: Python<'py>,
-        patch_ids: PyReadonlyArray1<i64>,
-        u: PyReadonlyArray1<f64>,
-        v: PyReadonlyArray1<f64>,
+        patch_ids: PyReadonlyArray1<'py, i64>,
+        u: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let samples = self.sample_points(py, patch_ids, u, v, 1)?;
-        Ok(column(py, samples.iter().map(unit_normal), samples.len()))
+        normal_array(py, &self.points(&patch_ids, &u, &v)?)
     }
 
     /// (gauss, mean, k1, k2, direction1, direction2)
-    #[allow(clippy::type_complexity)]
     fn curvatures<'py>(
         &self,
         py: Python<'py>,
-        patch_ids: PyReadonlyArray1<i64>,
-        u: PyReadonlyArray1<f64>,
-        v: PyReadonlyArray1<f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<f64>>,
-    )> {
-        let samples = self.sample_points(py, patch_ids, u, v, 2)?;
-        let k: Vec<_> = samples.iter().map(curvature).collect();
-        let scalar = |f: fn(&g1cc::patches::differential::Curvature) -> f64| k.iter().map(f).collect::<Vec<_>>().into_pyarray(py);
-        Ok((
-            scalar(|c| c.gauss),
-            scalar(|c| c.mean),
-            scalar(|c| c.k1),
-            scalar(|c| c.k2),
-            column(py, k.iter().map(|c| c.direction1), k.len()),
-            column(py, k.iter().map(|c| c.direction2), k.len()),
-        ))
+        patch_ids: PyReadonlyArray1<'py, i64>,
+        u: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<CurvatureArrays<'py>> {
+        curvature_arrays(py, &self.points(&patch_ids, &u, &v)?)
+    }
+
+    /// Grid evaluation: `quantity` "derivatives" (a list as `evaluate`), "normals" or
+    /// "curvatures", on `samples`×`samples` points of each patch of `patches` (all if None),
+    /// rows in the order (patch, a, b).
+    #[pyo3(signature = (samples, patches, quantity, order))]
+    fn evaluate_grid<'py>(
+        &self,
+        py: Python<'py>,
+        samples: usize,
+        patches: Option<PyReadonlyArray1<'py, i64>>,
+        quantity: &str,
+        order: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let count = self.surface.patches().patch_count();
+        let selection: Option<Vec<u32>> = match &patches {
+            None => None,
+            Some(ids) => Some(
+                ids.as_array()
+                    .iter()
+                    .enumerate()
+                    .map(|(index, &p)| {
+                        u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
+                            point_error(PointError::PatchOutOfRange { index, patch: p as i128, patch_count: count })
+                        })
+                    })
+                    .collect::<PyResult<_>>()?,
+            ),
+        };
+        let selected = selection.as_ref().map_or(count, Vec::len);
+        if samples == 0 || selected.checked_mul(samples * samples).is_none_or(|n| n > MAX_POINTS_PER_CALL) {
+            return Err(PyValueError::new_err(format!(
+                "a grid of {samples}x{samples} samples on {selected} patches is {}; at least 1 and at most {MAX_POINTS_PER_CALL} points a call",
+                if samples == 0 { "empty".to_string() } else { format!("{} points", selected as u128 * (samples * samples) as u128) }
+            )));
+        }
+        let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
+        Ok(match quantity {
+            "derivatives" => derivative_arrays(py, order, &grids)?.into_pyobject(py)?.into_any(),
+            "normals" => normal_array(py, &grids)?.into_any(),
+            "curvatures" => curvature_arrays(py, &grids)?.into_pyobject(py)?.into_any(),
+            other => return Err(PyValueError::new_err(format!("unknown quantity {other:?}"))),
+        })
+    }
+
+    /// The (d+1)², 3) net of one patch, computed alone.
+    fn control_net<'py>(&self, py: Python<'py>, patch: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let patches = self.surface.patches();
+        let p = usize::try_from(patch).ok().filter(|&p| p < patches.patch_count()).ok_or_else(|| {
+            PyIndexError::new_err(format!("patch {patch} is out of range (the surface has {} patches)", patches.patch_count()))
+        })?;
+        let mut scratch: NetScratch = [[0.0; 3]; 36];
+        Ok(points_to_numpy(py, patches.net_with(p, &mut scratch)))
     }
 
     /// S as (indptr, indices, data, (rows, columns)).
@@ -464,37 +653,15 @@ impl PySurface {
         py.detach(|| surface.update(&positions)).map_err(to_py_error)
     }
 
-    /// (positions, normals, gauss, mean, patch_ids, uv, triangles)
-    #[allow(clippy::type_complexity)]
-    fn tessellate<'py>(
-        &self,
-        py: Python<'py>,
-        samples: usize,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<i64>>,
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<i64>>,
-    )> {
-        if samples < 2 {
-            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+    /// (positions, normals, gauss, mean, patch_ids, uv, triangles): gauss and mean None without
+    /// `curvatures`; floats in float32 with `single`.
+    #[pyo3(signature = (samples, curvatures=true, single=false))]
+    fn tessellate<'py>(&self, py: Python<'py>, samples: usize, curvatures: bool, single: bool) -> PyResult<Bound<'py, PyAny>> {
+        if single {
+            self.tessellate_as::<f32>(py, samples, curvatures)
+        } else {
+            self.tessellate_as::<f64>(py, samples, curvatures)
         }
-        let patches = self.surface.patches();
-        let t = py.detach(|| tessellate(patches, samples));
-        let uv: Vec<f64> = t.uv.iter().flatten().copied().collect();
-        let triangles: Vec<i64> = t.triangles.iter().flatten().map(|&i| i as i64).collect();
-        Ok((
-            points_to_numpy(py, &t.positions),
-            points_to_numpy(py, &t.normals),
-            t.gauss.into_pyarray(py),
-            t.mean.into_pyarray(py),
-            t.patch_ids.iter().map(|&p| p as i64).collect::<Vec<_>>().into_pyarray(py),
-            Array2::from_shape_vec((t.uv.len(), 2), uv).unwrap().into_pyarray(py),
-            Array2::from_shape_vec((t.triangles.len(), 3), triangles).unwrap().into_pyarray(py),
-        ))
     }
 
     /// The edge measures as JSON-like data (see g1cc.analysis.edge_quality).
@@ -544,7 +711,7 @@ impl PySurface {
         }
         let patches = self.surface.patches();
         py.detach(|| {
-            let text = if tessellated { tessellation_vtu_text(&tessellate(patches, samples)) } else { bezier_vtu_text(patches) };
+            let text = if tessellated { tessellation_vtu_text(&tessellate(patches, samples).map_err(to_mesh_error)?) } else { bezier_vtu_text(patches) };
             write_vtu(&text, &path)
         })
         .map_err(to_py_error)
@@ -561,7 +728,7 @@ impl PySurface {
             let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
             let flags = mesh.extraordinary_flags();
             let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
-            Ok(g1cc::export::viewer_data::viewer_bytes(&tessellate(surface.patches(), samples), samples, &evs))
+            Ok(g1cc::export::viewer_data::viewer_bytes(&tessellate(surface.patches(), samples).map_err(to_mesh_error)?, samples, &evs))
         })
         .map_err(to_py_error)?;
         Ok(pyo3::types::PyBytes::new(py, &bytes))
@@ -586,7 +753,7 @@ impl PySurface {
             return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
         }
         let patches = self.surface.patches();
-        py.detach(|| write_tessellation(&tessellate(patches, samples), &path)).map_err(to_py_error)
+        py.detach(|| write_tessellation(&tessellate(patches, samples).map_err(to_mesh_error)?, &path)).map_err(to_py_error)
     }
 }
 

@@ -12,7 +12,7 @@
 
 use g1cc::mesh::primitives::{torus_with_evs, torus_with_triangles};
 use g1cc::mesh::Mesh;
-use g1cc::patches::{tessellate, BernsteinBasis, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::patches::{tessellate, BuildOptions, GridBases, PointDerivatives, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 use g1cc::subdivision::{refine, BoundaryInterpolation};
 use rayon::prelude::*;
@@ -77,7 +77,8 @@ fn main() {
 
     let patches = surface.patches();
     let grid = 16;
-    let bases: Vec<BernsteinBasis> = (0..grid).map(|a| BernsteinBasis::new(3, a as f64 / (grid - 1) as f64)).collect();
+    let parameters: Vec<f64> = (0..grid).map(|a| a as f64 / (grid - 1) as f64).collect();
+    let bases = GridBases::new(parameters.clone(), parameters);
     let mut checksum = 0.0;
     let evaluation = median(repeats, || {
         checksum = (0..patches.patch_count())
@@ -86,14 +87,14 @@ fn main() {
             .map_init(
                 || vec![PointDerivatives::default(); grid * grid],
                 |out, p| {
-                    patches.evaluate_grid_with(p, &bases, &bases, 1, out);
+                    patches.evaluate_grid_with(p, &bases, 1, out);
                     out.iter().map(|d| d.p[0] + d.pu[1] + d.pv[2]).sum::<f64>()
                 },
             )
             .sum();
     });
     let tessellation = median(repeats, || {
-        std::hint::black_box(tessellate(patches, 8));
+        std::hint::black_box(tessellate(patches, 8).unwrap());
     });
     let points = patches.points().to_vec();
     let copy = median(repeats, || {

@@ -9,7 +9,7 @@
 //! Gauss and mean curvature); `memory` builds once and prints the peak resident memory.
 
 use g1cc::mesh::Mesh;
-use g1cc::patches::{tessellate, BernsteinBasis, BezierPatches, BuildOptions, PointDerivatives, Scheme, Surface};
+use g1cc::patches::{tessellate, BezierPatches, BuildOptions, GridBases, PointDerivatives, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 use rayon::prelude::*;
 
@@ -18,16 +18,15 @@ use bench_support::{median, peak_resident_bytes};
 
 /// The sum of P, Pu, Pv over a K×K grid on every patch (a checksum the optimiser must keep).
 fn evaluate_grids(patches: &BezierPatches, k: usize) -> f64 {
-    let bases: Vec<Vec<BernsteinBasis>> =
-        (0..=5).map(|d| (0..k).map(|a| BernsteinBasis::new(d, a as f64 / (k - 1) as f64)).collect()).collect();
+    let parameters: Vec<f64> = (0..k).map(|a| a as f64 / (k - 1) as f64).collect();
+    let bases = GridBases::new(parameters.clone(), parameters);
     (0..patches.patch_count())
         .into_par_iter()
         .with_min_len(64)
         .map_init(
             || vec![PointDerivatives::default(); k * k],
             |out, p| {
-                let basis = &bases[patches.degree(p)];
-                patches.evaluate_grid_with(p, basis, basis, 1, out);
+                patches.evaluate_grid_with(p, &bases, 1, out);
                 out.iter().map(|d| d.p[0] + d.pu[1] + d.pv[2]).sum::<f64>()
             },
         )
@@ -60,7 +59,7 @@ fn main() {
     if args[5] == "tessellate" {
         let surface = Surface::build(&mesh, options).unwrap();
         let tessellation_s = median(repeats, || {
-            std::hint::black_box(tessellate(surface.patches(), k));
+            std::hint::black_box(tessellate(surface.patches(), k).unwrap());
         });
         println!("{{\"faces\": {}, \"k\": {k}, \"tessellation_s\": {tessellation_s:.6}}}", mesh.face_count());
         return;

@@ -245,7 +245,7 @@ fn curvature_of_a_paraboloid_patch() {
     let k = curvature(&patch.evaluate(0, 0.5, 0.5, 2));
     assert!((k.gauss - 1.0).abs() < 1e-14 && (k.mean - 1.0).abs() < 1e-14, "K = {}, H = {}", k.gauss, k.mean);
     assert!((k.k1 - 1.0).abs() < 1e-7 && (k.k2 - 1.0).abs() < 1e-7);
-    let t = tessellate(&patch.elevated(3), 3);
+    let t = tessellate(&patch.elevated(3), 3).unwrap();
     assert_eq!((t.positions.len(), t.triangles.len()), (9, 8));
     assert!((t.gauss[4] - 1.0).abs() < 1e-13 && distance(t.normals[4], [0.0, 0.0, 1.0]) < 1e-15, "{:?}", t.normals[4]);
     assert_eq!(t.uv[5], [0.5, 1.0]);
@@ -260,11 +260,10 @@ fn grid_evaluation_equals_pointwise_evaluation() {
     for patches in [surface.patches().clone(), surface.patches().elevated(4), surface.patches().elevated(5)] {
         for p in [0, 5, 11] {
             let d = patches.degree(p);
-            let bu: Vec<_> = us.iter().map(|&t| g1cc::patches::BernsteinBasis::new(d, t)).collect();
-            let bv: Vec<_> = vs.iter().map(|&t| g1cc::patches::BernsteinBasis::new(d, t)).collect();
+            let bases = g1cc::patches::GridBases::new(us.to_vec(), vs.to_vec());
             for order in 0..=2 {
                 let mut grid = vec![PointDerivatives::default(); us.len() * vs.len()];
-                patches.evaluate_grid_with(p, &bu, &bv, order, &mut grid);
+                patches.evaluate_grid_with(p, &bases, order, &mut grid);
                 for (a, &u) in us.iter().enumerate() {
                     for (b, &v) in vs.iter().enumerate() {
                         assert_eq!(grid[a * vs.len() + b], patches.evaluate(p, u, v, order), "degree {d}, patch {p}, order {order}");

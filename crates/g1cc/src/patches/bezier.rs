@@ -4,8 +4,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use rayon::prelude::*;
-
+use super::evaluation::evaluate_patch;
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::for_each_net;
@@ -25,39 +24,14 @@ pub struct PointDerivatives {
     pub pvv: [f64; 3],
 }
 
-/// Bernstein values of degree `d` at `t`, with first and second derivatives.
-#[derive(Clone, Copy, Debug)]
-pub struct BernsteinBasis {
-    pub value: [f64; MAX_DEGREE + 1],
-    pub first: [f64; MAX_DEGREE + 1],
-    pub second: [f64; MAX_DEGREE + 1],
-}
-
-impl BernsteinBasis {
-    pub fn new(d: usize, t: f64) -> Self {
-        const N: usize = MAX_DEGREE + 1;
-        // The Bernstein triangle up to degree d, keeping the rows of degrees d − 1 and d − 2.
-        let (mut row, mut minus1, mut minus2) = ([0.0; N], [0.0; N], [0.0; N]);
-        row[0] = 1.0;
-        for degree in 1..=d {
-            minus2 = minus1;
-            minus1 = row;
-            let mut next = [0.0; N];
-            for i in 0..=degree {
-                next[i] = if i < degree { (1.0 - t) * row[i] } else { 0.0 } + if i > 0 { t * row[i - 1] } else { 0.0 };
-            }
-            row = next;
-        }
-        let below = |b: &[f64; N], i: usize, k: usize| if i >= k { b[i - k] } else { 0.0 };
-        let df = d as f64;
-        let mut first = [0.0; N];
-        let mut second = [0.0; N];
-        for i in 0..=d {
-            first[i] = df * (below(&minus1, i, 1) - minus1[i]);
-            second[i] = df * (df - 1.0) * (below(&minus2, i, 2) - 2.0 * below(&minus2, i, 1) + minus2[i]);
-        }
-        Self { value: row, first, second }
-    }
+/// How a patch's evaluation points are combined (see [`BezierPatches::evaluation_points`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PatchBasis {
+    /// Bernstein polynomials of this degree over the patch's Bézier net.
+    Bernstein(u8),
+    /// The uniform cubic B-spline basis over a regular face's 4×4 vertex grid (the same
+    /// polynomial patch as its bicubic Bézier net).
+    CubicBSpline,
 }
 
 /// Patches of (possibly) different degrees.
@@ -95,15 +69,30 @@ struct FactoredNets {
     operator: Arc<SmoothingOperator>,
     /// Every net, the first time they are asked for together.
     all: OnceLock<Vec<[f64; 3]>>,
+    /// The nets of the patches that are not B-spline patches (those with masks of their own,
+    /// around extraordinary vertices and the boundary), one after the other in patch order,
+    /// with where each starts: kept when scattered evaluation asks
+    /// ([`BezierPatches::remember_irregular_nets`]), until the vertices move.
+    irregular: OnceLock<(Vec<u32>, Vec<[f64; 3]>)>,
 }
 
 impl FactoredNets {
+    /// The 4×4 vertex positions of B-spline patch `patch`, `g[4 a + b]` with a along u.
+    fn grid_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
+        let positions = self.operator.mesh().positions();
+        let stencil = self.operator.stencil(patch);
+        for (point, &vertex) in scratch.iter_mut().zip(stencil.iter()) {
+            *point = positions[vertex as usize];
+        }
+        &scratch[..16]
+    }
+
     /// `S_p · V` into `scratch`.
     fn net_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
         let (operator, positions) = (&self.operator, self.operator.mesh().positions());
         if operator.is_bspline_patch(patch) {
-            let stencil = operator.stencil(patch);
-            scratch[..16].copy_from_slice(&bspline_patch_net(&std::array::from_fn(|k| positions[stencil[k] as usize])));
+            let grid: [[f64; 3]; 16] = self.grid_into(patch, scratch).try_into().expect("a grid has 16 points");
+            scratch[..16].copy_from_slice(&bspline_patch_net(&grid));
             return &scratch[..16];
         }
         let net = &mut scratch[..operator.mask(patch).control_point_count()];
@@ -135,7 +124,7 @@ impl BezierPatches {
     /// The patches `S · V` of a smoothing operator over the vertices V of its mesh, stored
     /// factored (see the type).
     pub fn factored(operator: Arc<SmoothingOperator>) -> Self {
-        Self { nets: Nets::Factored(Box::new(FactoredNets { operator, all: OnceLock::new() })) }
+        Self { nets: Nets::Factored(Box::new(FactoredNets { operator, all: OnceLock::new(), irregular: OnceLock::new() })) }
     }
 
     /// Moves the vertices of a factored surface's mesh (same count, all finite) and follows
@@ -146,6 +135,7 @@ impl BezierPatches {
                 // Shared only with clones of this surface, which keep their own vertices.
                 Arc::make_mut(&mut nets.operator).move_vertices(positions)?;
                 nets.all = OnceLock::new();
+                nets.irregular = OnceLock::new();
                 Ok(())
             }
             Nets::Stored { .. } => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
@@ -216,107 +206,66 @@ impl BezierPatches {
         let range = |offsets: &[u32]| offsets[patch] as usize..offsets[patch + 1] as usize;
         match &self.nets {
             Nets::Stored { offsets, points, .. } => &points[range(offsets)],
-            Nets::Factored(nets) => match nets.all.get() {
-                Some(all) => &all[range(nets.operator.control_offsets())],
-                None => nets.net_into(patch, scratch),
+            Nets::Factored(nets) => match (nets.all.get(), nets.irregular.get(), nets.operator.stored_patch_index(patch)) {
+                (Some(all), _, _) => &all[range(nets.operator.control_offsets())],
+                (None, Some((offsets, points)), Some(k)) => &points[offsets[k] as usize..offsets[k + 1] as usize],
+                _ => nets.net_into(patch, scratch),
             },
         }
     }
 
-    /// Position and derivatives of `patch` at (u, v) from precomputed bases.
-    pub fn evaluate_with(&self, patch: usize, bu: &BernsteinBasis, bv: &BernsteinBasis, order: usize) -> PointDerivatives {
-        let d = self.degree(patch);
-        let mut scratch: NetScratch = [[0.0; 3]; 36];
-        let net = self.net_with(patch, &mut scratch);
-        let mut out = PointDerivatives::default();
-        for i in 0..=d {
-            let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
-            // Contract over j first: q = Σ_j B_j(v) b_ij and its v derivatives.
-            let mut q = [0.0; 3];
-            let mut qv = [0.0; 3];
-            let mut qvv = [0.0; 3];
-            for (j, b) in row.iter().enumerate() {
-                for c in 0..3 {
-                    q[c] += bv.value[j] * b[c];
-                    if order >= 1 {
-                        qv[c] += bv.first[j] * b[c];
-                    }
-                    if order >= 2 {
-                        qvv[c] += bv.second[j] * b[c];
-                    }
-                }
+    /// Computes and keeps the nets of the patches that are not B-spline patches (a factored
+    /// surface's only costly nets: 36 × (2N + 8) multiply-adds a biquintic one), in parallel, so
+    /// that evaluation reads them from then on (the same bits as computing them); forgotten when
+    /// the vertices move. Nothing to do for other patches.
+    pub fn remember_irregular_nets(&self) {
+        let Nets::Factored(nets) = &self.nets else { return };
+        nets.irregular.get_or_init(|| {
+            let operator = &nets.operator;
+            let irregular: Vec<usize> = (0..operator.patch_count()).filter(|&p| !operator.is_bspline_patch(p)).collect();
+            let mut offsets = Vec::with_capacity(irregular.len() + 1);
+            offsets.push(0u32);
+            for &p in &irregular {
+                offsets.push(offsets.last().copied().unwrap_or(0) + operator.mask(p).control_point_count() as u32);
             }
-            for c in 0..3 {
-                out.p[c] += bu.value[i] * q[c];
-                if order >= 1 {
-                    out.pu[c] += bu.first[i] * q[c];
-                    out.pv[c] += bu.value[i] * qv[c];
-                }
-                if order >= 2 {
-                    out.puu[c] += bu.second[i] * q[c];
-                    out.puv[c] += bu.first[i] * qv[c];
-                    out.pvv[c] += bu.value[i] * qvv[c];
-                }
-            }
-        }
-        out
-    }
-
-    /// Position and derivatives (up to `order` ≤ 2) of `patch` at (u, v).
-    pub fn evaluate(&self, patch: usize, u: f64, v: f64, order: usize) -> PointDerivatives {
-        let d = self.degree(patch);
-        self.evaluate_with(patch, &BernsteinBasis::new(d, u), &BernsteinBasis::new(d, v), order)
-    }
-
-    /// Evaluation of `patch` on the tensor grid of parameters whose bases are `bu` × `bv`, into
-    /// `out[a · bv.len() + b]`: each net row is contracted with the v bases once, so a grid
-    /// costs about (d + 1) multiply-adds per point and output.
-    pub fn evaluate_grid_with(
-        &self,
-        patch: usize,
-        bu: &[BernsteinBasis],
-        bv: &[BernsteinBasis],
-        order: usize,
-        out: &mut [PointDerivatives],
-    ) {
-        assert_eq!(out.len(), bu.len() * bv.len());
-        // One kernel per order, so that the loops carry no tests of what to compute.
-        match order {
-            0 => self.grid_kernel::<0>(patch, bu, bv, out),
-            1 => self.grid_kernel::<1>(patch, bu, bv, out),
-            _ => self.grid_kernel::<2>(patch, bu, bv, out),
-        }
-    }
-
-    fn grid_kernel<const ORDER: usize>(&self, patch: usize, bu: &[BernsteinBasis], bv: &[BernsteinBasis], out: &mut [PointDerivatives]) {
-        thread_local! {
-            // rows[i · nv + b] = (Σ_j B_j(v_b) b_ij, its first and second v derivatives), kept
-            // per thread: a fresh buffer per patch costs as much as a small grid.
-            static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
-        }
-        let mut scratch: NetScratch = [[0.0; 3]; 36];
-        let net = self.net_with(patch, &mut scratch);
-        let grid = GridOfPatch { net, degree: self.degree(patch), bu, bv };
-        ROWS.with_borrow_mut(|rows| {
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                unsafe { contract_grid_avx2::<ORDER>(grid, rows, out) };
-                return;
-            }
-            contract_grid::<ORDER>(grid, rows, out);
+            let mut points = vec![[0.0; 3]; offsets.last().copied().unwrap_or(0) as usize];
+            let positions = operator.mesh().positions();
+            for_each_net(&offsets, &mut points, |k, net| operator.patch_net_into(irregular[k], positions, net));
+            (offsets, points)
         });
     }
 
-    /// Evaluation at many (patch, u, v) at once, in parallel.
-    pub fn evaluate_many(&self, patches: &[u32], u: &[f64], v: &[f64], order: usize) -> Vec<PointDerivatives> {
-        assert!(patches.len() == u.len() && u.len() == v.len(), "patch ids, u and v must have the same length");
-        patches
-            .par_iter()
-            .zip(u.par_iter().zip(v.par_iter()))
-            .with_min_len(1024)
-            .map(|(&p, (&u, &v))| self.evaluate(p as usize, u, v, order))
-            .collect()
+    /// What evaluation combines for `patch`: its Bézier net with the Bernstein basis, or, for
+    /// a B-spline patch of a factored surface, its 4×4 vertex grid with the B-spline basis
+    /// (no conversion to a net). Evaluation reads only these, so its results never depend on
+    /// whether the nets were computed before.
+    pub fn evaluation_points<'a>(&'a self, patch: usize, scratch: &'a mut NetScratch) -> (PatchBasis, &'a [[f64; 3]]) {
+        if let Nets::Factored(nets) = &self.nets {
+            if nets.operator.is_bspline_patch(patch) {
+                return (PatchBasis::CubicBSpline, nets.grid_into(patch, scratch));
+            }
+        }
+        (PatchBasis::Bernstein(self.degree(patch) as u8), self.net_with(patch, scratch))
+    }
+
+    /// The basis [`BezierPatches::evaluation_points`] gives `patch`.
+    pub fn evaluation_basis(&self, patch: usize) -> PatchBasis {
+        match &self.nets {
+            Nets::Factored(nets) if nets.operator.is_bspline_patch(patch) => PatchBasis::CubicBSpline,
+            _ => PatchBasis::Bernstein(self.degree(patch) as u8),
+        }
+    }
+
+    /// Position and derivatives (up to `order` ≤ 2) of `patch` at (u, v); many points at once:
+    /// [`super::evaluation::evaluate_points`].
+    pub fn evaluate(&self, patch: usize, u: f64, v: f64, order: usize) -> PointDerivatives {
+        let mut scratch: NetScratch = [[0.0; 3]; 36];
+        let (basis, points) = self.evaluation_points(patch, &mut scratch);
+        match order {
+            0 => evaluate_patch::<0>(basis, points, u, v),
+            1 => evaluate_patch::<1>(basis, points, u, v),
+            _ => evaluate_patch::<2>(basis, points, u, v),
+        }
     }
 
     /// The same surface with every patch raised to degree `target` (≥ each patch's degree).
@@ -363,83 +312,4 @@ pub fn elevate_once(net: &[[f64; 3]], d: usize) -> Vec<[f64; 3]> {
         }
     }
     out
-}
-
-/// One patch's net and degree, and the bases of a grid's parameters along u and v.
-#[derive(Clone, Copy)]
-struct GridOfPatch<'a> {
-    net: &'a [[f64; 3]],
-    degree: usize,
-    bu: &'a [BernsteinBasis],
-    bv: &'a [BernsteinBasis],
-}
-
-/// The grid evaluation (see [`BezierPatches::evaluate_grid_with`]), with `rows` as scratch.
-/// Degrees 3 and 5 (a surface's patches) get code of their own, whose loops the compiler
-/// unrolls: the same arithmetic in the same order, so the same bits.
-#[inline(always)]
-fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
-    match grid.degree {
-        3 => contract_net_rows::<ORDER>(GridOfPatch { degree: 3, ..grid }, rows, out),
-        5 => contract_net_rows::<ORDER>(GridOfPatch { degree: 5, ..grid }, rows, out),
-        _ => contract_net_rows::<ORDER>(grid, rows, out),
-    }
-}
-
-/// [`contract_grid`] at one degree: each net row contracted with the v bases once, then those
-/// with the u bases.
-#[inline(always)]
-fn contract_net_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
-    let GridOfPatch { net, degree: d, bu, bv } = grid;
-    let nv = bv.len();
-    rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
-    for i in 0..=d {
-        let row = &net[i * (d + 1)..(i + 1) * (d + 1)];
-        for (b, basis) in bv.iter().enumerate() {
-            let mut q = [[0.0; 3]; 3];
-            for (j, point) in row.iter().enumerate() {
-                for c in 0..3 {
-                    q[0][c] += basis.value[j] * point[c];
-                    if ORDER >= 1 {
-                        q[1][c] += basis.first[j] * point[c];
-                    }
-                    if ORDER >= 2 {
-                        q[2][c] += basis.second[j] * point[c];
-                    }
-                }
-            }
-            rows[i * nv + b] = q;
-        }
-    }
-    for (a, basis) in bu.iter().enumerate() {
-        for b in 0..nv {
-            let mut result = PointDerivatives::default();
-            for i in 0..=d {
-                let q = &rows[i * nv + b];
-                let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
-                for c in 0..3 {
-                    result.p[c] += value * q[0][c];
-                    if ORDER >= 1 {
-                        result.pu[c] += first * q[0][c];
-                        result.pv[c] += value * q[1][c];
-                    }
-                    if ORDER >= 2 {
-                        result.puu[c] += second * q[0][c];
-                        result.puv[c] += first * q[1][c];
-                        result.pvv[c] += value * q[2][c];
-                    }
-                }
-            }
-            out[a * nv + b] = result;
-        }
-    }
-}
-
-/// [`contract_grid`] compiled for AVX2 (four lanes instead of two), chosen at run time so that
-/// the binary still runs on any x86-64. Multiplies and adds stay separate (no FMA), so the
-/// results are the same bits on either path.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn contract_grid_avx2<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
-    contract_grid::<ORDER>(grid, rows, out)
 }

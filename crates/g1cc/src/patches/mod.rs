@@ -5,10 +5,12 @@
 pub mod adjacency;
 pub mod bezier;
 pub mod differential;
+pub mod evaluation;
 pub mod surface;
 pub mod tessellation;
 
 pub use adjacency::PatchAdjacency;
-pub use bezier::{BernsteinBasis, BezierPatches, NetScratch, PointDerivatives};
+pub use bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
+pub use evaluation::{GridBases, ParameterBasis};
 pub use surface::{BuildOptions, Scheme, Surface};
 pub use tessellation::{tessellate, Tessellation};

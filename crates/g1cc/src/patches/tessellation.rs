@@ -1,11 +1,14 @@
 //! Tessellation: a k×k grid of samples per patch (vertices repeated along patch edges, so each
 //! patch can be coloured and outlined on its own), with exact normals and curvatures from the
 //! derivatives, and two triangles per grid cell, counter-clockwise like the patch.
+//!
+//! Layout: vertex `p k² + a k + b` is patch p's sample (u, v) = (a, b)/(k − 1); cell (a, b)
+//! of patch p gives triangles `2 (p (k−1)² + a (k−1) + b)` and the one after it.
 
 use rayon::prelude::*;
 
-use super::bezier::{BernsteinBasis, BezierPatches, PointDerivatives};
-use super::differential::normal_gauss_mean;
+use super::bezier::BezierPatches;
+use super::evaluation::{evaluate_grids, OutputFloat, PointError, ShadingWriter};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Tessellation {
@@ -18,18 +21,73 @@ pub struct Tessellation {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// Sample `u = a/(k−1)`, `v = b/(k−1)` for a, b in 0..k on every patch (k ≥ 2); vertex
-/// `p k² + a k + b` is patch p's sample (a, b). Patches are evaluated in parallel straight into
-/// the output arrays.
-pub fn tessellate(patches: &BezierPatches, k: usize) -> Tessellation {
-    assert!(k >= 2, "a tessellation needs at least 2 samples per side");
-    let parameters: Vec<f64> = (0..k).map(|a| a as f64 / (k - 1) as f64).collect();
-    let mut bases: Vec<Option<Vec<BernsteinBasis>>> = vec![None; super::bezier::MAX_DEGREE + 1];
-    for &d in patches.degrees() {
-        bases[d as usize].get_or_insert_with(|| parameters.iter().map(|&t| BernsteinBasis::new(d as usize, t)).collect());
+/// The sizes of a tessellation: (vertices, triangles), or an error when `k < 2` or the vertex
+/// ids would not fit in 32 bits (the limit of the formats written from it).
+pub fn tessellation_size(patch_count: usize, k: usize) -> Result<(usize, usize), TessellationError> {
+    if k < 2 {
+        return Err(TessellationError::TooFewSamples { samples: k });
     }
-    let (count, per_patch) = (patches.patch_count() * k * k, k * k);
+    let vertices = k.checked_mul(k).and_then(|s| s.checked_mul(patch_count));
+    match vertices {
+        Some(vertices) if vertices <= u32::MAX as usize => Ok((vertices, 2 * (k - 1) * (k - 1) * patch_count)),
+        _ => Err(TessellationError::TooLarge { patch_count, samples: k }),
+    }
+}
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum TessellationError {
+    #[error("samples must be at least 2, not {samples}")]
+    TooFewSamples { samples: usize },
+    #[error(
+        "a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples"
+    )]
+    TooLarge { patch_count: usize, samples: usize },
+    #[error(transparent)]
+    Points(#[from] PointError),
+}
+
+/// An integer type of vertex ids in a tessellation's outputs.
+pub trait OutputIndex: Copy + Send + Sync + From<u32> {}
+impl OutputIndex for u32 {}
+impl OutputIndex for i64 {}
+
+/// Fills the parts of a tessellation that depend only on the layout (see the module): each
+/// vertex's patch id and (u, v), and the triangles. Sizes as [`tessellation_size`] gives them.
+pub fn tessellation_connectivity<I: OutputIndex, F: OutputFloat>(
+    k: usize,
+    patch_ids: &mut [I],
+    uv: &mut [[F; 2]],
+    triangles: &mut [[I; 3]],
+) {
+    let per_patch = k * k;
     let cells = 2 * (k - 1) * (k - 1);
+    let parameters: Vec<F> = (0..k).map(|a| F::from_f64(a as f64 / (k - 1) as f64)).collect();
+    patch_ids.par_chunks_mut(per_patch).zip(uv.par_chunks_mut(per_patch)).enumerate().with_min_len(64).for_each(|(p, (ids, uv))| {
+        let id = I::from(p as u32);
+        ids.fill(id);
+        for (s, uv) in uv.iter_mut().enumerate() {
+            *uv = [parameters[s / k], parameters[s % k]];
+        }
+    });
+    triangles.par_chunks_mut(cells).enumerate().with_min_len(64).for_each(|(p, triangles)| {
+        let base = (p * per_patch) as u32;
+        let at = |a: usize, b: usize| I::from(base + (a * k + b) as u32);
+        let mut t = 0;
+        for a in 0..k - 1 {
+            for b in 0..k - 1 {
+                triangles[t] = [at(a, b), at(a + 1, b), at(a + 1, b + 1)];
+                triangles[t + 1] = [at(a, b), at(a + 1, b + 1), at(a, b + 1)];
+                t += 2;
+            }
+        }
+    });
+}
+
+/// Sample `u = a/(k−1)`, `v = b/(k−1)` for a, b in 0..k on every patch (k ≥ 2), with exact unit
+/// normals, Gauss and mean curvature. Patches are evaluated in parallel straight into the output
+/// arrays.
+pub fn tessellate(patches: &BezierPatches, k: usize) -> Result<Tessellation, TessellationError> {
+    let (count, triangle_count) = tessellation_size(patches.patch_count(), k)?;
     let mut out = Tessellation {
         positions: vec![[0.0; 3]; count],
         normals: vec![[0.0; 3]; count],
@@ -37,40 +95,10 @@ pub fn tessellate(patches: &BezierPatches, k: usize) -> Tessellation {
         mean: vec![0.0; count],
         patch_ids: vec![0; count],
         uv: vec![[0.0; 2]; count],
-        triangles: vec![[0; 3]; cells * patches.patch_count()],
+        triangles: vec![[0; 3]; triangle_count],
     };
-    out.positions
-        .par_chunks_mut(per_patch)
-        .zip(out.normals.par_chunks_mut(per_patch))
-        .zip(out.gauss.par_chunks_mut(per_patch))
-        .zip(out.mean.par_chunks_mut(per_patch))
-        .zip(out.patch_ids.par_chunks_mut(per_patch))
-        .zip(out.uv.par_chunks_mut(per_patch))
-        .zip(out.triangles.par_chunks_mut(cells))
-        .enumerate()
-        .with_min_len(64)
-        .for_each_init(
-            || vec![PointDerivatives::default(); per_patch],
-            |grid, (p, ((((((positions, normals), gauss), mean), ids), uv), triangles))| {
-                let basis = bases[patches.degree(p)].as_ref().unwrap();
-                patches.evaluate_grid_with(p, basis, basis, 2, grid);
-                for (s, d) in grid.iter().enumerate() {
-                    positions[s] = d.p;
-                    (normals[s], gauss[s], mean[s]) = normal_gauss_mean(d);
-                    ids[s] = p as u32;
-                    uv[s] = [parameters[s / k], parameters[s % k]];
-                }
-                let base = (p * per_patch) as u32;
-                let at = |a: usize, b: usize| base + (a * k + b) as u32;
-                let mut t = 0;
-                for a in 0..k - 1 {
-                    for b in 0..k - 1 {
-                        triangles[t] = [at(a, b), at(a + 1, b), at(a + 1, b + 1)];
-                        triangles[t + 1] = [at(a, b), at(a + 1, b + 1), at(a, b + 1)];
-                        t += 2;
-                    }
-                }
-            },
-        );
-    out
+    let writer = ShadingWriter::with_curvature(&mut out.positions, &mut out.normals, &mut out.gauss, &mut out.mean, count)?;
+    evaluate_grids(patches, None, k, &writer)?;
+    tessellation_connectivity(k, &mut out.patch_ids, &mut out.uv, &mut out.triangles);
+    Ok(out)
 }

@@ -84,6 +84,10 @@ pub struct SmoothingOperator {
     control_offsets: OnceLock<Vec<u32>>,
     /// Per patch: its degree, made when first asked for.
     degrees: OnceLock<Vec<u8>>,
+    /// Per patch: the 4×4 vertex grid of a B-spline patch (unused entries for the others),
+    /// made when first asked for ([`SmoothingOperator::remember_bspline_grids`]): scattered
+    /// evaluation then reads 64 bytes instead of walking twelve twins a point.
+    bspline_grids: OnceLock<Vec<[u32; 16]>>,
 }
 
 /// A patch of S with a stencil of its own.
@@ -209,6 +213,7 @@ impl SmoothingOperator {
             masks,
             control_offsets: OnceLock::new(),
             degrees: OnceLock::new(),
+            bspline_grids: OnceLock::new(),
         })
     }
 
@@ -252,6 +257,9 @@ impl SmoothingOperator {
     }
     pub fn stencil(&self, patch: usize) -> Stencil<'_> {
         let Some(index) = self.stored_index(patch) else {
+            if let Some(grids) = self.bspline_grids.get() {
+                return Stencil::Grid(grids[patch]);
+            }
             let grid = regular_grid(self.mesh.topology(), patch as u32, |c, a, b| corner_to_patch(c, a, b, 3));
             return Stencil::Grid(grid.expect("a B-spline patch's face has four regular corners"));
         };
@@ -262,6 +270,29 @@ impl SmoothingOperator {
         };
         Stencil::Stored(&self.stencil_blocks[patch.block as usize][start..patch.stencil_end as usize])
     }
+    /// Finds and keeps the grid of every B-spline patch (64 bytes a patch, in parallel), so
+    /// that [`SmoothingOperator::stencil`] reads them from then on; the stencils are the same.
+    pub fn remember_bspline_grids(&self) {
+        self.bspline_grids.get_or_init(|| {
+            let mut grids = vec![[0u32; 16]; self.patch_count()];
+            grids.par_chunks_mut(PATCHES_PER_TASK).enumerate().for_each(|(task, chunk)| {
+                for (k, grid) in chunk.iter_mut().enumerate() {
+                    let patch = task * PATCHES_PER_TASK + k;
+                    if let Stencil::Grid(found) = self.stencil(patch) {
+                        *grid = found;
+                    }
+                }
+            });
+            grids
+        });
+    }
+
+    /// The grids [`SmoothingOperator::remember_bspline_grids`] keeps (per patch; meaningful for
+    /// the B-spline patches), if it was called.
+    pub fn remembered_bspline_grids(&self) -> Option<&[[u32; 16]]> {
+        self.bspline_grids.get().map(Vec::as_slice)
+    }
+
     pub fn mask(&self, patch: usize) -> &PatchMask {
         let id = self.stored_index(patch).map_or(BSPLINE_MASK, |index| self.stored[index].mask);
         &self.masks[id as usize]
@@ -270,6 +301,11 @@ impl SmoothingOperator {
     /// `schemes::acc3::bspline_patch_net` of it.
     pub fn is_bspline_patch(&self, patch: usize) -> bool {
         self.patch_slots[patch] == 0
+    }
+    /// Where patch p is among the patches that are not B-spline patches (in patch order), if it
+    /// is one of them.
+    pub fn stored_patch_index(&self, patch: usize) -> Option<usize> {
+        self.stored_index(patch)
     }
     fn stored_index(&self, patch: usize) -> Option<usize> {
         (self.patch_slots[patch] as usize).checked_sub(1)

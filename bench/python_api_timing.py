@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""The g1cc side of the Python-API rows of bench/bench_vs_opensubdiv.py: times the public calls
+as a user makes them (`g1cc.read_mesh`, `g1cc.build`, then `Surface.evaluate`, `normals`,
+`curvatures`, `evaluate_grid`, `tessellate`, `update`), in a process of its own so that
+RAYON_NUM_THREADS (set by the caller) fixes the thread count.
+
+    python bench/python_api_timing.py MESH.obj QUERY_DIR REPEATS
+
+MESH.obj meets the paper's precondition (built with prepare=False, G1 CS-S). Writes the point
+sets of the three cases into QUERY_DIR (for osd_bench's `points` mode: int64 n, then n int32
+faces, n float64 u, n float64 v):
+- grouped: an 8x8 grid on every face (every 4th face above 200k faces), patch by patch;
+- random: the same points in a random order;
+- one: one random point on every patch, in patch order.
+Prints one JSON object: {"<case> <quantity>": seconds, ...} (medians of REPEATS runs), with
+quantities p, d1, d2, normals, curvatures, and "grid d1" (evaluate_grid(8, derivatives=1) on the
+same faces), "tessellate" / "tessellate curvatures" (8x8 per patch, normals only / with Gauss
+and mean curvature), "update-d1" (update(moved vertices) then evaluate the grouped points).
+"""
+
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import g1cc
+
+K = 8
+LARGE = 200_000
+
+
+def median_time(repeats, call):
+    times = []
+    for _ in range(max(1, repeats)):
+        start = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def write_query(path, ids, u, v):
+    with open(path, "wb") as f:
+        f.write(np.int64(ids.size).tobytes())
+        f.write(ids.astype(np.int32).tobytes())
+        f.write(np.ascontiguousarray(u, dtype=np.float64).tobytes())
+        f.write(np.ascontiguousarray(v, dtype=np.float64).tobytes())
+
+
+def main() -> int:
+    mesh_path, query_dir, repeats = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+    mesh = g1cc.read_mesh(mesh_path)
+    surface = g1cc.build(mesh, "g1", prepare=False)
+    count = surface.patch_count
+    faces = np.arange(0, count, 4 if count > LARGE else 1)
+    t = np.arange(K) / (K - 1)
+    grouped = (np.repeat(faces, K * K), np.tile(np.repeat(t, K), faces.size), np.tile(np.tile(t, K), faces.size))
+    rng = np.random.default_rng(2026)
+    order = rng.permutation(grouped[0].size)
+    cases = {
+        "grouped": grouped,
+        "random": tuple(np.ascontiguousarray(a[order]) for a in grouped),
+        "one": (np.arange(count), rng.random(count), rng.random(count)),
+    }
+    query_dir.mkdir(parents=True, exist_ok=True)
+    results = {}
+    for case, (ids, u, v) in cases.items():
+        write_query(query_dir / f"{case}.bin", ids, u, v)
+        results[f"{case} p"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 0))
+        results[f"{case} d1"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 1))
+        results[f"{case} d2"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 2))
+        results[f"{case} normals"] = median_time(repeats, lambda: surface.normals(ids, u, v))
+        results[f"{case} curvatures"] = median_time(repeats, lambda: surface.curvatures(ids, u, v))
+    selection = None if faces.size == count else faces
+    results["grid d1"] = median_time(repeats, lambda: surface.evaluate_grid(K, selection, derivatives=1))
+    results["tessellate"] = median_time(repeats, lambda: surface.tessellate(K, curvatures=False))
+    results["tessellate curvatures"] = median_time(repeats, lambda: surface.tessellate(K))
+    moved = surface.mesh.vertices * np.array([1.01, 1.0, 1.0])
+    ids, u, v = grouped
+
+    def update_and_evaluate():
+        surface.update(moved)
+        surface.evaluate(ids, u, v, 1)
+
+    results["update-d1"] = median_time(repeats, update_and_evaluate)
+    results["points grouped"] = int(grouped[0].size)
+    results["points one"] = int(count)
+    print(json.dumps(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,464 @@
+//! Evaluation of Bézier patches at many points, as the public API calls it: arrays of
+//! (patch, u, v) in any order, or a k×k grid on a list of patches, written straight into the
+//! caller's output arrays (positions and derivatives, unit normals, or curvatures).
+//!
+//! Contract shared by every entry point:
+//! - the value at a point depends only on its patch's net and its (u, v): results are the same
+//!   bits for any point order and any number of threads, and equal those of
+//!   [`BezierPatches::evaluate`] and of the grid kernel [`BezierPatches::evaluate_grid_with`];
+//! - a patch's points (its Bézier net `S_p · V`, or the 4×4 vertex grid of a B-spline patch,
+//!   evaluated with the B-spline basis itself) are gathered once per run of consecutive points
+//!   on that patch, and runs of four or more are evaluated four points at a time;
+//! - when the points are scattered (far more runs than patches touched), the points of every
+//!   patch touched are gathered once into a cache first (never more than one net per two
+//!   points), and read from there in input order;
+//! - outputs are written once, in input order, by rayon's threads in blocks of points.
+
+mod kernels;
+mod writers;
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+pub use kernels::{GridBases, ParameterBasis};
+pub(crate) use kernels::evaluate_patch;
+use kernels::{contract_grid, contract_lanes, lane_point, net_columns, point_on_columns, point_on_rows, Bernstein, CubicBSpline, GridOfPatch, LaneBasis, NetColumns};
+pub use writers::{
+    CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PointWriter, PointsWriter, ShadingWriter,
+};
+use writers::Column;
+
+use super::bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
+
+/// Points of one call that cannot be evaluated; indices are positions in the caller's arrays.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum PointError {
+    #[error("patch ids, u and v must have the same length ({ids}, {u}, {v})")]
+    LengthMismatch { ids: usize, u: usize, v: usize },
+    #[error("point {index}: patch id {patch} is out of range (the surface has {patch_count} patches)")]
+    PatchOutOfRange { index: usize, patch: i128, patch_count: usize },
+    #[error("point {index}: parameters must lie in [0, 1], found {value}")]
+    ParameterOutOfRange { index: usize, value: f64 },
+    #[error("output {name} holds {got} points, expected {expected}")]
+    OutputSize { name: &'static str, got: usize, expected: usize },
+    #[error("grid of {samples} samples per side: at least 1 is needed")]
+    EmptyGrid { samples: usize },
+}
+
+/// An integer type patch ids come in (u32 from Rust, i64 from numpy): read without a copy.
+pub trait PatchId: Copy + Send + Sync {
+    /// The id as a wide integer, so that negative and huge ids can be reported as given.
+    fn wide(self) -> i128;
+}
+impl PatchId for u32 {
+    fn wide(self) -> i128 {
+        self as i128
+    }
+}
+impl PatchId for i64 {
+    fn wide(self) -> i128 {
+        self as i128
+    }
+}
+impl PatchId for usize {
+    fn wide(self) -> i128 {
+        self as i128
+    }
+}
+
+
+/// Points per parallel task: enough that a task's overhead is noise, few enough that two cores
+/// share a 10k-point call.
+const POINTS_PER_TASK: usize = 2048;
+
+/// Checks a query: equal lengths, ids below the patch count, parameters in [0, 1]. Reports the
+/// first bad point in array order whatever the thread count.
+pub fn check_points<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f64]) -> Result<(), PointError> {
+    if ids.len() != u.len() || u.len() != v.len() {
+        return Err(PointError::LengthMismatch { ids: ids.len(), u: u.len(), v: v.len() });
+    }
+    let check_block = |(block, range): (usize, &[I])| -> Result<(), PointError> {
+        let first = block * POINTS_PER_TASK;
+        for (k, id) in range.iter().enumerate() {
+            let index = first + k;
+            let patch = id.wide();
+            if patch < 0 || patch >= patch_count as i128 {
+                return Err(PointError::PatchOutOfRange { index, patch, patch_count });
+            }
+            for value in [u[index], v[index]] {
+                if !(0.0..=1.0).contains(&value) {
+                    return Err(PointError::ParameterOutOfRange { index, value });
+                }
+            }
+        }
+        Ok(())
+    };
+    let results: Vec<Result<(), PointError>> = ids.par_chunks(POINTS_PER_TASK).enumerate().map(check_block).collect();
+    results.into_iter().collect()
+}
+
+/// Evaluates the points `(ids[i], u[i], v[i])` and hands each to `writer` at index i (see the
+/// module contract). The query is checked first ([`check_points`]); nothing is written then.
+pub fn evaluate_points<I: PatchId, W: PointWriter>(
+    patches: &BezierPatches,
+    ids: &[I],
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) -> Result<(), PointError> {
+    check_points(patches.patch_count(), ids, u, v)?;
+    if writer.len() != ids.len() {
+        return Err(PointError::OutputSize { name: "outputs", got: writer.len(), expected: ids.len() });
+    }
+    let cache = NetCache::for_scattered_points(patches, ids);
+    let blocks = ids.len().div_ceil(POINTS_PER_TASK);
+    (0..blocks).into_par_iter().for_each(|block| {
+        let range = block * POINTS_PER_TASK..ids.len().min((block + 1) * POINTS_PER_TASK);
+        // SAFETY: every index of the range is written once, and blocks are disjoint.
+        unsafe { evaluate_runs_dispatch(patches, cache.as_ref(), range, ids, u, v, writer) };
+    });
+    Ok(())
+}
+
+
+/// [`evaluate_runs`] compiled for AVX2 when the CPU has it (chosen at run time, so the binary
+/// runs on any x86-64). Multiplies and adds stay separate (no FMA): the same bits either way.
+///
+/// # Safety
+/// As [`evaluate_runs`].
+#[inline(always)]
+unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
+    patches: &BezierPatches,
+    cache: Option<&NetCache>,
+    points: std::ops::Range<usize>,
+    ids: &[I],
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above; the rest as the caller guarantees.
+        return unsafe { evaluate_runs_avx2(patches, cache, points, ids, u, v, writer) };
+    }
+    unsafe { evaluate_runs(patches, cache, points, ids, u, v, writer) }
+}
+
+/// # Safety
+/// The CPU has AVX2, and as [`evaluate_runs`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
+    patches: &BezierPatches,
+    cache: Option<&NetCache>,
+    points: std::ops::Range<usize>,
+    ids: &[I],
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) {
+    unsafe { evaluate_runs(patches, cache, points, ids, u, v, writer) }
+}
+
+/// Evaluates the points `points` (indices into the query), taking each run of consecutive
+/// points on one patch together: its points from `cache`, or gathered once for the run.
+///
+/// # Safety
+/// The indices are below `writer.len()` and not written concurrently elsewhere.
+#[inline(always)]
+unsafe fn evaluate_runs<I: PatchId, W: PointWriter>(
+    patches: &BezierPatches,
+    cache: Option<&NetCache>,
+    points: std::ops::Range<usize>,
+    ids: &[I],
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) {
+    let patch_of = |i: usize| ids[i].wide() as usize;
+    let grids = patches.operator().and_then(|o| o.remembered_bspline_grids().map(|g| (o.mesh().positions(), g)));
+    let mut scratch: NetScratch = [[0.0; 3]; 36];
+    let mut k = points.start;
+    while k < points.end {
+        let patch = patch_of(k);
+        let mut end = k + 1;
+        while end < points.end && patch_of(end) == patch {
+            end += 1;
+        }
+        let run = k..end;
+        if let Some(c) = cache {
+            // The cached points a few points ahead, fetched while this one is evaluated
+            // (scattered points meet their patches in no order a hardware prefetcher guesses).
+            if let Some(&ahead) = ids.get(end + PREFETCH_DISTANCE) {
+                c.prefetch(ahead.wide() as usize);
+            }
+        }
+        unsafe {
+            match cache.and_then(|c| c.slots[patch].map(|slot| (c, slot))) {
+                Some((c, CachedNet::Bernstein3(n))) => run_on_columns::<4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
+                Some((c, CachedNet::BSpline(n))) => run_on_columns::<4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
+                Some((c, CachedNet::Bernstein5(n))) => run_on_columns::<6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
+                None if end - k < LANES && grids.is_some() && patches.evaluation_basis(patch) == PatchBasis::CubicBSpline => {
+                    // A few points on a B-spline patch: read straight from the mesh through the
+                    // patch's remembered grid.
+                    let (positions, table) = grids.expect("checked just above");
+                    let grid = &table[patch];
+                    for i in run {
+                        let at = |k: usize| positions[grid[k] as usize];
+                        let point = match W::ORDER {
+                            0 => point_on_rows::<4, CubicBSpline, 0>(at, u[i], v[i]),
+                            1 => point_on_rows::<4, CubicBSpline, 1>(at, u[i], v[i]),
+                            _ => point_on_rows::<4, CubicBSpline, 2>(at, u[i], v[i]),
+                        };
+                        writer.write(i, &point);
+                    }
+                }
+                None => {
+                    let (basis, net) = patches.evaluation_points(patch, &mut scratch);
+                    if end - k < LANES {
+                        // Too few points to pay for arranging the patch's points by column.
+                        for i in run {
+                            let point = match W::ORDER {
+                                0 => evaluate_patch::<0>(basis, net, u[i], v[i]),
+                                1 => evaluate_patch::<1>(basis, net, u[i], v[i]),
+                                _ => evaluate_patch::<2>(basis, net, u[i], v[i]),
+                            };
+                            writer.write(i, &point);
+                        }
+                        k = end;
+                        continue;
+                    }
+                    match basis {
+                        PatchBasis::CubicBSpline => run_on_columns::<4, CubicBSpline, W>(&net_columns::<4>(net, 3), run, u, v, writer),
+                        PatchBasis::Bernstein(3) => run_on_columns::<4, Bernstein, W>(&net_columns::<4>(net, 3), run, u, v, writer),
+                        PatchBasis::Bernstein(5) => run_on_columns::<6, Bernstein, W>(&net_columns::<6>(net, 5), run, u, v, writer),
+                        other => {
+                            for i in run {
+                                let point = match W::ORDER {
+                                    0 => evaluate_patch::<0>(other, net, u[i], v[i]),
+                                    1 => evaluate_patch::<1>(other, net, u[i], v[i]),
+                                    _ => evaluate_patch::<2>(other, net, u[i], v[i]),
+                                };
+                                writer.write(i, &point);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        k = end;
+    }
+}
+
+/// Points evaluated together on one patch: the lanes of the vector units, a point each.
+const LANES: usize = 4;
+
+/// The points `run` of one patch of `N` × `N` points with basis `B`, handed to `writer`, four
+/// at a time while four remain.
+///
+/// # Safety
+/// As [`evaluate_runs`].
+#[inline(always)]
+unsafe fn run_on_columns<const N: usize, B: LaneBasis<N>, W: PointWriter>(
+    columns: &NetColumns<N>,
+    run: std::ops::Range<usize>,
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) {
+    let mut first = run.start;
+    while run.end - first >= LANES {
+        let (bu, bv) = (B::at(std::array::from_fn::<f64, LANES, _>(|l| u[first + l])), B::at(std::array::from_fn(|l| v[first + l])));
+        let out = match W::ORDER {
+            0 => contract_lanes::<N, LANES, 0>(columns, &bu, &bv),
+            1 => contract_lanes::<N, LANES, 1>(columns, &bu, &bv),
+            _ => contract_lanes::<N, LANES, 2>(columns, &bu, &bv),
+        };
+        for lane in 0..LANES {
+            unsafe { writer.write(first + lane, &lane_point(&out, lane)) };
+        }
+        first += LANES;
+    }
+    for i in first..run.end {
+        let point = match W::ORDER {
+            0 => point_on_columns::<N, B, 0>(columns, u[i], v[i]),
+            1 => point_on_columns::<N, B, 1>(columns, u[i], v[i]),
+            _ => point_on_columns::<N, B, 2>(columns, u[i], v[i]),
+        };
+        unsafe { writer.write(i, &point) };
+    }
+}
+
+/// Where a patch's points are in a [`NetCache`].
+#[derive(Clone, Copy, Debug)]
+enum CachedNet {
+    Bernstein3(u32),
+    BSpline(u32),
+    Bernstein5(u32),
+}
+
+/// The points of the patches a scattered query touches, gathered once each (bicubic,
+/// B-spline and biquintic patches; other degrees are gathered per run).
+struct NetCache {
+    /// Per patch of the surface.
+    slots: Vec<Option<CachedNet>>,
+    four: Vec<NetColumns<4>>,
+    six: Vec<NetColumns<6>>,
+}
+
+/// How many points ahead [`evaluate_runs`] fetches cached patches.
+const PREFETCH_DISTANCE: usize = 6;
+
+impl NetCache {
+    /// `None` when evaluating in input order, gathering per run, costs little more than the
+    /// cache would: the points come grouped by patch (runs of two or more on average), or
+    /// there are about as many patches touched as runs (nearly one point per patch). Otherwise
+    /// the points of every patch the query touches, at most one patch per two points: the
+    /// cache is never larger than the query's output.
+    fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I]) -> Option<Self> {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let n = ids.len();
+        if n < 2 {
+            return None;
+        }
+        let runs = 1 + ids.par_windows(2).with_min_len(POINTS_PER_TASK).filter(|w| w[0].wide() != w[1].wide()).count();
+        if runs * 2 <= n {
+            return None;
+        }
+        // Scattered points on a good part of the surface: finding each B-spline patch's grid
+        // and computing the other nets once for the surface (until the vertices move) costs
+        // less than doing it at every point, and as much as one such call.
+        if n * 4 >= patches.patch_count() {
+            if let Some(operator) = patches.operator() {
+                operator.remember_bspline_grids();
+            }
+            patches.remember_irregular_nets();
+        }
+        let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
+        ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(|id| touched[id.wide() as usize].store(true, Ordering::Relaxed));
+        let mut slots = vec![None; patches.patch_count()];
+        let (mut four, mut six) = (0u32, 0u32);
+        let next = |count: &mut u32| {
+            *count += 1;
+            *count - 1
+        };
+        for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p].load(Ordering::Relaxed)) {
+            *slot = match patches.evaluation_basis(patch) {
+                PatchBasis::CubicBSpline => Some(CachedNet::BSpline(next(&mut four))),
+                PatchBasis::Bernstein(3) => Some(CachedNet::Bernstein3(next(&mut four))),
+                PatchBasis::Bernstein(5) => Some(CachedNet::Bernstein5(next(&mut six))),
+                PatchBasis::Bernstein(_) => None,
+            };
+        }
+        if (four + six) as usize * 2 > runs {
+            return None;
+        }
+        let mut cache = Self { slots, four: vec![[[[0.0; 4]; 4]; 3]; four as usize], six: vec![[[[0.0; 6]; 6]; 3]; six as usize] };
+        let (four_at, six_at) = (Column::new(&mut cache.four), Column::new(&mut cache.six));
+        cache.slots.par_iter().enumerate().with_min_len(256).for_each_init(
+            || [[0.0; 3]; 36],
+            |scratch: &mut NetScratch, (patch, slot)| {
+                let Some(slot) = slot else { return };
+                let (_, points) = patches.evaluation_points(patch, scratch);
+                // SAFETY: each cache index belongs to one patch, and is below the counts above.
+                unsafe {
+                    match *slot {
+                        CachedNet::Bernstein3(k) | CachedNet::BSpline(k) => four_at.set(k as usize, net_columns::<4>(points, 3)),
+                        CachedNet::Bernstein5(k) => six_at.set(k as usize, net_columns::<6>(points, 5)),
+                    }
+                }
+            },
+        );
+        Some(cache)
+    }
+
+    /// Asks the CPU to bring `patch`'s cached points towards the core (a hint, nothing more).
+    #[inline(always)]
+    fn prefetch(&self, patch: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (start, bytes) = match self.slots[patch] {
+                Some(CachedNet::Bernstein3(k) | CachedNet::BSpline(k)) => (self.four[k as usize].as_ptr().cast::<u8>(), size_of::<NetColumns<4>>()),
+                Some(CachedNet::Bernstein5(k)) => (self.six[k as usize].as_ptr().cast::<u8>(), size_of::<NetColumns<6>>()),
+                None => return,
+            };
+            for line in (0..bytes).step_by(64) {
+                // SAFETY: a prefetch never faults, and the address lies inside the patch's points.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(line).cast()) };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = patch;
+    }
+}
+
+/// Evaluates a `samples`×`samples` grid, u = a/(k−1), v = b/(k−1) (k = 1: the patch centre),
+/// on each patch of `selection` (all patches when `None`), handing sample (a, b) of the s-th
+/// selected patch to `writer` at index `(s k + a) k + b`.
+pub fn evaluate_grids<W: PointWriter>(
+    patches: &BezierPatches,
+    selection: Option<&[u32]>,
+    samples: usize,
+    writer: &W,
+) -> Result<(), PointError> {
+    if samples == 0 {
+        return Err(PointError::EmptyGrid { samples });
+    }
+    let count = selection.map_or(patches.patch_count(), <[u32]>::len);
+    if let Some((index, &patch)) = selection.and_then(|s| s.iter().enumerate().find(|(_, &p)| p as usize >= patches.patch_count())) {
+        return Err(PointError::PatchOutOfRange { index, patch: patch as i128, patch_count: patches.patch_count() });
+    }
+    let per_patch = samples * samples;
+    let expected = count.checked_mul(per_patch).unwrap_or(usize::MAX);
+    if writer.len() != expected {
+        return Err(PointError::OutputSize { name: "outputs", got: writer.len(), expected });
+    }
+    let parameters: Vec<f64> = (0..samples).map(|a| if samples == 1 { 0.5 } else { a as f64 / (samples - 1) as f64 }).collect();
+    let bases = GridBases::new(parameters.clone(), parameters);
+    let patches_per_task = POINTS_PER_TASK.div_ceil(per_patch).max(1);
+    (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(
+        || (vec![PointDerivatives::default(); per_patch], Vec::new()),
+        |(grid, rows), s| {
+            let patch = selection.map_or(s, |sel| sel[s] as usize);
+            match W::ORDER {
+                0 => patches.evaluate_grid_into::<0>(patch, &bases, rows, grid),
+                1 => patches.evaluate_grid_into::<1>(patch, &bases, rows, grid),
+                _ => patches.evaluate_grid_into::<2>(patch, &bases, rows, grid),
+            }
+            for (k, point) in grid.iter().enumerate() {
+                // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each.
+                unsafe { writer.write(s * per_patch + k, point) };
+            }
+        },
+    );
+    Ok(())
+}
+
+impl BezierPatches {
+    /// Evaluation of `patch` on the grid of `bases` (up to `order` ≤ 2) into
+    /// `out[a · v.len() + b]` (see [`evaluate_grids`] for many patches at once).
+    pub fn evaluate_grid_with(&self, patch: usize, bases: &GridBases, order: usize, out: &mut [PointDerivatives]) {
+        thread_local! {
+            // The v-contracted rows, kept per thread: a fresh buffer per patch costs as much
+            // as a small grid.
+            static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        ROWS.with_borrow_mut(|rows| match order {
+            0 => self.evaluate_grid_into::<0>(patch, bases, rows, out),
+            1 => self.evaluate_grid_into::<1>(patch, bases, rows, out),
+            _ => self.evaluate_grid_into::<2>(patch, bases, rows, out),
+        })
+    }
+
+    fn evaluate_grid_into<const ORDER: usize>(&self, patch: usize, bases: &GridBases, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+        let mut scratch: NetScratch = [[0.0; 3]; 36];
+        let (basis, points) = self.evaluation_points(patch, &mut scratch);
+        let (bu, bv) = bases.of(basis);
+        let degree = match basis {
+            PatchBasis::Bernstein(d) => d as usize,
+            PatchBasis::CubicBSpline => 3,
+        };
+        contract_grid::<ORDER>(GridOfPatch { points, degree, bu, bv }, rows, &mut out[..bu.len() * bv.len()]);
+    }
+}

@@ -1,0 +1,277 @@
+//! Where evaluated points go: the caller's output arrays, written entry by entry from several
+//! threads (each entry once), in the quantities the public calls return.
+
+use super::PointError;
+use crate::patches::bezier::PointDerivatives;
+use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal};
+
+/// Where evaluated points go. Implementations hold the caller's output arrays.
+///
+/// # Safety
+/// `write` must only store into the entry `index` of its outputs (one entry per point), so
+/// that calls with distinct indices from several threads never touch the same memory; the
+/// evaluators call it at most once per index, with `index < len()`.
+pub unsafe trait PointWriter: Sync {
+    /// The highest derivative order the writer reads (0, 1 or 2).
+    const ORDER: usize;
+    /// How many points the outputs hold.
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Stores what point `index` becomes.
+    ///
+    /// # Safety
+    /// `index < self.len()`, and no other thread writes the same index at the same time.
+    unsafe fn write(&self, index: usize, point: &PointDerivatives);
+}
+
+/// A raw view of a caller's output array, written entry by entry from several threads.
+pub(super) struct Column<T> {
+    start: *mut T,
+    pub(super) len: usize,
+}
+// SAFETY: a `Column` only hands out writes to distinct entries (see `PointWriter`).
+unsafe impl<T: Send> Sync for Column<T> {}
+unsafe impl<T: Send> Send for Column<T> {}
+
+impl<T> Column<T> {
+    pub(super) fn new(values: &mut [T]) -> Self {
+        Self { start: values.as_mut_ptr(), len: values.len() }
+    }
+    /// # Safety
+    /// `index < len`, and no concurrent write to the same index.
+    #[inline(always)]
+    pub(super) unsafe fn set(&self, index: usize, value: T) {
+        debug_assert!(index < self.len);
+        unsafe { self.start.add(index).write(value) }
+    }
+}
+
+fn checked_column<'a, T>(name: &'static str, values: &'a mut [T], expected: usize) -> Result<Column<T>, PointError> {
+    if values.len() != expected {
+        return Err(PointError::OutputSize { name, got: values.len(), expected });
+    }
+    Ok(Column::new(values))
+}
+
+/// Positions and derivatives up to `ORDER` (0: P; 1: P, Pu, Pv; 2: and Puu, Puv, Pvv), each an
+/// (n, 3) array.
+pub struct DerivativeWriter<'a, const ORDER: usize> {
+    columns: Vec<Column<[f64; 3]>>,
+    len: usize,
+    _outputs: std::marker::PhantomData<&'a mut [[f64; 3]]>,
+}
+
+impl<'a, const ORDER: usize> DerivativeWriter<'a, ORDER> {
+    /// `outputs`: [P] for order 0, [P, Pu, Pv] for 1, [P, Pu, Pv, Puu, Puv, Pvv] for 2, each of
+    /// `len` points.
+    pub fn new(outputs: Vec<&'a mut [[f64; 3]]>, len: usize) -> Result<Self, PointError> {
+        const NAMES: [&str; 6] = ["P", "Pu", "Pv", "Puu", "Puv", "Pvv"];
+        let wanted = [1, 3, 6][ORDER];
+        assert_eq!(outputs.len(), wanted, "order {ORDER} writes {wanted} arrays");
+        let columns = outputs.into_iter().zip(NAMES).map(|(o, name)| checked_column(name, o, len)).collect::<Result<_, _>>()?;
+        Ok(Self { columns, len, _outputs: std::marker::PhantomData })
+    }
+}
+
+unsafe impl<const ORDER: usize> PointWriter for DerivativeWriter<'_, ORDER> {
+    const ORDER: usize = ORDER;
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        let c = &self.columns;
+        unsafe {
+            c[0].set(index, d.p);
+            if ORDER >= 1 {
+                c[1].set(index, d.pu);
+                c[2].set(index, d.pv);
+            }
+            if ORDER >= 2 {
+                c[3].set(index, d.puu);
+                c[4].set(index, d.puv);
+                c[5].set(index, d.pvv);
+            }
+        }
+    }
+}
+
+/// Every derivative up to `ORDER` as [`PointDerivatives`] (higher orders zero), for Rust callers.
+pub struct PointsWriter<'a, const ORDER: usize> {
+    points: Column<PointDerivatives>,
+    _outputs: std::marker::PhantomData<&'a mut [PointDerivatives]>,
+}
+
+impl<'a, const ORDER: usize> PointsWriter<'a, ORDER> {
+    pub fn new(points: &'a mut [PointDerivatives]) -> Self {
+        Self { points: Column::new(points), _outputs: std::marker::PhantomData }
+    }
+}
+
+unsafe impl<const ORDER: usize> PointWriter for PointsWriter<'_, ORDER> {
+    const ORDER: usize = ORDER;
+    fn len(&self) -> usize {
+        self.points.len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        unsafe { self.points.set(index, *d) }
+    }
+}
+
+/// Unit normals `Pu × Pv / |Pu × Pv|`, (n, 3).
+pub struct NormalWriter<'a> {
+    normals: Column<[f64; 3]>,
+    _outputs: std::marker::PhantomData<&'a mut [[f64; 3]]>,
+}
+
+impl<'a> NormalWriter<'a> {
+    pub fn new(normals: &'a mut [[f64; 3]], len: usize) -> Result<Self, PointError> {
+        Ok(Self { normals: checked_column("normals", normals, len)?, _outputs: std::marker::PhantomData })
+    }
+}
+
+unsafe impl PointWriter for NormalWriter<'_> {
+    const ORDER: usize = 1;
+    fn len(&self) -> usize {
+        self.normals.len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        unsafe { self.normals.set(index, unit_normal(d)) }
+    }
+}
+
+/// Gauss, mean, principal curvatures k1 ≥ k2 (n,) and principal directions (n, 3), as
+/// [`super::differential::curvature`] defines them.
+pub struct CurvatureWriter<'a> {
+    scalars: [Column<f64>; 4],
+    directions: [Column<[f64; 3]>; 2],
+    _outputs: std::marker::PhantomData<&'a mut [f64]>,
+}
+
+/// The output arrays of [`CurvatureWriter`].
+pub struct CurvatureOutputs<'a> {
+    pub gauss: &'a mut [f64],
+    pub mean: &'a mut [f64],
+    pub k1: &'a mut [f64],
+    pub k2: &'a mut [f64],
+    pub direction1: &'a mut [[f64; 3]],
+    pub direction2: &'a mut [[f64; 3]],
+}
+
+impl<'a> CurvatureWriter<'a> {
+    pub fn new(out: CurvatureOutputs<'a>, len: usize) -> Result<Self, PointError> {
+        Ok(Self {
+            scalars: [
+                checked_column("gauss", out.gauss, len)?,
+                checked_column("mean", out.mean, len)?,
+                checked_column("k1", out.k1, len)?,
+                checked_column("k2", out.k2, len)?,
+            ],
+            directions: [checked_column("direction1", out.direction1, len)?, checked_column("direction2", out.direction2, len)?],
+            _outputs: std::marker::PhantomData,
+        })
+    }
+}
+
+unsafe impl PointWriter for CurvatureWriter<'_> {
+    const ORDER: usize = 2;
+    fn len(&self) -> usize {
+        self.scalars[0].len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        let k = curvature(d);
+        unsafe {
+            self.scalars[0].set(index, k.gauss);
+            self.scalars[1].set(index, k.mean);
+            self.scalars[2].set(index, k.k1);
+            self.scalars[3].set(index, k.k2);
+            self.directions[0].set(index, k.direction1);
+            self.directions[1].set(index, k.direction2);
+        }
+    }
+}
+
+/// Positions and unit normals, with Gauss and mean curvature when `CURVATURE` (they need
+/// second derivatives): what a tessellation stores, in f64 or f32.
+pub struct ShadingWriter<'a, F, const CURVATURE: bool> {
+    positions: Column<[F; 3]>,
+    normals: Column<[F; 3]>,
+    gauss: Option<Column<F>>,
+    mean: Option<Column<F>>,
+    _outputs: std::marker::PhantomData<&'a mut [F]>,
+}
+
+/// A float type of tessellation outputs.
+pub trait OutputFloat: Copy + Send + Sync + 'static {
+    fn from_f64(x: f64) -> Self;
+}
+impl OutputFloat for f64 {
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+}
+impl OutputFloat for f32 {
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+}
+
+impl<'a, F: OutputFloat> ShadingWriter<'a, F, false> {
+    pub fn new(positions: &'a mut [[F; 3]], normals: &'a mut [[F; 3]], len: usize) -> Result<Self, PointError> {
+        Ok(Self {
+            positions: checked_column("positions", positions, len)?,
+            normals: checked_column("normals", normals, len)?,
+            gauss: None,
+            mean: None,
+            _outputs: std::marker::PhantomData,
+        })
+    }
+}
+
+impl<'a, F: OutputFloat> ShadingWriter<'a, F, true> {
+    pub fn with_curvature(
+        positions: &'a mut [[F; 3]],
+        normals: &'a mut [[F; 3]],
+        gauss: &'a mut [F],
+        mean: &'a mut [F],
+        len: usize,
+    ) -> Result<Self, PointError> {
+        Ok(Self {
+            positions: checked_column("positions", positions, len)?,
+            normals: checked_column("normals", normals, len)?,
+            gauss: Some(checked_column("gauss", gauss, len)?),
+            mean: Some(checked_column("mean", mean, len)?),
+            _outputs: std::marker::PhantomData,
+        })
+    }
+}
+
+unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter<'_, F, CURVATURE> {
+    const ORDER: usize = if CURVATURE { 2 } else { 1 };
+    fn len(&self) -> usize {
+        self.positions.len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        let f = |a: [f64; 3]| a.map(F::from_f64);
+        unsafe {
+            self.positions.set(index, f(d.p));
+            if let (true, Some(gauss), Some(mean)) = (CURVATURE, &self.gauss, &self.mean) {
+                let (normal, k, h) = normal_gauss_mean(d);
+                self.normals.set(index, f(normal));
+                gauss.set(index, F::from_f64(k));
+                mean.set(index, F::from_f64(h));
+            } else {
+                self.normals.set(index, f(unit_normal(d)));
+            }
+        }
+    }
+}
+

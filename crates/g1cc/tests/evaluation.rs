@@ -1,0 +1,213 @@
+//! Evaluation at many points as the public API calls it (`patches::evaluation`): every path —
+//! points grouped by patch, scattered, one per patch, grids, any thread count — gives the same
+//! bits as evaluating each point alone, and that equals an independent formula: the Bézier
+//! net's de Casteljau evaluation (to round-off) and finite differences of positions.
+
+mod common;
+
+use common::distance;
+use g1cc::mesh::io::read_mesh;
+use g1cc::patches::bezier::PointDerivatives;
+use g1cc::patches::differential::{curvature, unit_normal};
+use g1cc::patches::evaluation::{
+    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError, PointsWriter,
+};
+use g1cc::patches::{BezierPatches, BuildOptions, GridBases, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
+
+/// The G1 surface of Spot (B-spline patches, biquintic patches around 80 EVs).
+fn spot() -> Surface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/keenan/spot_quadrangulated.obj");
+    let mesh = read_mesh(&path, false).unwrap().0;
+    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+}
+
+/// A deterministic pseudo-random sequence in [0, 1).
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407) | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// (ids, u, v) for the three layouts users call with: a k×k grid per patch in patch order, the
+/// same points shuffled, and one random point per patch.
+fn layouts(patch_count: usize, k: usize) -> Vec<(&'static str, Vec<u32>, Vec<f64>, Vec<f64>)> {
+    let t = |a: usize| a as f64 / (k - 1) as f64;
+    let n = patch_count * k * k;
+    let ids: Vec<u32> = (0..n).map(|i| (i / (k * k)) as u32).collect();
+    let u: Vec<f64> = (0..n).map(|i| t((i / k) % k)).collect();
+    let v: Vec<f64> = (0..n).map(|i| t(i % k)).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut random = uniform(3);
+    for i in (1..n).rev() {
+        order.swap(i, (random() * (i + 1) as f64) as usize);
+    }
+    let shuffled = (order.iter().map(|&i| ids[i]).collect(), order.iter().map(|&i| u[i]).collect(), order.iter().map(|&i| v[i]).collect());
+    let one = ((0..patch_count as u32).collect(), (0..patch_count).map(|_| random()).collect(), (0..patch_count).map(|_| random()).collect());
+    vec![("grouped", ids, u, v), ("shuffled", shuffled.0, shuffled.1, shuffled.2), ("one per patch", one.0, one.1, one.2)]
+}
+
+fn evaluate_all(patches: &BezierPatches, ids: &[u32], u: &[f64], v: &[f64], order: usize) -> Vec<PointDerivatives> {
+    let mut out = vec![PointDerivatives::default(); ids.len()];
+    match order {
+        0 => evaluate_points(patches, ids, u, v, &PointsWriter::<0>::new(&mut out)),
+        1 => evaluate_points(patches, ids, u, v, &PointsWriter::<1>::new(&mut out)),
+        _ => evaluate_points(patches, ids, u, v, &PointsWriter::<2>::new(&mut out)),
+    }
+    .unwrap();
+    out
+}
+
+#[test]
+fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
+    let surface = spot();
+    let patches = surface.patches();
+    for (name, ids, u, v) in layouts(patches.patch_count(), 5) {
+        for order in 0..=2 {
+            let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
+            for threads in [1, 4] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let together = pool.install(|| evaluate_all(patches, &ids, &u, &v, order));
+                assert!(together == alone, "{name}, order {order}, {threads} threads");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_cached_irregular_nets_and_grids_change_no_bit() {
+    // Scattered points over the whole surface make it keep its grids and biquintic nets; the
+    // values are those of a surface that never did, and after `update` those of the new
+    // vertices.
+    let mut surface = spot();
+    let fresh = surface.clone();
+    let (_, ids, u, v) = layouts(surface.patches().patch_count(), 3).swap_remove(1);
+    let first = evaluate_all(surface.patches(), &ids, &u, &v, 2);
+    let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| fresh.patches().evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
+    assert!(first == alone);
+    let moved: Vec<[f64; 3]> = surface.mesh().positions().iter().map(|p| [p[0] + 0.3 * p[2], 1.1 * p[1], p[2]]).collect();
+    surface.update(&moved).unwrap();
+    let mut rebuilt = fresh.clone();
+    rebuilt.update(&moved).unwrap();
+    let after = evaluate_all(surface.patches(), &ids, &u, &v, 2);
+    let expected: Vec<PointDerivatives> = (0..ids.len()).map(|i| rebuilt.patches().evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
+    assert!(after == expected, "after update");
+}
+
+/// de Casteljau's algorithm on a net (independent of the Bernstein code), for positions.
+fn de_casteljau(net: &[[f64; 3]], d: usize, u: f64, v: f64) -> [f64; 3] {
+    let lerp = |a: [f64; 3], b: [f64; 3], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+    let reduce = |mut points: Vec<[f64; 3]>, t: f64| {
+        while points.len() > 1 {
+            points = points.windows(2).map(|w| lerp(w[0], w[1], t)).collect();
+        }
+        points[0]
+    };
+    let rows: Vec<[f64; 3]> = (0..=d).map(|i| reduce(net[i * (d + 1)..(i + 1) * (d + 1)].to_vec(), v)).collect();
+    reduce(rows, u)
+}
+
+#[test]
+fn points_equal_de_casteljau_on_the_nets_and_derivatives_equal_finite_differences() {
+    let surface = spot();
+    let patches = surface.patches();
+    let scale = 1.0; // Spot fits in a unit box.
+    let mut random = uniform(11);
+    for p in (0..patches.patch_count()).step_by(7) {
+        let (u, v) = (0.05 + 0.9 * random(), 0.05 + 0.9 * random());
+        let d = patches.evaluate(p, u, v, 2);
+        // Positions: the patch's Bézier net (B-spline patches are evaluated from their grid).
+        let reference = de_casteljau(patches.net(p), patches.degree(p), u, v);
+        assert!(distance(d.p, reference) <= 1e-14 * scale, "patch {p}: {:?} vs {reference:?}", d.p);
+        // Derivatives: central differences of positions (error O(h²) plus round-off / h).
+        let h = 1e-4;
+        let at = |u: f64, v: f64| patches.evaluate(p, u, v, 0).p;
+        let difference = |a: [f64; 3], b: [f64; 3], step: f64| [(a[0] - b[0]) / step, (a[1] - b[1]) / step, (a[2] - b[2]) / step];
+        assert!(distance(d.pu, difference(at(u + h, v), at(u - h, v), 2.0 * h)) <= 1e-6, "patch {p}: Pu");
+        assert!(distance(d.pv, difference(at(u, v + h), at(u, v - h), 2.0 * h)) <= 1e-6, "patch {p}: Pv");
+        let first = |u: f64, v: f64| patches.evaluate(p, u, v, 1);
+        assert!(distance(d.puu, difference(first(u + h, v).pu, first(u - h, v).pu, 2.0 * h)) <= 1e-5, "patch {p}: Puu");
+        assert!(distance(d.puv, difference(first(u, v + h).pu, first(u, v - h).pu, 2.0 * h)) <= 1e-5, "patch {p}: Puv");
+        assert!(distance(d.pvv, difference(first(u, v + h).pv, first(u, v - h).pv, 2.0 * h)) <= 1e-5, "patch {p}: Pvv");
+    }
+}
+
+#[test]
+fn writers_store_what_their_quantity_is_at_each_index() {
+    let surface = spot();
+    let patches = surface.patches();
+    let (_, ids, u, v) = layouts(patches.patch_count(), 2).swap_remove(1);
+    let n = ids.len();
+    let alone: Vec<PointDerivatives> = (0..n).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
+    let mut columns: Vec<Vec<[f64; 3]>> = (0..6).map(|_| vec![[f64::NAN; 3]; n]).collect();
+    let outputs: Vec<&mut [[f64; 3]]> = columns.iter_mut().map(|c| c.as_mut_slice()).collect();
+    evaluate_points(patches, &ids, &u, &v, &DerivativeWriter::<2>::new(outputs, n).unwrap()).unwrap();
+    for i in 0..n {
+        let d = &alone[i];
+        assert_eq!([columns[0][i], columns[1][i], columns[2][i], columns[3][i], columns[4][i], columns[5][i]], [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv]);
+    }
+    let mut normals = vec![[f64::NAN; 3]; n];
+    evaluate_points(patches, &ids, &u, &v, &NormalWriter::new(&mut normals, n).unwrap()).unwrap();
+    let (mut g, mut h, mut k1, mut k2) = (vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]);
+    let (mut d1, mut d2) = (vec![[f64::NAN; 3]; n], vec![[f64::NAN; 3]; n]);
+    let outputs = CurvatureOutputs { gauss: &mut g, mean: &mut h, k1: &mut k1, k2: &mut k2, direction1: &mut d1, direction2: &mut d2 };
+    evaluate_points(patches, &ids, &u, &v, &CurvatureWriter::new(outputs, n).unwrap()).unwrap();
+    for i in 0..n {
+        assert_eq!(normals[i], unit_normal(&alone[i]));
+        let c = curvature(&alone[i]);
+        assert_eq!((g[i], h[i], k1[i], k2[i], d1[i], d2[i]), (c.gauss, c.mean, c.k1, c.k2, c.direction1, c.direction2));
+    }
+}
+
+#[test]
+fn grids_equal_their_points_on_a_selection_and_on_every_patch() {
+    let surface = spot();
+    let patches = surface.patches();
+    let k = 4;
+    let selection: Vec<u32> = (0..patches.patch_count() as u32).rev().step_by(5).collect();
+    let t = |a: usize| a as f64 / (k - 1) as f64;
+    for chosen in [Some(selection.as_slice()), None] {
+        let list: Vec<u32> = chosen.map_or_else(|| (0..patches.patch_count() as u32).collect(), <[u32]>::to_vec);
+        let mut grid = vec![PointDerivatives::default(); list.len() * k * k];
+        evaluate_grids(patches, chosen, k, &PointsWriter::<2>::new(&mut grid)).unwrap();
+        for (s, &p) in list.iter().enumerate() {
+            for a in 0..k {
+                for b in 0..k {
+                    assert_eq!(grid[(s * k + a) * k + b], patches.evaluate(p as usize, t(a), t(b), 2), "patch {p} ({a}, {b})");
+                }
+            }
+        }
+    }
+    // One patch's grid through the single-patch entry point, with distinct parameters along u and v.
+    let bases = GridBases::new(vec![0.0, 0.25, 1.0], vec![0.5, 0.75]);
+    let mut out = vec![PointDerivatives::default(); 6];
+    patches.evaluate_grid_with(17, &bases, 1, &mut out);
+    assert_eq!(out[2 * 2 + 1], patches.evaluate(17, 1.0, 0.75, 1));
+}
+
+#[test]
+fn bad_queries_are_errors_that_name_the_point_and_write_nothing() {
+    let surface = spot();
+    let patches = surface.patches();
+    let count = patches.patch_count();
+    let mut out = vec![PointDerivatives::default(); 3];
+    let writer = PointsWriter::<0>::new(&mut out);
+    let ids: [i64; 3] = [0, count as i64, 1];
+    assert_eq!(
+        evaluate_points(patches, &ids, &[0.5; 3], &[0.5; 3], &writer),
+        Err(PointError::PatchOutOfRange { index: 1, patch: count as i128, patch_count: count })
+    );
+    assert_eq!(evaluate_points(patches, &[0i64, -1, 0], &[0.5; 3], &[0.5; 3], &writer).unwrap_err().to_string(), format!("point 1: patch id -1 is out of range (the surface has {count} patches)"));
+    let nan = evaluate_points(patches, &[0u32; 3], &[0.5, 0.5, f64::NAN], &[0.5; 3], &writer).unwrap_err();
+    assert!(matches!(nan, PointError::ParameterOutOfRange { index: 2, .. }), "{nan}");
+    assert!(matches!(evaluate_points(patches, &[0u32; 3], &[0.5; 3], &[1.5, 0.5, 0.5], &writer), Err(PointError::ParameterOutOfRange { index: 0, value: 1.5 })));
+    assert!(matches!(evaluate_points(patches, &[0u32; 2], &[0.5; 3], &[0.5; 3], &writer), Err(PointError::LengthMismatch { .. })));
+    assert!(matches!(evaluate_grids(patches, Some(&[count as u32]), 2, &writer), Err(PointError::PatchOutOfRange { .. })));
+    assert!(matches!(evaluate_grids(patches, None, 0, &writer), Err(PointError::EmptyGrid { .. })));
+    drop(writer);
+    assert!(out.iter().all(|d| *d == PointDerivatives::default()), "nothing written");
+}

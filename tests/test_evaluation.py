@@ -1,0 +1,152 @@
+"""Evaluation through the public Python API: any point order gives the same bits, grids equal
+their points, outputs are fresh arrays of the documented shapes, the GIL is released while the
+points are evaluated, and bad queries are refused before anything is computed."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import g1cc
+
+RNG = np.random.default_rng(16)
+
+
+@pytest.fixture(scope="module")
+def spot():
+    return g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "g1")
+
+
+def grid_points(patch_count, k):
+    t = np.arange(k) / (k - 1)
+    return (np.repeat(np.arange(patch_count), k * k), np.tile(np.repeat(t, k), patch_count),
+            np.tile(np.tile(t, k), patch_count))
+
+
+@pytest.mark.parametrize("derivatives", [0, 1, 2])
+def test_shuffled_points_give_the_bits_of_grouped_points(spot, derivatives):
+    ids, u, v = grid_points(spot.patch_count, 4)
+    order = RNG.permutation(ids.size)
+    grouped = spot.evaluate(ids, u, v, derivatives)
+    shuffled = spot.evaluate(ids[order], u[order], v[order], derivatives)
+    assert list(grouped) == ["P", "Pu", "Pv", "Puu", "Puv", "Pvv"][:[1, 3, 6][derivatives]]
+    for key in grouped:
+        assert grouped[key].shape == (ids.size, 3) and grouped[key].dtype == np.float64
+        np.testing.assert_array_equal(shuffled[key], grouped[key][order])
+
+
+def test_one_point_per_patch_and_normals_and_curvatures_in_any_order(spot):
+    ids = np.arange(spot.patch_count)
+    u, v = RNG.random(ids.size), RNG.random(ids.size)
+    order = RNG.permutation(ids.size)
+    np.testing.assert_array_equal(spot.normals(ids[order], u[order], v[order]), spot.normals(ids, u, v)[order])
+    a, b = spot.curvatures(ids, u, v), spot.curvatures(ids[order], u[order], v[order])
+    for key in ("gauss", "mean", "k1", "k2", "direction1", "direction2"):
+        np.testing.assert_array_equal(b[key], a[key][order])
+    # Normals are unit and perpendicular to both tangents (an independent property).
+    d = spot.evaluate(ids, u, v, 1)
+    n = spot.normals(ids, u, v)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-14)
+    scale = np.linalg.norm(d["Pu"], axis=1) * np.linalg.norm(d["Pv"], axis=1)
+    assert np.abs(np.einsum("ij,ij->i", n, d["Pu"])).max() <= 1e-13 * scale.max()
+
+
+def test_evaluate_grid_equals_evaluate_at_its_points(spot):
+    k = 5
+    ids, u, v = grid_points(spot.patch_count, k)
+    grid = spot.evaluate_grid(k, derivatives=2)
+    points = spot.evaluate(ids, u, v, 2)
+    for key in points:
+        assert grid[key].shape == (spot.patch_count, k, k, 3)
+        np.testing.assert_array_equal(grid[key].reshape(-1, 3), points[key])
+    chosen = np.array([7, 3, 3, spot.patch_count - 1])
+    some = spot.evaluate_grid(k, chosen, derivatives=1)
+    np.testing.assert_array_equal(some["Pv"], grid["Pv"][chosen])
+    np.testing.assert_array_equal(spot.normals_grid(k, chosen).reshape(-1, 3),
+                                  spot.normals(np.repeat(chosen, k * k), u[:k * k * 4], v[:k * k * 4]))
+    curvatures = spot.curvatures_grid(k)
+    np.testing.assert_array_equal(curvatures["gauss"].reshape(-1), spot.curvatures(ids, u, v)["gauss"])
+    centre = spot.evaluate_grid(1, [0])["P"]
+    np.testing.assert_array_equal(centre[0, 0, 0], spot.evaluate([0], [0.5], [0.5])["P"][0])
+
+
+def test_control_net_is_one_patch_of_control_points(spot):
+    points, offsets = spot.control_points()
+    for patch in (0, 1, int(np.argmax(spot.degrees)), spot.patch_count - 1):
+        d = int(spot.degrees[patch])
+        net = spot.control_net(patch)
+        assert net.shape == (d + 1, d + 1, 3)
+        np.testing.assert_array_equal(net.reshape(-1, 3), points[offsets[patch]:offsets[patch + 1]])
+    with pytest.raises(IndexError, match="out of range"):
+        spot.control_net(spot.patch_count)
+    with pytest.raises(TypeError, match="integer"):
+        spot.control_net(0.7)
+
+
+def test_tessellation_without_curvature_and_in_float32(spot):
+    full = spot.tessellate(4)
+    plain = spot.tessellate(4, curvatures=False)
+    single = spot.tessellate(4, curvatures=False, dtype=np.float32)
+    assert plain.gauss is None and plain.mean is None
+    np.testing.assert_array_equal(plain.positions, full.positions)
+    np.testing.assert_array_equal(plain.normals, full.normals)
+    np.testing.assert_array_equal(plain.triangles, full.triangles)
+    assert single.positions.dtype == np.float32 and single.uv.dtype == np.float32
+    np.testing.assert_array_equal(single.positions, full.positions.astype(np.float32))
+    np.testing.assert_array_equal(single.normals, full.normals.astype(np.float32))
+    ids, u, v = grid_points(spot.patch_count, 4)
+    np.testing.assert_array_equal(full.positions, spot.evaluate(ids, u, v)["P"])
+    with pytest.raises(ValueError, match="dtype"):
+        spot.tessellate(4, dtype=np.int32)
+
+
+def test_evaluation_releases_the_gil(spot):
+    # A Python thread counting while one call evaluates a million points: with the GIL held for
+    # the whole call it could not count at all during it.
+    ids = RNG.integers(0, spot.patch_count, 1_000_000)
+    u, v = RNG.random(ids.size), RNG.random(ids.size)
+    counted, stop = [0], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            counted[0] += 1
+
+    worker = threading.Thread(target=count)
+    worker.start()
+    try:
+        for _ in range(3):
+            before = counted[0]
+            spot.evaluate(ids, u, v, 2)
+            during = counted[0] - before
+            if during > 0:
+                break
+    finally:
+        stop.set()
+        worker.join()
+    assert during > 0
+
+
+@pytest.mark.parametrize("ids, u, error, match", [
+    ([0, 10**9], [0.5, 0.5], IndexError, "point 1: patch id 1000000000 is out of range"),
+    ([0, -3], [0.5, 0.5], IndexError, "point 1: patch id -3 is out of range"),
+    ([0, 1], [0.5, np.nan], ValueError, r"point 1: parameters must lie in \[0, 1\], found NaN"),
+    ([0.0, 0.7], [0.5, 0.5], TypeError, "patch_ids must be integers"),
+    ([0, 1], [0.5 + 0j, 0.5], TypeError, "u must be real numbers"),
+    (np.array([0, 2**63], dtype=np.uint64), [0.5, 0.5], IndexError, "out of range"),
+])
+def test_bad_queries_name_the_point(spot, ids, u, error, match):
+    with pytest.raises(error, match=match):
+        spot.evaluate(ids, u, [0.5, 0.5])
+
+
+def test_bad_grid_and_derivative_arguments(spot):
+    with pytest.raises(ValueError, match="derivatives must be 0, 1 or 2"):
+        spot.evaluate([0], [0.5], [0.5], 3)
+    with pytest.raises(ValueError, match="samples must be at least 1"):
+        spot.evaluate_grid(0)
+    with pytest.raises(ValueError, match="at most"):
+        spot.evaluate_grid(2**20)
+    with pytest.raises(IndexError, match="out of range"):
+        spot.evaluate_grid(2, [spot.patch_count])
+    with pytest.raises(ValueError, match="samples must be at least 2"):
+        spot.tessellate(1)
