@@ -120,12 +120,13 @@ def measure(path, threads, quick):
     runs.add("acc3 memory", [ours, path, "acc3", 8, 1, "memory"])
     runs.add("osd0 memory", [osd, path, 0, 8, 1, "memory"])
     queries = OUT / "queries" / path.stem
+    point_repeats = 1 if large else 3  # each after one untimed call, on both sides
     # First in each odd round: it writes the point sets the OpenSubdiv runs read.
-    runs.add("python", [sys.executable, ROOT / "bench" / "python_api_timing.py", path, queries, repeats])
+    runs.add("python", [sys.executable, ROOT / "bench" / "python_api_timing.py", path, queries, point_repeats])
     for case in PYTHON_CASES:
         for quantity in PYTHON_QUANTITIES:
-            runs.add(f"osd {case} {quantity}", [osd, path, 0, 8, repeats, "points", queries / f"{case}.bin", quantity])
-    runs.add("osd update-d1", [osd, path, 0, 8, repeats, "points", queries / "grouped.bin", "update-d1"])
+            runs.add(f"osd {case} {quantity}", [osd, path, 0, 8, point_repeats, "points", queries / f"{case}.bin", quantity])
+    runs.add("osd update-d1", [osd, path, 0, 8, point_repeats, "points", queries / "grouped.bin", "update-d1"])
     r = runs.run()
     ns = lambda result, k: 1e9 * result["evaluation_s"] / (faces * k * k)
     rows = [
@@ -165,11 +166,15 @@ def measure(path, threads, quick):
          1e9 * r["osd grouped d1"]["seconds"] / grouped),
         ("Python evaluate_grid(8, derivatives=1) vs the Rust grid kernel (ratio >= 0.67 is within 1.5x), ns per point",
          1e9 * py["grid d1"] / grouped, kernel),
+        ("Python evaluate_grid(8, derivatives=1, out=previous) vs the Rust grid kernel, ns per point",
+         1e9 * py["grid d1 out"] / grouped, kernel),
         ("Python tessellate(8, curvatures=False) vs tessellation 8x8 with normals, s", py["tessellate"],
          r["osd0 tess"]["tessellation_s"]),
         ("Python tessellate(8) with Gauss and mean curvature vs tessellation with normals, s",
          py["tessellate curvatures"], r["osd0 tess"]["tessellation_s"]),
         ("Python update + evaluate(P, Pu, Pv), grouped points, s", py["update-d1"], r["osd update-d1"]["seconds"]),
+        ("Python update + evaluate(P, Pu, Pv, out=previous), grouped points, s", py["update-d1 out"],
+         r["osd update-d1"]["seconds"]),
     ]
     return faces, rows
 

@@ -14,8 +14,9 @@ faces, n float64 u, n float64 v):
 - one: one random point on every patch, in patch order.
 Prints one JSON object: {"<case> <quantity>": seconds, ...} (medians of REPEATS runs), with
 quantities p, d1, d2, normals, curvatures, and "grid d1" (evaluate_grid(8, derivatives=1) on the
-same faces), "tessellate" / "tessellate curvatures" (8x8 per patch, normals only / with Gauss
-and mean curvature), "update-d1" (update(moved vertices) then evaluate the grouped points).
+same faces; "grid d1 out": into the arrays of the previous call), "tessellate" / "tessellate curvatures" (8x8 per patch, normals only / with Gauss
+and mean curvature), "update-d1" (update(moved vertices) then evaluate the grouped points; "update-d1 out": into the
+previous result's arrays, as a re-evaluation loop does).
 """
 
 import json
@@ -33,6 +34,10 @@ LARGE = 200_000
 
 
 def median_time(repeats, call):
+    """Median of REPEATS timed calls after one untimed call (the first scattered query on a
+    surface also keeps its grids and irregular nets, as OpenSubdiv's build keeps its patch
+    table; osd_bench warms up the same way)."""
+    call()
     times = []
     for _ in range(max(1, repeats)):
         start = time.perf_counter()
@@ -75,6 +80,8 @@ def main() -> int:
         results[f"{case} curvatures"] = median_time(repeats, lambda: surface.curvatures(ids, u, v))
     selection = None if faces.size == count else faces
     results["grid d1"] = median_time(repeats, lambda: surface.evaluate_grid(K, selection, derivatives=1))
+    reused = surface.evaluate_grid(K, selection, derivatives=1)
+    results["grid d1 out"] = median_time(repeats, lambda: surface.evaluate_grid(K, selection, derivatives=1, out=reused))
     results["tessellate"] = median_time(repeats, lambda: surface.tessellate(K, curvatures=False))
     results["tessellate curvatures"] = median_time(repeats, lambda: surface.tessellate(K))
     moved = surface.mesh.vertices * np.array([1.01, 1.0, 1.0])
@@ -85,6 +92,13 @@ def main() -> int:
         surface.evaluate(ids, u, v, 1)
 
     results["update-d1"] = median_time(repeats, update_and_evaluate)
+    previous = surface.evaluate(ids, u, v, 1)
+
+    def update_and_evaluate_again():
+        surface.update(moved)
+        surface.evaluate(ids, u, v, 1, out=previous)
+
+    results["update-d1 out"] = median_time(repeats, update_and_evaluate_again)
     results["points grouped"] = int(grouped[0].size)
     results["points one"] = int(count)
     print(json.dumps(results))

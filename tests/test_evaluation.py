@@ -150,3 +150,36 @@ def test_bad_grid_and_derivative_arguments(spot):
         spot.evaluate_grid(2, [spot.patch_count])
     with pytest.raises(ValueError, match="samples must be at least 2"):
         spot.tessellate(1)
+
+
+def test_out_arrays_are_written_and_returned(spot):
+    ids, u, v = grid_points(spot.patch_count, 3)
+    fresh = spot.evaluate(ids, u, v, 1)
+    out = {key: np.full_like(array, np.nan) for key, array in fresh.items()}
+    written = spot.evaluate(ids, u, v, 1, out=out)
+    for key in fresh:
+        assert written[key] is out[key]
+        np.testing.assert_array_equal(out[key], fresh[key])
+    grid = spot.evaluate_grid(3, derivatives=2)
+    grid_out = {key: np.zeros_like(array) for key, array in grid.items()}
+    assert spot.evaluate_grid(3, derivatives=2, out=grid_out)["Pvv"] is grid_out["Pvv"]
+    for key in grid:
+        np.testing.assert_array_equal(grid_out[key], grid[key])
+
+
+def test_out_arrays_that_alias_or_do_not_fit_are_refused(spot):
+    ids = np.arange(4)
+    u = np.full(4, 0.5)
+    out = spot.evaluate(ids, u, u, 1)
+    with pytest.raises(ValueError, match="already borrowed"):
+        spot.evaluate(ids, u, u, 1, out={"P": out["P"], "Pu": out["P"], "Pv": out["Pv"]})
+    with pytest.raises(ValueError, match="missing Pv"):
+        spot.evaluate(ids, u, u, 1, out={"P": out["P"], "Pu": out["Pu"]})
+    with pytest.raises(ValueError, match="shape"):
+        spot.evaluate(ids[:2], u[:2], u[:2], 1, out=out)
+    with pytest.raises(ValueError, match="C-contiguous float64"):
+        spot.evaluate(ids, u, u, 0, out={"P": np.zeros((3, 4))[:, :3]})
+    # An output that is also an input (u lives inside P's memory) is refused, not raced.
+    buffer = np.zeros((4, 3))
+    with pytest.raises(ValueError, match="borrowed"):
+        spot.evaluate(ids, buffer.reshape(-1)[:4], u, 0, out={"P": buffer})

@@ -14,7 +14,7 @@
 // output arrays, as a user of the public API would: QUANTITY "p" (P), "d1" (P, Pu, Pv), "d2"
 // (and Puu, Puv, Pvv), "normals" (unit Pu x Pv), "curvatures" (Gauss, mean, principal
 // curvatures and directions), or "update-d1" (local-point update after the vertices move, then
-// "d1"); it prints the median time.
+// "d1"); it prints the median time (after one untimed run).
 //
 //   osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory
 //   osd_bench MESH.obj ISOLATION K REPEATS points FILE QUANTITY
@@ -283,7 +283,7 @@ int main(int argc, char **argv) {
         update(b, base);
         std::vector<Point> moved = base;
         for (auto &p : moved) p.p[0] *= 1.01;
-        double checksum = 0;
+        double checksum = evaluate_query(b, q, quantity);  // untimed, as the g1cc side does
         double seconds = median([&] {
             if (update_first) update(b, moved);
             checksum += evaluate_query(b, q, quantity);

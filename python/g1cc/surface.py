@@ -80,6 +80,24 @@ def _patch_selection(patches):
     return np.ascontiguousarray(ids.ravel(), dtype=np.int64)
 
 
+def _out_arrays(out, order: int):
+    """The arrays of an `out=` dict as (n, 3) views, in key order, or None."""
+    if out is None:
+        return None
+    keys = DERIVATIVE_KEYS[:[1, 3, 6][order]]
+    missing = [key for key in keys if key not in out]
+    if missing:
+        raise ValueError(f"out needs the arrays {', '.join(keys)} for derivatives={order}; missing {', '.join(missing)}")
+    views = []
+    for key in keys:
+        array = out[key]
+        if not isinstance(array, np.ndarray) or array.dtype != np.float64 or not array.flags.c_contiguous \
+                or not array.flags.writeable or array.shape[-1:] != (3,):
+            raise ValueError(f"out[{key!r}] must be a writeable C-contiguous float64 array of 3-vectors")
+        views.append(array.reshape(-1, 3))
+    return views
+
+
 def _grid_shape(array, samples: int):
     return array.reshape(-1, samples, samples, *array.shape[1:])
 
@@ -170,23 +188,32 @@ class Surface:
         of `smoothing_matrix() @ mesh.vertices`."""
         return self._core.control_points()
 
-    def evaluate(self, patch_ids, u, v, derivatives: int = 0) -> dict:
+    def evaluate(self, patch_ids, u, v, derivatives: int = 0, *, out=None) -> dict:
         """Positions and derivatives at (patch, u, v) points: dict of (n, 3) arrays keyed
         "P" (derivatives=0), plus "Pu", "Pv" (1), plus "Puu", "Puv", "Pvv" (2).
         patch_ids: int array (or one id for all points); u, v: float arrays in [0, 1].
         Points may come in any order (each patch's net is computed about once per call); the
         GIL is released while they are evaluated, and the values are the same bits for any
-        order and thread count."""
-        arrays = self._core.evaluate(*_points(patch_ids, u, v), _derivative_order(derivatives))
+        order and thread count. out: a dict like the result (C-contiguous float64 arrays of
+        the same shapes) to write into instead of fresh arrays, e.g. the previous result when
+        re-evaluating after `update`."""
+        order = _derivative_order(derivatives)
+        arrays = self._core.evaluate(*_points(patch_ids, u, v), order, _out_arrays(out, order))
+        if out is not None:
+            return {key: out[key] for key in DERIVATIVE_KEYS[:len(arrays)]}
         return dict(zip(DERIVATIVE_KEYS, arrays))
 
-    def evaluate_grid(self, samples: int, patches=None, derivatives: int = 0) -> dict:
+    def evaluate_grid(self, samples: int, patches=None, derivatives: int = 0, *, out=None) -> dict:
         """A `samples`×`samples` grid on each patch, u = a/(samples−1), v = b/(samples−1)
         (samples = 1: the patch centre): dict of (P, samples, samples, 3) arrays keyed as
-        `evaluate`, entry [s, a, b] on the s-th patch of `patches` (every patch when None)."""
+        `evaluate`, entry [s, a, b] on the s-th patch of `patches` (every patch when None).
+        out: as in `evaluate`, arrays of shape (P, samples, samples, 3)."""
         selection = _patch_selection(patches)
-        arrays = self._core.evaluate_grid(_sample_count(samples, 1), selection, "derivatives",
-                                          _derivative_order(derivatives))
+        order = _derivative_order(derivatives)
+        arrays = self._core.evaluate_grid(_sample_count(samples, 1), selection, "derivatives", order,
+                                          _out_arrays(out, order))
+        if out is not None:
+            return {key: out[key] for key in DERIVATIVE_KEYS[:len(arrays)]}
         return {key: _grid_shape(array, samples) for key, array in zip(DERIVATIVE_KEYS, arrays)}
 
     def normals_grid(self, samples: int, patches=None) -> np.ndarray:

@@ -20,7 +20,7 @@ use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
 use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
 use g1cc::subdivision::{limit_frames, prepare, refine_levels, BoundaryInterpolation};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 
@@ -369,13 +369,38 @@ fn contiguous<'a, T: numpy::Element>(array: &'a PyReadonlyArray1<'_, T>, name: &
 
 /// [P], [P, Pu, Pv] or [P, Pu, Pv, Puu, Puv, Pvv] by `order`, each a fresh (n, 3) array filled
 /// with the GIL released.
-fn derivative_arrays<'py>(py: Python<'py>, order: usize, evaluation: &impl Evaluation) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+/// With `out`, the given (n, 3) float64 C-contiguous arrays are written instead (and
+/// returned): they are borrowed for writing, so an array given twice, or sharing memory with
+/// the inputs, is refused by numpy's borrow checking.
+fn derivative_arrays<'py>(
+    py: Python<'py>,
+    order: usize,
+    evaluation: &impl Evaluation,
+    out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
+) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
     if order > 2 {
         return Err(PyValueError::new_err(format!("derivatives must be 0, 1 or 2, not {order}")));
     }
     let n = evaluation.len();
-    let arrays: Vec<_> = (0..[1, 3, 6][order]).map(|_| empty_points(py, n)).collect();
-    let outputs: Vec<&mut [[f64; 3]]> = arrays.iter().map(points_mut).collect();
+    let wanted = [1, 3, 6][order];
+    let arrays: Vec<_> = match out {
+        None => (0..wanted).map(|_| empty_points(py, n)).collect(),
+        Some(given) if given.len() == wanted => given,
+        Some(given) => return Err(PyValueError::new_err(format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len()))),
+    };
+    let mut borrows = Vec::with_capacity(arrays.len());
+    for array in &arrays {
+        if array.shape() != [n, 3] {
+            return Err(PyValueError::new_err(format!("out arrays must have shape ({n}, 3), not {:?}", array.shape())));
+        }
+        borrows.push(array.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?);
+    }
+    let mut outputs: Vec<&mut [[f64; 3]]> = Vec::with_capacity(borrows.len());
+    for borrow in borrows.iter_mut() {
+        let flat = borrow.as_slice_mut().map_err(|_| PyValueError::new_err("out arrays must be C-contiguous"))?;
+        // SAFETY: n rows of 3 contiguous float64 each, borrowed for writing above.
+        outputs.push(unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[f64; 3]>(), n) });
+    }
     py.detach(|| match order {
         0 => evaluation.run(&DerivativeWriter::<0>::new(outputs, n)?),
         1 => evaluation.run(&DerivativeWriter::<1>::new(outputs, n)?),
@@ -553,8 +578,9 @@ impl PySurface {
         u: PyReadonlyArray1<'py, f64>,
         v: PyReadonlyArray1<'py, f64>,
         order: usize,
+        out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
     ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
-        derivative_arrays(py, order, &self.points(&patch_ids, &u, &v)?)
+        derivative_arrays(py, order, &self.points(&patch_ids, &u, &v)?, out)
     }
 
     fn normals<'py>(
@@ -581,7 +607,7 @@ impl PySurface {
     /// Grid evaluation: `quantity` "derivatives" (a list as `evaluate`), "normals" or
     /// "curvatures", on `samples`×`samples` points of each patch of `patches` (all if None),
     /// rows in the order (patch, a, b).
-    #[pyo3(signature = (samples, patches, quantity, order))]
+    #[pyo3(signature = (samples, patches, quantity, order, out=None))]
     fn evaluate_grid<'py>(
         &self,
         py: Python<'py>,
@@ -589,6 +615,7 @@ impl PySurface {
         patches: Option<PyReadonlyArray1<'py, i64>>,
         quantity: &str,
         order: usize,
+        out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let count = self.surface.patches().patch_count();
         let selection: Option<Vec<u32>> = match &patches {
@@ -614,7 +641,7 @@ impl PySurface {
         }
         let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
         Ok(match quantity {
-            "derivatives" => derivative_arrays(py, order, &grids)?.into_pyobject(py)?.into_any(),
+            "derivatives" => derivative_arrays(py, order, &grids, out)?.into_pyobject(py)?.into_any(),
             "normals" => normal_array(py, &grids)?.into_any(),
             "curvatures" => curvature_arrays(py, &grids)?.into_pyobject(py)?.into_any(),
             other => return Err(PyValueError::new_err(format!("unknown quantity {other:?}"))),

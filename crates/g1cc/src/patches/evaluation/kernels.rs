@@ -319,37 +319,38 @@ pub(crate) struct GridOfPatch<'a> {
     pub bv: &'a [ParameterBasis],
 }
 
-/// The grid evaluation of one patch into `out[a · bv.len() + b]`, with `rows` as scratch: each
+/// The grid evaluation of one patch, point (a, b) handed to `emit(a · bv.len() + b, point)`
+/// as soon as it is computed, with `rows` as scratch: each
 /// row of points contracted with the v bases once (about d + 1 multiply-adds per point and
 /// output), then with the u bases. Degrees 3 and 5 get code of their own (loops unrolled), and
 /// AVX2 when the CPU has it (no FMA: the same bits on either path).
-pub(crate) fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+pub(crate) fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { contract_grid_avx2::<ORDER>(grid, rows, out) };
+        unsafe { contract_grid_avx2::<ORDER>(grid, rows, emit) };
         return;
     }
-    contract_grid_by_degree::<ORDER>(grid, rows, out);
+    contract_grid_by_degree::<ORDER>(grid, rows, emit);
 }
 
 #[inline(always)]
-fn contract_grid_by_degree<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+fn contract_grid_by_degree<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
     match grid.degree {
-        3 => contract_grid_rows::<ORDER>(GridOfPatch { degree: 3, ..grid }, rows, out),
-        5 => contract_grid_rows::<ORDER>(GridOfPatch { degree: 5, ..grid }, rows, out),
-        _ => contract_grid_rows::<ORDER>(grid, rows, out),
+        3 => contract_grid_rows::<ORDER>(GridOfPatch { degree: 3, ..grid }, rows, emit),
+        5 => contract_grid_rows::<ORDER>(GridOfPatch { degree: 5, ..grid }, rows, emit),
+        _ => contract_grid_rows::<ORDER>(grid, rows, emit),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn contract_grid_avx2<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
-    contract_grid_by_degree::<ORDER>(grid, rows, out)
+unsafe fn contract_grid_avx2<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
+    contract_grid_by_degree::<ORDER>(grid, rows, emit)
 }
 
 #[inline(always)]
-fn contract_grid_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+fn contract_grid_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, mut emit: impl FnMut(usize, &PointDerivatives)) {
     let GridOfPatch { points, degree: d, bu, bv } = grid;
     let nv = bv.len();
     rows.resize((d + 1) * nv, [[0.0; 3]; 3]);
@@ -390,7 +391,7 @@ fn contract_grid_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f6
                     }
                 }
             }
-            out[a * nv + b] = result;
+            emit(a * nv + b, &result);
         }
     }
 }

@@ -417,21 +417,16 @@ pub fn evaluate_grids<W: PointWriter>(
     let parameters: Vec<f64> = (0..samples).map(|a| if samples == 1 { 0.5 } else { a as f64 / (samples - 1) as f64 }).collect();
     let bases = GridBases::new(parameters.clone(), parameters);
     let patches_per_task = POINTS_PER_TASK.div_ceil(per_patch).max(1);
-    (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(
-        || (vec![PointDerivatives::default(); per_patch], Vec::new()),
-        |(grid, rows), s| {
-            let patch = selection.map_or(s, |sel| sel[s] as usize);
-            match W::ORDER {
-                0 => patches.evaluate_grid_into::<0>(patch, &bases, rows, grid),
-                1 => patches.evaluate_grid_into::<1>(patch, &bases, rows, grid),
-                _ => patches.evaluate_grid_into::<2>(patch, &bases, rows, grid),
-            }
-            for (k, point) in grid.iter().enumerate() {
-                // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each.
-                unsafe { writer.write(s * per_patch + k, point) };
-            }
-        },
-    );
+    (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, |rows, s| {
+        let patch = selection.map_or(s, |sel| sel[s] as usize);
+        // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each.
+        let emit = |k: usize, point: &PointDerivatives| unsafe { writer.write(s * per_patch + k, point) };
+        match W::ORDER {
+            0 => patches.evaluate_grid_into::<0>(patch, &bases, rows, emit),
+            1 => patches.evaluate_grid_into::<1>(patch, &bases, rows, emit),
+            _ => patches.evaluate_grid_into::<2>(patch, &bases, rows, emit),
+        }
+    });
     Ok(())
 }
 
@@ -444,14 +439,23 @@ impl BezierPatches {
             // as a small grid.
             static ROWS: std::cell::RefCell<Vec<[[f64; 3]; 3]>> = const { std::cell::RefCell::new(Vec::new()) };
         }
+        let (u, v) = (bases.u().len(), bases.v().len());
+        let out = &mut out[..u * v];
+        let emit = |k: usize, point: &PointDerivatives| out[k] = *point;
         ROWS.with_borrow_mut(|rows| match order {
-            0 => self.evaluate_grid_into::<0>(patch, bases, rows, out),
-            1 => self.evaluate_grid_into::<1>(patch, bases, rows, out),
-            _ => self.evaluate_grid_into::<2>(patch, bases, rows, out),
+            0 => self.evaluate_grid_into::<0>(patch, bases, rows, emit),
+            1 => self.evaluate_grid_into::<1>(patch, bases, rows, emit),
+            _ => self.evaluate_grid_into::<2>(patch, bases, rows, emit),
         })
     }
 
-    fn evaluate_grid_into<const ORDER: usize>(&self, patch: usize, bases: &GridBases, rows: &mut Vec<[[f64; 3]; 3]>, out: &mut [PointDerivatives]) {
+    fn evaluate_grid_into<const ORDER: usize>(
+        &self,
+        patch: usize,
+        bases: &GridBases,
+        rows: &mut Vec<[[f64; 3]; 3]>,
+        emit: impl FnMut(usize, &PointDerivatives),
+    ) {
         let mut scratch: NetScratch = [[0.0; 3]; 36];
         let (basis, points) = self.evaluation_points(patch, &mut scratch);
         let (bu, bv) = bases.of(basis);
@@ -459,6 +463,6 @@ impl BezierPatches {
             PatchBasis::Bernstein(d) => d as usize,
             PatchBasis::CubicBSpline => 3,
         };
-        contract_grid::<ORDER>(GridOfPatch { points, degree, bu, bv }, rows, &mut out[..bu.len() * bv.len()]);
+        contract_grid::<ORDER>(GridOfPatch { points, degree, bu, bv }, rows, emit);
     }
 }
