@@ -242,6 +242,59 @@ pub(crate) fn point_on_rows<const N: usize, B: LaneBasis<N>, const ORDER: usize>
     PointDerivatives { p: at(0), pu: at(1), pv: at(2), puu: at(3), puv: at(4), pvv: at(5) }
 }
 
+/// [`point_on_rows`] with AVX2 intrinsics: the three coordinates of a point are the lanes of
+/// one 256-bit register (the fourth is never read back), loaded with a mask so that nothing
+/// beyond a point is read. Separate multiplies and adds (no FMA), lane by lane the sums of
+/// [`point_on_rows`] in its order: the same bits.
+///
+/// # Safety
+/// The CPU has AVX2, and `point(k)` points at three readable f64 for every k < N².
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn point_on_rows_avx2<const N: usize, B: LaneBasis<N>, const ORDER: usize>(
+    point: impl Fn(usize) -> *const f64,
+    u: f64,
+    v: f64,
+) -> PointDerivatives {
+    use std::arch::x86_64::*;
+    let (bu, bv) = (B::at([u]), B::at([v]));
+    unsafe {
+        let mask = _mm256_setr_epi64x(-1, -1, -1, 0);
+        let zero = _mm256_setzero_pd();
+        let mut out = [zero; 6];
+        for i in 0..N {
+            let mut q = [zero; 3];
+            for j in 0..N {
+                let p = _mm256_maskload_pd(point(i * N + j), mask);
+                q[0] = _mm256_add_pd(q[0], _mm256_mul_pd(_mm256_set1_pd(bv[0][j][0]), p));
+                if ORDER >= 1 {
+                    q[1] = _mm256_add_pd(q[1], _mm256_mul_pd(_mm256_set1_pd(bv[1][j][0]), p));
+                }
+                if ORDER >= 2 {
+                    q[2] = _mm256_add_pd(q[2], _mm256_mul_pd(_mm256_set1_pd(bv[2][j][0]), p));
+                }
+            }
+            let (value, first, second) = (_mm256_set1_pd(bu[0][i][0]), _mm256_set1_pd(bu[1][i][0]), _mm256_set1_pd(bu[2][i][0]));
+            out[0] = _mm256_add_pd(out[0], _mm256_mul_pd(value, q[0]));
+            if ORDER >= 1 {
+                out[1] = _mm256_add_pd(out[1], _mm256_mul_pd(first, q[0]));
+                out[2] = _mm256_add_pd(out[2], _mm256_mul_pd(value, q[1]));
+            }
+            if ORDER >= 2 {
+                out[3] = _mm256_add_pd(out[3], _mm256_mul_pd(second, q[0]));
+                out[4] = _mm256_add_pd(out[4], _mm256_mul_pd(first, q[1]));
+                out[5] = _mm256_add_pd(out[5], _mm256_mul_pd(value, q[2]));
+            }
+        }
+        let lanes = |r: __m256d| {
+            let mut a = [0.0; 4];
+            _mm256_storeu_pd(a.as_mut_ptr(), r);
+            [a[0], a[1], a[2]]
+        };
+        PointDerivatives { p: lanes(out[0]), pu: lanes(out[1]), pv: lanes(out[2]), puu: lanes(out[3]), puv: lanes(out[4]), pvv: lanes(out[5]) }
+    }
+}
+
 /// Lane `lane` of [`contract_lanes`]' output as one point.
 #[inline(always)]
 pub(crate) fn lane_point<const L: usize>(out: &[[[f64; L]; 3]; 6], lane: usize) -> PointDerivatives {

@@ -22,6 +22,8 @@ use thiserror::Error;
 
 pub use kernels::{GridBases, ParameterBasis};
 pub(crate) use kernels::evaluate_patch;
+#[cfg(target_arch = "x86_64")]
+use kernels::point_on_rows_avx2;
 use kernels::{contract_grid, contract_lanes, lane_point, net_columns, point_on_columns, point_on_rows, Bernstein, CubicBSpline, GridOfPatch, LaneBasis, NetColumns};
 pub use writers::{
     CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PointWriter, PointsWriter, ShadingWriter,
@@ -141,7 +143,7 @@ unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
         // SAFETY: the CPU has AVX2, checked just above; the rest as the caller guarantees.
         return unsafe { evaluate_runs_avx2(patches, cache, points, ids, u, v, writer) };
     }
-    unsafe { evaluate_runs(patches, cache, points, ids, u, v, writer) }
+    unsafe { evaluate_runs::<false, I, W>(patches, cache, points, ids, u, v, writer) }
 }
 
 /// # Safety
@@ -157,7 +159,7 @@ unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
     v: &[f64],
     writer: &W,
 ) {
-    unsafe { evaluate_runs(patches, cache, points, ids, u, v, writer) }
+    unsafe { evaluate_runs::<true, I, W>(patches, cache, points, ids, u, v, writer) }
 }
 
 /// Evaluates the points `points` (indices into the query), taking each run of consecutive
@@ -166,7 +168,7 @@ unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
 /// # Safety
 /// The indices are below `writer.len()` and not written concurrently elsewhere.
 #[inline(always)]
-unsafe fn evaluate_runs<I: PatchId, W: PointWriter>(
+unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     patches: &BezierPatches,
     cache: Option<&NetCache>,
     points: std::ops::Range<usize>,
@@ -195,20 +197,26 @@ unsafe fn evaluate_runs<I: PatchId, W: PointWriter>(
         }
         unsafe {
             match cache.and_then(|c| c.slots[patch].map(|slot| (c, slot))) {
-                Some((c, CachedNet::Bernstein3(n))) => run_on_columns::<4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
-                Some((c, CachedNet::BSpline(n))) => run_on_columns::<4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
-                Some((c, CachedNet::Bernstein5(n))) => run_on_columns::<6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
+                Some((c, CachedNet::Bernstein3(n))) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
+                Some((c, CachedNet::BSpline(n))) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
+                Some((c, CachedNet::Bernstein5(n))) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
                 None if end - k < LANES && grids.is_some() && patches.evaluation_basis(patch) == PatchBasis::CubicBSpline => {
                     // A few points on a B-spline patch: read straight from the mesh through the
                     // patch's remembered grid.
                     let (positions, table) = grids.expect("checked just above");
                     let grid = &table[patch];
                     for i in run {
-                        let at = |k: usize| positions[grid[k] as usize];
-                        let point = match W::ORDER {
-                            0 => point_on_rows::<4, CubicBSpline, 0>(at, u[i], v[i]),
-                            1 => point_on_rows::<4, CubicBSpline, 1>(at, u[i], v[i]),
-                            _ => point_on_rows::<4, CubicBSpline, 2>(at, u[i], v[i]),
+                        let point = if AVX2 {
+                            // The grid's vertices are vertices of the mesh (S was built on it).
+                            let at = |k: usize| positions[grid[k] as usize].as_ptr();
+                            single_point_avx2::<4, CubicBSpline, W>(at, u[i], v[i])
+                        } else {
+                            let at = |k: usize| positions[grid[k] as usize];
+                            match W::ORDER {
+                                0 => point_on_rows::<4, CubicBSpline, 0>(at, u[i], v[i]),
+                                1 => point_on_rows::<4, CubicBSpline, 1>(at, u[i], v[i]),
+                                _ => point_on_rows::<4, CubicBSpline, 2>(at, u[i], v[i]),
+                            }
                         };
                         writer.write(i, &point);
                     }
@@ -218,10 +226,16 @@ unsafe fn evaluate_runs<I: PatchId, W: PointWriter>(
                     if end - k < LANES {
                         // Too few points to pay for arranging the patch's points by column.
                         for i in run {
-                            let point = match W::ORDER {
-                                0 => evaluate_patch::<0>(basis, net, u[i], v[i]),
-                                1 => evaluate_patch::<1>(basis, net, u[i], v[i]),
-                                _ => evaluate_patch::<2>(basis, net, u[i], v[i]),
+                            let at = |k: usize| net[k].as_ptr();
+                            let point = match (AVX2, basis) {
+                                (true, PatchBasis::CubicBSpline) => single_point_avx2::<4, CubicBSpline, W>(at, u[i], v[i]),
+                                (true, PatchBasis::Bernstein(3)) => single_point_avx2::<4, Bernstein, W>(at, u[i], v[i]),
+                                (true, PatchBasis::Bernstein(5)) => single_point_avx2::<6, Bernstein, W>(at, u[i], v[i]),
+                                _ => match W::ORDER {
+                                    0 => evaluate_patch::<0>(basis, net, u[i], v[i]),
+                                    1 => evaluate_patch::<1>(basis, net, u[i], v[i]),
+                                    _ => evaluate_patch::<2>(basis, net, u[i], v[i]),
+                                },
                             };
                             writer.write(i, &point);
                         }
@@ -247,6 +261,58 @@ unsafe fn evaluate_runs<I: PatchId, W: PointWriter>(
             }
         }
         k = end;
+    }
+}
+
+/// The points `run` of a patch given by its points row by row: one at a time when few, else
+/// arranged by column for [`run_on_columns`].
+///
+/// # Safety
+/// As [`evaluate_runs`]; `AVX2` only from [`evaluate_runs_avx2`].
+#[inline(always)]
+unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: PointWriter>(
+    points: &[[f64; 3]],
+    run: std::ops::Range<usize>,
+    u: &[f64],
+    v: &[f64],
+    writer: &W,
+) {
+    if run.len() >= LANES {
+        return unsafe { run_on_columns::<N, B, W>(&net_columns::<N>(points, N - 1), run, u, v, writer) };
+    }
+    for i in run {
+        let point = if AVX2 {
+            unsafe { single_point_avx2::<N, B, W>(|k| points[k].as_ptr(), u[i], v[i]) }
+        } else {
+            match W::ORDER {
+                0 => point_on_rows::<N, B, 0>(|k| points[k], u[i], v[i]),
+                1 => point_on_rows::<N, B, 1>(|k| points[k], u[i], v[i]),
+                _ => point_on_rows::<N, B, 2>(|k| points[k], u[i], v[i]),
+            }
+        };
+        unsafe { writer.write(i, &point) };
+    }
+}
+
+/// One point through [`point_on_rows_avx2`] at the writer's order.
+///
+/// # Safety
+/// Only reached with `AVX2` true, that is from [`evaluate_runs_avx2`] (the CPU has AVX2), and
+/// `point(k)` points at three f64 for every k < N².
+#[inline(always)]
+unsafe fn single_point_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(point: impl Fn(usize) -> *const f64, u: f64, v: f64) -> PointDerivatives {
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        match W::ORDER {
+            0 => point_on_rows_avx2::<N, B, 0>(point, u, v),
+            1 => point_on_rows_avx2::<N, B, 1>(point, u, v),
+            _ => point_on_rows_avx2::<N, B, 2>(point, u, v),
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (point, u, v);
+        unreachable!("AVX2 paths exist on x86-64 only")
     }
 }
 
@@ -302,8 +368,9 @@ enum CachedNet {
 struct NetCache {
     /// Per patch of the surface.
     slots: Vec<Option<CachedNet>>,
-    four: Vec<NetColumns<4>>,
-    six: Vec<NetColumns<6>>,
+    /// Points row by row (`p_ij` at `i N + j`), as [`BezierPatches::evaluation_points`] gives them.
+    four: Vec<[[f64; 3]; 16]>,
+    six: Vec<[[f64; 3]; 36]>,
 }
 
 /// How many points ahead [`evaluate_runs`] fetches cached patches.
@@ -353,7 +420,7 @@ impl NetCache {
         if (four + six) as usize * 2 > runs {
             return None;
         }
-        let mut cache = Self { slots, four: vec![[[[0.0; 4]; 4]; 3]; four as usize], six: vec![[[[0.0; 6]; 6]; 3]; six as usize] };
+        let mut cache = Self { slots, four: vec![[[0.0; 3]; 16]; four as usize], six: vec![[[0.0; 3]; 36]; six as usize] };
         let (four_at, six_at) = (Column::new(&mut cache.four), Column::new(&mut cache.six));
         cache.slots.par_iter().enumerate().with_min_len(256).for_each_init(
             || [[0.0; 3]; 36],
@@ -361,10 +428,12 @@ impl NetCache {
                 let Some(slot) = slot else { return };
                 let (_, points) = patches.evaluation_points(patch, scratch);
                 // SAFETY: each cache index belongs to one patch, and is below the counts above.
+                // (The slot's basis kind fixes the count of points, 16 or 36, so the
+                // conversions always succeed.)
                 unsafe {
                     match *slot {
-                        CachedNet::Bernstein3(k) | CachedNet::BSpline(k) => four_at.set(k as usize, net_columns::<4>(points, 3)),
-                        CachedNet::Bernstein5(k) => six_at.set(k as usize, net_columns::<6>(points, 5)),
+                        CachedNet::Bernstein3(k) | CachedNet::BSpline(k) => four_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 16])),
+                        CachedNet::Bernstein5(k) => six_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 36])),
                     }
                 }
             },
@@ -379,8 +448,8 @@ impl NetCache {
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
             let (start, bytes) = match self.slots[patch] {
-                Some(CachedNet::Bernstein3(k) | CachedNet::BSpline(k)) => (self.four[k as usize].as_ptr().cast::<u8>(), size_of::<NetColumns<4>>()),
-                Some(CachedNet::Bernstein5(k)) => (self.six[k as usize].as_ptr().cast::<u8>(), size_of::<NetColumns<6>>()),
+                Some(CachedNet::Bernstein3(k) | CachedNet::BSpline(k)) => (self.four[k as usize].as_ptr().cast::<u8>(), size_of::<[[f64; 3]; 16]>()),
+                Some(CachedNet::Bernstein5(k)) => (self.six[k as usize].as_ptr().cast::<u8>(), size_of::<[[f64; 3]; 36]>()),
                 None => return,
             };
             for line in (0..bytes).step_by(64) {
