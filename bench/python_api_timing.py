@@ -9,7 +9,8 @@ RAYON_NUM_THREADS (set by the caller) fixes the thread count.
 MESH.obj meets the paper's precondition (built with prepare=False, G1 CS-S). Writes the point
 sets of the three cases into QUERY_DIR (for osd_bench's `points` mode: int64 n, then n int32
 faces, n float64 u, n float64 v):
-- grouped: an 8x8 grid on every face (every 4th face above 200k faces), patch by patch;
+- grouped: an 8x8 grid on every s-th face, patch by patch, s the smallest stride that keeps
+  the set within POINT_BUDGET points (every face up to 15 625 faces);
 - random: the same points in a random order;
 - one: one random point on every patch, in patch order.
 Prints one JSON object: {"<case> <quantity>": seconds, ...} (medians of REPEATS runs), with
@@ -30,7 +31,7 @@ import numpy as np
 import g1cc
 
 K = 8
-LARGE = 200_000
+POINT_BUDGET = 1_000_000
 
 
 def median_time(repeats, call):
@@ -59,7 +60,7 @@ def main() -> int:
     mesh = g1cc.read_mesh(mesh_path)
     surface = g1cc.build(mesh, "g1", prepare=False)
     count = surface.patch_count
-    faces = np.arange(0, count, 4 if count > LARGE else 1)
+    faces = np.arange(0, count, -(-count * K * K // POINT_BUDGET))
     t = np.arange(K) / (K - 1)
     grouped = (np.repeat(faces, K * K), np.tile(np.repeat(t, K), faces.size), np.tile(np.tile(t, K), faces.size))
     rng = np.random.default_rng(2026)

@@ -7,18 +7,22 @@
 
 use super::bezier::PointDerivatives;
 
+#[inline(always)]
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
+#[inline(always)]
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
+#[inline(always)]
 fn unit(a: [f64; 3]) -> [f64; 3] {
     let length = dot(a, a).sqrt();
     if length > 0.0 { [a[0] / length, a[1] / length, a[2] / length] } else { [0.0; 3] }
 }
 
 /// Unit normal `Pu × Pv / |Pu × Pv|` (zero where the parametrisation degenerates).
+#[inline(always)]
 pub fn unit_normal(d: &PointDerivatives) -> [f64; 3] {
     unit(cross(d.pu, d.pv))
 }
@@ -37,6 +41,7 @@ pub struct Curvature {
 
 /// The unit normal and the two fundamental forms `(E, F, G)`, `(L, M, N)` at a point, `None`
 /// where the first is degenerate.
+#[inline(always)]
 fn fundamental_forms(d: &PointDerivatives) -> ([f64; 3], Option<([f64; 3], [f64; 3])>) {
     let n = unit_normal(d);
     let (e, f, g) = (dot(d.pu, d.pu), dot(d.pu, d.pv), dot(d.pv, d.pv));
@@ -46,6 +51,7 @@ fn fundamental_forms(d: &PointDerivatives) -> ([f64; 3], Option<([f64; 3], [f64;
     (n, Some(([e, f, g], [dot(d.puu, n), dot(d.puv, n), dot(d.pvv, n)])))
 }
 
+#[inline(always)]
 fn gauss_and_mean([e, f, g]: [f64; 3], [l, m, nn]: [f64; 3]) -> (f64, f64) {
     let det = e * g - f * f;
     ((l * nn - m * m) / det, (e * nn - 2.0 * f * m + g * l) / (2.0 * det))
@@ -53,6 +59,7 @@ fn gauss_and_mean([e, f, g]: [f64; 3], [l, m, nn]: [f64; 3]) -> (f64, f64) {
 
 /// Unit normal, Gauss and mean curvature: what a tessellation stores, without the principal
 /// directions that [`curvature`] also computes (they cost as much again).
+#[inline(always)]
 pub fn normal_gauss_mean(d: &PointDerivatives) -> ([f64; 3], f64, f64) {
     match fundamental_forms(d) {
         (n, Some((first, second))) => {
@@ -64,6 +71,7 @@ pub fn normal_gauss_mean(d: &PointDerivatives) -> ([f64; 3], f64, f64) {
 }
 
 /// Gauss, mean and principal curvatures from second-order derivatives.
+#[inline(always)]
 pub fn curvature(d: &PointDerivatives) -> Curvature {
     let (n, Some((first, second))) = fundamental_forms(d) else {
         return Curvature::default();
