@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from g1cc.errors import MeshError
 from g1cc.files import atomic_target
 
@@ -20,6 +22,12 @@ def write_3dm(surface, path: str | os.PathLike) -> None:
     model = rhino3dm.File3dm()
     model.Settings.ModelUnitSystem = rhino3dm.UnitSystem.Millimeters
     points, offsets = surface.control_points()
+    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    if bad.size:
+        patch = int(np.searchsorted(offsets, bad[0], side="right") - 1)
+        raise MeshError(f"{path}: control point {int(bad[0] - offsets[patch])} of patch {patch} is not finite: the vertex "
+                        "coordinates are too large (or too small) for double precision once the smoothing weights are "
+                        "applied; scale the mesh towards unit size. Nothing was written")
     for k, degree in enumerate(surface.degrees):
         d = int(degree)
         nurbs = rhino3dm.NurbsSurface.Create(3, False, d + 1, d + 1, d + 1, d + 1)

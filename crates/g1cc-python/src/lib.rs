@@ -738,7 +738,14 @@ impl PySurface {
         }
         let patches = self.surface.patches();
         py.detach(|| {
-            let text = if tessellated { tessellation_vtu_text(&tessellate(patches, samples).map_err(to_mesh_error)?) } else { bezier_vtu_text(patches) };
+            let text = if tessellated {
+                let t = tessellate(patches, samples).map_err(to_mesh_error)?;
+                g1cc::export::ensure_finite_tessellation(&t, &path)?;
+                tessellation_vtu_text(&t)
+            } else {
+                g1cc::export::ensure_finite_nets(patches, &path)?;
+                bezier_vtu_text(patches)
+            };
             write_vtu(&text, &path)
         })
         .map_err(to_py_error)
@@ -755,7 +762,9 @@ impl PySurface {
             let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
             let flags = mesh.extraordinary_flags();
             let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
-            Ok(g1cc::export::viewer_data::viewer_bytes(&tessellate(surface.patches(), samples).map_err(to_mesh_error)?, samples, &evs))
+            let t = tessellate(surface.patches(), samples).map_err(to_mesh_error)?;
+            g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"))?;
+            Ok(g1cc::export::viewer_data::viewer_bytes(&t, samples, &evs))
         })
         .map_err(to_py_error)?;
         Ok(pyo3::types::PyBytes::new(py, &bytes))

@@ -12,6 +12,8 @@ use crate::mesh::{MeshError, MeshResult};
 use crate::patches::{BezierPatches, Surface};
 
 pub fn write_bezierview(surface: &Surface, path: &Path) -> MeshResult<()> {
+    super::ensure_finite_nets(surface.patches(), path)?;
+
     let patches = surface.patches();
     write_atomically(path, |out: &mut dyn Write| {
         for p in 0..patches.patch_count() {

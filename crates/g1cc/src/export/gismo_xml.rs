@@ -116,6 +116,8 @@ pub fn gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool) -> String 
 
 /// Writes the G+Smo XML multipatch (with S if asked), atomically.
 pub fn write_gismo_xml(surface: &Surface, path: &Path, with_smoothing_matrix: bool) -> MeshResult<()> {
+    super::ensure_finite_nets(surface.patches(), path)?;
+
     let text = gismo_xml_text(surface, with_smoothing_matrix);
     write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
 }

@@ -128,6 +128,8 @@ pub fn glb_bytes(t: &Tessellation) -> Vec<u8> {
 }
 
 pub fn write_glb(t: &Tessellation, path: &Path) -> MeshResult<()> {
+    super::ensure_finite_tessellation(t, path)?;
+
     let bytes = glb_bytes(t);
     write_atomically(path, |out: &mut dyn Write| out.write_all(&bytes))
 }

@@ -138,6 +138,8 @@ pub fn iges_text(surface: &Surface, name: &str) -> String {
 
 /// Writes the IGES file of a surface, atomically.
 pub fn write_iges(surface: &Surface, path: &Path) -> MeshResult<()> {
+    super::ensure_finite_nets(surface.patches(), path)?;
+
     let name: String = path.file_stem().and_then(|s| s.to_str()).unwrap_or("g1cc").chars().filter(|c| c.is_ascii_alphanumeric()).collect();
     let text = iges_text(surface, if name.is_empty() { "g1cc" } else { &name });
     write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))

@@ -247,6 +247,8 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
 
 /// Writes the STEP file of a surface, atomically.
 pub fn write_step(surface: &Surface, path: &Path, options: StepOptions) -> MeshResult<()> {
+    super::ensure_finite_nets(surface.patches(), path)?;
+
     let name: String = path
         .file_stem()
         .and_then(|s| s.to_str())

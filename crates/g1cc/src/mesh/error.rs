@@ -47,6 +47,17 @@ pub enum MeshError {
     )]
     InconsistentOrientation { face_a: usize, face_b: usize, a: usize, b: usize, orientable: bool },
 
+    /// A number that would be written to a file is NaN or infinite.
+    #[error(
+        "{what} is not finite ({value}): the vertex coordinates are too large (or too small) for double precision once \
+         the smoothing weights are applied; scale the mesh towards unit size. Nothing was written"
+    )]
+    NonFiniteResult { what: String, value: f64 },
+
+    /// A vertex the chosen scheme has no construction for (the mesh itself is valid).
+    #[error("vertex {vertex}: {reason}")]
+    UnsupportedVertex { vertex: usize, reason: String },
+
     #[error("{0}")]
     Invalid(String),
 }
@@ -71,7 +82,9 @@ impl MeshError {
     /// The vertex an error names, used to point at the line that defines it.
     pub(crate) fn vertex(&self) -> Option<usize> {
         match self {
-            MeshError::NonFiniteVertex { vertex, .. } | MeshError::NonManifoldVertex { vertex, .. } => Some(*vertex),
+            MeshError::NonFiniteVertex { vertex, .. }
+            | MeshError::NonManifoldVertex { vertex, .. }
+            | MeshError::UnsupportedVertex { vertex, .. } => Some(*vertex),
             _ => None,
         }
     }

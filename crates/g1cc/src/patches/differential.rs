@@ -15,16 +15,40 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
+
+/// A power of two `2^-e` that brings the largest |component| of `values` into [1, 2) (1 when
+/// they are all zero or one is not finite). Multiplying by it is exact, so quantities computed
+/// from scaled vectors and scaled back have the bits they would have unscaled, wherever those
+/// did not overflow or underflow: normals and curvatures do not depend on the size of the mesh
+/// (a mesh scaled by 1e100 or 1e-80 keeps its normals instead of getting zeros or NaN).
+#[inline(always)]
+fn power_of_two_scale<const K: usize>(values: [[f64; 3]; K]) -> f64 {
+    let largest = values.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(largest > 0.0 && largest.is_finite()) {
+        return 1.0;
+    }
+    // The binary exponent of `largest` (-1023 for a subnormal), kept where 2^-e is normal.
+    let exponent = (((largest.to_bits() >> 52) & 0x7ff) as i64 - 1023).clamp(-1022, 1022);
+    f64::from_bits(((1023 - exponent) as u64) << 52)
+}
+
+#[inline(always)]
+fn scaled(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
 #[inline(always)]
 fn unit(a: [f64; 3]) -> [f64; 3] {
+    let a = scaled(a, power_of_two_scale([a]));
     let length = dot(a, a).sqrt();
     if length > 0.0 { [a[0] / length, a[1] / length, a[2] / length] } else { [0.0; 3] }
 }
 
-/// Unit normal `Pu × Pv / |Pu × Pv|` (zero where the parametrisation degenerates).
+/// Unit normal `Pu × Pv / |Pu × Pv|` (zero where the parametrisation degenerates), from the
+/// tangents scaled by powers of two first, so that their cross product cannot overflow.
 #[inline(always)]
 pub fn unit_normal(d: &PointDerivatives) -> [f64; 3] {
-    unit(cross(d.pu, d.pv))
+    unit(cross(scaled(d.pu, power_of_two_scale([d.pu])), scaled(d.pv, power_of_two_scale([d.pv]))))
 }
 
 /// Curvature quantities at a point.
@@ -57,14 +81,32 @@ fn gauss_and_mean([e, f, g]: [f64; 3], [l, m, nn]: [f64; 3]) -> (f64, f64) {
     ((l * nn - m * m) / det, (e * nn - 2.0 * f * m + g * l) / (2.0 * det))
 }
 
+/// The derivatives multiplied by one power of two `s` (from the tangents), and `s`: curvatures
+/// computed from them are the true ones times `1/s²` (Gauss) or `1/s` (mean, principal), an
+/// exact rescaling.
+#[inline(always)]
+fn scaled_derivatives(d: &PointDerivatives) -> (PointDerivatives, f64) {
+    let s = power_of_two_scale([d.pu, d.pv]);
+    let scaled_d = PointDerivatives {
+        p: d.p,
+        pu: scaled(d.pu, s),
+        pv: scaled(d.pv, s),
+        puu: scaled(d.puu, s),
+        puv: scaled(d.puv, s),
+        pvv: scaled(d.pvv, s),
+    };
+    (scaled_d, s)
+}
+
 /// Unit normal, Gauss and mean curvature: what a tessellation stores, without the principal
 /// directions that [`curvature`] also computes (they cost as much again).
 #[inline(always)]
 pub fn normal_gauss_mean(d: &PointDerivatives) -> ([f64; 3], f64, f64) {
-    match fundamental_forms(d) {
+    let (d, s) = scaled_derivatives(d);
+    match fundamental_forms(&d) {
         (n, Some((first, second))) => {
             let (gauss, mean) = gauss_and_mean(first, second);
-            (n, gauss, mean)
+            (n, gauss * s * s, mean * s)
         }
         (n, None) => (n, 0.0, 0.0),
     }
@@ -73,6 +115,8 @@ pub fn normal_gauss_mean(d: &PointDerivatives) -> ([f64; 3], f64, f64) {
 /// Gauss, mean and principal curvatures from second-order derivatives.
 #[inline(always)]
 pub fn curvature(d: &PointDerivatives) -> Curvature {
+    let (d, s) = scaled_derivatives(d);
+    let d = &d;
     let (n, Some((first, second))) = fundamental_forms(d) else {
         return Curvature::default();
     };
@@ -94,5 +138,5 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
     // The second direction is perpendicular to the first in the tangent plane (exact even at
     // umbilics, where any direction is principal).
     let direction2 = unit(cross(n, direction1));
-    Curvature { gauss, mean, k1, k2, direction1, direction2 }
+    Curvature { gauss: gauss * s * s, mean: mean * s, k1: k1 * s, k2: k2 * s, direction1, direction2 }
 }

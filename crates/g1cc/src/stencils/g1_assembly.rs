@@ -116,8 +116,20 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
                 stencil.extend_from_slice(fan_stencil);
                 return Ok(G1Patch::BoundaryFan(f));
             }
+            let (ev, valence) = (topology.origin(h), topology.face_valence(topology.origin(h)));
+            if valence < 3 {
+                // The paper's masks exist for valence 3 and more; a valence-2 vertex (two faces
+                // sharing two edges, as in Blender's Suzanne) has none.
+                return Err(MeshError::UnsupportedVertex {
+                    vertex: ev as usize,
+                    reason: format!(
+                        "an interior vertex of valence {valence} has no G1 construction (the paper's masks need valence 3 or more); \
+                         build this mesh with scheme 'acc3', or dissolve the vertex in the modeller"
+                    ),
+                });
+            }
             append_ev_patch_stencil(topology, h, stencil)?;
-            return Ok(G1Patch::Extraordinary { valence: topology.face_valence(topology.origin(h)), corner: c });
+            return Ok(G1Patch::Extraordinary { valence, corner: c });
         }
         Ok(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?))
     };

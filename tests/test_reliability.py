@@ -1,0 +1,62 @@
+"""Hostile and careless input: vertices the G1 construction has no masks for, coordinates at the
+ends of double precision, and what may never happen (a panic, a non-finite number in a file)."""
+
+import os
+
+import numpy as np
+import pytest
+
+import g1cc
+
+FORMATS = (".step", ".igs", ".xml", ".bv", ".vtu", ".obj", ".ply", ".stl", ".glb", ".3dm")
+
+
+def pillow():
+    """Two quads glued along their four edges: a closed mesh whose four vertices have valence 2."""
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    return g1cc.Mesh(vertices, [[0, 1, 2, 3], [3, 2, 1, 0]])
+
+
+def test_a_valence_2_vertex_is_a_mesh_error_naming_it_for_g1_and_builds_with_acc3():
+    mesh = pillow()
+    with pytest.raises(g1cc.MeshError, match=r"vertex [0-3]: an interior vertex of valence 2 has no G1 construction"):
+        g1cc.build(mesh, "g1")
+    surface = g1cc.build(mesh, "acc3")
+    points = surface.evaluate(np.arange(surface.patch_count), np.full(surface.patch_count, 0.5),
+                              np.full(surface.patch_count, 0.5))["P"]
+    assert np.isfinite(points).all()
+
+
+def test_normals_and_curvatures_do_not_depend_on_the_size_of_the_mesh():
+    # Scaling by a power of two is exact, so the unit normals keep their bits and the
+    # curvatures scale exactly; before, 2^300 gave NaN normals and 2^-260 zero ones.
+    mesh = g1cc.read_mesh(g1cc.default_mesh_path())
+    reference = g1cc.build(mesh, "g1")
+    ids = np.arange(reference.patch_count)
+    u = np.linspace(0.05, 0.95, ids.size)
+    expected_normals = reference.normals(ids, u, u[::-1])
+    expected = reference.curvatures(ids, u, u[::-1])
+    for exponent in (300, -260):
+        scale = 2.0**exponent
+        surface = g1cc.build(g1cc.Mesh(mesh.vertices * scale, mesh.faces), "g1")
+        np.testing.assert_array_equal(surface.normals(ids, u, u[::-1]), expected_normals)
+        curvatures = surface.curvatures(ids, u, u[::-1])
+        np.testing.assert_array_equal(curvatures["mean"], expected["mean"] / scale)
+        np.testing.assert_array_equal(curvatures["k1"], expected["k1"] / scale)
+        np.testing.assert_array_equal(curvatures["direction2"], expected["direction2"])
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
+    # 1e308 is finite, but the smoothing weights carry the control points past the largest
+    # double: every writer refuses with an error naming the file, and writes nothing.
+    if suffix == ".3dm":
+        pytest.importorskip("rhino3dm")
+    mesh = g1cc.read_mesh(g1cc.default_mesh_path())
+    surface = g1cc.build(g1cc.Mesh(mesh.vertices * 1e308, mesh.faces), "g1")
+    points, _ = surface.control_points()
+    assert not np.isfinite(points).all()
+    target = tmp_path / f"surface{suffix}"
+    with pytest.raises(g1cc.MeshError, match=r"surface\.\w+: .*not finite.*Nothing was written"):
+        surface.save(target)
+    assert os.listdir(tmp_path) == []
