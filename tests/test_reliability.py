@@ -60,3 +60,16 @@ def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
     with pytest.raises(g1cc.MeshError, match=r"surface\.\w+: .*not finite.*Nothing was written"):
         surface.save(target)
     assert os.listdir(tmp_path) == []
+
+
+def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
+    # The test hook panics inside a rayon task with the GIL released, as a defect would.
+    with pytest.raises(g1cc.InternalError, match=r"internal error in g1cc \(.*deliberate panic.*\); this is a bug"):
+        g1cc._core._panic_for_tests()
+    assert issubclass(g1cc.InternalError, Exception) and not issubclass(g1cc.InternalError, g1cc.MeshError)
+    try:
+        g1cc._core._panic_for_tests()
+    except Exception:  # noqa: BLE001 (the point: a plain `except Exception` sees it)
+        pass
+    # The library still works afterwards.
+    assert g1cc.build(pillow(), "acc3").patch_count > 0

@@ -16,7 +16,7 @@ import numpy as np
 
 from tqdm import tqdm
 
-from g1cc.errors import MeshError
+from g1cc.errors import InternalError, MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
@@ -433,6 +433,9 @@ def main(argv: list[str] | None = None) -> int:
         args.function(args)
     except (MeshError, OSError, ValueError) as error:
         print(f"g1cc: error: {error}", file=sys.stderr)
+        return 1
+    except InternalError as error:
+        print(f"g1cc: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("g1cc: interrupted", file=sys.stderr)

@@ -4,9 +4,13 @@
 degenerate face, no faces), `NonFiniteVertexError` (NaN/Inf), `NonManifoldError` (edge with 3+
 faces, vertex where fans meet), `OrientationError` (inconsistent neighbours). Messages name the
 file and line, or the face and vertex ids.
+
+`InternalError` (an `Exception`, not a `MeshError`) is a defect of g1cc itself: a Rust panic
+caught at the boundary; no input should cause one, and its message asks for a report.
 """
 
 from g1cc._core import (
+    InternalError,
     InvalidFaceError,
     MeshError,
     MeshReadError,
@@ -16,6 +20,7 @@ from g1cc._core import (
 )
 
 __all__ = [
+    "InternalError",
     "InvalidFaceError",
     "MeshError",
     "MeshReadError",

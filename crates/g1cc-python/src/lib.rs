@@ -33,8 +33,31 @@ mod exceptions {
     pyo3::create_exception!(g1cc, NonFiniteVertexError, MeshError, "A vertex coordinate is NaN or infinite.");
     pyo3::create_exception!(g1cc, NonManifoldError, MeshError, "An edge with 3+ faces, or a vertex where fans meet.");
     pyo3::create_exception!(g1cc, OrientationError, MeshError, "Neighbouring faces are oriented inconsistently.");
+    pyo3::create_exception!(
+        g1cc,
+        InternalError,
+        pyo3::exceptions::PyException,
+        "A defect of g1cc itself (a Rust panic): no input should cause one; please report it with the input."
+    );
 }
 use exceptions::{InvalidFaceError, MeshReadError, NonFiniteVertexError, NonManifoldError, OrientationError};
+
+/// The message and place of the last Rust panic, recorded by the hook [`_core`] installs (the
+/// default hook would print a backtrace to stderr; the message travels in the exception).
+static LAST_PANIC: std::sync::Mutex<String> = std::sync::Mutex::new(String::new());
+
+/// Runs the body of a binding, turning a Rust panic (a defect: no input should reach one) into
+/// `g1cc.InternalError`, an `Exception` that asks for a report, instead of pyo3's
+/// `PanicException`, a `BaseException` that `except Exception` and `except g1cc.MeshError`
+/// miss. Panics in rayon's threads reach here too (rayon re-raises them in the caller).
+fn guarded<T>(body: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(body)).unwrap_or_else(|_| {
+        let place = LAST_PANIC.lock().map(|m| m.clone()).unwrap_or_default();
+        Err(exceptions::InternalError::new_err(format!(
+            "internal error in g1cc ({place}); this is a bug, please report it with the input that caused it"
+        )))
+    })
+}
 
 fn to_py_error(error: MeshError) -> PyErr {
     let message = error.to_string();
@@ -91,25 +114,27 @@ impl PyMesh {
         face_indices: PyReadonlyArray1<i64>,
         reorient: bool,
     ) -> PyResult<Self> {
-        let vertices = vertices.as_array();
-        if vertices.ncols() != 3 {
-            return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
-        }
-        let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-        let to_u32 = |values: PyReadonlyArray1<i64>, what: &str| -> PyResult<Vec<u32>> {
-            values
-                .as_array()
-                .iter()
-                .map(|&i| {
-                    u32::try_from(i).map_err(|_| InvalidFaceError::new_err(format!("{what} value {i} is negative or too large")))
-                })
-                .collect()
-        };
-        let offsets = to_u32(face_offsets, "face offset")?;
-        let indices = to_u32(face_indices, "face index")?;
-        let polygons = PolygonMesh::new(positions, offsets, indices).map_err(to_py_error)?;
-        let mesh = if reorient { Mesh::new_reoriented(polygons).map(|(m, _)| m) } else { Mesh::new(polygons) };
-        Ok(Self { mesh: mesh.map_err(to_py_error)? })
+        guarded(|| {
+            let vertices = vertices.as_array();
+            if vertices.ncols() != 3 {
+                return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
+            }
+            let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+            let to_u32 = |values: PyReadonlyArray1<i64>, what: &str| -> PyResult<Vec<u32>> {
+                values
+                    .as_array()
+                    .iter()
+                    .map(|&i| {
+                        u32::try_from(i).map_err(|_| InvalidFaceError::new_err(format!("{what} value {i} is negative or too large")))
+                    })
+                    .collect()
+            };
+            let offsets = to_u32(face_offsets, "face offset")?;
+            let indices = to_u32(face_indices, "face index")?;
+            let polygons = PolygonMesh::new(positions, offsets, indices).map_err(to_py_error)?;
+            let mesh = if reorient { Mesh::new_reoriented(polygons).map(|(m, _)| m) } else { Mesh::new(polygons) };
+            Ok(Self { mesh: mesh.map_err(to_py_error)? })
+        })
     }
 
     #[getter]
@@ -140,33 +165,43 @@ impl PyMesh {
     /// OpenSubdiv tags as a list of dicts (name, ints, floats, strings).
     #[getter]
     fn tags<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_python(py, &self.mesh.tags())
+        guarded(|| {
+            json_to_python(py, &self.mesh.tags())
+        })
     }
 
     /// Table 2 statistics, with the key names of shared/meshes/manifest.json.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_python(py, &statistics(&self.mesh))
+        guarded(|| {
+            json_to_python(py, &statistics(&self.mesh))
+        })
     }
 
     fn precondition<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_python(py, &precondition::check(&self.mesh))
+        guarded(|| {
+            json_to_python(py, &precondition::check(&self.mesh))
+        })
     }
 
     #[pyo3(signature = (levels=1, boundary="edge-only"))]
     fn subdivide(&self, py: Python<'_>, levels: usize, boundary: &str) -> PyResult<Self> {
-        let rule = boundary_rule(boundary)?;
-        let mesh = &self.mesh;
-        let refined = py.detach(|| refine_levels(mesh, levels, rule, |_| {})).map_err(to_py_error)?;
-        Ok(Self { mesh: refined })
+        guarded(|| {
+            let rule = boundary_rule(boundary)?;
+            let mesh = &self.mesh;
+            let refined = py.detach(|| refine_levels(mesh, levels, rule, |_| {})).map_err(to_py_error)?;
+            Ok(Self { mesh: refined })
+        })
     }
 
     /// (prepared mesh, {"steps": int, "reasons": [[str]]})
     #[pyo3(signature = (boundary="edge-only"))]
     fn prepare<'py>(&self, py: Python<'py>, boundary: &str) -> PyResult<(Self, Bound<'py, PyAny>)> {
-        let rule = boundary_rule(boundary)?;
-        let mesh = &self.mesh;
-        let (prepared, report) = py.detach(|| prepare(mesh, rule)).map_err(to_py_error)?;
-        Ok((Self { mesh: prepared }, json_to_python(py, &report)?))
+        guarded(|| {
+            let rule = boundary_rule(boundary)?;
+            let mesh = &self.mesh;
+            let (prepared, report) = py.detach(|| prepare(mesh, rule)).map_err(to_py_error)?;
+            Ok((Self { mesh: prepared }, json_to_python(py, &report)?))
+        })
     }
 
     /// (positions, tangents_u, tangents_v, normals), each (V, 3).
@@ -177,15 +212,17 @@ impl PyMesh {
         py: Python<'py>,
         boundary: &str,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let rule = boundary_rule(boundary)?;
-        let mesh = &self.mesh;
-        let frames = py.detach(|| limit_frames(mesh, rule)).map_err(to_py_error)?;
-        Ok((
-            points_to_numpy(py, &frames.positions),
-            points_to_numpy(py, &frames.tangents_u),
-            points_to_numpy(py, &frames.tangents_v),
-            points_to_numpy(py, &frames.normals),
-        ))
+        guarded(|| {
+            let rule = boundary_rule(boundary)?;
+            let mesh = &self.mesh;
+            let frames = py.detach(|| limit_frames(mesh, rule)).map_err(to_py_error)?;
+            Ok((
+                points_to_numpy(py, &frames.positions),
+                points_to_numpy(py, &frames.tangents_u),
+                points_to_numpy(py, &frames.tangents_v),
+                points_to_numpy(py, &frames.normals),
+            ))
+        })
     }
 
     /// (used, on the boundary, number of faces, extraordinary) per vertex.
@@ -204,33 +241,39 @@ impl PyMesh {
 
     /// {"center", "edge_neighbors", "face_neighbors", "faces", "is_boundary"}
     fn one_ring<'py>(&self, py: Python<'py>, vertex: i64) -> PyResult<Bound<'py, PyAny>> {
-        let v = self.vertex_id(vertex)?;
-        let ring = one_ring(self.mesh.topology(), v).map_err(to_py_error)?;
-        let dict = pyo3::types::PyDict::new(py);
-        dict.set_item("center", ring.center)?;
-        dict.set_item("edge_neighbors", ring.edge_neighbors.clone().into_pyarray(py))?;
-        dict.set_item("face_neighbors", ring.face_neighbors.clone().into_pyarray(py))?;
-        dict.set_item("faces", ring.faces.clone().into_pyarray(py))?;
-        dict.set_item("is_boundary", ring.is_boundary)?;
-        Ok(dict.into_any())
+        guarded(|| {
+            let v = self.vertex_id(vertex)?;
+            let ring = one_ring(self.mesh.topology(), v).map_err(to_py_error)?;
+            let dict = pyo3::types::PyDict::new(py);
+            dict.set_item("center", ring.center)?;
+            dict.set_item("edge_neighbors", ring.edge_neighbors.clone().into_pyarray(py))?;
+            dict.set_item("face_neighbors", ring.face_neighbors.clone().into_pyarray(py))?;
+            dict.set_item("faces", ring.faces.clone().into_pyarray(py))?;
+            dict.set_item("is_boundary", ring.is_boundary)?;
+            Ok(dict.into_any())
+        })
     }
 
     /// The 2N+8 stencil of `face` with its extraordinary vertex at corner `corner`.
     fn ev_patch_stencil<'py>(&self, py: Python<'py>, face: i64, corner: i64) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let topology = self.mesh.topology();
-        let f = usize::try_from(face).ok().filter(|&f| f < self.mesh.face_count()).ok_or_else(|| {
-            PyIndexError::new_err(format!("face {face} is out of range (the mesh has {} faces)", self.mesh.face_count()))
-        })? as u32;
-        let corners = topology.face_halfedges(f);
-        let h = u32::try_from(corner).ok().map(|c| corners.start + c).filter(|h| corners.contains(h)).ok_or_else(|| {
-            PyIndexError::new_err(format!("corner {corner} is out of range for face {face} of {} sides", corners.len()))
-        })?;
-        Ok(ev_patch_stencil(topology, h).map_err(to_py_error)?.into_pyarray(py))
+        guarded(|| {
+            let topology = self.mesh.topology();
+            let f = usize::try_from(face).ok().filter(|&f| f < self.mesh.face_count()).ok_or_else(|| {
+                PyIndexError::new_err(format!("face {face} is out of range (the mesh has {} faces)", self.mesh.face_count()))
+            })? as u32;
+            let corners = topology.face_halfedges(f);
+            let h = u32::try_from(corner).ok().map(|c| corners.start + c).filter(|h| corners.contains(h)).ok_or_else(|| {
+                PyIndexError::new_err(format!("corner {corner} is out of range for face {face} of {} sides", corners.len()))
+            })?;
+            Ok(ev_patch_stencil(topology, h).map_err(to_py_error)?.into_pyarray(py))
+        })
     }
 
     /// Writes the mesh; format from the extension (.obj, .off, .ply).
     fn write(&self, path: PathBuf) -> PyResult<()> {
-        write_polygons(self.mesh.polygons(), &path).map_err(to_py_error)
+        guarded(|| {
+            write_polygons(self.mesh.polygons(), &path).map_err(to_py_error)
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -264,20 +307,22 @@ fn patch_masks<'py>(
     strategy: &str,
     theta: Option<f64>,
 ) -> PyResult<(Bound<'py, numpy::PyArray3<f64>>, Vec<String>)> {
-    if valence < 3 {
-        return Err(PyValueError::new_err(format!("valence must be at least 3, not {valence}")));
-    }
-    let space = EvNeighbourhood::new(valence);
-    let net = match strategy {
-        "acc3" => space.net_to_patch_stencil(&acc3_patch1(space)),
-        "acc5" => space.net_to_patch_stencil(&acc5_patch1(space)),
-        name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
-    }
-    .expect("patch-1 masks use only the 2N+8 stencil");
-    let (size, width) = (net.len(), net[0][0].len());
-    let flat: Vec<f64> = net.into_iter().flatten().flatten().collect();
-    let array = numpy::ndarray::Array3::from_shape_vec((size, size, width), flat).unwrap().into_pyarray(py);
-    Ok((array, space.stencil_labels()))
+    guarded(|| {
+        if valence < 3 {
+            return Err(PyValueError::new_err(format!("valence must be at least 3, not {valence}")));
+        }
+        let space = EvNeighbourhood::new(valence);
+        let net = match strategy {
+            "acc3" => space.net_to_patch_stencil(&acc3_patch1(space)),
+            "acc5" => space.net_to_patch_stencil(&acc5_patch1(space)),
+            name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
+        }
+        .expect("patch-1 masks use only the 2N+8 stencil");
+        let (size, width) = (net.len(), net[0][0].len());
+        let flat: Vec<f64> = net.into_iter().flatten().flatten().collect();
+        let array = numpy::ndarray::Array3::from_shape_vec((size, size, width), flat).unwrap().into_pyarray(py);
+        Ok((array, space.stencil_labels()))
+    })
 }
 
 /// A built surface of Bézier patches (patch k on face k of `mesh`).
@@ -543,7 +588,9 @@ impl PySurface {
 
     #[getter]
     fn preparation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_python(py, self.surface.preparation())
+        guarded(|| {
+            json_to_python(py, self.surface.preparation())
+        })
     }
 
     /// All control points (N, 3), nets one after the other, and the (P+1,) offsets.
@@ -580,7 +627,9 @@ impl PySurface {
         order: usize,
         out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
     ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
-        derivative_arrays(py, order, &self.points(&patch_ids, &u, &v)?, out)
+        guarded(|| {
+            derivative_arrays(py, order, &self.points(&patch_ids, &u, &v)?, out)
+        })
     }
 
     fn normals<'py>(
@@ -590,7 +639,9 @@ impl PySurface {
         u: PyReadonlyArray1<'py, f64>,
         v: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        normal_array(py, &self.points(&patch_ids, &u, &v)?)
+        guarded(|| {
+            normal_array(py, &self.points(&patch_ids, &u, &v)?)
+        })
     }
 
     /// (gauss, mean, k1, k2, direction1, direction2)
@@ -601,7 +652,9 @@ impl PySurface {
         u: PyReadonlyArray1<'py, f64>,
         v: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<CurvatureArrays<'py>> {
-        curvature_arrays(py, &self.points(&patch_ids, &u, &v)?)
+        guarded(|| {
+            curvature_arrays(py, &self.points(&patch_ids, &u, &v)?)
+        })
     }
 
     /// Grid evaluation: `quantity` "derivatives" (a list as `evaluate`), "normals" or
@@ -617,45 +670,49 @@ impl PySurface {
         order: usize,
         out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let count = self.surface.patches().patch_count();
-        let selection: Option<Vec<u32>> = match &patches {
-            None => None,
-            Some(ids) => Some(
-                ids.as_array()
-                    .iter()
-                    .enumerate()
-                    .map(|(index, &p)| {
-                        u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
-                            point_error(PointError::PatchOutOfRange { index, patch: p as i128, patch_count: count })
+        guarded(|| {
+            let count = self.surface.patches().patch_count();
+            let selection: Option<Vec<u32>> = match &patches {
+                None => None,
+                Some(ids) => Some(
+                    ids.as_array()
+                        .iter()
+                        .enumerate()
+                        .map(|(index, &p)| {
+                            u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
+                                point_error(PointError::PatchOutOfRange { index, patch: p as i128, patch_count: count })
+                            })
                         })
-                    })
-                    .collect::<PyResult<_>>()?,
-            ),
-        };
-        let selected = selection.as_ref().map_or(count, Vec::len);
-        if samples == 0 || selected.checked_mul(samples * samples).is_none_or(|n| n > MAX_POINTS_PER_CALL) {
-            return Err(PyValueError::new_err(format!(
-                "a grid of {samples}x{samples} samples on {selected} patches is {}; at least 1 and at most {MAX_POINTS_PER_CALL} points a call",
-                if samples == 0 { "empty".to_string() } else { format!("{} points", selected as u128 * (samples * samples) as u128) }
-            )));
-        }
-        let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
-        Ok(match quantity {
-            "derivatives" => derivative_arrays(py, order, &grids, out)?.into_pyobject(py)?.into_any(),
-            "normals" => normal_array(py, &grids)?.into_any(),
-            "curvatures" => curvature_arrays(py, &grids)?.into_pyobject(py)?.into_any(),
-            other => return Err(PyValueError::new_err(format!("unknown quantity {other:?}"))),
+                        .collect::<PyResult<_>>()?,
+                ),
+            };
+            let selected = selection.as_ref().map_or(count, Vec::len);
+            if samples == 0 || selected.checked_mul(samples * samples).is_none_or(|n| n > MAX_POINTS_PER_CALL) {
+                return Err(PyValueError::new_err(format!(
+                    "a grid of {samples}x{samples} samples on {selected} patches is {}; at least 1 and at most {MAX_POINTS_PER_CALL} points a call",
+                    if samples == 0 { "empty".to_string() } else { format!("{} points", selected as u128 * (samples * samples) as u128) }
+                )));
+            }
+            let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
+            Ok(match quantity {
+                "derivatives" => derivative_arrays(py, order, &grids, out)?.into_pyobject(py)?.into_any(),
+                "normals" => normal_array(py, &grids)?.into_any(),
+                "curvatures" => curvature_arrays(py, &grids)?.into_pyobject(py)?.into_any(),
+                other => return Err(PyValueError::new_err(format!("unknown quantity {other:?}"))),
+            })
         })
     }
 
     /// The (d+1)², 3) net of one patch, computed alone.
     fn control_net<'py>(&self, py: Python<'py>, patch: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let patches = self.surface.patches();
-        let p = usize::try_from(patch).ok().filter(|&p| p < patches.patch_count()).ok_or_else(|| {
-            PyIndexError::new_err(format!("patch {patch} is out of range (the surface has {} patches)", patches.patch_count()))
-        })?;
-        let mut scratch: NetScratch = [[0.0; 3]; 36];
-        Ok(points_to_numpy(py, patches.net_with(p, &mut scratch)))
+        guarded(|| {
+            let patches = self.surface.patches();
+            let p = usize::try_from(patch).ok().filter(|&p| p < patches.patch_count()).ok_or_else(|| {
+                PyIndexError::new_err(format!("patch {patch} is out of range (the surface has {} patches)", patches.patch_count()))
+            })?;
+            let mut scratch: NetScratch = [[0.0; 3]; 36];
+            Ok(points_to_numpy(py, patches.net_with(p, &mut scratch)))
+        })
     }
 
     /// S as (indptr, indices, data, (rows, columns)).
@@ -671,125 +728,147 @@ impl PySurface {
     }
 
     fn update(&mut self, py: Python<'_>, vertices: PyReadonlyArray2<f64>) -> PyResult<()> {
-        let vertices = vertices.as_array();
-        if vertices.ncols() != 3 {
-            return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
-        }
-        let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-        let surface = &mut self.surface;
-        py.detach(|| surface.update(&positions)).map_err(to_py_error)
+        guarded(|| {
+            let vertices = vertices.as_array();
+            if vertices.ncols() != 3 {
+                return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
+            }
+            let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+            let surface = &mut self.surface;
+            py.detach(|| surface.update(&positions)).map_err(to_py_error)
+        })
     }
 
     /// (positions, normals, gauss, mean, patch_ids, uv, triangles): gauss and mean None without
     /// `curvatures`; floats in float32 with `single`.
     #[pyo3(signature = (samples, curvatures=true, single=false))]
     fn tessellate<'py>(&self, py: Python<'py>, samples: usize, curvatures: bool, single: bool) -> PyResult<Bound<'py, PyAny>> {
-        if single {
-            self.tessellate_as::<f32>(py, samples, curvatures)
-        } else {
-            self.tessellate_as::<f64>(py, samples, curvatures)
-        }
+        guarded(|| {
+            if single {
+                self.tessellate_as::<f32>(py, samples, curvatures)
+            } else {
+                self.tessellate_as::<f64>(py, samples, curvatures)
+            }
+        })
     }
 
     /// The edge measures as JSON-like data (see g1cc.analysis.edge_quality).
     fn edge_quality<'py>(&self, py: Python<'py>, quadrature: usize) -> PyResult<Bound<'py, PyAny>> {
-        let surface = &self.surface;
-        let quality = py.detach(|| g1cc::analysis::edge_quality(surface, quadrature));
-        json_to_python(py, &quality)
+        guarded(|| {
+            let surface = &self.surface;
+            let quality = py.detach(|| g1cc::analysis::edge_quality(surface, quadrature));
+            json_to_python(py, &quality)
+        })
     }
 
     /// Distance to the Catmull–Clark limit of `mesh` refined `levels` times.
     fn limit_distance<'py>(&self, py: Python<'py>, levels: usize) -> PyResult<Bound<'py, PyAny>> {
-        let surface = &self.surface;
-        let distance = py.detach(|| g1cc::analysis::limit_distance(surface, levels, surface.boundary())).map_err(to_py_error)?;
-        json_to_python(py, &distance)
+        guarded(|| {
+            let surface = &self.surface;
+            let distance = py.detach(|| g1cc::analysis::limit_distance(surface, levels, surface.boundary())).map_err(to_py_error)?;
+            json_to_python(py, &distance)
+        })
     }
 
     /// Writes the exact patches as STEP (schema "ap214" or "ap242"; unit "mm", "cm", "m", "in").
     fn save_step(&self, py: Python<'_>, path: PathBuf, schema: &str, unit: &str) -> PyResult<()> {
-        use g1cc::export::step::{write_step, LengthUnit, StepOptions, StepSchema};
-        let schema = match schema {
-            "ap214" => StepSchema::Ap214,
-            "ap242" => StepSchema::Ap242,
-            other => return Err(PyValueError::new_err(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
-        };
-        let unit = match unit {
-            "mm" => LengthUnit::Millimetre,
-            "cm" => LengthUnit::Centimetre,
-            "m" => LengthUnit::Metre,
-            "in" => LengthUnit::Inch,
-            other => return Err(PyValueError::new_err(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
-        };
-        let surface = &self.surface;
-        py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
+        guarded(|| {
+            use g1cc::export::step::{write_step, LengthUnit, StepOptions, StepSchema};
+            let schema = match schema {
+                "ap214" => StepSchema::Ap214,
+                "ap242" => StepSchema::Ap242,
+                other => return Err(PyValueError::new_err(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
+            };
+            let unit = match unit {
+                "mm" => LengthUnit::Millimetre,
+                "cm" => LengthUnit::Centimetre,
+                "m" => LengthUnit::Metre,
+                "in" => LengthUnit::Inch,
+                other => return Err(PyValueError::new_err(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
+            };
+            let surface = &self.surface;
+            py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
+        })
     }
 
     /// Writes the G+Smo XML multipatch, with the smoothing matrix if asked.
     fn save_gismo_xml(&self, py: Python<'_>, path: PathBuf, smoothing_matrix: bool) -> PyResult<()> {
-        let surface = &self.surface;
-        py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
+        guarded(|| {
+            let surface = &self.surface;
+            py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
+        })
     }
 
     /// Writes a `.vtu`: exact Bézier cells, or a tessellation with `samples` per side.
     fn save_vtu(&self, py: Python<'_>, path: PathBuf, tessellated: bool, samples: usize) -> PyResult<()> {
-        use g1cc::export::vtk::{bezier_vtu_text, tessellation_vtu_text, write_vtu};
-        if tessellated && samples < 2 {
-            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-        }
-        let patches = self.surface.patches();
-        py.detach(|| {
-            let text = if tessellated {
-                let t = tessellate(patches, samples).map_err(to_mesh_error)?;
-                g1cc::export::ensure_finite_tessellation(&t, &path)?;
-                tessellation_vtu_text(&t)
-            } else {
-                g1cc::export::ensure_finite_nets(patches, &path)?;
-                bezier_vtu_text(patches)
-            };
-            write_vtu(&text, &path)
+        guarded(|| {
+            use g1cc::export::vtk::{bezier_vtu_text, tessellation_vtu_text, write_vtu};
+            if tessellated && samples < 2 {
+                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+            }
+            let patches = self.surface.patches();
+            py.detach(|| {
+                let text = if tessellated {
+                    let t = tessellate(patches, samples).map_err(to_mesh_error)?;
+                    g1cc::export::ensure_finite_tessellation(&t, &path)?;
+                    tessellation_vtu_text(&t)
+                } else {
+                    g1cc::export::ensure_finite_nets(patches, &path)?;
+                    bezier_vtu_text(patches)
+                };
+                write_vtu(&text, &path)
+            })
+            .map_err(to_py_error)
         })
-        .map_err(to_py_error)
     }
 
     /// The viewer's binary data (tessellation with `samples` per side, boundaries, EV points).
     fn viewer_bytes<'py>(&self, py: Python<'py>, samples: usize) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
-        if samples < 2 {
-            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-        }
-        let surface = &self.surface;
-        let bytes = py.detach(|| -> Result<Vec<u8>, MeshError> {
-            let mesh = surface.mesh();
-            let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
-            let flags = mesh.extraordinary_flags();
-            let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
-            let t = tessellate(surface.patches(), samples).map_err(to_mesh_error)?;
-            g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"))?;
-            Ok(g1cc::export::viewer_data::viewer_bytes(&t, samples, &evs))
+        guarded(|| {
+            if samples < 2 {
+                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+            }
+            let surface = &self.surface;
+            let bytes = py.detach(|| -> Result<Vec<u8>, MeshError> {
+                let mesh = surface.mesh();
+                let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
+                let flags = mesh.extraordinary_flags();
+                let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
+                let t = tessellate(surface.patches(), samples).map_err(to_mesh_error)?;
+                g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"))?;
+                Ok(g1cc::export::viewer_data::viewer_bytes(&t, samples, &evs))
+            })
+            .map_err(to_py_error)?;
+            Ok(pyo3::types::PyBytes::new(py, &bytes))
         })
-        .map_err(to_py_error)?;
-        Ok(pyo3::types::PyBytes::new(py, &bytes))
     }
 
     /// Writes the exact patches as BezierView (`.bv`).
     fn save_bezierview(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let surface = &self.surface;
-        py.detach(|| g1cc::export::bezierview::write_bezierview(surface, &path)).map_err(to_py_error)
+        guarded(|| {
+            let surface = &self.surface;
+            py.detach(|| g1cc::export::bezierview::write_bezierview(surface, &path)).map_err(to_py_error)
+        })
     }
 
     /// Writes the exact patches as IGES 5.3 (entity 128 per patch).
     fn save_iges(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let surface = &self.surface;
-        py.detach(|| g1cc::export::iges::write_iges(surface, &path)).map_err(to_py_error)
+        guarded(|| {
+            let surface = &self.surface;
+            py.detach(|| g1cc::export::iges::write_iges(surface, &path)).map_err(to_py_error)
+        })
     }
 
     /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
     /// curvatures, patch id and (u, v)).
     fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {
-        if samples < 2 {
-            return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-        }
-        let patches = self.surface.patches();
-        py.detach(|| write_tessellation(&tessellate(patches, samples).map_err(to_mesh_error)?, &path)).map_err(to_py_error)
+        guarded(|| {
+            if samples < 2 {
+                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
+            }
+            let patches = self.surface.patches();
+            py.detach(|| write_tessellation(&tessellate(patches, samples).map_err(to_mesh_error)?, &path)).map_err(to_py_error)
+        })
     }
 }
 
@@ -807,23 +886,38 @@ fn build_surface(
     boundary: &str,
     uniform_quintic: bool,
 ) -> PyResult<PySurface> {
-    let options = BuildOptions {
-        scheme: scheme_from_name(scheme, strategy, theta)?,
-        prepare,
-        boundary: boundary_rule(boundary)?,
-        uniform_quintic,
-    };
-    let mesh = &mesh.mesh;
-    let surface = py.detach(|| Surface::build(mesh, options)).map_err(to_py_error)?;
-    Ok(PySurface { surface })
+    guarded(|| {
+        let options = BuildOptions {
+            scheme: scheme_from_name(scheme, strategy, theta)?,
+            prepare,
+            boundary: boundary_rule(boundary)?,
+            uniform_quintic,
+        };
+        let mesh = &mesh.mesh;
+        let surface = py.detach(|| Surface::build(mesh, options)).map_err(to_py_error)?;
+        Ok(PySurface { surface })
+    })
 }
 
 /// Reads a mesh file (.obj, .off, .ply); returns (mesh, number of faces flipped by reorient).
 #[pyfunction]
 #[pyo3(signature = (path, reorient=false))]
 fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool) -> PyResult<(PyMesh, usize)> {
-    let (mesh, flipped) = py.detach(|| read_mesh(&path, reorient)).map_err(to_py_error)?;
-    Ok((PyMesh { mesh }, flipped))
+    guarded(|| {
+        let (mesh, flipped) = py.detach(|| read_mesh(&path, reorient)).map_err(to_py_error)?;
+        Ok((PyMesh { mesh }, flipped))
+    })
+}
+
+/// Panics inside a rayon task with the GIL released, as a defect deep in the core would: the
+/// test that `guarded` turns it into `g1cc.InternalError` (never reachable from the API).
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
+    use rayon::prelude::*;
+    guarded(|| {
+        py.detach(|| (0..4096).into_par_iter().for_each(|i| assert!(i != 2048, "deliberate panic of the test hook")));
+        Ok(())
+    })
 }
 
 #[pymodule]
@@ -834,11 +928,18 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_mesh_file, m)?)?;
     m.add_function(wrap_pyfunction!(build_surface, m)?)?;
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;
     m.add("NonFiniteVertexError", py.get_type::<NonFiniteVertexError>())?;
     m.add("NonManifoldError", py.get_type::<NonManifoldError>())?;
     m.add("OrientationError", py.get_type::<OrientationError>())?;
+    m.add("InternalError", py.get_type::<exceptions::InternalError>())?;
+    std::panic::set_hook(Box::new(|info| {
+        if let Ok(mut last) = LAST_PANIC.lock() {
+            *last = info.to_string().replace('\n', " ");
+        }
+    }));
     Ok(())
 }
