@@ -45,12 +45,23 @@ def test_subdivide_and_prepare_write_meshes(tmp_path):
     assert g1cc.read_mesh(ready).info()["precondition_ok"]
 
 
+@pytest.mark.parametrize("args, words", [
+    (["subdivide", DATA / "gismo" / "bitorus.obj", "-n", "-1", "-o", "x.obj"], "argument -n/--levels: must be at least 0, not -1"),
+    (["build", DATA / "gismo" / "bitorus.obj", "-o", "x.ply", "--samples", "-5"], "argument --samples: must be at least 2, not -5"),
+    (["convergence", DATA / "gismo" / "bitorus.obj", "--levels", "-1"], "argument --levels: must be at least 1, not -1"),
+    (["masks", "--valence", "two"], "argument --valence: 'two' is not an integer"),
+])
+def test_usage_errors_exit_2_with_the_argument_named(args, words):
+    result = run(*args, check=False)
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr.strip().splitlines()[-1].endswith(words) and "Traceback" not in result.stderr
+
+
 @pytest.mark.parametrize(
     "args, words",
     [
         (["info", "missing.obj"], "cannot read"),
         (["info", DATA / "opensubdiv" / "catmark_fan.obj"], "catmark_fan.obj:56: non-manifold edge"),
-        (["subdivide", DATA / "gismo" / "bitorus.obj", "-n", "-1", "-o", "x.obj"], "-n must be >= 0"),
     ],
 )
 def test_errors_are_one_line_on_stderr(args, words):

@@ -73,3 +73,25 @@ def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
         pass
     # The library still works afterwards.
     assert g1cc.build(pillow(), "acc3").patch_count > 0
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda s, m: s.tessellate(10**6), ValueError, "more than 2\\^32 vertices"),
+    (lambda s, m: s.save("never.ply", samples=10**5), g1cc.MeshError, "more than 2\\^32 vertices"),
+    (lambda s, m: s.save("never.ply", samples=-5), ValueError, "samples must be at least 2, not -5"),
+    (lambda s, m: s.evaluate_grid(1000), MemoryError, r"would need 392\.7 GiB, but this machine has"),
+    (lambda s, m: m.subdivide(10**9), MemoryError, "Catmull-Clark steps of a mesh of 180 faces would need more than 10\\^38 ids"),
+    (lambda s, m: m.subdivide(12), MemoryError, "would need 12280922112 ids, but ids are 32-bit"),
+    (lambda s, m: g1cc.masks(2**40), ValueError, "valence must be between 3 and 4096"),
+    (lambda s, m: g1cc.analysis.convergence(m, levels=-1), ValueError, "levels must be an integer of at least 1"),
+])
+def test_sizes_beyond_the_machine_are_refused_before_anything_is_allocated(call, error, match, tmp_path, monkeypatch):
+    # Each of these aborted the process ("memory allocation of ... bytes failed") or printed NaN.
+    monkeypatch.chdir(tmp_path)
+    mesh = g1cc.read_mesh(g1cc.default_mesh_path())
+    surface = g1cc.build(mesh, "g1")
+    if "GiB" in match and os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") > 300 * 2**30:
+        pytest.skip("this machine could hold the grid")
+    with pytest.raises(error, match=match):
+        call(surface, mesh)
+    assert os.listdir(tmp_path) == []

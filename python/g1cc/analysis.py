@@ -68,6 +68,8 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
     unknown = [s for s in schemes if s not in SCHEME_NAMES]
     if unknown:
         raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
+    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 1:
+        raise ValueError(f"levels must be an integer of at least 1 (a rate needs two levels), not {levels!r}")
     finest = levels + max(0, math.ceil(math.log(max(samples_per_face, 1), 4))) + 2
     errors = {s: {"geometry": [], "normal": []} for s in schemes}
     failures = {s: [] for s in schemes}

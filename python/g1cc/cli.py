@@ -353,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add("info", command_info, "print the statistics of a mesh (Table 2 of the paper)", "g1cc info spot.obj --json")
     sub = add("subdivide", command_subdivide, "apply Catmull-Clark refinement", "g1cc subdivide cage.obj -n 3 -o fine.ply")
-    sub.add_argument("-n", "--levels", type=int, default=1, help="number of refinement steps (default 1)")
+    sub.add_argument("-n", "--levels", type=at_least(0), default=1, help="number of refinement steps (default 1)")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
     sub = add("prepare", command_prepare, "refine until the paper's precondition holds", "g1cc prepare cage.obj -o ready.obj")
@@ -367,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--uniform-quintic", action="store_true", help="G1: elevate every patch to degree 5")
     sub.add_argument("-o", "--output", type=Path, action="append", required=True,
                      help="output file (.step/.stp exact, .obj or .ply tessellated); repeat for several")
-    sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
+    sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side (default 8)")
     sub.add_argument("--no-prepare", action="store_true", help="fail instead of refining a non-quad mesh")
     sub.add_argument("--step-schema", choices=("ap214", "ap242"), default="ap214", help="STEP schema (default ap214)")
     sub.add_argument("--unit", choices=("mm", "cm", "m", "in"), default="mm", help="STEP length unit (default mm)")
@@ -384,22 +384,22 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--compare", help="comma-separated schemes side by side, e.g. acc3,cs-s,ncs-s")
     sub.add_argument("--ev", type=int, help="zoom on this vertex of the prepared mesh (-1: the highest-valence EV)")
     sub.add_argument("--size", default="800x600", help="size of each view, WxH (default 800x600)")
-    sub.add_argument("--samples", type=int, default=12, help="samples per patch side (default 12)")
-    sub.add_argument("--stripes", type=int, default=12, help="stripes for isophotes and zebra (default 12)")
+    sub.add_argument("--samples", type=at_least(2), default=12, help="samples per patch side (default 12)")
+    sub.add_argument("--stripes", type=at_least(1), default=12, help="stripes for isophotes and zebra (default 12)")
     sub = add("view", command_view, "interactive viewer in the browser (or one self-contained HTML file)",
               "g1cc view spot.obj --scheme g1 --html spot.html")
     sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
     sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
     sub.add_argument("--html", type=Path, help="write one self-contained page instead of serving")
-    sub.add_argument("--samples", type=int, default=8, help="samples per patch side (default 8)")
+    sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side (default 8)")
     sub.add_argument("--no-browser", action="store_true", help="serve without opening a browser")
     sub = add("report", command_report, "write a self-contained HTML report (tables, convergence, renders)",
               "g1cc report spot.obj -o report.html")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output HTML")
-    sub.add_argument("--levels", type=int, default=2, help="convergence levels 0..L (default 2)")
+    sub.add_argument("--levels", type=at_least(1), default=2, help="convergence levels 0..L (default 2)")
     sub = add("masks", command_masks, "print the masks of patch 1 around a vertex of valence N",
               "g1cc masks --valence 6 --strategy cs-s --json", needs_mesh=False)
-    sub.add_argument("--valence", type=int, required=True, help="valence N >= 3 (4 gives the regular masks)")
+    sub.add_argument("--valence", type=at_least(3), required=True, help="valence N >= 3 (4 gives the regular masks)")
     sub.add_argument("--strategy", choices=STRATEGIES + BASELINES, default="cs-s", help="default cs-s")
     sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
     sub = commands.add_parser("analyze", help="the paper's quality measures (Tables 1 and 2)",
@@ -412,27 +412,41 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--strategy", choices=STRATEGIES + ("all",), default="all",
                      help="G1 strategy, or all (with ACC3 for comparison; default)")
     sub.add_argument("--limit", action="store_true", help="also the distance to the Catmull-Clark limit")
-    sub.add_argument("--samples", type=int, default=16, help="limit samples per face (default 16)")
+    sub.add_argument("--samples", type=at_least(1), default=16, help="limit samples per face (default 16)")
     sub.add_argument("--json", action="store_true", help="machine-readable output")
     sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     sub.set_defaults(function=command_analyze)
     sub = add("convergence", command_convergence, "errors against the Catmull-Clark limit under refinement (Fig. 10)",
               "g1cc convergence polycube.obj --levels 3 --plot rates.png")
-    sub.add_argument("--levels", type=int, default=3, help="levels 0..L (default 3)")
+    sub.add_argument("--levels", type=at_least(1), default=3, help="levels 0..L (default 3)")
     sub.add_argument("--schemes", default="acc3,cs-s,cs-as,ncs-s,ncs-as", help="comma-separated (default all five)")
-    sub.add_argument("--samples", type=int, default=16, help="limit samples per face of the finest level (default 16)")
+    sub.add_argument("--samples", type=at_least(1), default=16, help="limit samples per face of the finest level (default 16)")
     sub.add_argument("--plot", type=Path, help="write the log-log plot (PNG) here")
     sub = add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
     sub.add_argument("--output-dir", type=Path, default=Path("demo-output"), help="where to write (default demo-output)")
     return parser
 
 
+def at_least(least: int):
+    """An argparse type: an integer of at least `least`, else a one-line usage error."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < least:
+            raise argparse.ArgumentTypeError(f"must be at least {least}, not {value}")
+        return value
+    parse.__name__ = f"integer >= {least}"
+    return parse
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.function(args)
-    except (MeshError, OSError, ValueError) as error:
-        print(f"g1cc: error: {error}", file=sys.stderr)
+    except (MeshError, OSError, ValueError, MemoryError) as error:
+        print(f"g1cc: error: {error or type(error).__name__}", file=sys.stderr)
         return 1
     except InternalError as error:
         print(f"g1cc: {error}", file=sys.stderr)

@@ -275,6 +275,7 @@ class Surface:
         v), .stl (binary) or .glb (glTF 2.0 with normals and _GAUSS, _MEAN, _PATCH attributes);
         `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
+        samples = _sample_count(samples, 2)
         if suffix in (".igs", ".iges"):
             self._core.save_iges(os.fspath(path))
         elif suffix == ".xml":

@@ -68,6 +68,7 @@ fn to_py_error(error: MeshError) -> PyErr {
         }
         MeshError::NonFiniteVertex { .. } => NonFiniteVertexError::new_err(message),
         MeshError::NonManifoldEdge { .. } | MeshError::NonManifoldVertex { .. } => NonManifoldError::new_err(message),
+        MeshError::TooLarge { .. } => pyo3::exceptions::PyMemoryError::new_err(message),
         MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
         _ => exceptions::MeshError::new_err(message),
     }
@@ -297,6 +298,10 @@ fn scheme_from_name(name: &str, strategy: &str, theta: Option<f64>) -> PyResult<
     }
 }
 
+/// The largest valence `patch_masks` computes (its arrays grow as 36 × (2N + 8); a mesh's EVs
+/// are not limited by it).
+const MAX_MASK_VALENCE: usize = 4096;
+
 /// Patch-1 masks around a vertex of valence `n` over the 2N+8 stencil, as a (d+1, d+1, 2N+8)
 /// array, and the stencil labels: strategy "acc3", "acc5", or a G1 strategy.
 #[pyfunction]
@@ -308,8 +313,8 @@ fn patch_masks<'py>(
     theta: Option<f64>,
 ) -> PyResult<(Bound<'py, numpy::PyArray3<f64>>, Vec<String>)> {
     guarded(|| {
-        if valence < 3 {
-            return Err(PyValueError::new_err(format!("valence must be at least 3, not {valence}")));
+        if !(3..=MAX_MASK_VALENCE).contains(&valence) {
+            return Err(PyValueError::new_err(format!("valence must be between 3 and {MAX_MASK_VALENCE}, not {valence}")));
         }
         let space = EvNeighbourhood::new(valence);
         let net = match strategy {
@@ -364,6 +369,7 @@ fn point_error(error: PointError) -> PyErr {
 fn tessellation_error(error: TessellationError) -> PyErr {
     match error {
         TessellationError::Points(e) => point_error(e),
+        TessellationError::Memory(message) => pyo3::exceptions::PyMemoryError::new_err(message),
         other => PyValueError::new_err(other.to_string()),
     }
 }
@@ -693,7 +699,11 @@ impl PySurface {
                     if samples == 0 { "empty".to_string() } else { format!("{} points", selected as u128 * (samples * samples) as u128) }
                 )));
             }
-            let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
+            g1cc::mesh::limits::ensure_memory((selected * samples * samples) as u128 * 144, || {
+            format!("a grid of {samples}x{samples} samples on {selected} patches")
+        })
+        .map_err(to_py_error)?;
+        let grids = Grids { patches: self.surface.patches(), selection: selection.as_deref(), samples };
             Ok(match quantity {
                 "derivatives" => derivative_arrays(py, order, &grids, out)?.into_pyobject(py)?.into_any(),
                 "normals" => normal_array(py, &grids)?.into_any(),

@@ -54,6 +54,10 @@ pub enum MeshError {
     )]
     NonFiniteResult { what: String, value: f64 },
 
+    /// An output refused before it was allocated (see `mesh::limits`).
+    #[error("{what} would need {needed}, but {limit}; ask for less")]
+    TooLarge { what: String, needed: String, limit: String },
+
     /// A vertex the chosen scheme has no construction for (the mesh itself is valid).
     #[error("vertex {vertex}: {reason}")]
     UnsupportedVertex { vertex: usize, reason: String },

@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod io;
+pub mod limits;
 pub mod orientation;
 pub mod polygon_mesh;
 pub mod precondition;

@@ -28,10 +28,16 @@ pub fn tessellation_size(patch_count: usize, k: usize) -> Result<(usize, usize),
         return Err(TessellationError::TooFewSamples { samples: k });
     }
     let vertices = k.checked_mul(k).and_then(|s| s.checked_mul(patch_count));
-    match vertices {
-        Some(vertices) if vertices <= u32::MAX as usize => Ok((vertices, 2 * (k - 1) * (k - 1) * patch_count)),
-        _ => Err(TessellationError::TooLarge { patch_count, samples: k }),
-    }
+    let (vertices, triangles) = match vertices {
+        Some(vertices) if vertices <= u32::MAX as usize => (vertices, 2 * (k - 1) * (k - 1) * patch_count),
+        _ => return Err(TessellationError::TooLarge { patch_count, samples: k }),
+    };
+    // 84 bytes a sample (positions, normals, curvatures, ids, (u, v)) and 24 a triangle at most.
+    crate::mesh::limits::ensure_memory(84 * vertices as u128 + 24 * triangles as u128, || {
+        format!("a tessellation of {patch_count} patches with {k}x{k} samples")
+    })
+    .map_err(|e| TessellationError::Memory(e.to_string()))?;
+    Ok((vertices, triangles))
 }
 
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -42,6 +48,8 @@ pub enum TessellationError {
         "a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples"
     )]
     TooLarge { patch_count: usize, samples: usize },
+    #[error("{0}")]
+    Memory(String),
     #[error(transparent)]
     Points(#[from] PointError),
 }

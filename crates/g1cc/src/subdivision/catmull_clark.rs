@@ -129,6 +129,16 @@ pub fn refine_levels(
     boundary: BoundaryInterpolation,
     mut on_level: impl FnMut(usize),
 ) -> MeshResult<Mesh> {
+    // Each level turns an n-gon into n quads, then each quad into four: the corners (face
+    // indices) of the last level are known before the first is made.
+    let corners = mesh.polygons().face_vertices.len() as u128;
+    let final_corners = 4u128.checked_pow(levels.saturating_sub(1) as u32).and_then(|g| g.checked_mul(4 * corners)).unwrap_or(u128::MAX);
+    if levels > 0 {
+        let what = || format!("{levels} Catmull-Clark steps of a mesh of {} faces", mesh.face_count());
+        crate::mesh::limits::ensure_u32_ids(final_corners, what)?;
+        // Per corner: its index, a half-edge's twin and a position at most (about 40 bytes).
+        crate::mesh::limits::ensure_memory(final_corners.saturating_mul(40), what)?;
+    }
     let mut current = mesh.clone();
     for level in 1..=levels {
         current = refine(&current, boundary)?;
