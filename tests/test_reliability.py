@@ -95,3 +95,27 @@ def test_sizes_beyond_the_machine_are_refused_before_anything_is_allocated(call,
     with pytest.raises(error, match=match):
         call(surface, mesh)
     assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("suffix", [".step", ".ply", ".3dm", ".obj"])
+def test_writes_go_through_links_keep_modes_and_name_the_target_on_failure(tmp_path, suffix):
+    if suffix == ".3dm":
+        pytest.importorskip("rhino3dm")
+    surface = g1cc.build(pillow(), "acc3")
+    real = tmp_path / f"real{suffix}"
+    real.write_text("old")
+    os.chmod(real, 0o600)
+    link = tmp_path / f"link{suffix}"
+    link.symlink_to(real.name)
+    stale = tmp_path / f".g1cc-real{suffix}.abc123.tmp"
+    stale.write_text("left by a killed writer")
+    os.utime(stale, (0, 0))
+    surface.save(link)
+    assert link.is_symlink() and os.readlink(link) == real.name
+    assert real.read_bytes() != b"old" and (os.stat(real).st_mode & 0o777) == 0o600
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([real.name, link.name])
+    # A folder that is a file fails for every user, root included; the error names the
+    # target, not a temporary file (it said "cannot read ... .tmpXXXX").
+    (tmp_path / "plain").write_text("not a folder")
+    with pytest.raises(OSError, match=f"plain/out{suffix}: cannot write"):
+        surface.save(tmp_path / "plain" / f"out{suffix}")

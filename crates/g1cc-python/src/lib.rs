@@ -69,6 +69,7 @@ fn to_py_error(error: MeshError) -> PyErr {
         MeshError::NonFiniteVertex { .. } => NonFiniteVertexError::new_err(message),
         MeshError::NonManifoldEdge { .. } | MeshError::NonManifoldVertex { .. } => NonManifoldError::new_err(message),
         MeshError::TooLarge { .. } => pyo3::exceptions::PyMemoryError::new_err(message),
+        MeshError::Write { .. } => pyo3::exceptions::PyOSError::new_err(message),
         MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
         _ => exceptions::MeshError::new_err(message),
     }

@@ -11,6 +11,10 @@ pub enum MeshError {
     #[error("{}: cannot read: {source}", path.display())]
     Io { path: PathBuf, source: std::io::Error },
 
+    /// Writing failed; `path` is the file asked for (never the temporary file beside it).
+    #[error("{}: cannot write: {source}", path.display())]
+    Write { path: PathBuf, source: std::io::Error },
+
     #[error("{}: {message}", path.display())]
     Empty { path: PathBuf, message: String },
 

@@ -111,28 +111,82 @@ pub fn write_polygons(polygons: &PolygonMesh, path: &Path) -> MeshResult<()> {
     })
 }
 
-/// Runs `write` on a buffered temporary file beside `path` and renames it to `path`.
+/// The prefix of the temporary files [`write_atomically`] makes beside a target: `.g1cc-`, the
+/// target's name, a random part, `.tmp`, so that they can be recognised.
+const TEMPORARY_PREFIX: &str = ".g1cc-";
+
+/// A temporary file older than this is left from a process that died while writing (a write
+/// of the largest files takes seconds), and is removed by the next write of the same target.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(3600);
+
+/// Runs `write` on a buffered temporary file beside `path` and renames it to `path`, so a
+/// failure never leaves a truncated file. A symbolic link is written through (its target is
+/// replaced, the link kept), and an existing file keeps its permissions (new files get 0644).
+/// Errors name `path`.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> MeshResult<()> {
-    let io_error = |source| MeshError::Io { path: path.to_path_buf(), source };
-    let folder = match path.parent() {
+    let write_error = |source| MeshError::Write { path: path.to_path_buf(), source };
+    let target = resolve_links(path);
+    let folder = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    remove_stale_temporaries(&folder, &name);
+    let existing = std::fs::metadata(&target).ok().map(|m| m.permissions());
     let mut builder = tempfile::Builder::new();
-    // A finished file gets the usual permissions, not the temporary file's private ones.
+    let prefix = format!("{TEMPORARY_PREFIX}{name}.");
+    builder.prefix(&prefix).suffix(".tmp");
+    // A finished file gets the usual permissions (or those of the file it replaces), not the
+    // temporary file's private ones.
     #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    let temporary = builder.tempfile_in(&folder).map_err(io_error)?;
+    builder.permissions(existing.clone().unwrap_or_else(|| std::os::unix::fs::PermissionsExt::from_mode(0o644)));
+    let temporary = builder.tempfile_in(&folder).map_err(write_error)?;
     {
         let mut out = BufWriter::new(temporary.as_file());
-        write(&mut out).map_err(io_error)?;
-        out.flush().map_err(io_error)?;
+        write(&mut out).map_err(write_error)?;
+        out.flush().map_err(write_error)?;
     }
-    temporary.persist(path).map_err(|e| io_error(e.error))?;
+    #[cfg(not(unix))]
+    if let Some(permissions) = existing {
+        let _ = temporary.as_file().set_permissions(permissions);
+    }
+    temporary.persist(&target).map_err(|e| write_error(e.error))?;
     Ok(())
+}
+
+/// `path` with symbolic links followed (up to 40, as the kernel does), so that writing replaces
+/// the file a link points at instead of the link; `path` itself when it is not a link.
+fn resolve_links(path: &Path) -> PathBuf {
+    let mut current = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::read_link(&current) {
+            Ok(next) if next.is_absolute() => current = next,
+            Ok(next) => current = current.parent().map_or(next.clone(), |folder| folder.join(&next)),
+            Err(_) => return current,
+        }
+    }
+    current
+}
+
+/// Removes this target's temporary files older than [`STALE_AFTER`] (best effort: a failure
+/// to list or remove them changes nothing else).
+fn remove_stale_temporaries(folder: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(folder) else { return };
+    let prefix = format!("{TEMPORARY_PREFIX}{name}.");
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        // The Python writers put the target's extension after `.tmp`.
+        if !(file.starts_with(&prefix) && file[prefix.len()..].contains(".tmp")) {
+            continue;
+        }
+        let old = entry.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age > STALE_AFTER);
+        if old {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Splits `bytes` into lines (LF or CRLF), numbered from 1.
