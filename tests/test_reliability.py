@@ -119,3 +119,25 @@ def test_writes_go_through_links_keep_modes_and_name_the_target_on_failure(tmp_p
     (tmp_path / "plain").write_text("not a folder")
     with pytest.raises(OSError, match=f"plain/out{suffix}: cannot write"):
         surface.save(tmp_path / "plain" / f"out{suffix}")
+
+
+def test_obj_byte_order_marks_and_line_continuations_are_read(tmp_path):
+    path = tmp_path / "continued.obj"
+    path.write_bytes(b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 1 1 \\\n 0\nv 0 1 0\nf 1 2 \\\n3 4\nf 1 2 9\n")
+    with pytest.raises(g1cc.MeshError, match=r"continued\.obj:8: face index 9 is out of range"):
+        g1cc.read_mesh(path)  # the line of the bad face, counted in physical lines
+    path.write_bytes(b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 1 1 \\\n 0\nv 0 1 0\nf 1 2 \\\n3 4 \\")
+    mesh = g1cc.read_mesh(path)
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2, 3]])
+
+
+def test_complex_or_text_coordinates_are_refused_not_truncated():
+    faces = [[0, 1, 2, 3], [3, 2, 1, 0]]
+    with pytest.raises(g1cc.MeshError, match="vertices must be real numbers, not complex128"):
+        g1cc.Mesh(np.zeros((4, 3)) + 1j, faces)
+    with pytest.raises(g1cc.MeshError, match="vertices must be real numbers"):
+        g1cc.Mesh([["0", "0", "0"]] * 4, faces)
+    surface = g1cc.build(pillow(), "acc3")
+    with pytest.raises(g1cc.MeshError, match="vertices must be real numbers"):
+        surface.update(np.zeros((4, 3), dtype=complex))

@@ -40,6 +40,15 @@ def _faces_to_arrays(faces) -> tuple[np.ndarray, np.ndarray]:
     return offsets, indices
 
 
+def real_positions(vertices) -> np.ndarray:
+    """`vertices` as float64, refusing what would be converted with a loss (complex numbers
+    lose their imaginary part, strings and objects are not coordinates)."""
+    array = np.asarray(vertices)
+    if array.dtype.kind not in "fiub":
+        raise MeshError(f"vertices must be real numbers, not {array.dtype}")
+    return array.astype(np.float64, copy=False)
+
+
 class Mesh:
     """A validated manifold polygon mesh with its half-edge topology.
 
@@ -58,7 +67,7 @@ class Mesh:
     __slots__ = ("_core",)
 
     def __init__(self, vertices, faces, *, reorient: bool = False):
-        positions = np.asarray(vertices, dtype=np.float64)
+        positions = real_positions(vertices)
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise MeshError(f"vertices must have shape (V, 3), not {positions.shape}")
         offsets, indices = _faces_to_arrays(faces)

@@ -15,7 +15,7 @@ import numpy as np
 
 from g1cc import _core
 from g1cc.errors import MeshError
-from g1cc.mesh import Mesh
+from g1cc.mesh import Mesh, real_positions
 
 SCHEMES = ("acc3", "g1")
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
@@ -249,7 +249,7 @@ class Surface:
     def update(self, vertices) -> None:
         """New control points for moved vertices, topology untouched: `vertices` (V, 3) are the
         cage's (refined again through the preparation steps) or those of `mesh`."""
-        self._core.update(np.ascontiguousarray(np.asarray(vertices, dtype=np.float64)))
+        self._core.update(np.ascontiguousarray(real_positions(vertices)))
         self._mesh = None
 
     def tessellate(self, samples: int = 8, *, curvatures: bool = True, dtype=np.float64) -> Tessellation:

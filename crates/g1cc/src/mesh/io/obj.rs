@@ -23,16 +23,38 @@ pub fn parse(mut input: impl BufRead, path: &Path) -> MeshResult<ParsedMesh> {
     let mut polygons = PolygonMesh { face_offsets: vec![0], ..Default::default() };
     let mut vertex_lines = Vec::new();
     let mut face_lines = Vec::new();
-    let mut buffer = Vec::new();
     let mut number = 0;
+    let mut buffer = Vec::new();
+    // One logical line: physical lines ending in `\` continue on the next (as OBJ allows); it
+    // is reported at the number of its first physical line.
+    let mut logical = Vec::new();
+    let mut physical = 0;
     loop {
         buffer.clear();
         let read = input.read_until(b'\n', &mut buffer).map_err(|source| MeshError::Io { path: path.to_path_buf(), source })?;
-        if read == 0 {
+        if read == 0 && logical.is_empty() {
             break;
         }
-        number += 1;
-        let raw = strip_line_end(&buffer);
+        if read > 0 {
+            physical += 1;
+            let mut piece = strip_line_end(&buffer);
+            if physical == 1 {
+                // A UTF-8 byte-order mark, as some Windows editors write.
+                piece = piece.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(piece);
+            }
+            if logical.is_empty() {
+                number = physical;
+            }
+            if let Some(head) = piece.strip_suffix(b"\\") {
+                logical.extend_from_slice(head);
+                logical.push(b' ');
+                continue;
+            }
+            logical.extend_from_slice(piece);
+        }
+        // A complete logical line (or, at the end of the file, one its last line continued).
+        let raw = std::mem::take(&mut logical);
+        let raw = raw.as_slice();
         let line = match memchr::memchr(b'#', raw) {
             Some(i) => &raw[..i],
             None => raw,
