@@ -141,3 +141,42 @@ def test_complex_or_text_coordinates_are_refused_not_truncated():
     surface = g1cc.build(pillow(), "acc3")
     with pytest.raises(g1cc.MeshError, match="vertices must be real numbers"):
         surface.update(np.zeros((4, 3), dtype=complex))
+
+
+CTRL_C_CHILD = """
+import os, signal, threading, time
+import numpy as np
+import g1cc
+surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "g1")
+rng = np.random.default_rng(0)
+probe = 1_000_000
+ids = rng.integers(0, surface.patch_count, probe); u = rng.random(probe); v = rng.random(probe)
+start = time.perf_counter(); surface.curvatures(ids, u, v); per_point = (time.perf_counter() - start) / probe
+n = int(min(3.0 / per_point, 12_000_000))
+ids = rng.integers(0, surface.patch_count, n); u = rng.random(n); v = rng.random(n)
+expected = n * per_point
+sent = []
+def interrupt():
+    time.sleep(min(0.3, expected / 4))
+    sent.append(time.perf_counter())
+    os.kill(os.getpid(), signal.SIGINT)
+threading.Thread(target=interrupt).start()
+try:
+    surface.curvatures(ids, u, v)
+    print("finished", expected)
+except KeyboardInterrupt:
+    print("interrupted", time.perf_counter() - sent[0], expected)
+"""
+
+
+def test_ctrl_c_interrupts_a_long_evaluation_promptly():
+    # One call of up to 12M points (about 2 s here) answers SIGINT with KeyboardInterrupt within
+    # half a second: the points are evaluated in parts with the signals checked between them.
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", CTRL_C_CHILD], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    outcome, latency, expected = result.stdout.split()
+    assert outcome == "interrupted", f"the call ran to its end ({expected} s) through the interrupt"
+    assert float(latency) < 0.5, f"{latency} s from SIGINT to KeyboardInterrupt"

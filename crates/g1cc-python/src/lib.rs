@@ -10,7 +10,7 @@ use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
 use g1cc::export::tessellation_files::write_tessellation;
 use g1cc::patches::evaluation::{
-    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PointError,
+    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
     PointWriter, ShadingWriter,
 };
 use g1cc::patches::tessellation::{tessellation_connectivity, tessellation_size, TessellationError};
@@ -376,10 +376,41 @@ fn tessellation_error(error: TessellationError) -> PyErr {
 }
 
 /// What one evaluation call computes, for any writer: points or grids.
+/// Points evaluated per part of a call: the GIL is released while a part runs, and Ctrl-C is
+/// looked at between parts (a part takes tens of milliseconds), so a long call answers it
+/// promptly with `KeyboardInterrupt`.
+const POINTS_PER_PART: usize = 1 << 20;
+
 trait Evaluation: Sync {
     /// Points the outputs hold.
     fn len(&self) -> usize;
-    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError>;
+    /// Evaluates every point into `writer`, part after part.
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()>;
+}
+
+/// Runs `part(range, writer of that range)` over `0..count` in parts of `per_part`, each with
+/// the GIL released, checking for signals between them.
+fn in_parts<W: PointWriter>(
+    py: Python<'_>,
+    count: usize,
+    per_part: usize,
+    points_per_item: usize,
+    writer: &W,
+    part: impl Fn(std::ops::Range<usize>, &PartWriter<'_, W>) -> Result<(), PointError> + Sync,
+) -> PyResult<()> {
+    let mut start = 0;
+    loop {
+        let range = start..count.min(start + per_part.max(1));
+        let Some(piece) = PartWriter::new(writer, range.start * points_per_item, range.len() * points_per_item) else {
+            return Err(point_error(PointError::OutputSize { name: "outputs", got: writer.len(), expected: count * points_per_item }));
+        };
+        py.detach(|| part(range.clone(), &piece)).map_err(point_error)?;
+        py.check_signals()?;
+        start = range.end;
+        if start >= count {
+            return Ok(());
+        }
+    }
 }
 
 /// Scattered points (patch, u, v), read from numpy's arrays in place.
@@ -394,8 +425,13 @@ impl Evaluation for Points<'_> {
     fn len(&self) -> usize {
         self.ids.len()
     }
-    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError> {
-        evaluate_points(self.patches, self.ids, self.u, self.v, writer)
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()> {
+        // The whole query is checked first, so that a bad point anywhere writes nothing.
+        let (ids, u, v) = (self.ids, self.u, self.v);
+        py.detach(|| g1cc::patches::evaluation::check_points(self.patches.patch_count(), ids, u, v)).map_err(point_error)?;
+        in_parts(py, ids.len(), POINTS_PER_PART, 1, writer, |r, piece| {
+            evaluate_points(self.patches, &ids[r.clone()], &u[r.clone()], &v[r], piece)
+        })
     }
 }
 
@@ -410,8 +446,16 @@ impl Evaluation for Grids<'_> {
     fn len(&self) -> usize {
         self.selection.map_or(self.patches.patch_count(), <[u32]>::len) * self.samples * self.samples
     }
-    fn run<W: PointWriter>(&self, writer: &W) -> Result<(), PointError> {
-        evaluate_grids(self.patches, self.selection, self.samples, writer)
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()> {
+        let per_patch = self.samples * self.samples;
+        let count = self.selection.map_or(self.patches.patch_count(), <[u32]>::len);
+        in_parts(py, count, POINTS_PER_PART / per_patch.max(1), per_patch, writer, |r, piece| match self.selection {
+            Some(selection) => evaluate_grids(self.patches, Some(&selection[r]), self.samples, piece),
+            None => {
+                let ids: Vec<u32> = (r.start as u32..r.end as u32).collect();
+                evaluate_grids(self.patches, Some(&ids), self.samples, piece)
+            }
+        })
     }
 }
 
@@ -453,12 +497,11 @@ fn derivative_arrays<'py>(
         // SAFETY: n rows of 3 contiguous float64 each, borrowed for writing above.
         outputs.push(unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[f64; 3]>(), n) });
     }
-    py.detach(|| match order {
-        0 => evaluation.run(&DerivativeWriter::<0>::new(outputs, n)?),
-        1 => evaluation.run(&DerivativeWriter::<1>::new(outputs, n)?),
-        _ => evaluation.run(&DerivativeWriter::<2>::new(outputs, n)?),
-    })
-    .map_err(point_error)?;
+    match order {
+        0 => evaluation.run(py, &DerivativeWriter::<0>::new(outputs, n).map_err(point_error)?)?,
+        1 => evaluation.run(py, &DerivativeWriter::<1>::new(outputs, n).map_err(point_error)?)?,
+        _ => evaluation.run(py, &DerivativeWriter::<2>::new(outputs, n).map_err(point_error)?)?,
+    }
     Ok(arrays)
 }
 
@@ -466,7 +509,7 @@ fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<
     let n = evaluation.len();
     let array = empty_points(py, n);
     let normals = points_mut(&array);
-    py.detach(|| evaluation.run(&NormalWriter::new(normals, n)?)).map_err(point_error)?;
+    evaluation.run(py, &NormalWriter::new(normals, n).map_err(point_error)?)?;
     Ok(array)
 }
 
@@ -493,7 +536,7 @@ fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyRes
         direction1: points_mut(&direction1),
         direction2: points_mut(&direction2),
     };
-    py.detach(|| evaluation.run(&CurvatureWriter::new(outputs, n)?)).map_err(point_error)?;
+    evaluation.run(py, &CurvatureWriter::new(outputs, n).map_err(point_error)?)?;
     Ok((gauss, mean, k1, k2, direction1, direction2))
 }
 
@@ -539,16 +582,12 @@ impl PySurface {
             };
             let (ids, tris) = (scalars_mut(&patch_ids), points_mut(&triangles));
             let curvature_slices = curvature.as_ref().map(|(g, m)| (scalars_mut(g), scalars_mut(m)));
-            py.detach(|| -> Result<(), PointError> {
-                let grids = Grids { patches, selection: None, samples };
-                match curvature_slices {
-                    Some((gauss, mean)) => grids.run(&ShadingWriter::with_curvature(p, nn, gauss, mean, n)?)?,
-                    None => grids.run(&ShadingWriter::new(p, nn, n)?)?,
-                }
-                tessellation_connectivity(samples, ids, uv_rows, tris);
-                Ok(())
-            })
-            .map_err(point_error)?;
+            let grids = Grids { patches, selection: None, samples };
+            match curvature_slices {
+                Some((gauss, mean)) => grids.run(py, &ShadingWriter::with_curvature(p, nn, gauss, mean, n).map_err(point_error)?)?,
+                None => grids.run(py, &ShadingWriter::new(p, nn, n).map_err(point_error)?)?,
+            }
+            py.detach(|| tessellation_connectivity(samples, ids, uv_rows, tris));
         }
         let (gauss, mean) = match curvature {
             Some((g, m)) => (g.into_any(), m.into_any()),
@@ -947,6 +986,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NonManifoldError", py.get_type::<NonManifoldError>())?;
     m.add("OrientationError", py.get_type::<OrientationError>())?;
     m.add("InternalError", py.get_type::<exceptions::InternalError>())?;
+    // Load numpy's C API now: loaded on first use instead, a Ctrl-C pending at that moment made
+    // the load fail ("Failed to access NumPy array API capsule: KeyboardInterrupt").
+    let _ = PyArray1::<f64>::zeros(py, 0, false);
     std::panic::set_hook(Box::new(|info| {
         if let Ok(mut last) = LAST_PANIC.lock() {
             *last = info.to_string().replace('\n', " ");

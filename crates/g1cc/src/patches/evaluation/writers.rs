@@ -98,6 +98,34 @@ unsafe impl<const ORDER: usize> PointWriter for DerivativeWriter<'_, ORDER> {
     }
 }
 
+/// Indices `offset .. offset + len` of another writer, as indices `0 .. len`: what one part of
+/// a call evaluated in parts (between checks for Ctrl-C) writes through.
+pub struct PartWriter<'a, W> {
+    whole: &'a W,
+    offset: usize,
+    len: usize,
+}
+
+impl<'a, W: PointWriter> PartWriter<'a, W> {
+    /// `None` when the part does not lie inside `whole`.
+    pub fn new(whole: &'a W, offset: usize, len: usize) -> Option<Self> {
+        (offset.checked_add(len)? <= whole.len()).then_some(Self { whole, offset, len })
+    }
+}
+
+unsafe impl<W: PointWriter> PointWriter for PartWriter<'_, W> {
+    const ORDER: usize = W::ORDER;
+    fn len(&self) -> usize {
+        self.len
+    }
+    #[inline(always)]
+    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        // SAFETY: index < len, so offset + index < whole.len() (checked at construction), and
+        // distinct indices here are distinct there.
+        unsafe { self.whole.write(self.offset + index, d) }
+    }
+}
+
 /// Every derivative up to `ORDER` as [`PointDerivatives`] (higher orders zero), for Rust callers.
 pub struct PointsWriter<'a, const ORDER: usize> {
     points: Column<PointDerivatives>,
