@@ -113,15 +113,32 @@ pub fn evaluate_points<I: PatchId, W: PointWriter>(
         return Err(PointError::OutputSize { name: "outputs", got: writer.len(), expected: ids.len() });
     }
     let cache = NetCache::for_scattered_points(patches, ids);
+    let query = Query { patches, cache: cache.as_ref(), ids, u, v };
     let blocks = ids.len().div_ceil(POINTS_PER_TASK);
     (0..blocks).into_par_iter().for_each(|block| {
         let range = block * POINTS_PER_TASK..ids.len().min((block + 1) * POINTS_PER_TASK);
         // SAFETY: every index of the range is written once, and blocks are disjoint.
-        unsafe { evaluate_runs_dispatch(patches, cache.as_ref(), range, ids, u, v, writer) };
+        unsafe { evaluate_runs_dispatch(&query, range, writer) };
     });
     Ok(())
 }
 
+/// One call's points and what they are evaluated on.
+struct Query<'a, I> {
+    patches: &'a BezierPatches,
+    /// The points of the patches a scattered query touches, when it pays to gather them first.
+    cache: Option<&'a NetCache>,
+    ids: &'a [I],
+    u: &'a [f64],
+    v: &'a [f64],
+}
+
+impl<I> Clone for Query<'_, I> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<I> Copy for Query<'_, I> {}
 
 /// [`evaluate_runs`] compiled for AVX2 when the CPU has it (chosen at run time, so the binary
 /// runs on any x86-64). Multiplies and adds stay separate (no FMA): the same bits either way.
@@ -130,20 +147,16 @@ pub fn evaluate_points<I: PatchId, W: PointWriter>(
 /// As [`evaluate_runs`].
 #[inline(always)]
 unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
-    patches: &BezierPatches,
-    cache: Option<&NetCache>,
+    query: &Query<'_, I>,
     points: std::ops::Range<usize>,
-    ids: &[I],
-    u: &[f64],
-    v: &[f64],
     writer: &W,
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above; the rest as the caller guarantees.
-        return unsafe { evaluate_runs_avx2(patches, cache, points, ids, u, v, writer) };
+        return unsafe { evaluate_runs_avx2(query, points, writer) };
     }
-    unsafe { evaluate_runs::<false, I, W>(patches, cache, points, ids, u, v, writer) }
+    unsafe { evaluate_runs::<false, I, W>(query, points, writer) }
 }
 
 /// # Safety
@@ -151,15 +164,11 @@ unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
-    patches: &BezierPatches,
-    cache: Option<&NetCache>,
+    query: &Query<'_, I>,
     points: std::ops::Range<usize>,
-    ids: &[I],
-    u: &[f64],
-    v: &[f64],
     writer: &W,
 ) {
-    unsafe { evaluate_runs::<true, I, W>(patches, cache, points, ids, u, v, writer) }
+    unsafe { evaluate_runs::<true, I, W>(query, points, writer) }
 }
 
 /// Evaluates the points `points` (indices into the query), taking each run of consecutive
@@ -169,14 +178,11 @@ unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
 /// The indices are below `writer.len()` and not written concurrently elsewhere.
 #[inline(always)]
 unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
-    patches: &BezierPatches,
-    cache: Option<&NetCache>,
+    query: &Query<'_, I>,
     points: std::ops::Range<usize>,
-    ids: &[I],
-    u: &[f64],
-    v: &[f64],
     writer: &W,
 ) {
+    let Query { patches, cache, ids, u, v } = *query;
     let patch_of = |i: usize| ids[i].wide() as usize;
     let grids = patches.operator().and_then(|o| o.remembered_bspline_grids().map(|g| (o.mesh().positions(), g)));
     let mut scratch: NetScratch = [[0.0; 3]; 36];
