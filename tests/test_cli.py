@@ -137,3 +137,10 @@ def test_build_g1_from_the_command_line(tmp_path):
                  "-o", out, "--json")
     summary = json.loads(result.stdout)
     assert summary["scheme"] == "g1" and summary["strategy"] == "ncs-s" and summary["patches"] == 20
+
+
+def test_ignored_tags_are_one_warning_line_on_stderr(tmp_path):
+    result = run("build", DATA / "opensubdiv" / "catmark_cube_creases1.obj", "-o", tmp_path / "cube.step")
+    warnings = [line for line in result.stderr.splitlines() if line.startswith("g1cc: warning: ")]
+    assert len(warnings) == 1 and "crease ×12" in warnings[0] and "not applied" in warnings[0]
+    assert result.stderr.count("\n") == 1

@@ -180,3 +180,17 @@ def test_ctrl_c_interrupts_a_long_evaluation_promptly():
     outcome, latency, expected = result.stdout.split()
     assert outcome == "interrupted", f"the call ran to its end ({expected} s) through the interrupt"
     assert float(latency) < 0.5, f"{latency} s from SIGINT to KeyboardInterrupt"
+
+
+def test_tags_that_a_build_does_not_apply_are_named_in_a_warning():
+    # Ignored input must not look applied: the creases of this cube are not part of the surface.
+    from conftest import DATA
+
+    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj")
+    with pytest.warns(g1cc.IgnoredTagsWarning, match=r"not applied \(crease ×\d+.*\): creases, corners and holes"):
+        g1cc.build(mesh, "g1")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        g1cc.build(pillow(), "acc3")  # no tags, no warning

@@ -5,6 +5,9 @@ degenerate face, no faces), `NonFiniteVertexError` (NaN/Inf), `NonManifoldError`
 faces, vertex where fans meet), `OrientationError` (inconsistent neighbours). Messages name the
 file and line, or the face and vertex ids.
 
+`IgnoredTagsWarning` (a `UserWarning`) says which OpenSubdiv tags of a mesh a build does not
+apply (creases, corners, holes are not supported yet): the surface is smooth across them.
+
 `InternalError` (an `Exception`, not a `MeshError`) is a defect of g1cc itself: a Rust panic
 caught at the boundary; no input should cause one, and its message asks for a report.
 """
@@ -19,7 +22,14 @@ from g1cc._core import (
     OrientationError,
 )
 
+
+
+class IgnoredTagsWarning(UserWarning):
+    """A build did not apply some of the mesh's OpenSubdiv tags (named in the message)."""
+
+
 __all__ = [
+    "IgnoredTagsWarning",
     "InternalError",
     "InvalidFaceError",
     "MeshError",

@@ -8,13 +8,14 @@ u) has `b_00` at the face's first vertex with u running towards its second verte
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from g1cc import _core
-from g1cc.errors import MeshError
+from g1cc.errors import IgnoredTagsWarning, MeshError
 from g1cc.mesh import Mesh, real_positions
 
 SCHEMES = ("acc3", "g1")
@@ -300,6 +301,19 @@ class Surface:
         return f"Surface(scheme={self.scheme!r}, patches={self.patch_count})"
 
 
+def _warn_of_ignored_tags(mesh: Mesh) -> None:
+    """One `IgnoredTagsWarning` naming the tags a build does not apply (all of them, today):
+    ignored input must never look like applied input."""
+    counts: dict[str, int] = {}
+    for tag in mesh.tags:
+        counts[tag["name"]] = counts.get(tag["name"], 0) + 1
+    if counts:
+        listed = ", ".join(f"{name} ×{count}" for name, count in sorted(counts.items()))
+        warnings.warn(IgnoredTagsWarning(
+            f"the mesh's OpenSubdiv tags are not applied ({listed}): creases, corners and holes are not "
+            "supported yet, and the surface is smooth across them"), stacklevel=3)
+
+
 def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
           prepare: bool = True, boundary: str = "edge-only", uniform_quintic: bool = False) -> Surface:
     """Builds the Bézier surface of `mesh`.
@@ -316,4 +330,5 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
     """
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
+    _warn_of_ignored_tags(mesh)
     return Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic))
