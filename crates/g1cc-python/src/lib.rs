@@ -917,7 +917,11 @@ impl PySurface {
                 return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
             }
             let patches = self.surface.patches();
-            py.detach(|| write_tessellation(&tessellate(patches, samples).map_err(to_mesh_error)?, &path)).map_err(to_py_error)
+            // OBJ and STL store no curvature: none is computed for them.
+            let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+            let curvatures = !matches!(extension.as_deref(), Some("obj" | "stl"));
+            py.detach(|| write_tessellation(&g1cc::patches::tessellate_with(patches, samples, curvatures).map_err(to_mesh_error)?, &path))
+                .map_err(to_py_error)
         })
     }
 }

@@ -13,4 +13,4 @@ pub use adjacency::PatchAdjacency;
 pub use bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
 pub use evaluation::{GridBases, ParameterBasis};
 pub use surface::{BuildOptions, Scheme, Surface};
-pub use tessellation::{tessellate, Tessellation};
+pub use tessellation::{tessellate, tessellate_with, Tessellation};

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::bezier::BezierPatches;
 use super::evaluation::{evaluate_grids, OutputFloat, PointError, ShadingWriter};
 
+/// `gauss` and `mean` are empty when made without curvatures ([`tessellate_with`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Tessellation {
     pub positions: Vec<[f64; 3]>,
@@ -95,18 +96,29 @@ pub fn tessellation_connectivity<I: OutputIndex, F: OutputFloat>(
 /// normals, Gauss and mean curvature. Patches are evaluated in parallel straight into the output
 /// arrays.
 pub fn tessellate(patches: &BezierPatches, k: usize) -> Result<Tessellation, TessellationError> {
+    tessellate_with(patches, k, true)
+}
+
+/// [`tessellate`], with `gauss` and `mean` left empty (and no second derivatives computed)
+/// unless `curvatures`: what the formats that store no curvature ask for.
+pub fn tessellate_with(patches: &BezierPatches, k: usize, curvatures: bool) -> Result<Tessellation, TessellationError> {
     let (count, triangle_count) = tessellation_size(patches.patch_count(), k)?;
+    let scalars = if curvatures { count } else { 0 };
     let mut out = Tessellation {
         positions: vec![[0.0; 3]; count],
         normals: vec![[0.0; 3]; count],
-        gauss: vec![0.0; count],
-        mean: vec![0.0; count],
+        gauss: vec![0.0; scalars],
+        mean: vec![0.0; scalars],
         patch_ids: vec![0; count],
         uv: vec![[0.0; 2]; count],
         triangles: vec![[0; 3]; triangle_count],
     };
-    let writer = ShadingWriter::with_curvature(&mut out.positions, &mut out.normals, &mut out.gauss, &mut out.mean, count)?;
-    evaluate_grids(patches, None, k, &writer)?;
+    if curvatures {
+        let writer = ShadingWriter::with_curvature(&mut out.positions, &mut out.normals, &mut out.gauss, &mut out.mean, count)?;
+        evaluate_grids(patches, None, k, &writer)?;
+    } else {
+        evaluate_grids(patches, None, k, &ShadingWriter::new(&mut out.positions, &mut out.normals, count)?)?;
+    }
     tessellation_connectivity(k, &mut out.patch_ids, &mut out.uv, &mut out.triangles);
     Ok(out)
 }
