@@ -194,3 +194,21 @@ def test_tags_that_a_build_does_not_apply_are_named_in_a_warning():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         g1cc.build(pillow(), "acc3")  # no tags, no warning
+
+
+def test_zero_normals_are_never_silent():
+    # Every vertex in one place: every patch collapses, its tangents vanish, its normals are zero.
+    mesh = pillow()
+    surface = g1cc.build(g1cc.Mesh(np.zeros((4, 3)), mesh.faces), "acc3")
+    ids = np.arange(surface.patch_count)
+    with pytest.warns(g1cc.DegenerateNormalsWarning, match=rf"{ids.size} of {ids.size} normals are zero"):
+        normals = surface.normals(ids, np.full(ids.size, 0.5), np.full(ids.size, 0.5))
+    assert not normals.any()
+    with pytest.warns(g1cc.DegenerateNormalsWarning, match="normals are zero"):
+        surface.tessellate(3)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        healthy = g1cc.build(mesh, "acc3")
+        healthy.normals(ids, np.full(ids.size, 0.5), np.full(ids.size, 0.5))

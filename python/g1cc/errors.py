@@ -8,11 +8,15 @@ file and line, or the face and vertex ids.
 `IgnoredTagsWarning` (a `UserWarning`) says which OpenSubdiv tags of a mesh a build does not
 apply (creases, corners, holes are not supported yet): the surface is smooth across them.
 
+`DegenerateNormalsWarning` (a `UserWarning`) says how many normals of a `normals` or
+`tessellate` call are zero (tangents that vanish or are parallel: a degenerate patch).
+
 `InternalError` (an `Exception`, not a `MeshError`) is a defect of g1cc itself: a Rust panic
 caught at the boundary; no input should cause one, and its message asks for a report.
 """
 
 from g1cc._core import (
+    DegenerateNormalsWarning,
     InternalError,
     InvalidFaceError,
     MeshError,
@@ -29,6 +33,7 @@ class IgnoredTagsWarning(UserWarning):
 
 
 __all__ = [
+    "DegenerateNormalsWarning",
     "IgnoredTagsWarning",
     "InternalError",
     "InvalidFaceError",

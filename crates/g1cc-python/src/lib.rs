@@ -35,6 +35,12 @@ mod exceptions {
     pyo3::create_exception!(g1cc, OrientationError, MeshError, "Neighbouring faces are oriented inconsistently.");
     pyo3::create_exception!(
         g1cc,
+        DegenerateNormalsWarning,
+        pyo3::exceptions::PyUserWarning,
+        "Some normals are zero: the patch's tangents vanish or are parallel there."
+    );
+    pyo3::create_exception!(
+        g1cc,
         InternalError,
         pyo3::exceptions::PyException,
         "A defect of g1cc itself (a Rust panic): no input should cause one; please report it with the input."
@@ -509,8 +515,24 @@ fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<
     let n = evaluation.len();
     let array = empty_points(py, n);
     let normals = points_mut(&array);
-    evaluation.run(py, &NormalWriter::new(normals, n).map_err(point_error)?)?;
+    let writer = NormalWriter::new(normals, n).map_err(point_error)?;
+    evaluation.run(py, &writer)?;
+    warn_of_vanished_normals(py, writer.vanished(), n)?;
     Ok(array)
+}
+
+/// One `g1cc.DegenerateNormalsWarning` when some of the `total` normals are zero: never a
+/// silent zero normal.
+fn warn_of_vanished_normals(py: Python<'_>, vanished: usize, total: usize) -> PyResult<()> {
+    if vanished == 0 {
+        return Ok(());
+    }
+    let message = format!(
+        "{vanished} of {total} normals are zero: the tangents Pu, Pv vanish or are parallel there (a degenerate patch, e.g. \
+         coincident vertices)"
+    );
+    let category = py.get_type::<exceptions::DegenerateNormalsWarning>();
+    PyErr::warn(py, &category, &std::ffi::CString::new(message).unwrap_or_default(), 1)
 }
 
 type CurvatureArrays<'py> = (
@@ -583,10 +605,19 @@ impl PySurface {
             let (ids, tris) = (scalars_mut(&patch_ids), points_mut(&triangles));
             let curvature_slices = curvature.as_ref().map(|(g, m)| (scalars_mut(g), scalars_mut(m)));
             let grids = Grids { patches, selection: None, samples };
-            match curvature_slices {
-                Some((gauss, mean)) => grids.run(py, &ShadingWriter::with_curvature(p, nn, gauss, mean, n).map_err(point_error)?)?,
-                None => grids.run(py, &ShadingWriter::new(p, nn, n).map_err(point_error)?)?,
-            }
+            let vanished = match curvature_slices {
+                Some((gauss, mean)) => {
+                    let writer = ShadingWriter::with_curvature(p, nn, gauss, mean, n).map_err(point_error)?;
+                    grids.run(py, &writer)?;
+                    writer.vanished()
+                }
+                None => {
+                    let writer = ShadingWriter::new(p, nn, n).map_err(point_error)?;
+                    grids.run(py, &writer)?;
+                    writer.vanished()
+                }
+            };
+            warn_of_vanished_normals(py, vanished, n)?;
             py.detach(|| tessellation_connectivity(samples, ids, uv_rows, tris));
         }
         let (gauss, mean) = match curvature {
@@ -990,6 +1021,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NonManifoldError", py.get_type::<NonManifoldError>())?;
     m.add("OrientationError", py.get_type::<OrientationError>())?;
     m.add("InternalError", py.get_type::<exceptions::InternalError>())?;
+    m.add("DegenerateNormalsWarning", py.get_type::<exceptions::DegenerateNormalsWarning>())?;
     // Load numpy's C API now: loaded on first use instead, a Ctrl-C pending at that moment made
     // the load fail ("Failed to access NumPy array API capsule: KeyboardInterrupt").
     let _ = PyArray1::<f64>::zeros(py, 0, false);

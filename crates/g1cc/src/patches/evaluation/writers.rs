@@ -152,12 +152,34 @@ unsafe impl<const ORDER: usize> PointWriter for PointsWriter<'_, ORDER> {
 /// Unit normals `Pu × Pv / |Pu × Pv|`, (n, 3).
 pub struct NormalWriter<'a> {
     normals: Column<[f64; 3]>,
+    vanished: VanishedNormals,
     _outputs: std::marker::PhantomData<&'a mut [[f64; 3]]>,
 }
 
 impl<'a> NormalWriter<'a> {
     pub fn new(normals: &'a mut [[f64; 3]], len: usize) -> Result<Self, PointError> {
-        Ok(Self { normals: checked_column("normals", normals, len)?, _outputs: std::marker::PhantomData })
+        Ok(Self { normals: checked_column("normals", normals, len)?, vanished: VanishedNormals::default(), _outputs: std::marker::PhantomData })
+    }
+    /// How many points got a zero normal (their tangents vanish or are parallel: a degenerate
+    /// parametrisation), so that the caller can say so instead of returning zeros silently.
+    pub fn vanished(&self) -> usize {
+        self.vanished.count()
+    }
+}
+
+/// A count of the zero normals written, shared by the threads (touched only when one occurs).
+#[derive(Default)]
+struct VanishedNormals(std::sync::atomic::AtomicUsize);
+
+impl VanishedNormals {
+    #[inline(always)]
+    fn note(&self, normal: &[f64; 3]) {
+        if *normal == [0.0; 3] {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+    fn count(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
     }
 }
 
@@ -168,7 +190,9 @@ unsafe impl PointWriter for NormalWriter<'_> {
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
-        unsafe { self.normals.set(index, unit_normal(d)) }
+        let normal = unit_normal(d);
+        self.vanished.note(&normal);
+        unsafe { self.normals.set(index, normal) }
     }
 }
 
@@ -231,7 +255,15 @@ pub struct ShadingWriter<'a, F, const CURVATURE: bool> {
     normals: Column<[F; 3]>,
     gauss: Option<Column<F>>,
     mean: Option<Column<F>>,
+    vanished: VanishedNormals,
     _outputs: std::marker::PhantomData<&'a mut [F]>,
+}
+
+impl<F, const CURVATURE: bool> ShadingWriter<'_, F, CURVATURE> {
+    /// How many samples got a zero normal (see [`NormalWriter::vanished`]).
+    pub fn vanished(&self) -> usize {
+        self.vanished.count()
+    }
 }
 
 /// A float type of tessellation outputs.
@@ -258,6 +290,7 @@ impl<'a, F: OutputFloat> ShadingWriter<'a, F, false> {
             normals: checked_column("normals", normals, len)?,
             gauss: None,
             mean: None,
+            vanished: VanishedNormals::default(),
             _outputs: std::marker::PhantomData,
         })
     }
@@ -276,6 +309,7 @@ impl<'a, F: OutputFloat> ShadingWriter<'a, F, true> {
             normals: checked_column("normals", normals, len)?,
             gauss: Some(checked_column("gauss", gauss, len)?),
             mean: Some(checked_column("mean", mean, len)?),
+            vanished: VanishedNormals::default(),
             _outputs: std::marker::PhantomData,
         })
     }
@@ -293,11 +327,14 @@ unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter
             self.positions.set(index, f(d.p));
             if let (true, Some(gauss), Some(mean)) = (CURVATURE, &self.gauss, &self.mean) {
                 let (normal, k, h) = normal_gauss_mean(d);
+                self.vanished.note(&normal);
                 self.normals.set(index, f(normal));
                 gauss.set(index, F::from_f64(k));
                 mean.set(index, F::from_f64(h));
             } else {
-                self.normals.set(index, f(unit_normal(d)));
+                let normal = unit_normal(d);
+                self.vanished.note(&normal);
+                self.normals.set(index, f(normal));
             }
         }
     }
