@@ -529,7 +529,7 @@ fn warn_of_vanished_normals(py: Python<'_>, vanished: usize, total: usize) -> Py
     }
     let message = format!(
         "{vanished} of {total} normals are zero: the tangents Pu, Pv vanish or are parallel there (coincident vertices, \
-         or a corner of the mesh's boundary smoothed by the edge-only rule; boundary='edge-and-corner' keeps corners sharp)"
+         or a corner of the mesh's boundary, where the boundary patches meet with parallel tangents)"
     );
     let category = py.get_type::<exceptions::DegenerateNormalsWarning>();
     PyErr::warn(py, &category, &std::ffi::CString::new(message).unwrap_or_default(), 1)
