@@ -1,4 +1,4 @@
-//! The schemes layer: golden masks of the paper and NOTES.md, the G1 relations (5)–(11) for every
+//! The schemes layer: golden masks of the paper (with the corrections of `docs/scheme.md`), the G1 relations (5)–(11) for every
 //! strategy and valence 3..64, sums, mirror symmetry.
 
 use std::f64::consts::PI;

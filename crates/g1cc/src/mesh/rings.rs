@@ -1,5 +1,5 @@
 //! Ordered one-rings, boundary fans and the 2N+8 stencil of a face next to an extraordinary
-//! vertex, in the labelling of `shared/paper/NOTES.md` §1 (see `docs/conventions.md`).
+//! vertex, in the labelling of `docs/conventions.md` ("One-rings, fans and the 2N+8 stencil").
 
 use super::error::{MeshError, MeshResult};
 use super::topology::{Topology, NONE};
@@ -183,7 +183,7 @@ fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
 }
 
 /// Appends the 2N+8 stencil of the quad `F_1 = (v, e_1, f_1, e_2)` whose half-edge `h` runs
-/// `v → e_1` (NOTES.md §1) to `out`: the 2N+1 one-ring of `v` labelled from `e_1`, then the 7
+/// `v → e_1` (`docs/conventions.md`) to `out`: the 2N+1 one-ring of `v` labelled from `e_1`, then the 7
 /// vertices that complete the 4×4 grid of the patch's three regular corners, in patch-grid
 /// positions `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1),
 /// `e_1` at (2,1), `e_2` at (1,2); i along `v → e_1`). `v` must be interior and `e_1`, `f_1`,

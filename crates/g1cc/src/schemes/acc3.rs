@@ -1,5 +1,5 @@
 //! ACC3: Loop & Schaefer's bicubic approximation of Catmull–Clark (ACM TOG 27(1), 2008), as
-//! per-corner masks (NOTES.md §2). Each face corner owns the 2×2 block of the bicubic net at its
+//! per-corner masks (`docs/scheme.md`, "The starting nets"). Each face corner owns the 2×2 block of the bicubic net at its
 //! corner and computes it from its own one-ring, with its own valence.
 //!
 //! Masks are over the ring vector `[v, e…, f…]` (`docs/conventions.md`): for an interior corner

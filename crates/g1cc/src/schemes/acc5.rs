@@ -1,4 +1,4 @@
-//! ACC5: the ACC3 net degree-elevated twice (NOTES.md §3), `M̲_ij = Σ_kl E_ik E_jl M̂_kl`, and the
+//! ACC5: the ACC3 net degree-elevated twice (`docs/scheme.md`, "The starting nets"), `M̲_ij = Σ_kl E_ik E_jl M̂_kl`, and the
 //! ACC3 / ACC5 masks of patch 1 of an interior EV over its neighbourhood (the starting point of
 //! the paper's construction, Section 3).
 

@@ -1,5 +1,5 @@
 //! The vector space of the vertices around an interior extraordinary vertex of valence N, in
-//! which the paper's masks and its rotation `C` (NOTES.md §1) are written.
+//! which the paper's masks and its rotation `C` (`docs/conventions.md`) are written.
 //!
 //! Layout (length 6N + 1): `[v, e_1..e_N, f_1..f_N, g⁰_1..g⁰_N, g¹_1..g¹_N, g²_1..g²_N,
 //! g³_1..g³_N]`, where `gᵇ_k` is the vertex at grid position `(3, b)` of patch k (the patch on

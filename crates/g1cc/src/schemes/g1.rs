@@ -9,13 +9,13 @@
 //!   the orthogonal projection of Theorem 1 / eq. (15)–(16), in closed form (the kernel of (13)
 //!   is spanned by cos and sin of `2πk/N` on the e and f blocks);
 //! - order 2, CS (Section 5.2.1): `M20` from eq. (18) with the new `M10` for both parities
-//!   (NOTES.md §4.1), for even N then projected onto the vertex enclosure relation (21)
+//!   (`docs/scheme.md`, "Misprints corrected", 1), for even N then projected onto the vertex enclosure relation (21)
 //!   (Corollary 2, here the equivalent orthogonal projection against `w1, w2`); `M11` from the
 //!   circulant system (17): Proposition 2 / Corollary 1 for odd N, Proposition 3 / Corollary 3
 //!   for even N;
 //! - order 2, NCS (Section 5.2.2): `M11 = M̲11` and `M20` from eq. (29);
 //! - orders 3–4 (Section 5.3): `M30` from eq. (11), then `M21, M12` and `M31, M13` from
-//!   eq. (30)–(32) with the corrected second line of (31) (NOTES.md §4.2), θ = 1 (S), θ = 0
+//!   eq. (30)–(32) with the corrected second line of (31) (`docs/scheme.md`, "Misprints corrected", 2), θ = 1 (S), θ = 0
 //!   (AS), any θ ≠ −1, or θ = ∞ (`M21 = M̲21`);
 //! - the `b_0j` edge masks are the `b_i0` ones rotated (`M0j = C⁻¹ Mj0`); all other masks are
 //!   ACC5.
@@ -154,7 +154,7 @@ pub fn g1_patch1(n: usize, strategy: Strategy) -> MaskNet {
     let alternating: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
     let (m20, m11) = match strategy.second_order {
         SecondOrder::Circulant => {
-            // Eq. (18) with the new M10 (NOTES.md §4.1).
+            // Eq. (18) with the new M10 (docs/scheme.md, "Misprints corrected", 1).
             let m20 = space.one_ring_part(&combine(&[(-0.1, &m00), (0.5, &m10), (1.0, m(3, 0)), (-0.5, m(4, 0)), (0.1, m(5, 0))]));
             let w: Vec<Vec<f64>> = (0..2)
                 .map(|block| {

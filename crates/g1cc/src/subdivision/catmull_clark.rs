@@ -14,7 +14,7 @@ use crate::mesh::{Mesh, MeshResult, PolygonMesh, NONE};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BoundaryInterpolation {
     /// The boundary polygon, corners included, gives one smooth cubic B-spline curve. This is
-    /// the default because the ACC3 and G1 Bézier boundary rules (NOTES.md §2) use it.
+    /// the default because the ACC3 and G1 Bézier boundary rules (`docs/scheme.md`) use it.
     #[default]
     EdgeOnly,
     /// Corners are interpolated (kept sharp).
