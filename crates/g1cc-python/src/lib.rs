@@ -10,7 +10,7 @@ use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
 use g1cc::export::tessellation_files::write_tessellation;
 use g1cc::patches::evaluation::{
-    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
+    check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
     PointWriter, ShadingWriter,
 };
 use g1cc::patches::tessellation::{tessellation_connectivity, tessellation_size, TessellationError};
@@ -434,9 +434,10 @@ impl Evaluation for Points<'_> {
     fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()> {
         // The whole query is checked first, so that a bad point anywhere writes nothing.
         let (ids, u, v) = (self.ids, self.u, self.v);
-        py.detach(|| g1cc::patches::evaluation::check_points(self.patches.patch_count(), ids, u, v)).map_err(point_error)?;
-        in_parts(py, ids.len(), POINTS_PER_PART, 1, writer, |r, piece| {
-            evaluate_points(self.patches, &ids[r.clone()], &u[r.clone()], &v[r], piece)
+        let checked = py.detach(|| check_points(self.patches.patch_count(), ids, u, v)).map_err(point_error)?;
+        in_parts(py, ids.len(), POINTS_PER_PART, 1, writer, |r, piece| match checked.part(r) {
+            Some(part) => evaluate_checked_points(self.patches, part, piece),
+            None => Err(PointError::LengthMismatch { ids: ids.len(), u: u.len(), v: v.len() }),
         })
     }
 }

@@ -10,7 +10,7 @@ use g1cc::mesh::io::read_mesh;
 use g1cc::patches::bezier::PointDerivatives;
 use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::evaluation::{
-    evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError, PointsWriter,
+    check_points, evaluate_checked_points, evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError, PointsWriter,
 };
 use g1cc::patches::{BezierPatches, BuildOptions, GridBases, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
@@ -210,4 +210,26 @@ fn bad_queries_are_errors_that_name_the_point_and_write_nothing() {
     assert!(matches!(evaluate_grids(patches, None, 0, &writer), Err(PointError::EmptyGrid { .. })));
     drop(writer);
     assert!(out.iter().all(|d| *d == PointDerivatives::default()), "nothing written");
+}
+
+#[test]
+fn a_checked_query_evaluated_in_parts_gives_the_bits_of_the_whole() {
+    let surface = spot();
+    let patches = surface.patches();
+    let (_, ids, u, v) = layouts(patches.patch_count(), 3).swap_remove(1);
+    let whole = evaluate_all(patches, &ids, &u, &v, 1);
+    let checked = check_points(patches.patch_count(), &ids, &u, &v).unwrap();
+    let mut parts = vec![PointDerivatives::default(); ids.len()];
+    for start in (0..ids.len()).step_by(1000) {
+        let end = ids.len().min(start + 1000);
+        evaluate_checked_points(patches, checked.part(start..end).unwrap(), &PointsWriter::<1>::new(&mut parts[start..end])).unwrap();
+    }
+    assert!(parts == whole);
+    assert!(checked.part(0..ids.len() + 1).is_none(), "a part beyond the query");
+    let other = Surface::build(&g1cc::mesh::Mesh::new(g1cc::mesh::primitives::cube()).unwrap(), BuildOptions::default()).unwrap();
+    let mut out = vec![PointDerivatives::default(); 1];
+    assert!(matches!(
+        evaluate_checked_points(other.patches(), checked.part(0..1).unwrap(), &PointsWriter::<0>::new(&mut out)),
+        Err(PointError::PatchCountChanged { .. })
+    ));
 }

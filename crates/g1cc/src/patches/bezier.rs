@@ -78,21 +78,17 @@ struct FactoredNets {
 
 impl FactoredNets {
     /// The 4×4 vertex positions of B-spline patch `patch`, `g[4 a + b]` with a along u.
-    fn grid_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
+    fn grid(&self, patch: usize) -> [[f64; 3]; 16] {
         let positions = self.operator.mesh().positions();
         let stencil = self.operator.stencil(patch);
-        for (point, &vertex) in scratch.iter_mut().zip(stencil.iter()) {
-            *point = positions[vertex as usize];
-        }
-        &scratch[..16]
+        std::array::from_fn(|k| positions[stencil[k] as usize])
     }
 
     /// `S_p · V` into `scratch`.
     fn net_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
         let (operator, positions) = (&self.operator, self.operator.mesh().positions());
         if operator.is_bspline_patch(patch) {
-            let grid: [[f64; 3]; 16] = self.grid_into(patch, scratch).try_into().expect("a grid has 16 points");
-            scratch[..16].copy_from_slice(&bspline_patch_net(&grid));
+            scratch[..16].copy_from_slice(&bspline_patch_net(&self.grid(patch)));
             return &scratch[..16];
         }
         let net = &mut scratch[..operator.mask(patch).control_point_count()];
@@ -242,7 +238,8 @@ impl BezierPatches {
     pub fn evaluation_points<'a>(&'a self, patch: usize, scratch: &'a mut NetScratch) -> (PatchBasis, &'a [[f64; 3]]) {
         if let Nets::Factored(nets) = &self.nets {
             if nets.operator.is_bspline_patch(patch) {
-                return (PatchBasis::CubicBSpline, nets.grid_into(patch, scratch));
+                scratch[..16].copy_from_slice(&nets.grid(patch));
+                return (PatchBasis::CubicBSpline, &scratch[..16]);
             }
         }
         (PatchBasis::Bernstein(self.degree(patch) as u8), self.net_with(patch, scratch))

@@ -43,6 +43,8 @@ pub enum PointError {
     ParameterOutOfRange { index: usize, value: f64 },
     #[error("output {name} holds {got} points, expected {expected}")]
     OutputSize { name: &'static str, got: usize, expected: usize },
+    #[error("the points were checked for a surface of {checked} patches, not {now}")]
+    PatchCountChanged { checked: usize, now: usize },
     #[error("grid of {samples} samples per side: at least 1 is needed")]
     EmptyGrid { samples: usize },
 }
@@ -73,9 +75,39 @@ impl PatchId for usize {
 /// share a 10k-point call.
 const POINTS_PER_TASK: usize = 2048;
 
+/// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
+/// evaluated ([`evaluate_checked_points`]), whole or in parts, without being checked again.
+#[derive(Debug)]
+pub struct CheckedPoints<'a, I> {
+    patch_count: usize,
+    ids: &'a [I],
+    u: &'a [f64],
+    v: &'a [f64],
+}
+
+impl<I> Clone for CheckedPoints<'_, I> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<I> Copy for CheckedPoints<'_, I> {}
+
+impl<'a, I> CheckedPoints<'a, I> {
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+    /// The points `range` of the query (`None` beyond its end): checked as part of the whole.
+    pub fn part(&self, range: std::ops::Range<usize>) -> Option<Self> {
+        Some(Self { patch_count: self.patch_count, ids: self.ids.get(range.clone())?, u: self.u.get(range.clone())?, v: self.v.get(range)? })
+    }
+}
+
 /// Checks a query: equal lengths, ids below the patch count, parameters in [0, 1]. Reports the
 /// first bad point in array order whatever the thread count.
-pub fn check_points<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f64]) -> Result<(), PointError> {
+pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f64], v: &'a [f64]) -> Result<CheckedPoints<'a, I>, PointError> {
     if ids.len() != u.len() || u.len() != v.len() {
         return Err(PointError::LengthMismatch { ids: ids.len(), u: u.len(), v: v.len() });
     }
@@ -96,7 +128,8 @@ pub fn check_points<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f
         Ok(())
     };
     let results: Vec<Result<(), PointError>> = ids.par_chunks(POINTS_PER_TASK).enumerate().map(check_block).collect();
-    results.into_iter().collect()
+    results.into_iter().collect::<Result<(), PointError>>()?;
+    Ok(CheckedPoints { patch_count, ids, u, v })
 }
 
 /// Evaluates the points `(ids[i], u[i], v[i])` and hands each to `writer` at index i (see the
@@ -108,7 +141,20 @@ pub fn evaluate_points<I: PatchId, W: PointWriter>(
     v: &[f64],
     writer: &W,
 ) -> Result<(), PointError> {
-    check_points(patches.patch_count(), ids, u, v)?;
+    evaluate_checked_points(patches, check_points(patches.patch_count(), ids, u, v)?, writer)
+}
+
+/// [`evaluate_points`] of a query checked before (the surface must have the patch count it was
+/// checked for).
+pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
+    patches: &BezierPatches,
+    points: CheckedPoints<'_, I>,
+    writer: &W,
+) -> Result<(), PointError> {
+    let CheckedPoints { patch_count, ids, u, v } = points;
+    if patch_count != patches.patch_count() {
+        return Err(PointError::PatchCountChanged { checked: patch_count, now: patches.patch_count() });
+    }
     if writer.len() != ids.len() {
         return Err(PointError::OutputSize { name: "outputs", got: writer.len(), expected: ids.len() });
     }
@@ -201,16 +247,21 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                 c.prefetch(ahead.wide() as usize);
             }
         }
+        let cached = cache.and_then(|c| c.slots[patch].map(|slot| (c, slot)));
+        // A few points on a B-spline patch of a surface that keeps its grids: read straight
+        // from the mesh through the patch's grid.
+        let lone_on_grid = match grids {
+            Some((positions, table)) if cached.is_none() && end - k < LANES && patches.evaluation_basis(patch) == PatchBasis::CubicBSpline => {
+                Some((positions, &table[patch]))
+            }
+            _ => None,
+        };
         unsafe {
-            match cache.and_then(|c| c.slots[patch].map(|slot| (c, slot))) {
-                Some((c, CachedNet::Bernstein3(n))) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
-                Some((c, CachedNet::BSpline(n))) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
-                Some((c, CachedNet::Bernstein5(n))) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
-                None if end - k < LANES && grids.is_some() && patches.evaluation_basis(patch) == PatchBasis::CubicBSpline => {
-                    // A few points on a B-spline patch: read straight from the mesh through the
-                    // patch's remembered grid.
-                    let (positions, table) = grids.expect("checked just above");
-                    let grid = &table[patch];
+            match (cached, lone_on_grid) {
+                (Some((c, CachedNet::Bernstein3(n))), _) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
+                (Some((c, CachedNet::BSpline(n))), _) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
+                (Some((c, CachedNet::Bernstein5(n))), _) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
+                (None, Some((positions, grid))) => {
                     for i in run {
                         let point = if AVX2 {
                             // The grid's vertices are vertices of the mesh (S was built on it).
@@ -227,7 +278,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                         writer.write(i, &point);
                     }
                 }
-                None => {
+                (None, None) => {
                     let (basis, net) = patches.evaluation_points(patch, &mut scratch);
                     if end - k < LANES {
                         // Too few points to pay for arranging the patch's points by column.
@@ -315,10 +366,16 @@ unsafe fn single_point_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(poi
             _ => point_on_rows_avx2::<N, B, 2>(point, u, v),
         }
     }
+    // Elsewhere `AVX2` is never true; the portable kernel keeps this total all the same.
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (point, u, v);
-        unreachable!("AVX2 paths exist on x86-64 only")
+        // SAFETY: `point(k)` points at three f64, as the caller guarantees.
+        let at = |k: usize| unsafe { std::ptr::read(point(k).cast::<[f64; 3]>()) };
+        match W::ORDER {
+            0 => point_on_rows::<N, B, 0>(at, u, v),
+            1 => point_on_rows::<N, B, 1>(at, u, v),
+            _ => point_on_rows::<N, B, 2>(at, u, v),
+        }
     }
 }
 
