@@ -77,20 +77,13 @@ const POINTS_PER_TASK: usize = 2048;
 
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
 /// evaluated ([`evaluate_checked_points`]), whole or in parts, without being checked again.
-#[derive(Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct CheckedPoints<'a, I> {
     patch_count: usize,
     ids: &'a [I],
     u: &'a [f64],
     v: &'a [f64],
 }
-
-impl<I> Clone for CheckedPoints<'_, I> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-impl<I> Copy for CheckedPoints<'_, I> {}
 
 impl<'a, I> CheckedPoints<'a, I> {
     pub fn len(&self) -> usize {
@@ -170,6 +163,7 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
 }
 
 /// One call's points and what they are evaluated on.
+#[derive(Clone, Copy)]
 struct Query<'a, I> {
     patches: &'a BezierPatches,
     /// The points of the patches a scattered query touches, when it pays to gather them first.
@@ -178,13 +172,6 @@ struct Query<'a, I> {
     u: &'a [f64],
     v: &'a [f64],
 }
-
-impl<I> Clone for Query<'_, I> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-impl<I> Copy for Query<'_, I> {}
 
 /// [`evaluate_runs`] compiled for AVX2 when the CPU has it (chosen at run time, so the binary
 /// runs on any x86-64). Multiplies and adds stay separate (no FMA): the same bits either way.
