@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import g1cc
@@ -140,7 +141,23 @@ def test_build_g1_from_the_command_line(tmp_path):
 
 
 def test_ignored_tags_are_one_warning_line_on_stderr(tmp_path):
-    result = run("build", DATA / "opensubdiv" / "catmark_cube_creases1.obj", "-o", tmp_path / "cube.step")
+    cube = (DATA / "opensubdiv" / "catmark_cube_creases1.obj").read_text()
+    tagged = tmp_path / "cube.obj"
+    tagged.write_text(cube + "t vertexedit 1/0/0 3\n")
+    result = run("build", tagged, "-o", tmp_path / "cube.step")
     warnings = [line for line in result.stderr.splitlines() if line.startswith("g1cc: warning: ")]
-    assert len(warnings) == 1 and "crease ×12" in warnings[0] and "not applied" in warnings[0]
-    assert result.stderr.count("\n") == 1
+    # The creases are applied (sharpness 5: made infinitely sharp after 3 steps, said so).
+    assert len(warnings) == 2 and result.stderr.count("\n") == 2
+    assert "not applied (vertexedit ×1)" in warnings[0]
+    assert "semi-sharp crease edges still sharp after 3 steps were made infinitely sharp" in warnings[1]
+
+
+def test_ignore_creases_builds_the_smooth_surface_on_purpose(tmp_path):
+    result = run("build", DATA / "opensubdiv" / "catmark_cube_creases2.obj", "--ignore-creases", "-o",
+                 tmp_path / "cube.obj", "--json")
+    assert result.stderr == ""
+    creased = run("build", DATA / "opensubdiv" / "catmark_cube_creases2.obj", "-o", tmp_path / "sharp.obj", "--json")
+    smooth, sharp = (g1cc.read_mesh(tmp_path / name).vertices for name in ("cube.obj", "sharp.obj"))
+    cage = np.abs(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj").vertices).max()
+    # The creased cube reaches out to its cage's corners (interpolated); the smooth one shrinks.
+    assert np.abs(sharp).max() == pytest.approx(cage, abs=1e-12) and np.abs(smooth).max() < 0.9 * cage

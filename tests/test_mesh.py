@@ -97,12 +97,68 @@ def test_ev_patch_stencil_has_2n_plus_8_vertices():
         mesh.ev_patch_stencil(face, 4)
 
 
-def test_tags_are_kept_as_data():
-    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj")
-    names = [tag["name"] for tag in mesh.tags]
-    assert names.count("crease") == 12 and "interpolateboundary" in names
-    crease = next(tag for tag in mesh.tags if tag["name"] == "crease")
-    assert len(crease["ints"]) == 2 and len(crease["floats"]) == 1
+def test_crease_tags_become_features():
+    path = DATA / "opensubdiv" / "catmark_cube_creases1.obj"
+    mesh = g1cc.read_mesh(path)
+    # Read independently from the text: `t crease 2/1/0 a b s` (0-based ids).
+    lines = [line.split() for line in path.read_text().splitlines() if line.startswith("t crease")]
+    expected = {(int(w[3]), int(w[4])): float(w[5]) for w in lines}
+    pairs, sharpness = mesh.creases
+    assert {(int(a), int(b)): s for (a, b), s in zip(pairs, sharpness)} == pytest.approx(expected)
+    assert mesh.interpolate_boundary == "edge-only"  # `t interpolateboundary 1/0/0 2`
+    assert mesh.tags == []  # everything in this file is applied
+    assert mesh.info()["crease_edges"] == 12 and "creases=12" in repr(mesh)
+
+
+def test_features_from_python_and_back_through_files(tmp_path):
+    vertices, faces = torus_arrays(6, 5, seed=2)
+    mesh = g1cc.Mesh(vertices, faces, creases={(0, 1): 2.5, (1, 2): float("inf")}, corners={7: 10},
+                     holes=[3], boundary="edge-and-corner")
+    pairs, sharpness = mesh.creases
+    assert pairs.tolist() == [[0, 1], [1, 2]] and sharpness.tolist() == [2.5, 10.0]  # inf is stored as 10
+    assert mesh.corners[0].tolist() == [7] and mesh.holes.tolist() == [3]
+    assert mesh.interpolate_boundary == "edge-and-corner"
+    mesh.write(tmp_path / "t.obj")
+    back = g1cc.read_mesh(tmp_path / "t.obj")
+    assert back.creases[0].tolist() == pairs.tolist() and back.creases[1].tolist() == sharpness.tolist()
+    assert back.corners[1].tolist() == [10.0] and back.holes.tolist() == [3]
+    assert back.interpolate_boundary == "edge-and-corner"
+    # One step: each crease splits in two with sharpness less 1; the corner keeps its id.
+    fine = mesh.subdivide(1)
+    assert sorted(fine.creases[1].tolist()) == [1.5, 1.5, 10.0, 10.0]
+    assert fine.corners[0].tolist() == [7] and len(fine.holes) == 4
+    # OFF keeps the infinitely sharp ones, as `v1 v2` records after the faces.
+    mesh.write(tmp_path / "t.off")
+    off = g1cc.read_mesh(tmp_path / "t.off")
+    assert off.creases[0].tolist() == [[1, 2]] and off.creases[1].tolist() == [10.0]
+    assert len(mesh.without_features().creases[1]) == 0
+
+
+@pytest.mark.parametrize("text, words", [
+    ("t crease 2/1/0 0 2 1.0\n", "crease 0: vertices 0 and 2 are not the ends of an edge"),
+    ("t crease 2/1/0 0 1 -1\n", "sharpness -1 is negative"),
+    ("t crease 2/1/0 0 1 nan\n", "sharpness is NaN"),
+    ("t crease 3/1/0 0 1 2 1.0\n", "needs vertex pairs"),
+    ("t hole 1/0/0 9\n", "hole 0: face 9 is out of range"),
+    ("t corner 1/1/0 99 1.0\n", "corner 0: vertex 99 is out of range"),
+    ("t interpolateboundary 1/0/0 0\n", "interpolateboundary 0"),
+])
+def test_bad_tags_name_the_line(tmp_path, text, words):
+    path = tmp_path / "bad.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n" + text)
+    with pytest.raises(g1cc.MeshError) as raised:
+        g1cc.read_mesh(path)
+    assert words in str(raised.value) and f"{path}:6:" in str(raised.value)
+
+
+def test_bad_features_from_python_are_clear():
+    vertices, faces = torus_arrays(4, 4, seed=1)
+    with pytest.raises(g1cc.MeshError, match="crease 0: vertices 0 and 5 are not the ends of an edge"):
+        g1cc.Mesh(vertices, faces, creases=[[0, 5]])
+    with pytest.raises(ValueError, match="2 creases but 1 sharpness values"):
+        g1cc.Mesh(vertices, faces, creases=[[0, 1], [1, 2]], crease_sharpness=[1.0])
+    with pytest.raises(ValueError, match="creases must have shape"):
+        g1cc.Mesh(vertices, faces, creases=[0, 1, 2])
 
 
 @pytest.mark.parametrize("suffix", [".obj", ".off", ".ply"])
@@ -135,4 +191,6 @@ def test_repo_meshes_match_independent_statistics(expected_stats):
         path = DATA / name if (DATA / name).exists() else g1cc.default_mesh_path()
         info = g1cc.read_mesh(path).info()
         for key, value in entry["stats"].items():
+            if key == "tags":  # the applied ones become features
+                value = {tag: n for tag, n in value.items() if tag not in ("crease", "corner", "hole", "interpolateboundary")}
             assert info[key] == value, f"{name}: {key}"

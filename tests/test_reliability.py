@@ -182,13 +182,16 @@ def test_ctrl_c_interrupts_a_long_evaluation_promptly():
     assert float(latency) < 0.5, f"{latency} s from SIGINT to KeyboardInterrupt"
 
 
-def test_tags_that_a_build_does_not_apply_are_named_in_a_warning():
-    # Ignored input must not look applied: the creases of this cube are not part of the surface.
+def test_tags_that_a_build_does_not_apply_are_named_in_a_warning(tmp_path):
+    # Ignored input must not look applied: a face-varying tag and holes are not applied yet.
     from conftest import DATA
 
-    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj")
-    with pytest.warns(g1cc.IgnoredTagsWarning, match=r"not applied \(crease ×\d+.*\): creases, corners and holes"):
-        g1cc.build(mesh, "g1")
+    path = tmp_path / "tagged.obj"
+    path.write_text((DATA / "opensubdiv" / "catmark_cube_creases2.obj").read_text()
+                    + "t facevaryinginterpolateboundary 1/0/0 1\nt hole 1/0/0 0\n")
+    with pytest.warns(g1cc.IgnoredTagsWarning,
+                      match=r"not applied \(facevaryinginterpolateboundary ×1, hole ×1\): hole faces still get"):
+        g1cc.build(g1cc.read_mesh(path), "g1")
     import warnings
 
     with warnings.catch_warnings():

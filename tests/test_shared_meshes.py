@@ -12,8 +12,11 @@ COMPARED_KEYS = [
     "vertices", "unused_vertices", "faces", "edges", "face_sizes", "all_quads", "interior_ev_by_valence",
     "interior_evs", "boundary_ev_by_valence", "boundary_evs", "corners", "boundary", "boundary_edges",
     "boundary_loops", "ev_ev_edges", "faces_with_2plus_evs", "evs_isolated", "components",
-    "euler_characteristic", "max_valence", "tags",
+    "euler_characteristic", "max_valence",
 ]
+# Tags g1cc applies (they become creases, corners, holes and the boundary rule); `info()["tags"]`
+# counts the others.
+APPLIED_TAGS = {"crease", "corner", "hole", "interpolateboundary"}
 EXPECTED_ERRORS = {
     "catmark_fan.obj": (g1cc.NonManifoldError, "non-manifold edge"),
     "catmark_gregory_test4.obj": (g1cc.NonManifoldError, "non-manifold vertex"),
@@ -24,6 +27,8 @@ EXPECTED_ERRORS = {
     "catmark_nonman_quadpole360.obj": (g1cc.InvalidFaceError, "degenerate"),
     "catmark_nonman_verts.obj": (g1cc.NonManifoldError, "non-manifold vertex"),
     "catmark_val2_nonman.obj": (g1cc.NonManifoldError, "non-manifold edge"),
+    # OpenSubdiv's VTX_BOUNDARY_NONE (boundary faces left out of the surface) is refused.
+    "catmark_edgenone.obj": (g1cc.MeshReadError, "interpolateboundary 0"),
 }
 pytestmark = pytest.mark.skipif(not ENTRIES, reason=f"no shared meshes at {SHARED_MESHES}")
 
@@ -42,6 +47,18 @@ def test_info_matches_the_manifest(entry):
     expected = entry["stats"]
     mismatches = {key: (info[key], expected[key]) for key in COMPARED_KEYS if info[key] != expected[key]}
     assert not mismatches
+    text = (SHARED_MESHES / entry["file"]).read_text(errors="replace")
+    normal_method = text.count("t creasemethod 0/0/1 normal")  # the rule g1cc applies
+    unapplied = {name: count - (normal_method if name == "creasemethod" else 0)
+                 for name, count in expected["tags"].items() if name not in APPLIED_TAGS}
+    assert info["tags"] == {name: count for name, count in unapplied.items() if count}
+    # Every crease line of the corpus lists one pair, each a distinct edge, most with sharpness > 0.
+    # (a pair listed twice is one edge, with its last sharpness).
+    crease_lines = [line.split() for line in text.splitlines() if line.startswith("t crease ")]
+    sharpness = {frozenset(words[3:5]): float(words[5]) for words in crease_lines}
+    assert info["crease_edges"] == sum(s > 0 for s in sharpness.values())
+    assert info["infinitely_sharp_edges"] == sum(s >= 10 for s in sharpness.values())
+    assert info["holes"] == sum(len(line.split()) - 3 for line in text.splitlines() if line.startswith("t hole "))
     if not expected["boundary"] and expected["components"] == 1:
         assert info["genus"] == (2 - expected["euler_characteristic"]) // 2
 
@@ -69,7 +86,11 @@ def test_prepare_reaches_the_precondition_as_predicted(entry):
     mesh = g1cc.read_mesh(SHARED_MESHES / entry["file"])
     info = mesh.info()
     prepared, report = mesh.prepare(report=True)
-    assert report["steps"] == info["prepare_steps"] <= 2
+    # 2 for the precondition, 3 for semi-sharp creases. The prediction does not cut the mesh
+    # along its infinitely sharp creases, which can put a boundary next to an extraordinary
+    # vertex and so take one step more.
+    extra = 1 if info["infinitely_sharp_edges"] else 0
+    assert info["prepare_steps"] <= report["steps"] <= info["prepare_steps"] + extra
     prepared_info = prepared.info()
     assert prepared_info["precondition_ok"] and prepared_info["evs_isolated"]
     assert prepared_info["euler_characteristic"] == info["euler_characteristic"]

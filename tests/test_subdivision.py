@@ -47,12 +47,24 @@ def test_limit_of_a_regular_torus_is_the_bicubic_bspline():
 
 NESTING_MESHES = ["opensubdiv/catmark_xord_boundary.obj", "opensubdiv/catmark_xord_interior.obj",
                   "gismo/ev_valence5_carpet.obj", "gismo/bitorus.obj", "opensubdiv/catmark_car.obj"]
+# Tagged meshes whose semi-sharp features resolve in a few steps (the car's take 6: it is
+# nested here without its creases, and checked against OpenSubdiv with them).
+CREASED_NESTING_MESHES = ["opensubdiv/catmark_tent_creases1.obj", "opensubdiv/catmark_pyramid_creases0.obj",
+                          "opensubdiv/catmark_cube_creases2.obj", "opensubdiv/catmark_inf_crease0.obj"]
 
 
-@pytest.mark.parametrize("name", NESTING_MESHES + ["spot"])
+@pytest.mark.parametrize("name", NESTING_MESHES + CREASED_NESTING_MESHES + ["spot"])
 @pytest.mark.parametrize("boundary", ["edge-only", "edge-and-corner"])
 def test_limits_of_level_k_are_among_those_of_level_k_plus_1(name, boundary):
+    """Limits are limits: a vertex keeps its limit through refinement. With sharp features this
+    holds once no semi-sharp sharpness is left (before, the limit masks take OpenSubdiv's rule
+    of the current level), so a tagged mesh is first refined that far."""
     mesh = g1cc.read_mesh(g1cc.default_mesh_path() if name == "spot" else DATA / name)
+    if name in CREASED_NESTING_MESHES:
+        mesh = mesh.subdivide(int(np.ceil(mesh.info()["largest_semi_sharpness"])), boundary=boundary)
+        assert mesh.info()["largest_semi_sharpness"] == 0
+    elif mesh.info()["largest_semi_sharpness"] > 3:
+        mesh = mesh.without_features()
     scale = np.abs(mesh.vertices).max()
     coarse = mesh
     for _ in range(2):

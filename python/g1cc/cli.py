@@ -69,7 +69,8 @@ def _show_progress(args) -> bool:
 
 
 def _read(args) -> Mesh:
-    return read_mesh(args.mesh, reorient=args.reorient)
+    mesh = read_mesh(args.mesh, reorient=args.reorient)
+    return mesh.without_features() if args.ignore_creases else mesh
 
 
 def command_info(args) -> None:
@@ -347,6 +348,8 @@ def build_parser() -> argparse.ArgumentParser:
             sub.add_argument("mesh", type=Path, help="input mesh (.obj, .off, .ply)")
             sub.add_argument("--reorient", action="store_true",
                              help="flip inconsistently oriented faces instead of failing")
+            sub.add_argument("--ignore-creases", action="store_true",
+                             help="drop the mesh's creases, corners and holes (smooth everywhere, on purpose)")
         sub.add_argument("--json", action="store_true", help="machine-readable output")
         sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         sub.set_defaults(function=function)
@@ -356,10 +359,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = add("subdivide", command_subdivide, "apply Catmull-Clark refinement", "g1cc subdivide cage.obj -n 3 -o fine.ply")
     sub.add_argument("-n", "--levels", type=at_least(0), default=1, help="number of refinement steps (default 1)")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
-    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
+                     help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
     sub = add("prepare", command_prepare, "refine until the paper's precondition holds", "g1cc prepare cage.obj -o ready.obj")
     sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
-    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
+                     help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
     sub = add("build", command_build, "build a Bezier surface and write it (tessellated)",
               "g1cc build cage.obj --scheme acc3 -o surface.ply --samples 12")
     sub.add_argument("--scheme", choices=SCHEMES, default="acc3", help="approximation scheme (default acc3)")
@@ -374,7 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--unit", choices=("mm", "cm", "m", "in"), default="mm", help="STEP length unit (default mm)")
     sub.add_argument("--smoothing-matrix", action="store_true", help="G+Smo .xml: include the smoothing matrix S")
     sub.add_argument("--tessellated", action="store_true", help=".vtu: triangles with point data, not Bezier cells")
-    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default="edge-only", help="corner rule (default edge-only)")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
+                     help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
     sub = add("render", command_render, "draw a surface to a PNG (isophotes, zebra, curvature, patches)",
               "g1cc render spot.obj --mode isophotes --compare acc3,cs-s --ev -1 -o spot.png")
     from g1cc.render import MODES

@@ -6,7 +6,8 @@ faces, vertex where fans meet), `OrientationError` (inconsistent neighbours). Me
 file and line, or the face and vertex ids.
 
 `IgnoredTagsWarning` (a `UserWarning`) says which OpenSubdiv tags of a mesh a build does not
-apply (creases, corners, holes are not supported yet): the surface is smooth across them.
+apply (face-varying and editing tags, holes); `FeatureApproximationWarning` which sharp features
+the patches follow only approximately (counted in `Surface.preparation["features"]`).
 
 `DegenerateNormalsWarning` (a `UserWarning`) says how many normals of a `normals` or
 `tessellate` call are zero (tangents that vanish or are parallel: a degenerate patch).
@@ -32,8 +33,14 @@ class IgnoredTagsWarning(UserWarning):
     """A build did not apply some of the mesh's OpenSubdiv tags (named in the message)."""
 
 
+class FeatureApproximationWarning(UserWarning):
+    """The patches follow some sharp features only approximately (named and counted in the
+    message): darts and lone sharp vertices smoothed, semi-sharp creases made sharp."""
+
+
 __all__ = [
     "DegenerateNormalsWarning",
+    "FeatureApproximationWarning",
     "IgnoredTagsWarning",
     "InternalError",
     "InvalidFaceError",

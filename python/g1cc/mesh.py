@@ -15,6 +15,7 @@ from g1cc import _core
 from g1cc.errors import InvalidFaceError, MeshError
 
 BOUNDARY_RULES = ("edge-only", "edge-and-corner")
+VERTEX_RULES = ("smooth", "dart", "crease", "corner")
 
 
 def _faces_to_arrays(faces) -> tuple[np.ndarray, np.ndarray]:
@@ -66,12 +67,26 @@ class Mesh:
 
     __slots__ = ("_core",)
 
-    def __init__(self, vertices, faces, *, reorient: bool = False):
+    def __init__(self, vertices, faces, *, reorient: bool = False, creases=None, crease_sharpness=None,
+                 corners=None, corner_sharpness=None, holes=None, boundary: str | None = None):
         positions = real_positions(vertices)
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise MeshError(f"vertices must have shape (V, 3), not {positions.shape}")
         offsets, indices = _faces_to_arrays(faces)
-        self._core = _core.Mesh(np.ascontiguousarray(positions), offsets, indices, reorient)
+        if isinstance(creases, dict):
+            if crease_sharpness is not None:
+                raise ValueError("creases given as a dict carry their sharpness: leave crease_sharpness out")
+            crease_sharpness = list(creases.values())
+            creases = list(creases.keys())
+        if isinstance(corners, dict):
+            if corner_sharpness is not None:
+                raise ValueError("corners given as a dict carry their sharpness: leave corner_sharpness out")
+            corner_sharpness = list(corners.values())
+            corners = list(corners.keys())
+        self._core = _core.Mesh(np.ascontiguousarray(positions), offsets, indices, reorient,
+                                _ids(creases, "creases", (-1, 2)), _sharpness(crease_sharpness, "crease_sharpness"),
+                                _ids(corners, "corners", (-1,)), _sharpness(corner_sharpness, "corner_sharpness"),
+                                _ids(holes, "holes", (-1,)), boundary)
 
     @classmethod
     def _wrap(cls, core: _core.Mesh) -> "Mesh":
@@ -112,8 +127,39 @@ class Mesh:
         return self._core.face_count
 
     @property
+    def creases(self) -> tuple[np.ndarray, np.ndarray]:
+        """The creased edges: ((E, 2) int64 vertex pairs, (E,) float64 sharpness). Sharpness is
+        OpenSubdiv's: 0 smooth, 10 (or more, stored as 10) infinitely sharp, fractional
+        values allowed; each Catmull–Clark step takes 1 off."""
+        return self._core.creases
+
+    @property
+    def corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """The sharp vertices: ((C,) int64 vertices, (C,) float64 sharpness)."""
+        return self._core.corners
+
+    @property
+    def holes(self) -> np.ndarray:
+        """(H,) int64 faces that are holes: they make no patches, but their vertices still act
+        on the faces around them."""
+        return self._core.holes
+
+    @property
+    def interpolate_boundary(self) -> str | None:
+        """The boundary rule the mesh asks for ('edge-only' or 'edge-and-corner', from an OBJ
+        `t interpolateboundary` tag or `Mesh(boundary=...)`), or None. Subdivision, limits and
+        builds use it when not given a `boundary` of their own."""
+        return self._core.interpolate_boundary
+
+    def without_features(self) -> "Mesh":
+        """The same mesh with no creases, corners or holes (`ignore_creases=True` builds on it)."""
+        return Mesh._wrap(self._core.without_features())
+
+    @property
     def tags(self) -> list[dict]:
-        """OpenSubdiv `t` tags read with the mesh: dicts with name, ints, floats, strings."""
+        """The OpenSubdiv `t` tags read with the mesh that g1cc does not apply (creases,
+        corners, holes and the boundary rule are applied, and are not listed here): dicts with
+        name, ints, floats, strings."""
         return self._core.tags
 
     def info(self) -> dict:
@@ -128,29 +174,33 @@ class Mesh:
         `evs_with_irregular_ring`; all empty when it holds."""
         return self._core.precondition()
 
-    def subdivide(self, levels: int = 1, boundary: str = "edge-only") -> "Mesh":
-        """Catmull–Clark refinement, `levels` times. Vertex v stays vertex v; then edge points,
-        then face points. boundary: 'edge-only' (smooth corners, default) or 'edge-and-corner'."""
+    def subdivide(self, levels: int = 1, boundary: str | None = None) -> "Mesh":
+        """Catmull–Clark refinement, `levels` times, with OpenSubdiv's crease rules. Vertex v
+        stays vertex v; then edge points, then face points. Creases, corners and holes are kept
+        (sharpness less 1 per step). boundary: 'edge-only' (smooth corners) or
+        'edge-and-corner'; None takes the mesh's own (`interpolate_boundary`), else edge-only."""
         if levels < 0:
             raise ValueError(f"levels must be >= 0, not {levels}")
         return Mesh._wrap(self._core.subdivide(levels, boundary))
 
-    def prepare(self, boundary: str = "edge-only", *, report: bool = False):
+    def prepare(self, boundary: str | None = None, *, report: bool = False):
         """Catmull–Clark steps until the paper's precondition holds (0, 1 or 2 steps).
         Returns the prepared mesh, or (mesh, {"steps": int, "reasons": [[str]]}) with report=True."""
         core, steps = self._core.prepare(boundary)
         prepared = Mesh._wrap(core)
         return (prepared, steps) if report else prepared
 
-    def limit_points(self, boundary: str = "edge-only") -> np.ndarray:
-        """(V, 3) exact Catmull–Clark limit positions of the vertices."""
+    def limit_points(self, boundary: str | None = None) -> np.ndarray:
+        """(V, 3) exact Catmull–Clark limit positions of the vertices. A crease or corner vertex
+        takes OpenSubdiv's limit rule for its sharpness at this level (as
+        `Far::PrimvarRefiner::Limit`): exact once semi-sharp features have been refined away."""
         return self._core.limit_frames(boundary)[0]
 
-    def limit_normals(self, boundary: str = "edge-only") -> np.ndarray:
+    def limit_normals(self, boundary: str | None = None) -> np.ndarray:
         """(V, 3) exact unit limit normals (zero for unused vertices)."""
         return self._core.limit_frames(boundary)[3]
 
-    def limit_tangents(self, boundary: str = "edge-only") -> tuple[np.ndarray, np.ndarray]:
+    def limit_tangents(self, boundary: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Two (V, 3) limit tangent arrays, scaled like OpenSubdiv's limit tangent masks."""
         frames = self._core.limit_frames(boundary)
         return frames[1], frames[2]
@@ -162,6 +212,14 @@ class Mesh:
         used, boundary, faces, extraordinary = self._core.vertex_classes()
         return {"used": used, "boundary": boundary, "faces": faces,
                 "valence": faces + (boundary & used), "extraordinary": extraordinary}
+
+    def vertex_rules(self, boundary: str | None = None) -> np.ndarray:
+        """(V,) str: each vertex's OpenSubdiv rule at this level: "smooth" (no sharp edge;
+        also unused vertices), "dart" (one sharp edge: smooth too), "crease" (two: the cubic
+        B-spline rule along them) or "corner" (a sharp vertex, or three or more sharp edges).
+        Boundary edges are sharp; under 'edge-and-corner' a boundary vertex with one face is a
+        corner."""
+        return np.array(VERTEX_RULES)[self._core.vertex_rules(boundary)]
 
     def one_ring(self, vertex: int) -> dict:
         """Counter-clockwise one-ring: center, edge_neighbors (e_1..e_N, or e_0..e_k on the
@@ -178,7 +236,31 @@ class Mesh:
         self._core.write(os.fspath(path))
 
     def __repr__(self) -> str:
-        return f"Mesh(vertices={self.vertex_count}, faces={self.face_count})"
+        creases, holes = len(self.creases[1]), len(self.holes)
+        features = (f", creases={creases}" if creases else "") + (f", holes={holes}" if holes else "")
+        return f"Mesh(vertices={self.vertex_count}, faces={self.face_count}{features})"
+
+
+def _ids(values, name: str, shape: tuple[int, ...]) -> np.ndarray | None:
+    """`values` as an int64 array of `shape` (None stays None); ids must be whole numbers."""
+    if values is None:
+        return None
+    array = np.asarray(values)
+    if array.size == 0:
+        array = array.reshape(0, *shape[1:])
+    if not (np.issubdtype(array.dtype, np.integer) or array.size == 0):
+        raise ValueError(f"{name} must hold integer ids, not {array.dtype}")
+    try:
+        return np.ascontiguousarray(array.astype(np.int64).reshape(shape))
+    except ValueError:
+        raise ValueError(f"{name} must have shape {tuple('N' if d == -1 else d for d in shape)}, not {array.shape}") from None
+
+
+def _sharpness(values, name: str) -> np.ndarray | None:
+    if values is None:
+        return None
+    array = np.asarray(values, dtype=np.float64).reshape(-1)
+    return np.ascontiguousarray(array)
 
 
 def read_mesh(path: str | os.PathLike, *, reorient: bool = False) -> Mesh:

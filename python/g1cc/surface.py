@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from g1cc import _core
-from g1cc.errors import IgnoredTagsWarning, MeshError
+from g1cc.errors import FeatureApproximationWarning, IgnoredTagsWarning, MeshError
 from g1cc.mesh import Mesh, real_positions
 
 SCHEMES = ("acc3", "g1")
@@ -136,10 +136,25 @@ class Surface:
 
     @property
     def mesh(self) -> Mesh:
-        """The mesh the patches are built on (the input after the preparation steps)."""
+        """The mesh the patches are built on: the input after the preparation steps (`prepared`),
+        cut along its infinitely sharp creases."""
         if self._mesh is None:
             self._mesh = Mesh._wrap(self._core.mesh)
         return self._mesh
+
+    @property
+    def prepared(self) -> Mesh:
+        """The input after the preparation steps, with its creases: `mesh` is this mesh cut
+        along its infinitely sharp creases (the same faces; a crease vertex has one copy per
+        side)."""
+        return Mesh._wrap(self._core.prepared)
+
+    @property
+    def vertex_origin(self) -> np.ndarray:
+        """(V,) int64: for each vertex of `mesh`, the vertex of `prepared` it copies (so
+        `S[:, w]` belongs to `prepared` vertex `vertex_origin[w]`); the identity when nothing
+        was cut."""
+        return self._core.vertex_origin
 
     @property
     def cage(self) -> Mesh:
@@ -302,20 +317,42 @@ class Surface:
 
 
 def _warn_of_ignored_tags(mesh: Mesh) -> None:
-    """One `IgnoredTagsWarning` naming the tags a build does not apply (all of them, today):
-    ignored input must never look like applied input."""
+    """One `IgnoredTagsWarning` naming the tags a build does not apply (creases, corners and the
+    boundary rule are applied; holes not yet): ignored input must never look like applied input."""
     counts: dict[str, int] = {}
     for tag in mesh.tags:
         counts[tag["name"]] = counts.get(tag["name"], 0) + 1
-    if counts:
-        listed = ", ".join(f"{name} ×{count}" for name, count in sorted(counts.items()))
+    holes = len(mesh.holes)
+    if counts or holes:
+        listed = ", ".join([f"{name} ×{count}" for name, count in sorted(counts.items())] +
+                           ([f"hole ×{holes}"] if holes else []))
         warnings.warn(IgnoredTagsWarning(
-            f"the mesh's OpenSubdiv tags are not applied ({listed}): creases, corners and holes are not "
-            "supported yet, and the surface is smooth across them"), stacklevel=3)
+            f"some of the mesh's OpenSubdiv tags are not applied ({listed}): "
+            + ("hole faces still get patches; " if holes else "") + "creases, corners and the boundary rule are"),
+            stacklevel=3)
+
+
+def _warn_of_approximated_features(surface: "Surface") -> None:
+    """One `FeatureApproximationWarning` when the patches could not follow every sharp feature
+    exactly (each case is counted in `surface.preparation["features"]`)."""
+    features = surface.preparation["features"]
+    parts = []
+    if features["semi_sharp_made_sharp"]:
+        parts.append(f"{features['semi_sharp_made_sharp']} semi-sharp crease edges still sharp after "
+                     f"{surface.preparation['steps']} steps were made infinitely sharp")
+    if features["smoothed_dart_edges"]:
+        parts.append(f"{features['smoothed_dart_edges']} crease edges of chains ending inside the surface (darts) "
+                     "are smooth in the patches")
+    if features["smoothed_corners"]:
+        parts.append(f"{features['smoothed_corners']} sharp vertices on no crease are smooth in the patches")
+    if parts:
+        warnings.warn(FeatureApproximationWarning("; ".join(parts) + " (docs/conventions.md, \"Creases, corners and "
+                                                  "holes\")"), stacklevel=3)
 
 
 def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
-          prepare: bool = True, boundary: str = "edge-only", uniform_quintic: bool = False) -> Surface:
+          prepare: bool = True, boundary: str | None = None, uniform_quintic: bool = False,
+          ignore_creases: bool = False) -> Surface:
     """Builds the Bézier surface of `mesh`.
 
     scheme: "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices) or "g1"
@@ -325,10 +362,19 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
     prepare: refine the mesh first when the scheme needs it (ACC3: one Catmull–Clark step makes
     a polygon mesh all quads; G1: steps until the paper's precondition holds); with
     prepare=False such a mesh raises `MeshError` naming the offending faces.
-    boundary: corner rule of those steps ("edge-only" or "edge-and-corner").
+    boundary: corner rule of those steps and of the patches ("edge-only" or "edge-and-corner");
+    None takes the mesh's own (`Mesh.interpolate_boundary`), else edge-only.
+    Creases and corners (`Mesh.creases`, `Mesh.corners`) are part of the surface: preparation
+    also refines until semi-sharp creases are smooth or infinitely sharp (at most 3 steps), and
+    the patches are cut along infinitely sharp creases (C0 there, G1 elsewhere; see
+    `preparation["features"]`). ignore_creases=True builds the smooth surface instead, on purpose.
     uniform_quintic (g1): elevate the ACC3 patches so that every patch has degree 5.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
+    if ignore_creases:
+        mesh = mesh.without_features()
     _warn_of_ignored_tags(mesh)
-    return Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic))
+    surface = Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic))
+    _warn_of_approximated_features(surface)
+    return surface

@@ -1,9 +1,11 @@
 // Independent Catmull-Clark limit evaluation with OpenSubdiv (Far), for g1cc's tests only (it is
-// not part of g1cc). Reads an OBJ (v and f lines), refines it uniformly LEVELS times with the
-// boundary rule VTX_BOUNDARY_EDGE_ONLY, and prints one line per vertex of the finest level:
-// its refined position, its limit position and its unit limit normal (tangent1 x tangent2).
+// not part of g1cc). Reads an OBJ (v and f lines, and the crease, corner, hole and
+// interpolateboundary tags unless IGNORE_TAGS is given), refines it uniformly LEVELS times (boundary
+// rule VTX_BOUNDARY_EDGE_ONLY unless the file asks for edges and corners; uniform creasing), and
+// prints one line per vertex of the finest level: its refined position, its limit position and its
+// unit limit normal (tangent1 x tangent2).
 //
-//   osd_limit MESH.obj LEVELS
+//   osd_limit MESH.obj LEVELS [ignore-tags]
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
@@ -25,14 +27,15 @@ struct Point {
 };
 
 int main(int argc, char **argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: osd_limit MESH.obj LEVELS\n");
+    if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "ignore-tags")) {
+        std::fprintf(stderr, "usage: osd_limit MESH.obj LEVELS [ignore-tags]\n");
         return 2;
     }
     int levels = std::atoi(argv[2]);
     std::vector<Point> vertices;
     std::vector<int> sizes, indices;
-    if (!read_obj(argv[1], vertices, sizes, indices)) {
+    ObjTags tags;
+    if (!read_obj(argv[1], vertices, sizes, indices, argc == 4 ? nullptr : &tags)) {
         std::fprintf(stderr, "osd_limit: cannot read %s\n", argv[1]);
         return 1;
     }
@@ -41,8 +44,18 @@ int main(int argc, char **argv) {
     descriptor.numFaces = (int)sizes.size();
     descriptor.numVertsPerFace = sizes.data();
     descriptor.vertIndicesPerFace = indices.data();
+    descriptor.numCreases = (int)tags.crease_sharpness.size();
+    descriptor.creaseVertexIndexPairs = tags.crease_pairs.data();
+    descriptor.creaseWeights = tags.crease_sharpness.data();
+    descriptor.numCorners = (int)tags.corners.size();
+    descriptor.cornerVertexIndices = tags.corners.data();
+    descriptor.cornerWeights = tags.corner_sharpness.data();
+    descriptor.numHoles = (int)tags.holes.size();
+    descriptor.holeIndices = tags.holes.data();
     Sdc::Options options;
-    options.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+    options.SetVtxBoundaryInterpolation(tags.interpolate_boundary == 1 ? Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER
+                                                                       : Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+    options.SetCreasingMethod(Sdc::Options::CREASE_UNIFORM);
     using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
     Far::TopologyRefiner *refiner = Factory::Create(descriptor, Factory::Options(Sdc::SCHEME_CATMARK, options));
     if (!refiner) {

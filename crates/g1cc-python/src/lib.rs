@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use g1cc::mesh::io::{read_mesh, write_polygons};
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
-use g1cc::mesh::{precondition, Mesh, MeshError, PolygonMesh};
+use g1cc::mesh::{precondition, Corner, Crease, Features, Mesh, MeshError, PolygonMesh};
 use g1cc::export::tessellation_files::write_tessellation;
 use g1cc::patches::evaluation::{
     check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
@@ -18,7 +18,7 @@ use g1cc::patches::{tessellate, BezierPatches, BuildOptions, NetScratch, Scheme,
 use g1cc::schemes::acc5::{acc3_patch1, acc5_patch1};
 use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
 use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
-use g1cc::subdivision::{limit_frames, prepare, refine_levels, BoundaryInterpolation};
+use g1cc::subdivision::{limit_frames, prepare, refine_levels, vertex_rules, BoundaryInterpolation, VertexRule};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyValueError};
@@ -86,11 +86,24 @@ fn to_mesh_error(error: TessellationError) -> MeshError {
     MeshError::Invalid(error.to_string())
 }
 
-fn boundary_rule(name: &str) -> PyResult<BoundaryInterpolation> {
+/// The boundary rule named, or, for `None`, the one the mesh asks for (its
+/// `interpolateboundary` tag), else edge-only.
+fn boundary_rule(name: Option<&str>, mesh: &Mesh) -> PyResult<BoundaryInterpolation> {
+    name.map_or(Ok(mesh.sharpness().boundary.unwrap_or_default()), boundary_named)
+}
+
+fn boundary_named(name: &str) -> PyResult<BoundaryInterpolation> {
     match name {
         "edge-only" => Ok(BoundaryInterpolation::EdgeOnly),
         "edge-and-corner" => Ok(BoundaryInterpolation::EdgeAndCorner),
         other => Err(PyValueError::new_err(format!("boundary must be 'edge-only' or 'edge-and-corner', not {other:?}"))),
+    }
+}
+
+fn boundary_name(rule: BoundaryInterpolation) -> &'static str {
+    match rule {
+        BoundaryInterpolation::EdgeOnly => "edge-only",
+        BoundaryInterpolation::EdgeAndCorner => "edge-and-corner",
     }
 }
 
@@ -114,13 +127,22 @@ struct PyMesh {
 impl PyMesh {
     /// vertices: (V, 3) float64; face_offsets: (F+1,) with face f at
     /// face_indices[face_offsets[f]:face_offsets[f+1]]; reorient flips faces into agreement.
+    /// creases: (E, 2) vertex pairs with crease_sharpness (E,); corners: (C,) vertices with
+    /// corner_sharpness (C,); holes: (H,) faces; boundary: the mesh's own boundary rule.
     #[new]
-    #[pyo3(signature = (vertices, face_offsets, face_indices, reorient=false))]
+    #[pyo3(signature = (vertices, face_offsets, face_indices, reorient=false, creases=None, crease_sharpness=None, corners=None, corner_sharpness=None, holes=None, boundary=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         vertices: PyReadonlyArray2<f64>,
         face_offsets: PyReadonlyArray1<i64>,
         face_indices: PyReadonlyArray1<i64>,
         reorient: bool,
+        creases: Option<PyReadonlyArray2<i64>>,
+        crease_sharpness: Option<PyReadonlyArray1<f64>>,
+        corners: Option<PyReadonlyArray1<i64>>,
+        corner_sharpness: Option<PyReadonlyArray1<f64>>,
+        holes: Option<PyReadonlyArray1<i64>>,
+        boundary: Option<&str>,
     ) -> PyResult<Self> {
         guarded(|| {
             let vertices = vertices.as_array();
@@ -139,7 +161,8 @@ impl PyMesh {
             };
             let offsets = to_u32(face_offsets, "face offset")?;
             let indices = to_u32(face_indices, "face index")?;
-            let polygons = PolygonMesh::new(positions, offsets, indices).map_err(to_py_error)?;
+            let mut polygons = PolygonMesh::new(positions, offsets, indices).map_err(to_py_error)?;
+            polygons.features = features_from_arrays(creases, crease_sharpness, corners, corner_sharpness, holes, boundary)?;
             let mesh = if reorient { Mesh::new_reoriented(polygons).map(|(m, _)| m) } else { Mesh::new(polygons) };
             Ok(Self { mesh: mesh.map_err(to_py_error)? })
         })
@@ -170,6 +193,42 @@ impl PyMesh {
         self.mesh.face_count()
     }
 
+    /// ((E, 2) int64 vertex pairs, (E,) float64 sharpness) of the creased edges.
+    #[getter]
+    fn creases<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<f64>>) {
+        let creases = &self.mesh.features().creases;
+        let pairs: Vec<i64> = creases.iter().flat_map(|c| c.vertices.map(i64::from)).collect();
+        let pairs = Array2::from_shape_vec((creases.len(), 2), pairs).expect("two ids per crease").into_pyarray(py);
+        (pairs, creases.iter().map(|c| c.sharpness as f64).collect::<Vec<_>>().into_pyarray(py))
+    }
+
+    /// ((C,) int64 vertices, (C,) float64 sharpness) of the sharp vertices.
+    #[getter]
+    fn corners<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<f64>>) {
+        let corners = &self.mesh.features().corners;
+        (
+            corners.iter().map(|c| c.vertex as i64).collect::<Vec<_>>().into_pyarray(py),
+            corners.iter().map(|c| c.sharpness as f64).collect::<Vec<_>>().into_pyarray(py),
+        )
+    }
+
+    /// (H,) int64 faces that are holes.
+    #[getter]
+    fn holes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.mesh.features().holes.iter().map(|&f| f as i64).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    /// The boundary rule the mesh asks for ('edge-only', 'edge-and-corner'), or None.
+    #[getter]
+    fn interpolate_boundary(&self) -> Option<&'static str> {
+        self.mesh.sharpness().boundary.map(boundary_name)
+    }
+
+    /// The same mesh without creases, corners or holes.
+    fn without_features(&self) -> Self {
+        Self { mesh: self.mesh.without_features() }
+    }
+
     /// OpenSubdiv tags as a list of dicts (name, ints, floats, strings).
     #[getter]
     fn tags<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -191,10 +250,10 @@ impl PyMesh {
         })
     }
 
-    #[pyo3(signature = (levels=1, boundary="edge-only"))]
-    fn subdivide(&self, py: Python<'_>, levels: usize, boundary: &str) -> PyResult<Self> {
+    #[pyo3(signature = (levels=1, boundary=None))]
+    fn subdivide(&self, py: Python<'_>, levels: usize, boundary: Option<&str>) -> PyResult<Self> {
         guarded(|| {
-            let rule = boundary_rule(boundary)?;
+            let rule = boundary_rule(boundary, &self.mesh)?;
             let mesh = &self.mesh;
             let refined = py.detach(|| refine_levels(mesh, levels, rule, |_| {})).map_err(to_py_error)?;
             Ok(Self { mesh: refined })
@@ -202,10 +261,10 @@ impl PyMesh {
     }
 
     /// (prepared mesh, {"steps": int, "reasons": [[str]]})
-    #[pyo3(signature = (boundary="edge-only"))]
-    fn prepare<'py>(&self, py: Python<'py>, boundary: &str) -> PyResult<(Self, Bound<'py, PyAny>)> {
+    #[pyo3(signature = (boundary=None))]
+    fn prepare<'py>(&self, py: Python<'py>, boundary: Option<&str>) -> PyResult<(Self, Bound<'py, PyAny>)> {
         guarded(|| {
-            let rule = boundary_rule(boundary)?;
+            let rule = boundary_rule(boundary, &self.mesh)?;
             let mesh = &self.mesh;
             let (prepared, report) = py.detach(|| prepare(mesh, rule)).map_err(to_py_error)?;
             Ok((Self { mesh: prepared }, json_to_python(py, &report)?))
@@ -213,15 +272,15 @@ impl PyMesh {
     }
 
     /// (positions, tangents_u, tangents_v, normals), each (V, 3).
-    #[pyo3(signature = (boundary="edge-only"))]
+    #[pyo3(signature = (boundary=None))]
     #[allow(clippy::type_complexity)]
     fn limit_frames<'py>(
         &self,
         py: Python<'py>,
-        boundary: &str,
+        boundary: Option<&str>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         guarded(|| {
-            let rule = boundary_rule(boundary)?;
+            let rule = boundary_rule(boundary, &self.mesh)?;
             let mesh = &self.mesh;
             let frames = py.detach(|| limit_frames(mesh, rule)).map_err(to_py_error)?;
             Ok((
@@ -245,6 +304,24 @@ impl PyMesh {
         let boundary: Vec<bool> = (0..n).map(|v| t.is_boundary_vertex(v)).collect();
         let faces: Vec<i64> = (0..n).map(|v| if t.is_used(v) { t.face_valence(v) as i64 } else { 0 }).collect();
         (used.into_pyarray(py), boundary.into_pyarray(py), faces.into_pyarray(py), self.mesh.extraordinary_flags().to_vec().into_pyarray(py))
+    }
+
+    /// Per vertex, OpenSubdiv's rule: 0 smooth (or unused), 1 dart, 2 crease, 3 corner.
+    #[pyo3(signature = (boundary=None))]
+    fn vertex_rules<'py>(&self, py: Python<'py>, boundary: Option<&str>) -> PyResult<Bound<'py, PyArray1<u8>>> {
+        guarded(|| {
+            let rules = vertex_rules(&self.mesh, boundary_rule(boundary, &self.mesh)?);
+            Ok(rules
+                .into_iter()
+                .map(|r| match r {
+                    VertexRule::Smooth => 0u8,
+                    VertexRule::Dart => 1,
+                    VertexRule::Crease => 2,
+                    VertexRule::Corner => 3,
+                })
+                .collect::<Vec<_>>()
+                .into_pyarray(py))
+        })
     }
 
     /// {"center", "edge_neighbors", "face_neighbors", "faces", "is_boundary"}
@@ -642,6 +719,21 @@ impl PySurface {
     }
 
     #[getter]
+    fn prepared(&self) -> PyMesh {
+        PyMesh { mesh: self.surface.prepared().clone() }
+    }
+
+    /// (V,) int64: the vertex of `prepared` each vertex of `mesh` copies (the identity when
+    /// the surface is not cut along creases).
+    #[getter]
+    fn vertex_origin<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        match self.surface.vertex_origin() {
+            Some(origin) => origin.iter().map(|&v| v as i64).collect::<Vec<_>>().into_pyarray(py),
+            None => (0..self.surface.mesh().vertex_count() as i64).collect::<Vec<_>>().into_pyarray(py),
+        }
+    }
+
+    #[getter]
     fn patch_count(&self) -> usize {
         self.surface.patches().patch_count()
     }
@@ -958,9 +1050,59 @@ impl PySurface {
     }
 }
 
+/// The features of the arrays `Mesh(...)` takes (checked against the topology by `Mesh::new`).
+fn features_from_arrays(
+    creases: Option<PyReadonlyArray2<i64>>,
+    crease_sharpness: Option<PyReadonlyArray1<f64>>,
+    corners: Option<PyReadonlyArray1<i64>>,
+    corner_sharpness: Option<PyReadonlyArray1<f64>>,
+    holes: Option<PyReadonlyArray1<i64>>,
+    boundary: Option<&str>,
+) -> PyResult<Features> {
+    let id = |i: i64, what: &str| u32::try_from(i).map_err(|_| PyValueError::new_err(format!("{what} id {i} is negative or too large")));
+    let sharpness = |values: Option<PyReadonlyArray1<f64>>, count: usize, what: &str| -> PyResult<Vec<f32>> {
+        let values: Vec<f64> = values.map(|v| v.as_array().to_vec()).unwrap_or_else(|| vec![g1cc::mesh::INFINITELY_SHARP as f64; count]);
+        if values.len() != count {
+            return Err(PyValueError::new_err(format!("{count} {what}s but {} sharpness values", values.len())));
+        }
+        values
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| g1cc::mesh::features::checked_sharpness(x).map_err(|m| PyValueError::new_err(format!("{what} {i}: {m}"))))
+            .collect()
+    };
+    let mut features = Features::default();
+    if let Some(creases) = creases {
+        let pairs = creases.as_array();
+        if pairs.ncols() != 2 {
+            return Err(PyValueError::new_err(format!("creases must have shape (E, 2), not {:?}", pairs.shape())));
+        }
+        let values = sharpness(crease_sharpness, pairs.nrows(), "crease")?;
+        for (row, s) in pairs.rows().into_iter().zip(values) {
+            features.creases.push(Crease { vertices: [id(row[0], "crease vertex")?, id(row[1], "crease vertex")?], sharpness: s });
+        }
+    } else if crease_sharpness.is_some() {
+        return Err(PyValueError::new_err("crease_sharpness needs creases"));
+    }
+    if let Some(corners) = corners {
+        let vertices = corners.as_array();
+        let values = sharpness(corner_sharpness, vertices.len(), "corner")?;
+        for (&v, s) in vertices.iter().zip(values) {
+            features.corners.push(Corner { vertex: id(v, "corner vertex")?, sharpness: s });
+        }
+    } else if corner_sharpness.is_some() {
+        return Err(PyValueError::new_err("corner_sharpness needs corners"));
+    }
+    if let Some(holes) = holes {
+        features.holes = holes.as_array().iter().map(|&f| id(f, "hole face")).collect::<PyResult<_>>()?;
+    }
+    features.boundary = boundary.map(boundary_named).transpose()?;
+    Ok(features)
+}
+
 /// Builds a surface on `mesh` with `scheme`.
 #[pyfunction]
-#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary="edge-only", uniform_quintic=false))]
+#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false))]
 #[allow(clippy::too_many_arguments)]
 fn build_surface(
     py: Python<'_>,
@@ -969,14 +1111,14 @@ fn build_surface(
     strategy: &str,
     theta: Option<f64>,
     prepare: bool,
-    boundary: &str,
+    boundary: Option<&str>,
     uniform_quintic: bool,
 ) -> PyResult<PySurface> {
     guarded(|| {
         let options = BuildOptions {
             scheme: scheme_from_name(scheme, strategy, theta)?,
             prepare,
-            boundary: boundary_rule(boundary)?,
+            boundary: boundary_rule(boundary, &mesh.mesh)?,
             uniform_quintic,
         };
         let mesh = &mesh.mesh;

@@ -20,17 +20,20 @@ fn message(result: Result<impl std::fmt::Debug, MeshError>) -> String {
 fn obj_face_index_forms_comments_crlf_and_tags() {
     let text = b"# a quad and a triangle\r\nmtllib x.mtl\r\no thing\r\nv 0 0 0\r\nv 1 0 0\r\nv 1 1 0 # trailing\r\n\
 v 0 1 0\r\nvt 0 0\r\nvn 0 0 1\r\ng group\r\ns 1\r\nusemtl m\r\nf 1/1/1 2/1/1 3//1 4/1\r\nf -4 -2 -1\r\n\
-t crease 2/1/0 1 2 4.5\r\nt interpolateboundary 1/0/0 1\r\n";
+t crease 2/1/0 1 2 4.5\r\nt interpolateboundary 1/0/0 1\r\nt smoothtriangles 0/0/1 catmark\r\n";
     let parsed = parse(text, MeshFormat::Obj).unwrap();
     let p = &parsed.polygons;
     assert_eq!(p.vertex_count(), 4);
     assert_eq!(p.face(0), &[0, 1, 2, 3]);
     assert_eq!(p.face(1), &[0, 2, 3]);
-    assert_eq!(p.tags.len(), 2);
-    assert_eq!(p.tags[0].name, "crease");
-    assert_eq!(p.tags[0].ints, vec![1, 2]);
-    assert_eq!(p.tags[0].floats, vec![4.5]);
+    // Applied tags become features; the others stay tags, to be named by a build.
+    assert_eq!(p.features.creases, vec![g1cc::mesh::Crease { vertices: [1, 2], sharpness: 4.5 }]);
+    assert_eq!(p.features.boundary, Some(g1cc::mesh::BoundaryInterpolation::EdgeAndCorner));
+    assert_eq!(p.tags.len(), 1);
+    assert_eq!(p.tags[0].name, "smoothtriangles");
+    assert_eq!(p.tags[0].strings, vec!["catmark".to_string()]);
     assert_eq!(parsed.face_lines.as_deref(), Some(&[13u32, 14][..]));
+    assert_eq!(parsed.feature_lines.as_ref().map(|l| l.creases.clone()), Some(vec![15]));
 }
 
 #[test]

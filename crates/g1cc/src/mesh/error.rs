@@ -66,6 +66,11 @@ pub enum MeshError {
     #[error("vertex {vertex}: {reason}")]
     UnsupportedVertex { vertex: usize, reason: String },
 
+    /// A crease, corner or hole that does not fit the mesh; `index` counts from 0 among the
+    /// features of its kind, in the order given.
+    #[error("{kind} {index}: {message}")]
+    BadFeature { kind: &'static str, index: usize, message: String },
+
     #[error("{0}")]
     Invalid(String),
 }

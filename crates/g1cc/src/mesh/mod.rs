@@ -3,6 +3,7 @@
 //! knows about subdivision or patches.
 
 pub mod error;
+pub mod features;
 pub mod io;
 pub mod limits;
 pub mod orientation;
@@ -10,10 +11,12 @@ pub mod polygon_mesh;
 pub mod precondition;
 pub mod primitives;
 pub mod rings;
+pub mod sheets;
 pub mod statistics;
 pub mod topology;
 
 pub use error::{MeshError, MeshResult};
+pub use features::{BoundaryInterpolation, Corner, Crease, Features, Sharpness, INFINITELY_SHARP};
 pub use polygon_mesh::{PolygonMesh, Tag};
 pub use topology::{HalfEdges, Topology, NONE};
 use topology::VertexFlags;
@@ -29,6 +32,8 @@ use std::sync::Arc;
 pub struct Mesh {
     polygons: Arc<PolygonMesh>,
     half_edges: Arc<HalfEdges>,
+    /// `polygons.features` by element.
+    sharpness: Arc<Sharpness>,
 }
 
 impl Mesh {
@@ -37,7 +42,14 @@ impl Mesh {
     pub fn new(polygons: PolygonMesh) -> MeshResult<Self> {
         polygons.validate_arrays()?;
         let half_edges = HalfEdges::build(&polygons)?;
-        Ok(Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) })
+        Self::with_features(polygons, half_edges)
+    }
+
+    /// Validates the features against the topology (the error names the crease, corner or hole
+    /// by its index in `polygons.features`).
+    fn with_features(polygons: PolygonMesh, half_edges: HalfEdges) -> MeshResult<Self> {
+        let sharpness = resolve_features(Topology { polygons: &polygons, half_edges: &half_edges })?;
+        Ok(Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges), sharpness: Arc::new(sharpness) })
     }
 
     /// Like [`Mesh::new`], but flips faces of orientable components into agreement first.
@@ -45,11 +57,11 @@ impl Mesh {
     pub fn new_reoriented(mut polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
         polygons.validate_arrays()?;
         match HalfEdges::build(&polygons) {
-            Ok(half_edges) => Ok((Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }, 0)),
+            Ok(half_edges) => Ok((Self::with_features(polygons, half_edges)?, 0)),
             Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {
                 let flipped = orientation::orient_consistently(&mut polygons)?;
                 let half_edges = HalfEdges::build(&polygons)?;
-                Ok((Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }, flipped))
+                Ok((Self::with_features(polygons, half_edges)?, flipped))
             }
             Err(other) => Err(other),
         }
@@ -84,6 +96,7 @@ impl Mesh {
                     positions,
                     face_offsets: shared.face_offsets.clone(),
                     face_vertices: shared.face_vertices.clone(),
+                    features: shared.features.clone(),
                     tags: shared.tags.clone(),
                 })
             }
@@ -91,11 +104,31 @@ impl Mesh {
         Ok(())
     }
 
-    /// A mesh whose twins are already known, as Catmull–Clark refinement knows them: skips the
-    /// checks, which hold by construction.
-    pub(crate) fn from_known_twins(polygons: PolygonMesh, twin: Vec<u32>) -> Self {
+    /// A mesh whose twins and sharpness are already known, as Catmull–Clark refinement knows
+    /// them: skips the checks, which hold by construction. `polygons.features` must list what
+    /// `sharpness` holds.
+    pub(crate) fn from_known_twins(polygons: PolygonMesh, twin: Vec<u32>, sharpness: Sharpness) -> Self {
         let half_edges = HalfEdges::from_twins(&polygons, twin);
-        Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges) }
+        Self { polygons: Arc::new(polygons), half_edges: Arc::new(half_edges), sharpness: Arc::new(sharpness) }
+    }
+
+    /// The sharp features by element (creases per half-edge, corners per vertex, holes per face).
+    pub fn sharpness(&self) -> &Sharpness {
+        &self.sharpness
+    }
+    pub fn features(&self) -> &Features {
+        &self.polygons.features
+    }
+
+    /// The same mesh with no sharp features (what `ignore_creases` builds on): tags not
+    /// applied stay as they were.
+    pub fn without_features(&self) -> Self {
+        if self.polygons.features == Features::default() {
+            return self.clone();
+        }
+        let mut polygons = (*self.polygons).clone();
+        polygons.features = Features::default();
+        Self { polygons: Arc::new(polygons), half_edges: self.half_edges.clone(), sharpness: Arc::default() }
     }
 
     pub fn polygons(&self) -> &PolygonMesh {
@@ -154,4 +187,57 @@ impl Mesh {
             VertexFlags { extraordinary, regular }
         })
     }
+}
+
+/// [`Sharpness`] of `features` on a built topology: every crease must be an edge, every corner a
+/// vertex and every hole a face of the mesh, and sharpness values must be ≥ 0 (not NaN).
+fn resolve_features(topology: Topology<'_>) -> MeshResult<Sharpness> {
+    let features = &topology.polygons.features;
+    let bad = |kind: &'static str, index: usize, message: String| MeshError::BadFeature { kind, index, message };
+    let mut sharpness = Sharpness { boundary: features.boundary, ..Default::default() };
+    let vertex_count = topology.vertex_count();
+    let check = |kind: &'static str, index: usize, value: f32| -> MeshResult<f32> {
+        features::checked_sharpness(value as f64).map_err(|m| bad(kind, index, m))
+    };
+    if !features.creases.is_empty() {
+        sharpness.halfedge = vec![0.0; topology.halfedge_count()];
+        for (index, crease) in features.creases.iter().enumerate() {
+            let [a, b] = crease.vertices;
+            if a as usize >= vertex_count || b as usize >= vertex_count {
+                return Err(bad("crease", index, format!("vertex {} is out of range (the mesh has {vertex_count} vertices; 0-based ids)", a.max(b))));
+            }
+            let value = check("crease", index, crease.sharpness)?;
+            let find = |from: u32, to: u32| {
+                if topology.is_used(from) { topology.outgoing(from).find(|&h| topology.dest(h) == to) } else { None }
+            };
+            let h = find(a, b).or_else(|| find(b, a)).ok_or_else(|| {
+                bad("crease", index, format!("vertices {a} and {b} are not the ends of an edge of the mesh (0-based ids)"))
+            })?;
+            sharpness.halfedge[h as usize] = value;
+            let t = topology.twin(h);
+            if t != NONE {
+                sharpness.halfedge[t as usize] = value;
+            }
+        }
+    }
+    if !features.corners.is_empty() {
+        sharpness.vertex = vec![0.0; vertex_count];
+        for (index, corner) in features.corners.iter().enumerate() {
+            if corner.vertex as usize >= vertex_count {
+                return Err(bad("corner", index, format!("vertex {} is out of range (the mesh has {vertex_count} vertices; 0-based ids)", corner.vertex)));
+            }
+            sharpness.vertex[corner.vertex as usize] = check("corner", index, corner.sharpness)?;
+        }
+    }
+    if !features.holes.is_empty() {
+        let face_count = topology.face_count();
+        sharpness.hole = vec![false; face_count];
+        for (index, &face) in features.holes.iter().enumerate() {
+            if face as usize >= face_count {
+                return Err(bad("hole", index, format!("face {face} is out of range (the mesh has {face_count} faces; 0-based ids)")));
+            }
+            sharpness.hole[face as usize] = true;
+        }
+    }
+    Ok(sharpness)
 }

@@ -1,13 +1,14 @@
-//! The raw polygon mesh: positions, faces of any size as offsets + indices, and the OpenSubdiv
-//! tags read with it. Nothing here is validated beyond what `validate_arrays` checks; `Mesh`
+//! The raw polygon mesh: positions, faces of any size as offsets + indices, its sharp features,
+//! and the OpenSubdiv tags read with it that g1cc does not apply. Nothing here is validated beyond what `validate_arrays` checks; `Mesh`
 //! (in `mod.rs`) is the validated mesh with its half-edge topology.
 
 use serde::Serialize;
 
 use super::error::{MeshError, MeshResult};
+use super::features::Features;
 
-/// One OpenSubdiv tag line `t name nint/nfloat/nstring ints… floats… strings…`, kept as data
-/// for later work on creases, corners and holes.
+/// One OpenSubdiv tag line `t name nint/nfloat/nstring ints… floats… strings…` that g1cc does not
+/// apply (the ones it applies become [`Features`]), kept so that a build can name it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tag {
     pub name: String,
@@ -22,6 +23,7 @@ pub struct PolygonMesh {
     pub positions: Vec<[f64; 3]>,
     pub face_offsets: Vec<u32>,
     pub face_vertices: Vec<u32>,
+    pub features: Features,
     pub tags: Vec<Tag>,
 }
 
@@ -36,7 +38,7 @@ impl PolygonMesh {
                 "face offsets must start at 0, never decrease, and end at the number of face indices".into(),
             ));
         }
-        Ok(Self { positions, face_offsets, face_vertices, tags: Vec::new() })
+        Ok(Self { positions, face_offsets, face_vertices, ..Default::default() })
     }
 
     /// A mesh from one index list per face.
@@ -48,7 +50,7 @@ impl PolygonMesh {
             face_vertices.extend_from_slice(face.as_ref());
             face_offsets.push(face_vertices.len() as u32);
         }
-        Self { positions, face_offsets, face_vertices, tags: Vec::new() }
+        Self { positions, face_offsets, face_vertices, ..Default::default() }
     }
 
     pub fn vertex_count(&self) -> usize {

@@ -75,7 +75,9 @@ pub enum RingPosition {
     /// An interior vertex with this many faces; the ring is labelled from the corner's face.
     Interior { faces: usize },
     /// A boundary vertex with `faces` faces; the corner's face is `F_position` of the fan.
-    Boundary { faces: usize, position: usize },
+    /// `corner`: the vertex is interpolated (a sharp vertex); [`append_ring_stencil`], which
+    /// sees only the topology, says `false`, and the assemblies set it from the mesh's features.
+    Boundary { faces: usize, position: usize, corner: bool },
 }
 
 /// Appends the ring vector `[v, e…, f…]` of corner `h` (the half-edge leaving the corner's
@@ -114,7 +116,7 @@ pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -
     for g in topology.fan_from(start) {
         out.push(topology.dest(topology.next(g)));
     }
-    Ok(if boundary { RingPosition::Boundary { faces, position } } else { RingPosition::Interior { faces } })
+    Ok(if boundary { RingPosition::Boundary { faces, position, corner: false } } else { RingPosition::Interior { faces } })
 }
 
 /// The 4×4 vertex grid of quad `f` when its four corners are regular interior vertices (four

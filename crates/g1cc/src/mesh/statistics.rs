@@ -39,10 +39,28 @@ pub struct MeshStatistics {
     /// The genus when the mesh is one closed component.
     pub genus: Option<i64>,
     pub max_valence: usize,
+    /// Tag lines g1cc does not apply, by name.
     pub tags: BTreeMap<String, usize>,
+    /// Creased edges (sharpness > 0), and those of them infinitely sharp.
+    pub crease_edges: usize,
+    pub infinitely_sharp_edges: usize,
+    /// The largest sharpness below infinite (0 when none): the Catmull–Clark steps, rounded
+    /// up, until every crease is smooth or infinitely sharp.
+    pub largest_semi_sharpness: f64,
+    /// The steps `prepare` takes for the semi-sharp creases: the largest semi-sharpness rounded
+    /// up, at most `features::CREASE_STEPS`.
+    pub crease_steps: usize,
+    /// Vertices with a sharpness of their own (`t corner`).
+    pub sharp_vertices: usize,
+    pub holes: usize,
+    /// The boundary rule the mesh asks for ("edge-only", "edge-and-corner"), if it says.
+    pub interpolate_boundary: Option<&'static str>,
     pub bbox: [[f64; 3]; 2],
     pub precondition_ok: bool,
     pub precondition: PreconditionReport,
+    /// The steps `subdivision::prepare` takes, predicted from the topology and the semi-sharp
+    /// creases: one more when cutting along an infinitely sharp crease puts a boundary next to
+    /// an extraordinary vertex (which the prediction does not look for).
     pub prepare_steps: usize,
 }
 
@@ -110,6 +128,12 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         per_component.iter().filter(|c| !c.3).map(|&(v, e, f, _)| (2 - (v - e + f)) / 2).collect();
     let genus = (components == 1 && genus_of_closed_components.len() == 1).then(|| genus_of_closed_components[0]);
 
+    let features = mesh.features();
+    // One value per edge (a crease listed twice counts once).
+    let edge_sharpness: Vec<f32> = (0..topology.halfedge_count() as u32)
+        .filter(|&h| topology.twin(h) == super::NONE || h < topology.twin(h))
+        .map(|h| mesh.sharpness().halfedge(h))
+        .collect();
     let mut tags = BTreeMap::new();
     for tag in mesh.tags() {
         *tags.entry(tag.name.clone()).or_insert(0) += 1;
@@ -153,9 +177,20 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         genus,
         max_valence,
         tags,
+        crease_edges: edge_sharpness.iter().filter(|&&s| s > 0.0).count(),
+        infinitely_sharp_edges: edge_sharpness.iter().filter(|&&s| s >= super::INFINITELY_SHARP).count(),
+        largest_semi_sharpness: mesh.sharpness().largest_semi_sharpness() as f64,
+        crease_steps: (mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::CREASE_STEPS),
+        sharp_vertices: features.corners.iter().filter(|c| c.sharpness > 0.0).count(),
+        holes: features.holes.len(),
+        interpolate_boundary: features.boundary.map(|b| match b {
+            super::BoundaryInterpolation::EdgeOnly => "edge-only",
+            super::BoundaryInterpolation::EdgeAndCorner => "edge-and-corner",
+        }),
         bbox,
         precondition_ok: report.holds(),
-        prepare_steps: precondition::prepare_steps_needed(mesh, &report),
+        prepare_steps: precondition::prepare_steps_needed(mesh, &report)
+            .max((mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::CREASE_STEPS)),
         precondition: report,
     }
 }

@@ -1,17 +1,17 @@
-//! A built surface: the mesh it was built on (after preparation), its smoothing operator S,
-//! its Bézier patches (patch k on face k of that mesh) and their adjacency. `update` follows a
-//! moving cage by moving the mesh's vertices, without touching any topology: the nets are
-//! `S · V` of the new vertices when next evaluated.
+//! A built surface: the mesh it was built on (after preparation, and cut along its creases),
+//! its smoothing operator S, its Bézier patches (patch k on face k of that mesh) and their
+//! adjacency. `update` follows a moving cage by moving the mesh's vertices, without touching any
+//! topology: the nets are `S · V` of the new vertices when next evaluated.
 
 use std::sync::{Arc, OnceLock};
 
 use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
-use crate::mesh::precondition::PreconditionReport;
+use crate::mesh::precondition::{self, PreconditionReport};
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::g1::Strategy;
 use crate::stencils::{assemble_acc3, assemble_g1, SmoothingOperator};
-use crate::subdivision::{prepare, refine, refine_positions, BoundaryInterpolation, PrepareReport};
+use crate::subdivision::{patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport};
 
 /// Which approximation of the Catmull–Clark limit to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,9 +26,10 @@ pub enum Scheme {
 pub struct BuildOptions {
     pub scheme: Scheme,
     /// Refine the mesh until the scheme can use it (ACC3: one step makes a polygon mesh all
-    /// quads; G1: `subdivision::prepare`); otherwise such a mesh is an error naming the faces.
+    /// quads; G1: `subdivision::prepare`; both: steps that resolve semi-sharp creases, up to
+    /// `subdivision::CREASE_STEPS`); otherwise such a mesh is an error naming the faces.
     pub prepare: bool,
-    /// Corner rule of the Catmull–Clark steps of preparation.
+    /// Corner rule of the Catmull–Clark steps of preparation and of the patches.
     pub boundary: BoundaryInterpolation,
     /// G1 only: elevate the ACC3 patches so that every patch has degree 5.
     pub uniform_quintic: bool,
@@ -46,6 +47,11 @@ pub struct Surface {
     cage: Mesh,
     options: BuildOptions,
     preparation: PrepareReport,
+    /// The cage after the preparation steps, before it is cut along its creases.
+    prepared: Mesh,
+    /// For a mesh cut along its creases: the prepared mesh's vertex each vertex of `mesh()`
+    /// copies.
+    vertex_origin: Option<Vec<u32>>,
     /// The patches, factored over S and the mesh they are built on.
     patches: BezierPatches,
     /// Made when first asked for: evaluation never needs it, analysis and export do.
@@ -54,29 +60,35 @@ pub struct Surface {
 
 impl Surface {
     pub fn build(cage: &Mesh, options: BuildOptions) -> MeshResult<Self> {
-        let mut mesh = cage.clone();
+        let mut prepared = cage.clone();
         let mut preparation = PrepareReport::default();
-        if matches!(options.scheme, Scheme::G1(_)) && options.prepare {
-            (mesh, preparation) = prepare(cage, options.boundary)?;
-        } else if !mesh.is_all_quads() && options.prepare {
-            let report = PreconditionReport {
-                non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
-                ..Default::default()
+        if options.prepare {
+            (prepared, preparation) = match options.scheme {
+                Scheme::G1(_) => prepare_for(cage, options.boundary, precondition::check)?,
+                Scheme::Acc3 => prepare_for(cage, options.boundary, |mesh| PreconditionReport {
+                    non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
+                    ..Default::default()
+                })?,
             };
-            preparation.reasons.push(report.reasons());
-            preparation.steps += 1;
-            mesh = refine(&mesh, options.boundary)?;
         }
+        let cut = patch_mesh(&prepared, options.boundary)?;
+        let (mesh, vertex_origin) = match cut {
+            Some((cut, features)) => {
+                preparation.features = features;
+                (cut.mesh, Some(cut.origin))
+            }
+            None => (prepared.clone(), None),
+        };
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
             Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic)?,
         };
         let patches = BezierPatches::factored(Arc::new(operator));
-        Ok(Self { cage: cage.clone(), options, preparation, patches, adjacency: OnceLock::new() })
+        Ok(Self { cage: cage.clone(), options, preparation, prepared, vertex_origin, patches, adjacency: OnceLock::new() })
     }
 
     /// Follows moved vertices: `positions` are those of the cage (refined again through the
-    /// preparation steps) or, when the counts differ, of the prepared mesh.
+    /// preparation steps), or, when the counts differ, of the prepared mesh or of `mesh()`.
     pub fn update(&mut self, positions: &[[f64; 3]]) -> MeshResult<()> {
         if let Some((vertex, value)) =
             positions.iter().enumerate().find_map(|(v, p)| p.iter().find(|x| !x.is_finite()).map(|&x| (v, x)))
@@ -93,20 +105,36 @@ impl Surface {
                 }
             }
             current
-        } else if positions.len() == self.mesh().vertex_count() {
+        } else if positions.len() == self.prepared.vertex_count() || positions.len() == self.mesh().vertex_count() {
             positions.to_vec()
         } else {
             return Err(MeshError::Invalid(format!(
                 "expected {} cage positions (or {} of the prepared mesh), got {}",
                 self.cage.vertex_count(),
-                self.mesh().vertex_count(),
+                self.prepared.vertex_count(),
                 positions.len()
             )));
         };
-        self.patches.move_vertices(prepared)
+        let moved = match &self.vertex_origin {
+            Some(origin) if prepared.len() != self.mesh().vertex_count() => origin.iter().map(|&v| prepared[v as usize]).collect(),
+            _ => prepared,
+        };
+        self.patches.move_vertices(moved)
     }
 
-    /// The mesh the patches are built on: the cage after the preparation steps.
+    /// The cage after the preparation steps, with its creases (before the cut).
+    pub fn prepared(&self) -> &Mesh {
+        &self.prepared
+    }
+
+    /// For a surface cut along creases: the vertex of [`Surface::prepared`] each vertex of
+    /// [`Surface::mesh`] copies (`None`: the two meshes are the same).
+    pub fn vertex_origin(&self) -> Option<&[u32]> {
+        self.vertex_origin.as_deref()
+    }
+
+    /// The mesh the patches are built on: the cage after the preparation steps, cut along its
+    /// creases (each side's copy of a crease vertex is a vertex of its own).
     pub fn mesh(&self) -> &Mesh {
         self.operator().mesh()
     }

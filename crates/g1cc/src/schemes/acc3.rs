@@ -56,8 +56,10 @@ pub fn interior_corner(n: usize) -> CornerBlock {
 
 /// Corner block of a boundary vertex with `k` faces, for face `F_i` of its fan: the boundary
 /// curve is the cubic B-spline of the boundary polygon; interior points use the pseudo-valence
-/// `2k` (4 at a mesh corner).
-pub fn boundary_corner(k: usize, i: usize) -> CornerBlock {
+/// `2k` (4 at a mesh corner). At a `corner` (a sharp vertex, which the limit interpolates) the
+/// corner point is the vertex itself: each boundary curve is then the B-spline whose end is
+/// interpolated, whose first Bézier points are `v` and `(2 v + e) / 3` (`docs/conventions.md`).
+pub fn boundary_corner(k: usize, i: usize, corner: bool) -> CornerBlock {
     assert!(i < k, "face {i} of a fan of {k}");
     let len = 2 * k + 2;
     let (edge, face) = (|j: usize| 1 + j, |j: usize| k + 2 + j);
@@ -69,13 +71,17 @@ pub fn boundary_corner(k: usize, i: usize) -> CornerBlock {
         mask[edge(j)] = 1.0 / 3.0;
         mask
     };
-    let mut corner = vec![0.0; len];
-    corner[0] = 4.0 / 6.0;
-    corner[edge(0)] = 1.0 / 6.0;
-    corner[edge(k)] = 1.0 / 6.0;
+    let mut corner_point = vec![0.0; len];
+    if corner {
+        corner_point[0] = 1.0;
+    } else {
+        corner_point[0] = 4.0 / 6.0;
+        corner_point[edge(0)] = 1.0 / 6.0;
+        corner_point[edge(k)] = 1.0 / 6.0;
+    }
     let interior = in_face(i);
     CornerBlock {
-        corner,
+        corner: corner_point,
         edge_next: if i == 0 { on_boundary(0) } else { mean(&in_face(i - 1), &interior) },
         edge_previous: if i + 1 == k { on_boundary(k) } else { mean(&interior, &in_face(i + 1)) },
         interior,

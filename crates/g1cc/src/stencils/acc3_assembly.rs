@@ -7,14 +7,14 @@
 
 use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use crate::mesh::rings::{append_ring_stencil, RingPosition};
-use crate::mesh::{Mesh, MeshError, MeshResult, Topology};
+use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
 use crate::schemes::frames::corner_to_patch;
 
 fn corner_block(position: RingPosition) -> CornerBlock {
     match position {
         RingPosition::Interior { faces } => interior_corner(faces),
-        RingPosition::Boundary { faces, position } => boundary_corner(faces, position),
+        RingPosition::Boundary { faces, position, corner } => boundary_corner(faces, position, corner),
     }
 }
 
@@ -54,17 +54,23 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
             if non_quads.len() > 10 { ", …" } else { "" }
         )));
     }
-    let topology = mesh.topology();
-    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(topology, f, stencil), |corners| {
+    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(mesh, f, stencil), |corners| {
         Ok(acc3_patch_mask(corners))
     })
 }
 
-/// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions.
-pub(crate) fn append_corner_rings(topology: Topology<'_>, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
+/// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions
+/// (a sharp boundary vertex of the mesh is a corner).
+pub(crate) fn append_corner_rings(mesh: &Mesh, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
+    let topology = mesh.topology();
     let mut corners = [RingPosition::Interior { faces: 0 }; 4];
     for (c, h) in topology.face_halfedges(f).enumerate() {
-        corners[c] = append_ring_stencil(topology, h, stencil)?;
+        corners[c] = match append_ring_stencil(topology, h, stencil)? {
+            RingPosition::Boundary { faces, position, .. } => {
+                RingPosition::Boundary { faces, position, corner: mesh.sharpness().vertex(topology.origin(h)) > 0.0 }
+            }
+            interior => interior,
+        };
     }
     Ok(corners)
 }

@@ -12,7 +12,6 @@ use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use crate::mesh::precondition;
 use crate::mesh::rings::{append_ev_patch_stencil, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
-use crate::mesh::Topology;
 use crate::schemes::acc5::{elevate_masks, MaskNet};
 use crate::schemes::frames::corner_to_patch;
 use crate::schemes::g1::{g1_stencil_masks, Strategy};
@@ -45,7 +44,8 @@ fn elevated(mask: &PatchMask) -> PatchMask {
 
 /// The κ biquintic patches around boundary EV `v`: ACC5 of the fan's ACC3 patches, made G1
 /// across the inner edges (schemes::g1_boundary). Each gets the union of the fan's stencils.
-fn boundary_fan_patches(topology: Topology<'_>, v: u32, strategy: Strategy) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
+fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
+    let topology = mesh.topology();
     let fan: Vec<u32> = topology.outgoing(v).collect();
     let mut union: Vec<u32> = Vec::new();
     let mut per_face = Vec::new();
@@ -53,7 +53,7 @@ fn boundary_fan_patches(topology: Topology<'_>, v: u32, strategy: Strategy) -> M
     for &h in &fan {
         let f = topology.face(h);
         stencil.clear();
-        let positions = append_corner_rings(topology, f, &mut stencil)?;
+        let positions = append_corner_rings(mesh, f, &mut stencil)?;
         union.extend_from_slice(&stencil);
         per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil.clone(), acc3_patch_mask(&positions)));
     }
@@ -101,9 +101,12 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
+    // A sharp boundary EV (a corner of a crease) has no G1 construction: its boundary curves
+    // meet at an angle, where §5.4 needs one smooth curve. Its fan keeps ACC3 patches.
+    let is_corner = |v: u32| mesh.sharpness().vertex(v) > 0.0;
     for v in 0..mesh.vertex_count() as u32 {
-        if extraordinary[v as usize] && topology.is_boundary_vertex(v) {
-            for (f, stencil, mask) in boundary_fan_patches(topology, v, strategy)? {
+        if extraordinary[v as usize] && topology.is_boundary_vertex(v) && !is_corner(v) {
+            for (f, stencil, mask) in boundary_fan_patches(mesh, v, strategy)? {
                 boundary_patches.insert(f, (stencil, mask));
             }
         }
@@ -115,6 +118,9 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
                 stencil.extend_from_slice(fan_stencil);
                 return Ok(G1Patch::BoundaryFan(f));
+            }
+            if is_corner(topology.origin(h)) {
+                return Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?));
             }
             let (ev, valence) = (topology.origin(h), topology.face_valence(topology.origin(h)));
             if valence < 3 {
@@ -131,7 +137,7 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             append_ev_patch_stencil(topology, h, stencil)?;
             return Ok(G1Patch::Extraordinary { valence, corner: c });
         }
-        Ok(G1Patch::Acc3(append_corner_rings(topology, f, stencil)?))
+        Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?))
     };
     // Quintic everywhere, even the B-spline patches get masks of their own (elevated).
     let candidates = if uniform_quintic { Candidates::All } else { Candidates::NearIrregularVertices };

@@ -1,5 +1,7 @@
 //! Catmull–Clark refinement of any manifold polygon mesh, with the standard boundary rules
-//! (boundary edges become uniform cubic B-spline curves). The reference surface of g1cc.
+//! (boundary edges become uniform cubic B-spline curves) and OpenSubdiv's rules for sharp
+//! features (`Sdc` with uniform creasing: crease, corner and dart vertices, semi-sharp edges and
+//! vertices blended by their fractional sharpness). The reference surface of g1cc.
 //!
 //! Vertex order of the refined mesh: the V vertex points first (so vertex `v` of level k is
 //! vertex `v` of level k+1), then one edge point per edge (in edge-id order), then one face
@@ -7,18 +9,109 @@
 //! numbered as its corners) is `(vertex point of origin(h), edge point of h, face point,
 //! edge point of prev(h))`, which keeps the orientation.
 
-use crate::mesh::{Mesh, MeshResult, PolygonMesh, NONE};
+pub use crate::mesh::BoundaryInterpolation;
+use crate::mesh::features::decremented;
+use crate::mesh::{Corner, Crease, Features, Mesh, MeshResult, PolygonMesh, Sharpness, Topology, INFINITELY_SHARP, NONE};
 
-/// What happens at a mesh corner (a boundary vertex with one face), as OpenSubdiv's
-/// `VTX_BOUNDARY_EDGE_ONLY` and `VTX_BOUNDARY_EDGE_AND_CORNER`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum BoundaryInterpolation {
-    /// The boundary polygon, corners included, gives one smooth cubic B-spline curve. This is
-    /// the default because the ACC3 and G1 Bézier boundary rules (`docs/scheme.md`) use it.
-    #[default]
-    EdgeOnly,
-    /// Corners are interpolated (kept sharp).
-    EdgeAndCorner,
+/// OpenSubdiv's vertex rules (`Sdc::Crease::Rule`), decided by the vertex's sharpness and how
+/// many of its edges are sharp (boundary edges always are).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VertexRule {
+    /// No sharp edge: the Catmull–Clark vertex rule.
+    Smooth,
+    /// One sharp edge: the smooth rule too.
+    Dart,
+    /// Two sharp edges: the cubic B-spline rule along them.
+    Crease,
+    /// A sharp vertex, or three or more sharp edges: the vertex stays.
+    Corner,
+}
+
+impl VertexRule {
+    pub fn of(vertex_sharpness: f32, edge_sharpness: impl Iterator<Item = f32>) -> Self {
+        if vertex_sharpness > 0.0 {
+            return Self::Corner;
+        }
+        match edge_sharpness.filter(|&s| s > 0.0).count() {
+            0 => Self::Smooth,
+            1 => Self::Dart,
+            2 => Self::Crease,
+            _ => Self::Corner,
+        }
+    }
+}
+
+/// The rule of every vertex (`Smooth` for vertices no face uses), under `boundary`.
+pub fn vertex_rules(mesh: &Mesh, boundary: BoundaryInterpolation) -> Vec<VertexRule> {
+    let topology = mesh.topology();
+    (0..mesh.vertex_count() as u32)
+        .map(|v| if topology.is_used(v) { VertexEdges::of(topology, mesh.sharpness(), boundary, v).rule() } else { VertexRule::Smooth })
+        .collect()
+}
+
+/// The edges at a vertex in counter-clockwise order: the vertex at the other end and the edge's
+/// sharpness, boundary edges counting as infinitely sharp; and the vertex's own sharpness (a mesh
+/// corner under `EdgeAndCorner` counts as infinitely sharp).
+pub(crate) struct VertexEdges {
+    pub ends: Vec<u32>,
+    pub sharpness: Vec<f32>,
+    pub vertex_sharpness: f32,
+}
+
+impl VertexEdges {
+    pub fn of(topology: Topology<'_>, sharpness: &Sharpness, boundary: BoundaryInterpolation, v: u32) -> Self {
+        let mut edges = Self { ends: Vec::new(), sharpness: Vec::new(), vertex_sharpness: sharpness.vertex(v) };
+        let mut last = NONE;
+        for h in topology.outgoing(v) {
+            edges.ends.push(topology.dest(h));
+            edges.sharpness.push(if topology.twin(h) == NONE { INFINITELY_SHARP } else { sharpness.halfedge(h) });
+            last = h;
+        }
+        if topology.is_boundary_vertex(v) {
+            edges.ends.push(topology.origin(topology.prev(last)));
+            edges.sharpness.push(INFINITELY_SHARP);
+            if edges.ends.len() == 2 && boundary == BoundaryInterpolation::EdgeAndCorner {
+                edges.vertex_sharpness = INFINITELY_SHARP;
+            }
+        }
+        edges
+    }
+
+    pub fn rule(&self) -> VertexRule {
+        VertexRule::of(self.vertex_sharpness, self.sharpness.iter().copied())
+    }
+
+    /// The rule after one step, when every sharpness has lost 1.
+    pub fn child_rule(&self) -> VertexRule {
+        VertexRule::of(decremented(self.vertex_sharpness), self.sharpness.iter().map(|&s| decremented(s)))
+    }
+
+    /// The two sharp edges of a crease: the first and the last sharp one in order (as
+    /// OpenSubdiv's `GetSharpEdgePairOfCrease`), before the step or (`after_step`) after it.
+    pub fn crease_ends(&self, after_step: bool) -> [u32; 2] {
+        let sharp = |s: &f32| if after_step { decremented(*s) > 0.0 } else { *s > 0.0 };
+        let first = self.sharpness.iter().position(sharp).unwrap_or(0);
+        let last = self.sharpness.iter().rposition(sharp).unwrap_or(0);
+        [self.ends[first], self.ends[last]]
+    }
+
+    /// OpenSubdiv's `ComputeFractionalWeightAtVertex` (uniform creasing), in its `f32`: the weight
+    /// of the parent rule when the rule changes in this step.
+    fn fractional_weight(&self) -> f32 {
+        let mut count = 0;
+        let mut sum = 0.0f32;
+        if self.vertex_sharpness > 0.0 && decremented(self.vertex_sharpness) <= 0.0 {
+            count = 1;
+            sum = self.vertex_sharpness;
+        }
+        for &s in &self.sharpness {
+            if s > 0.0 && s <= 1.0 {
+                sum += s;
+                count += 1;
+            }
+        }
+        if count == 0 { 0.0 } else { (sum / count as f32).min(1.0) }
+    }
 }
 
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -44,34 +137,67 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
         })
         .collect();
 
+    let sharpness = mesh.sharpness();
+    // Vertices with a sharp interior edge or a sharpness of their own take OpenSubdiv's general
+    // rule; every other vertex (all of them in an untagged mesh) the usual one below.
+    let mut general = vec![false; if sharpness.has_sharp_elements() { vertex_count } else { 0 }];
+    if !general.is_empty() {
+        for h in 0..topology.halfedge_count() as u32 {
+            if sharpness.halfedge(h) > 0.0 && topology.twin(h) != NONE {
+                general[topology.origin(h) as usize] = true;
+            }
+        }
+        for (v, &s) in sharpness.vertex.iter().enumerate() {
+            general[v] |= s > 0.0;
+        }
+    }
+    let smooth_point = |v: u32| -> [f64; 3] {
+        // (Q + 2R + (n − 3) v) / n with Q the mean face point and R the mean edge midpoint.
+        let p = positions[v as usize];
+        let mut face_sum = [0.0; 3];
+        let mut neighbour_sum = [0.0; 3];
+        let mut n = 0usize;
+        for h in topology.outgoing(v) {
+            face_sum = add(face_sum, face_points[topology.face(h) as usize]);
+            neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
+            n += 1;
+        }
+        let n = n as f64;
+        let q = scale(face_sum, 1.0 / n);
+        let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
+        scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
+    };
+    let crease_point = |p: [f64; 3], [a, b]: [u32; 2]| {
+        scale(add(add(positions[a as usize], positions[b as usize]), scale(p, 6.0)), 0.125)
+    };
     refined.extend((0..vertex_count as u32).map(|v| {
         let p = positions[v as usize];
         if !topology.is_used(v) {
             p
+        } else if general.get(v as usize) == Some(&true) {
+            let edges = VertexEdges::of(topology, sharpness, boundary, v);
+            let point_of = |rule: VertexRule, after_step: bool| match rule {
+                VertexRule::Smooth | VertexRule::Dart => smooth_point(v),
+                VertexRule::Crease => crease_point(p, edges.crease_ends(after_step)),
+                VertexRule::Corner => p,
+            };
+            let (rule, child) = (edges.rule(), edges.child_rule());
+            if rule == child || matches!(rule, VertexRule::Smooth | VertexRule::Dart) {
+                point_of(rule, false)
+            } else {
+                let w = edges.fractional_weight() as f64;
+                add(scale(point_of(rule, false), w), scale(point_of(child, true), 1.0 - w))
+            }
         } else if topology.is_boundary_vertex(v) {
             let first = topology.vertex_halfedge(v);
             let last = topology.outgoing(v).last().unwrap();
             if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
                 p
             } else {
-                let e0 = positions[topology.dest(first) as usize];
-                let ek = positions[topology.origin(topology.prev(last)) as usize];
-                scale(add(add(e0, ek), scale(p, 6.0)), 0.125)
+                crease_point(p, [topology.dest(first), topology.origin(topology.prev(last))])
             }
         } else {
-            // (Q + 2R + (n − 3) v) / n with Q the mean face point and R the mean edge midpoint.
-            let mut face_sum = [0.0; 3];
-            let mut neighbour_sum = [0.0; 3];
-            let mut n = 0usize;
-            for h in topology.outgoing(v) {
-                face_sum = add(face_sum, face_points[topology.face(h) as usize]);
-                neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
-                n += 1;
-            }
-            let n = n as f64;
-            let q = scale(face_sum, 1.0 / n);
-            let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
-            scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
+            smooth_point(v)
         }
     }));
 
@@ -79,11 +205,18 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
         let h = topology.edge_halfedge(e);
         let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
         let t = topology.twin(h);
-        if t == NONE {
+        let edge_sharpness = sharpness.halfedge(h);
+        if t == NONE || edge_sharpness >= 1.0 {
             scale(ends, 0.5)
         } else {
             let centres = add(face_points[topology.face(h) as usize], face_points[topology.face(t) as usize]);
-            scale(add(ends, centres), 0.25)
+            if edge_sharpness > 0.0 {
+                // OpenSubdiv's blend of the crease and smooth masks by the sharpness.
+                let w = edge_sharpness as f64;
+                add(scale(ends, w * 0.5 + (1.0 - w) * 0.25), scale(centres, 0.25 * (1.0 - w)))
+            } else {
+                scale(add(ends, centres), 0.25)
+            }
         }
     }));
     refined.extend_from_slice(&face_points);
@@ -118,8 +251,54 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
         ]);
     }
     let face_offsets = (0..=halfedge_count as u32).map(|k| 4 * k).collect();
-    let polygons = PolygonMesh::new(refined, face_offsets, face_vertices)?;
-    Ok(Mesh::from_known_twins(polygons, twin))
+    let mut polygons = PolygonMesh::new(refined, face_offsets, face_vertices)?;
+    polygons.tags = mesh.tags().to_vec();
+    let sharpness = refined_sharpness(mesh, &twin, &mut polygons.features);
+    Ok(Mesh::from_known_twins(polygons, twin, sharpness))
+}
+
+/// The sharp features of the refined mesh (indexed as `refine` numbers it), also listed in
+/// `features`: each half of a sharp edge and each sharp vertex keeps its sharpness less 1, the
+/// children of a hole are holes.
+fn refined_sharpness(mesh: &Mesh, twin: &[u32], features: &mut Features) -> Sharpness {
+    let topology = mesh.topology();
+    let parent = mesh.sharpness();
+    let mut child = Sharpness { boundary: parent.boundary, ..Default::default() };
+    features.boundary = parent.boundary;
+    if !parent.halfedge.is_empty() {
+        child.halfedge = vec![0.0; 4 * topology.halfedge_count()];
+        for h in 0..topology.halfedge_count() as u32 {
+            child.halfedge[4 * h as usize] = decremented(parent.halfedge(h));
+            child.halfedge[4 * h as usize + 3] = decremented(parent.halfedge(topology.prev(h)));
+        }
+        // Only the halves of parent edges (child half-edges 4h and 4h + 3) can be sharp.
+        let edge_base = mesh.vertex_count() as u32;
+        for h in 0..topology.halfedge_count() as u32 {
+            let halves = [
+                (4 * h, [topology.origin(h), edge_base + topology.edge(h)]),
+                (4 * h + 3, [edge_base + topology.edge(topology.prev(h)), topology.origin(h)]),
+            ];
+            for (g, vertices) in halves {
+                let s = child.halfedge[g as usize];
+                if s > 0.0 && (twin[g as usize] == NONE || g < twin[g as usize]) {
+                    features.creases.push(Crease { vertices, sharpness: s });
+                }
+            }
+        }
+    }
+    if !parent.vertex.is_empty() {
+        child.vertex = parent.vertex.iter().map(|&s| decremented(s)).collect();
+        child.vertex.resize(mesh.vertex_count() + topology.edge_count() + mesh.face_count(), 0.0);
+        features.corners = (0..mesh.vertex_count() as u32)
+            .filter(|&v| child.vertex[v as usize] > 0.0)
+            .map(|v| Corner { vertex: v, sharpness: child.vertex[v as usize] })
+            .collect();
+    }
+    if !parent.hole.is_empty() {
+        child.hole = (0..topology.halfedge_count() as u32).map(|h| parent.is_hole(topology.face(h))).collect();
+        features.holes = (0..child.hole.len() as u32).filter(|&f| child.hole[f as usize]).collect();
+    }
+    child
 }
 
 /// `levels` Catmull–Clark steps; `on_level` is told each finished level (for progress bars).

@@ -10,11 +10,17 @@
 //! `boundary_cross_tangent`). Tangent scales follow OpenSubdiv's masks.
 //! Around non-quad faces the mesh is refined once first: vertex points keep their index and
 //! their limit, and their neighbourhoods are then quads.
+//!
+//! Sharp vertices take OpenSubdiv's limit rule for their sharpness at this level (semi-sharp
+//! counts as sharp, as `Far::PrimvarRefiner::Limit` does; the exact limit of a semi-sharp
+//! feature is reached once it has been refined away): a crease vertex `(e_a + 4 v + e_b) / 6`
+//! over its two sharp edges, a corner the vertex itself, a dart the smooth masks. Their frame is
+//! that of the first sector counter-clockwise from the first sharp edge, as at a boundary.
 
 use std::f64::consts::PI;
 
-use super::catmull_clark::{refine, BoundaryInterpolation};
-use crate::mesh::rings::one_ring;
+use super::catmull_clark::{refine, BoundaryInterpolation, VertexEdges, VertexRule};
+use crate::mesh::rings::{one_ring, OneRing};
 use crate::mesh::{Mesh, MeshResult};
 
 /// Limit position, the two tangents and the unit normal `t1 × t2 / |t1 × t2|` (pointing to the
@@ -163,17 +169,28 @@ fn boundary_cross_tangent(k: usize) -> Vec<f64> {
         i => 3 * k + 3 - i,
     };
     let position = boundary_masks_position(k);
-    let mut l = reference.clone();
+    let l = power_iteration(&matrix, reference.clone(), |next| {
+        let symmetric: Vec<f64> = (0..n).map(|i| 0.5 * (next[i] + next[mirror(i)])).collect();
+        let drift = symmetric.iter().sum::<f64>();
+        symmetric.iter().zip(&position).map(|(x, p)| x - drift * p).collect()
+    });
+    let along: f64 = l.iter().zip(&reference).map(|(a, b)| a * b).sum();
+    let size: f64 = reference.iter().map(|x| x * x).sum();
+    l.iter().map(|x| x * size / along).collect()
+}
+
+/// The dominant left eigenvector of `matrix` within the subspace `project` maps onto (applied
+/// after each product), from `start`, with unit length.
+fn power_iteration(matrix: &[Vec<f64>], start: Vec<f64>, project: impl Fn(Vec<f64>) -> Vec<f64>) -> Vec<f64> {
+    let mut l = start;
     for _ in 0..20_000 {
-        let mut next = vec![0.0; n];
+        let mut next = vec![0.0; l.len()];
         for (r, row) in matrix.iter().enumerate() {
             for (c, &m) in row.iter().enumerate() {
                 next[c] += l[r] * m;
             }
         }
-        let symmetric: Vec<f64> = (0..n).map(|i| 0.5 * (next[i] + next[mirror(i)])).collect();
-        let drift = symmetric.iter().sum::<f64>();
-        let cleaned: Vec<f64> = symmetric.iter().zip(&position).map(|(x, p)| x - drift * p).collect();
+        let cleaned = project(next);
         let norm = cleaned.iter().map(|x| x * x).sum::<f64>().sqrt();
         let next: Vec<f64> = cleaned.iter().map(|x| x / norm).collect();
         let change = next.iter().zip(&l).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -182,9 +199,76 @@ fn boundary_cross_tangent(k: usize) -> Vec<f64> {
             break;
         }
     }
-    let along: f64 = l.iter().zip(&reference).map(|(a, b)| a * b).sum();
-    let size: f64 = reference.iter().map(|x| x * x).sum();
-    l.iter().map(|x| x * size / along).collect()
+    l
+}
+
+/// The limit masks of a dart (an interior vertex of valence n whose edge `e_1` alone is sharp)
+/// over its ring `[v, e_1..e_n, f_1..f_n]`, from the left eigenvectors of the ring's subdivision
+/// matrix (smooth rules, except the midpoint on the sharp edge): for eigenvalue 1 the position
+/// (summing to 1); the dominant other one mirror-symmetric about the sharp edge, the tangent
+/// along it; the dominant antisymmetric one, the tangent across. Tangents are scaled to agree
+/// with the smooth masks in direction and size. OpenSubdiv gives a dart the smooth masks, which
+/// ignore the sharp edge and so are not where a dart goes in the limit (by 1 % of the mesh size
+/// on `catmark_inf_crease0`); see `docs/conventions.md`.
+fn dart_masks(n: usize) -> VertexMasks {
+    let len = 2 * n + 1;
+    let (edge, face) = (|i: usize| 1 + i % n, |i: usize| 1 + n + i % n);
+    // Face i is (v, e_i, f_i, e_{i+1}).
+    let face_point = |i: usize| {
+        let mut row = vec![0.0; len];
+        for j in [0, edge(i), face(i), edge(i + 1)] {
+            row[j] += 0.25;
+        }
+        row
+    };
+    let nf = n as f64;
+    let mut matrix = vec![vec![0.0; len]; len];
+    // v' = (Q + 2R + (n − 3) v) / n, Q the mean face point, R the mean edge midpoint.
+    for i in 0..n {
+        for (j, w) in face_point(i).into_iter().enumerate() {
+            matrix[0][j] += w / (nf * nf);
+        }
+        matrix[0][edge(i)] += 1.0 / (nf * nf);
+    }
+    matrix[0][0] += 1.0 / nf + (nf - 3.0) / nf;
+    for i in 0..n {
+        let row = &mut matrix[edge(i)];
+        if i == 0 {
+            row[0] = 0.5;
+            row[edge(0)] = 0.5;
+        } else {
+            let (left, right) = (face_point(i + n - 1), face_point(i));
+            for j in 0..len {
+                row[j] = 0.25 * (left[j] + right[j]);
+            }
+            row[0] += 0.25;
+            row[edge(i)] += 0.25;
+        }
+    }
+    for i in 0..n {
+        matrix[face(i)] = face_point(i);
+    }
+    // The reflection across the sharp edge: e_i ↔ e_{−i}, face i ↔ face −1 − i (0-based).
+    let mirror = |j: usize| match j {
+        0 => 0,
+        j if j <= n => edge(n - (j - 1)),
+        j => face(2 * n - 1 - (j - 1 - n)),
+    };
+    let smooth = interior_masks(n);
+    let position = power_iteration(&matrix, smooth.position.clone(), |next| next);
+    let total: f64 = position.iter().sum();
+    let position: Vec<f64> = position.iter().map(|x| x / total).collect();
+    let tangent = |reference: &[f64], sign: f64| {
+        let l = power_iteration(&matrix, reference.to_vec(), |next| {
+            let half: Vec<f64> = (0..len).map(|j| 0.5 * (next[j] + sign * next[mirror(j)])).collect();
+            let drift = half.iter().sum::<f64>();
+            half.iter().zip(&position).map(|(x, p)| x - drift * p).collect()
+        });
+        let along: f64 = l.iter().zip(reference).map(|(a, b)| a * b).sum();
+        let size: f64 = reference.iter().map(|x| x * x).sum();
+        l.iter().map(|x| x * size / along).collect::<Vec<f64>>()
+    };
+    VertexMasks { tangent_u: tangent(&smooth.tangent_u, 1.0), tangent_v: tangent(&smooth.tangent_v, -1.0), position }
 }
 
 /// `(e_0 + 4 v + e_k) / 6` over the fan.
@@ -236,6 +320,15 @@ pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<
             continue;
         }
         let ring = one_ring(topology, v)?;
+        if let Some((masks, stencil)) = sharp_vertex_masks(mesh, &ring, boundary) {
+            let tangent_u = apply(&masks.tangent_u, &stencil, positions);
+            let tangent_v = apply(&masks.tangent_v, &stencil, positions);
+            frames.positions.push(apply(&masks.position, &stencil, positions));
+            frames.normals.push(unit_cross(tangent_u, tangent_v));
+            frames.tangents_u.push(tangent_u);
+            frames.tangents_v.push(tangent_v);
+            continue;
+        }
         let k = ring.face_count();
         let (cache, make): (&mut Vec<Option<VertexMasks>>, Box<dyn Fn() -> VertexMasks>) = if ring.is_boundary {
             (&mut boundary_cache, Box::new(move || boundary_masks(k, boundary)))
@@ -255,6 +348,63 @@ pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<
         frames.tangents_v.push(tangent_v);
     }
     Ok(frames)
+}
+
+/// The masks of a vertex whose sharp edges or own sharpness change its limit rule from what its
+/// topology alone gives (`None` otherwise), over the fan of its first sector.
+fn sharp_vertex_masks(mesh: &Mesh, ring: &OneRing, boundary: BoundaryInterpolation) -> Option<(VertexMasks, Vec<u32>)> {
+    let sharpness = mesh.sharpness();
+    if !sharpness.has_sharp_elements() {
+        return None;
+    }
+    let topology = mesh.topology();
+    let interior_sharp = ring.outgoing.iter().any(|&h| topology.twin(h) != crate::mesh::NONE && sharpness.halfedge(h) > 0.0);
+    if !interior_sharp && sharpness.vertex(ring.center) <= 0.0 {
+        return None;
+    }
+    let edges = VertexEdges::of(topology, sharpness, boundary, ring.center);
+    let rule = edges.rule();
+    // Edge i of the ring is ring.edge_neighbors[i]; face i lies between edges i and i + 1.
+    let n = ring.face_count();
+    if rule == VertexRule::Smooth {
+        return None;
+    }
+    if rule == VertexRule::Dart {
+        // The ring turned to start at the sharp edge.
+        let d = ring.outgoing.iter().position(|&h| sharpness.halfedge(h) > 0.0)?;
+        let mut stencil = vec![ring.center];
+        stencil.extend((0..n).map(|i| ring.edge_neighbors[(d + i) % n]));
+        stencil.extend((0..n).map(|i| ring.face_neighbors[(d + i) % n]));
+        return Some((dart_masks(n), stencil));
+    }
+    let sharp = |i: usize| -> bool {
+        if ring.is_boundary && (i == 0 || i == n) {
+            return true;
+        }
+        sharpness.halfedge(ring.outgoing[i % n]) > 0.0
+    };
+    // A corner without sharp edges: the whole ring is its sector.
+    let first = (0..n).find(|&i| sharp(i)).unwrap_or(0);
+    let last = (first + 1..=first + n).find(|&i| sharp(i)).unwrap_or(first + n);
+    let k = last - first;
+    let edge = |i: usize| ring.edge_neighbors[if ring.is_boundary { i } else { i % n }];
+    let mut stencil = vec![ring.center];
+    stencil.extend((first..=last).map(edge));
+    stencil.extend((first..last).map(|i| ring.face_neighbors[i % n]));
+    let masks = if rule == VertexRule::Corner {
+        let len = 2 * k + 2;
+        let mut position = vec![0.0; len];
+        position[0] = 1.0;
+        let (mut tangent_u, mut tangent_v) = (vec![0.0; len], vec![0.0; len]);
+        tangent_u[0] = -1.0;
+        tangent_u[1] = 1.0;
+        tangent_v[0] = -1.0;
+        tangent_v[1 + k] = 1.0;
+        VertexMasks { position, tangent_u, tangent_v }
+    } else {
+        boundary_masks(k, BoundaryInterpolation::EdgeOnly)
+    };
+    Some((masks, stencil))
 }
 
 /// Limit positions of every vertex.

@@ -6,6 +6,6 @@ pub mod catmull_clark;
 pub mod limit;
 pub mod prepare;
 
-pub use catmull_clark::{refine, refine_levels, refine_positions, BoundaryInterpolation};
+pub use catmull_clark::{refine, refine_levels, refine_positions, vertex_rules, BoundaryInterpolation, VertexRule};
 pub use limit::{limit_frames, limit_points, LimitFrames};
-pub use prepare::{prepare, PrepareReport};
+pub use prepare::{patch_mesh, prepare, prepare_for, FeatureReport, PrepareReport, CREASE_STEPS};

@@ -1,38 +1,143 @@
-//! `prepare`: Catmull–Clark steps until the paper's precondition holds (all quads, at most one
-//! extraordinary vertex per face, regular first rings). One step suffices for an all-quad mesh,
-//! two for a polygon mesh whose non-quad faces touch extraordinary vertices or the boundary.
+//! `prepare`: Catmull–Clark steps until a scheme can use the mesh. For the G1 scheme that is
+//! the paper's precondition (all quads, at most one extraordinary vertex per face, regular
+//! first rings): one step suffices for an all-quad mesh, two for a polygon mesh whose non-quad
+//! faces touch extraordinary vertices or the boundary. A mesh with sharp features also takes the
+//! steps that turn its semi-sharp creases smooth or infinitely sharp (up to a budget), and the
+//! precondition is checked on the mesh the patches see: cut along its creases
+//! ([`patch_mesh`]).
 
 use serde::Serialize;
 
-use super::catmull_clark::{refine, BoundaryInterpolation};
-use crate::mesh::precondition;
-use crate::mesh::{Mesh, MeshError, MeshResult};
+use super::catmull_clark::{refine, BoundaryInterpolation, VertexEdges, VertexRule};
+use crate::mesh::precondition::{self, PreconditionReport};
+use crate::mesh::sheets::{cut_along, CutMesh};
+use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
 
-/// The steps taken, and for each step why it was needed.
+/// The steps taken, and for each step why it was needed; and how the sharp features reached
+/// the patches.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct PrepareReport {
     pub steps: usize,
     pub reasons: Vec<Vec<String>>,
+    pub features: FeatureReport,
 }
 
-/// More steps than this would mean the precondition logic is broken, not the mesh.
+/// What became of the sharp features of the prepared mesh in the patches (all zero for a mesh
+/// without any).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct FeatureReport {
+    /// Crease edges the patches are cut along (each side gets boundary rules there).
+    pub cut_edges: usize,
+    /// Of those, semi-sharp edges left when the step budget ran out, made infinitely sharp.
+    pub semi_sharp_made_sharp: usize,
+    /// Crease edges of chains that end inside the surface (at darts): the patches are smooth
+    /// across them (the refined control points keep their crease).
+    pub smoothed_dart_edges: usize,
+    /// Sharp vertices on no cut and not on the boundary: the patches are smooth there.
+    pub smoothed_corners: usize,
+    /// Vertices the patches interpolate as corners.
+    pub corners: usize,
+}
+
+pub use crate::mesh::features::CREASE_STEPS;
+
+/// More steps than this beyond the crease steps would mean the precondition logic is broken,
+/// not the mesh.
 const MAX_STEPS: usize = 3;
 
+/// The mesh the patch schemes see for `mesh`: cut along every sharp edge (semi-sharp ones
+/// count as infinitely sharp) except chains that end inside the surface, with the vertices whose
+/// rule is a corner marked sharp; `None` when nothing needs cutting or marking (a mesh without
+/// sharp features under the edge-only rule).
+pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Option<(CutMesh, FeatureReport)>> {
+    let sharpness = mesh.sharpness();
+    if !sharpness.has_sharp_elements() && boundary == BoundaryInterpolation::EdgeOnly {
+        return Ok(None);
+    }
+    let topology = mesh.topology();
+    let mut cut: Vec<bool> =
+        (0..topology.halfedge_count() as u32).map(|h| topology.twin(h) != NONE && sharpness.halfedge(h) > 0.0).collect();
+    // A cut must not end inside the surface: an interior vertex with one cut edge (a dart)
+    // gives that edge back, which may leave its other end with one, and so on.
+    let mut cuts_at = vec![0usize; mesh.vertex_count()];
+    for h in 0..cut.len() as u32 {
+        if cut[h as usize] {
+            cuts_at[topology.origin(h) as usize] += 1;
+        }
+    }
+    let mut report = FeatureReport::default();
+    let mut loose: Vec<u32> =
+        (0..mesh.vertex_count() as u32).filter(|&v| cuts_at[v as usize] == 1 && !topology.is_boundary_vertex(v)).collect();
+    while let Some(v) = loose.pop() {
+        let Some(h) = topology.outgoing(v).find(|&h| cut[h as usize]) else { continue };
+        let (t, w) = (topology.twin(h), topology.dest(h));
+        cut[h as usize] = false;
+        cut[t as usize] = false;
+        cuts_at[v as usize] -= 1;
+        cuts_at[w as usize] -= 1;
+        report.smoothed_dart_edges += 1;
+        if cuts_at[w as usize] == 1 && !topology.is_boundary_vertex(w) {
+            loose.push(w);
+        }
+    }
+    let corners: Vec<bool> = (0..mesh.vertex_count() as u32)
+        .map(|v| {
+            let corner =
+                topology.is_used(v) && VertexEdges::of(topology, sharpness, boundary, v).rule() == VertexRule::Corner;
+            let on_cut = topology.is_boundary_vertex(v) || cuts_at[v as usize] >= 2;
+            if corner && !on_cut {
+                report.smoothed_corners += 1;
+            }
+            corner && on_cut
+        })
+        .collect();
+    report.corners = corners.iter().filter(|&&c| c).count();
+    for h in 0..cut.len() as u32 {
+        if cut[h as usize] && h < topology.twin(h) {
+            report.cut_edges += 1;
+            if sharpness.halfedge(h) < crate::mesh::INFINITELY_SHARP {
+                report.semi_sharp_made_sharp += 1;
+            }
+        }
+    }
+    Ok(Some((cut_along(mesh, &cut, &corners)?, report)))
+}
+
+/// Steps until the G1 scheme can use the mesh.
 pub fn prepare(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<(Mesh, PrepareReport)> {
+    prepare_for(mesh, boundary, precondition::check)
+}
+
+/// Steps until `needs` holds on the mesh the patches see and no semi-sharp crease is left (or
+/// [`CREASE_STEPS`] were taken). Returns the prepared mesh (uncut) and the report.
+pub fn prepare_for(
+    mesh: &Mesh,
+    boundary: BoundaryInterpolation,
+    needs: impl Fn(&Mesh) -> PreconditionReport,
+) -> MeshResult<(Mesh, PrepareReport)> {
     let mut current = mesh.clone();
     let mut report = PrepareReport::default();
     loop {
-        let check = precondition::check(&current);
-        if check.holds() {
+        let semi_sharpness = current.sharpness().largest_semi_sharpness();
+        let crease_step = semi_sharpness > 0.0 && report.steps < CREASE_STEPS;
+        let cut = patch_mesh(&current, boundary)?;
+        let check = needs(cut.as_ref().map_or(&current, |(cut, _)| &cut.mesh));
+        if check.holds() && !crease_step {
+            report.features = cut.map(|(_, features)| features).unwrap_or_default();
             return Ok((current, report));
         }
-        if report.steps == MAX_STEPS {
+        if report.steps == CREASE_STEPS + MAX_STEPS {
             return Err(MeshError::Invalid(format!(
-                "the precondition still fails after {MAX_STEPS} Catmull–Clark steps: {}",
+                "the precondition still fails after {} Catmull–Clark steps: {}",
+                report.steps,
                 check.reasons().join("; ")
             )));
         }
-        report.reasons.push(check.reasons());
+        let mut reasons = check.reasons();
+        if crease_step {
+            reasons.push(format!("semi-sharp creases are left (largest sharpness {semi_sharpness})"));
+        }
+        report.reasons.push(reasons);
         current = refine(&current, boundary)?;
         report.steps += 1;
     }

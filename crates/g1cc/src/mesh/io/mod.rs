@@ -37,21 +37,41 @@ impl MeshFormat {
     }
 }
 
-/// A parsed file: the polygons, and the 1-based line of each vertex and face (`None` for
-/// binary data).
+/// A parsed file: the polygons, and the 1-based line of each vertex, face and feature (`None`
+/// for binary data).
 #[derive(Clone, Debug, Default)]
 pub struct ParsedMesh {
     pub polygons: PolygonMesh,
     pub vertex_lines: Option<Vec<u32>>,
     pub face_lines: Option<Vec<u32>>,
+    pub feature_lines: Option<FeatureLines>,
 }
 
-/// Adds the file, and the line of the face or vertex the error names.
-fn locate(error: MeshError, path: &Path, vertex_lines: &Option<Vec<u32>>, face_lines: &Option<Vec<u32>>) -> MeshError {
-    let line_of = |lines: &Option<Vec<u32>>, id: Option<usize>| -> Option<usize> {
-        Some(*lines.as_ref()?.get(id?)? as usize)
+/// The line of each crease, corner and hole of `PolygonMesh::features`, in their order.
+#[derive(Clone, Debug, Default)]
+pub struct FeatureLines {
+    pub creases: Vec<u32>,
+    pub corners: Vec<u32>,
+    pub holes: Vec<u32>,
+}
+
+/// Adds the file, and the line of the face, vertex or feature the error names.
+fn locate(error: MeshError, path: &Path, parsed: &ParsedMesh) -> MeshError {
+    let line_of = |lines: Option<&Vec<u32>>, id: Option<usize>| -> Option<usize> { Some(*lines?.get(id?)? as usize) };
+    let feature_line = match &error {
+        MeshError::BadFeature { kind, index, .. } => parsed.feature_lines.as_ref().and_then(|lines| {
+            let list = match *kind {
+                "crease" => &lines.creases,
+                "corner" => &lines.corners,
+                _ => &lines.holes,
+            };
+            line_of(Some(list), Some(*index))
+        }),
+        _ => None,
     };
-    let line = line_of(face_lines, error.face()).or_else(|| line_of(vertex_lines, error.vertex()));
+    let line = feature_line
+        .or_else(|| line_of(parsed.face_lines.as_ref(), error.face()))
+        .or_else(|| line_of(parsed.vertex_lines.as_ref(), error.vertex()));
     MeshError::InFile { path: path.to_path_buf(), line, source: Box::new(error) }
 }
 
@@ -88,10 +108,10 @@ fn check_not_empty(parsed: ParsedMesh, path: &Path) -> MeshResult<ParsedMesh> {
 /// Builds and validates the mesh of parsed data, locating errors in the file.
 /// With `reorient`, faces of orientable components are flipped into agreement; the number
 /// flipped is returned.
-pub fn build_mesh(parsed: ParsedMesh, path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
-    let ParsedMesh { polygons, vertex_lines, face_lines } = parsed;
+pub fn build_mesh(mut parsed: ParsedMesh, path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
+    let polygons = std::mem::take(&mut parsed.polygons);
     let result = if reorient { Mesh::new_reoriented(polygons) } else { Mesh::new(polygons).map(|m| (m, 0)) };
-    result.map_err(|e| locate(e, path, &vertex_lines, &face_lines))
+    result.map_err(|e| locate(e, path, &parsed))
 }
 
 /// Reads, validates and builds a mesh file.

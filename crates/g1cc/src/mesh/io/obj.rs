@@ -1,11 +1,18 @@
 //! Wavefront OBJ: `v` and `f` (with `v`, `v/vt`, `v//vn`, `v/vt/vn` and negative indices),
 //! OpenSubdiv `t` tag lines; texture, normal, grouping and material statements are ignored.
+//!
+//! The tags `crease`, `corner`, `hole` and `interpolateboundary` become the mesh's
+//! [`Features`], read as OpenSubdiv's own OBJ reader reads them: a crease lists vertex pairs
+//! with one sharpness for all or one per pair, a corner lists vertices likewise, a hole lists
+//! faces (0-based ids throughout). `creasemethod normal` is the rule g1cc applies. Every other
+//! tag is kept in `tags`, so that a build can say it is not applied.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-use super::{parse_f64, parse_i64, show, strip_line_end, tokens, ParsedMesh};
+use super::{parse_f64, parse_i64, show, strip_line_end, tokens, FeatureLines, ParsedMesh};
 use crate::mesh::error::{MeshError, MeshResult};
+use crate::mesh::features::{checked_sharpness, BoundaryInterpolation, Corner, Crease, Features};
 use crate::mesh::polygon_mesh::{PolygonMesh, Tag};
 
 /// OBJ statements that carry nothing g1cc uses (texture and normal data, grouping, materials,
@@ -23,6 +30,7 @@ pub fn parse(mut input: impl BufRead, path: &Path) -> MeshResult<ParsedMesh> {
     let mut polygons = PolygonMesh { face_offsets: vec![0], ..Default::default() };
     let mut vertex_lines = Vec::new();
     let mut face_lines = Vec::new();
+    let mut feature_lines = FeatureLines::default();
     let mut number = 0;
     let mut buffer = Vec::new();
     // One logical line: physical lines ending in `\` continue on the next (as OBJ allows); it
@@ -109,7 +117,12 @@ pub fn parse(mut input: impl BufRead, path: &Path) -> MeshResult<ParsedMesh> {
                 polygons.face_offsets.push(polygons.face_vertices.len() as u32);
                 face_lines.push(number as u32);
             }
-            b"t" => polygons.tags.push(parse_tag(words).map_err(|m| error(number, m))?),
+            b"t" => {
+                let tag = parse_tag(words).map_err(|m| error(number, m))?;
+                if !apply_tag(&tag, &mut polygons.features, &mut feature_lines, number as u32).map_err(|m| error(number, m))? {
+                    polygons.tags.push(tag);
+                }
+            }
             other if IGNORED.contains(&other) => {}
             other => return Err(error(number, format!("unknown OBJ statement '{}'", show(other)))),
         }
@@ -123,7 +136,67 @@ pub fn parse(mut input: impl BufRead, path: &Path) -> MeshResult<ParsedMesh> {
             ));
         }
     }
-    Ok(ParsedMesh { polygons, vertex_lines: Some(vertex_lines), face_lines: Some(face_lines) })
+    Ok(ParsedMesh { polygons, vertex_lines: Some(vertex_lines), face_lines: Some(face_lines), feature_lines: Some(feature_lines) })
+}
+
+/// Adds what `tag` says to `features` and returns true, or returns false for a tag g1cc does not
+/// apply. The error says what is wrong with a tag it applies.
+fn apply_tag(tag: &Tag, features: &mut Features, lines: &mut FeatureLines, line: u32) -> Result<bool, String> {
+    let name = tag.name.as_str();
+    // One sharpness for every element, or one each.
+    let sharpness_of = |count: usize| -> Result<Vec<f32>, String> {
+        let values = match tag.floats.len() {
+            1 => vec![tag.floats[0]; count],
+            n if n == count => tag.floats.clone(),
+            n => return Err(format!("tag '{name}' has {count} elements but {n} sharpness values (give 1, or 1 per element)")),
+        };
+        values.into_iter().map(|x| checked_sharpness(x).map_err(|m| format!("tag '{name}': {m}"))).collect()
+    };
+    let index = |i: i64, what: &str| -> Result<u32, String> {
+        u32::try_from(i).map_err(|_| format!("tag '{name}': {what} {i} is not a valid 0-based id"))
+    };
+    match name {
+        "crease" => {
+            if tag.ints.is_empty() || tag.ints.len() % 2 != 0 {
+                return Err(format!("tag 'crease' needs vertex pairs, found {} vertex ids", tag.ints.len()));
+            }
+            let sharpness = sharpness_of(tag.ints.len() / 2)?;
+            for (pair, s) in tag.ints.chunks_exact(2).zip(sharpness) {
+                features.creases.push(Crease { vertices: [index(pair[0], "vertex")?, index(pair[1], "vertex")?], sharpness: s });
+                lines.creases.push(line);
+            }
+        }
+        "corner" => {
+            if tag.ints.is_empty() {
+                return Err("tag 'corner' lists no vertex".into());
+            }
+            let sharpness = sharpness_of(tag.ints.len())?;
+            for (&v, s) in tag.ints.iter().zip(sharpness) {
+                features.corners.push(Corner { vertex: index(v, "vertex")?, sharpness: s });
+                lines.corners.push(line);
+            }
+        }
+        "hole" => {
+            for &f in &tag.ints {
+                features.holes.push(index(f, "face")?);
+                lines.holes.push(line);
+            }
+        }
+        "interpolateboundary" => {
+            let [mode] = tag.ints[..] else {
+                return Err(format!("tag 'interpolateboundary' needs 1 integer, found {}", tag.ints.len()));
+            };
+            features.boundary = Some(BoundaryInterpolation::from_tag(mode).ok_or_else(|| match mode {
+                0 => "interpolateboundary 0 (boundary faces left out of the surface) is not supported: use 1 (edges and corners \
+                      sharp) or 2 (edges only)"
+                    .to_string(),
+                m => format!("interpolateboundary {m} is not a mode (1: edges and corners, 2: edges only)"),
+            })?);
+        }
+        "creasemethod" if tag.strings == ["normal"] => {}
+        _ => return Ok(false),
+    }
+    Ok(true)
 }
 
 /// `t name nint/nfloat/nstring ints… floats… strings…`
@@ -168,6 +241,19 @@ pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()>
             write!(out, " {}", v as u64 + 1)?;
         }
         out.write_all(b"\n")?;
+    }
+    let features = &polygons.features;
+    if let Some(boundary) = features.boundary {
+        writeln!(out, "t interpolateboundary 1/0/0 {}", boundary.tag())?;
+    }
+    for crease in &features.creases {
+        writeln!(out, "t crease 2/1/0 {} {} {}", crease.vertices[0], crease.vertices[1], crease.sharpness)?;
+    }
+    for corner in &features.corners {
+        writeln!(out, "t corner 1/1/0 {} {}", corner.vertex, corner.sharpness)?;
+    }
+    for hole in &features.holes {
+        writeln!(out, "t hole 1/0/0 {hole}")?;
     }
     for tag in &polygons.tags {
         write!(out, "t {} {}/{}/{}", tag.name, tag.ints.len(), tag.floats.len(), tag.strings.len())?;

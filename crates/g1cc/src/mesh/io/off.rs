@@ -1,12 +1,18 @@
 //! ASCII Object File Format: `[C][N][ST]OFF`, counts `V F E`, one vertex per record (extra
 //! per-vertex values such as colours ignored), faces `k i_1 … i_k` (a trailing colour ignored),
 //! 0-based indices, `#` comments.
+//!
+//! Sharp edges, as some research codes write them: when records follow the faces, the header's
+//! third count is the number of sharp edges and each record is `v1 v2` (0-based), an infinitely
+//! sharp crease. Written back the same way; a plain OFF (nothing after the faces, the third
+//! count ignored) reads as before.
 
 use std::io::Write;
 use std::path::Path;
 
-use super::{lines, parse_f64, parse_i64, show, tokens, ParsedMesh};
+use super::{lines, parse_f64, parse_i64, show, tokens, FeatureLines, ParsedMesh};
 use crate::mesh::error::{MeshError, MeshResult};
+use crate::mesh::features::{Crease, INFINITELY_SHARP};
 use crate::mesh::polygon_mesh::PolygonMesh;
 
 pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
@@ -95,15 +101,32 @@ pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
         polygons.face_offsets.push(polygons.face_vertices.len() as u32);
         face_lines.push(number as u32);
     }
-    if let Some((number, words)) = records.next() {
-        return Err(error(number, format!("unexpected data '{}' after the last face", show(words[0]))));
+    let mut feature_lines = FeatureLines::default();
+    let rest: Vec<(usize, Vec<&[u8]>)> = records.collect();
+    if let Some((first, _)) = rest.first() {
+        let sharp_edges = counts.get(2).and_then(|w| parse_i64(w)).filter(|&n| n > 0).ok_or_else(|| {
+            error(*first, "unexpected data after the last face (sharp edges need their count as the header's third number)".into())
+        })? as usize;
+        if rest.len() != sharp_edges {
+            return Err(error(*first, format!("the header announces {sharp_edges} sharp edges but {} records follow the faces", rest.len())));
+        }
+        for (number, words) in &rest {
+            let pair: Option<Vec<u32>> = words.iter().map(|w| parse_i64(w).and_then(|i| u32::try_from(i).ok())).collect();
+            let Some(&[a, b]) = pair.as_deref() else {
+                return Err(error(*number, "a sharp edge is two 0-based vertex ids 'v1 v2'".into()));
+            };
+            polygons.features.creases.push(Crease { vertices: [a, b], sharpness: INFINITELY_SHARP });
+            feature_lines.creases.push(*number as u32);
+        }
     }
-    Ok(ParsedMesh { polygons, vertex_lines: Some(vertex_lines), face_lines: Some(face_lines) })
+    Ok(ParsedMesh { polygons, vertex_lines: Some(vertex_lines), face_lines: Some(face_lines), feature_lines: Some(feature_lines) })
 }
 
 pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()> {
+    // Only infinitely sharp creases have an OFF form.
+    let sharp: Vec<&Crease> = polygons.features.creases.iter().filter(|c| c.sharpness >= INFINITELY_SHARP).collect();
     writeln!(out, "OFF")?;
-    writeln!(out, "{} {} 0", polygons.vertex_count(), polygons.face_count())?;
+    writeln!(out, "{} {} {}", polygons.vertex_count(), polygons.face_count(), sharp.len())?;
     for p in &polygons.positions {
         writeln!(out, "{} {} {}", p[0], p[1], p[2])?;
     }
@@ -113,6 +136,9 @@ pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()>
             write!(out, " {v}")?;
         }
         out.write_all(b"\n")?;
+    }
+    for crease in sharp {
+        writeln!(out, "{} {}", crease.vertices[0], crease.vertices[1])?;
     }
     Ok(())
 }

@@ -239,6 +239,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
         polygons,
         vertex_lines: (!binary).then_some(vertex_lines),
         face_lines: (!binary).then_some(face_lines),
+        feature_lines: None,
     })
 }
 
