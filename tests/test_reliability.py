@@ -17,10 +17,14 @@ def pillow():
     return g1cc.Mesh(vertices, [[0, 1, 2, 3], [3, 2, 1, 0]])
 
 
-def test_a_valence_2_vertex_is_a_mesh_error_naming_it_for_g1_and_builds_with_acc3():
+def test_a_valence_2_vertex_gets_acc3_patches_in_g1_or_with_strict_a_mesh_error_naming_it():
     mesh = pillow()
     with pytest.raises(g1cc.MeshError, match=r"vertex [0-3]: an interior vertex of valence 2 has no G1 construction"):
-        g1cc.build(mesh, "g1")
+        g1cc.build(mesh, "g1", strict=True)
+    fallback = g1cc.build(mesh, "g1").valence_two_fallback
+    assert sorted(fallback["vertices"].tolist()) == [0, 1, 2, 3]  # kept ids through preparation
+    assert len(fallback["patches"]) > 0 and fallback["normal_angle_max_deg"] >= 0
+    assert mesh.info()["valence_two_vertices"] == 4
     surface = g1cc.build(mesh, "acc3")
     points = surface.evaluate(np.arange(surface.patch_count), np.full(surface.patch_count, 0.5),
                               np.full(surface.patch_count, 0.5))["P"]

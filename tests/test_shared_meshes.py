@@ -2,6 +2,7 @@
 manifest statistics, the non-manifold meshes give the expected errors, `prepare` reaches the
 precondition in the predicted number of steps, and Catmull–Clark keeps the Euler characteristic."""
 
+import numpy as np
 import pytest
 
 import g1cc
@@ -94,3 +95,32 @@ def test_prepare_reaches_the_precondition_as_predicted(entry):
     prepared_info = prepared.info()
     assert prepared_info["precondition_ok"] and prepared_info["evs_isolated"]
     assert prepared_info["euler_characteristic"] == info["euler_characteristic"]
+
+
+@pytest.mark.parametrize("entry", SMALL + INVALID, ids=_ids(SMALL + INVALID))
+def test_every_mesh_builds_with_both_schemes_or_gives_a_clear_error(entry):
+    """Surface or `MeshError`, never a panic (an `InternalError`) or anything else; a G1 surface
+    is G1 across every edge not at a valence-2 fallback or a corner of a crease (tolerance
+    1e-8 rad: the residual of the paper's construction is round-off, ~1e-12)."""
+    import warnings
+
+    try:
+        mesh = g1cc.read_mesh(SHARED_MESHES / entry["file"])
+    except g1cc.MeshError:
+        assert entry["name"] in EXPECTED_ERRORS
+        return
+    for scheme in ("acc3", "g1"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", (g1cc.IgnoredTagsWarning, g1cc.FeatureApproximationWarning))
+            surface = g1cc.build(mesh, scheme)
+        assert surface.patch_count == surface.mesh.face_count
+        corners = surface.control_points()[0]
+        assert np.isfinite(corners).all()
+    if entry["name"] == "catmark_val2_back2back.obj":
+        return  # two sheets folded onto each other: the normals of the coincident sheets flip
+    quality = g1cc.analysis.edge_quality(surface, quadrature=4)
+    edges = quality["edges"]
+    fallback = surface.valence_two_fallback["patches"]
+    excused = np.isin(edges["patch"], fallback) | np.isin(edges["neighbor"], fallback)
+    excused |= np.isin(edges["vertices"], surface.mesh.corners[0]).any(axis=1)
+    assert edges["normal_angle_max_deg"][~excused].max(initial=0) * np.pi / 180 <= 1e-8

@@ -59,8 +59,16 @@ def describe(info: dict) -> str:
         ("precondition", "holds" if info["precondition_ok"] else
          f"fails; prepare takes {info['prepare_steps']} Catmull-Clark step(s)"),
     ]
+    if info["crease_edges"] or info["sharp_vertices"] or info["holes"]:
+        semi = f", semi-sharp up to {info['largest_semi_sharpness']:g}" if info["largest_semi_sharpness"] else ""
+        lines.append(("creases", f"{info['crease_edges']} edges ({info['infinitely_sharp_edges']} infinitely sharp{semi}), "
+                                 f"{info['sharp_vertices']} sharp vertices, {info['holes']} holes"))
+    if info["interpolate_boundary"]:
+        lines.append(("boundary rule", info["interpolate_boundary"]))
+    if info["valence_two_vertices"]:
+        lines.append(("valence 2", f"{info['valence_two_vertices']} interior vertices (G1 gives them ACC3 patches, C0)"))
     if info["tags"]:
-        lines.append(("tags", _histogram(info["tags"])))
+        lines.append(("tags", _histogram(info["tags"]) + " (not applied)"))
     return "\n".join(f"{name:<14}{value}" for name, value in lines)
 
 
@@ -116,7 +124,7 @@ def command_prepare(args) -> None:
 def command_build(args) -> None:
     mesh = _read(args)
     surface = build(mesh, args.scheme, args.strategy, args.theta, prepare=not args.no_prepare,
-                    boundary=args.boundary, uniform_quintic=args.uniform_quintic)
+                    boundary=args.boundary, uniform_quintic=args.uniform_quintic, strict=args.strict)
     for output in args.output:
         if output.suffix.lower() not in SAVE_FORMATS:
             raise MeshError(f"{output}: unknown output format; use one of {', '.join(SAVE_FORMATS)}")
@@ -129,6 +137,8 @@ def command_build(args) -> None:
     summary = {"outputs": [str(o) for o in args.output], "scheme": surface.scheme,
                "strategy": args.strategy if surface.scheme == "g1" else None,
                "patches": surface.patch_count, "preparation_steps": surface.preparation["steps"],
+               "features": surface.preparation["features"],
+               "valence_two_fallback": surface.valence_two_fallback["vertices"].tolist(),
                "samples": args.samples}
     if args.json:
         print(json.dumps(summary))
@@ -371,6 +381,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
     sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
     sub.add_argument("--uniform-quintic", action="store_true", help="G1: elevate every patch to degree 5")
+    sub.add_argument("--strict", action="store_true",
+                     help="G1: refuse interior vertices of valence 2 instead of giving them ACC3 patches (C0)")
     sub.add_argument("-o", "--output", type=Path, action="append", required=True,
                      help="output file (.step/.stp exact, .obj or .ply tessellated); repeat for several")
     sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side (default 8)")

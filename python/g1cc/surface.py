@@ -143,6 +143,24 @@ class Surface:
         return self._mesh
 
     @property
+    def valence_two_fallback(self) -> dict:
+        """Where a G1 surface is only C0: the interior vertices of valence 2 of `mesh`, whose
+        faces have ACC3 patches (the paper's masks need valence 3 or more). Returns
+        `vertices` (int64), `patches` (the faces around them) and `normal_angle_max_deg`, the
+        largest normal jump across the patch edges at those vertices (0 when there are none)."""
+        vertices = self._core.valence_two_fallback
+        if vertices.size == 0:
+            return {"vertices": vertices, "patches": np.zeros(0, np.int64), "normal_angle_max_deg": 0.0}
+        from g1cc.analysis import edge_quality
+
+        edges = edge_quality(self)["edges"]
+        touching = np.isin(edges["vertices"], vertices).any(axis=1)
+        faces = self.mesh.faces
+        patches = [f for f in range(self.patch_count) if np.isin(faces[f], vertices).any()]
+        return {"vertices": vertices, "patches": np.array(patches, dtype=np.int64),
+                "normal_angle_max_deg": float(edges["normal_angle_max_deg"][touching].max(initial=0.0))}
+
+    @property
     def prepared(self) -> Mesh:
         """The input after the preparation steps, with its creases: `mesh` is this mesh cut
         along its infinitely sharp creases (the same faces; a crease vertex has one copy per
@@ -352,7 +370,7 @@ def _warn_of_approximated_features(surface: "Surface") -> None:
 
 def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
           prepare: bool = True, boundary: str | None = None, uniform_quintic: bool = False,
-          ignore_creases: bool = False) -> Surface:
+          ignore_creases: bool = False, strict: bool = False) -> Surface:
     """Builds the Bézier surface of `mesh`.
 
     scheme: "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices) or "g1"
@@ -369,12 +387,17 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
     the patches are cut along infinitely sharp creases (C0 there, G1 elsewhere; see
     `preparation["features"]`). ignore_creases=True builds the smooth surface instead, on purpose.
     uniform_quintic (g1): elevate the ACC3 patches so that every patch has degree 5.
+    An interior vertex of valence 2 (Blender's Suzanne has some) has no G1 construction: its
+    faces get ACC3 patches, C0 there (`Surface.valence_two_fallback` says where, and how large
+    the normal jump is); strict=True (g1) refuses such a mesh instead, with a `MeshError` naming
+    the vertex.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
     if ignore_creases:
         mesh = mesh.without_features()
     _warn_of_ignored_tags(mesh)
-    surface = Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic))
+    surface = Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic,
+                                          strict))
     _warn_of_approximated_features(surface)
     return surface

@@ -718,6 +718,12 @@ impl PySurface {
         PyMesh { mesh: self.surface.cage().clone() }
     }
 
+    /// Interior vertices of valence 2 of `mesh` whose faces have ACC3 patches (G1 surfaces).
+    #[getter]
+    fn valence_two_fallback<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.surface.valence_two_fallback().into_iter().map(i64::from).collect::<Vec<_>>().into_pyarray(py)
+    }
+
     #[getter]
     fn prepared(&self) -> PyMesh {
         PyMesh { mesh: self.surface.prepared().clone() }
@@ -1102,7 +1108,7 @@ fn features_from_arrays(
 
 /// Builds a surface on `mesh` with `scheme`.
 #[pyfunction]
-#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false))]
+#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false, strict=false))]
 #[allow(clippy::too_many_arguments)]
 fn build_surface(
     py: Python<'_>,
@@ -1113,6 +1119,7 @@ fn build_surface(
     prepare: bool,
     boundary: Option<&str>,
     uniform_quintic: bool,
+    strict: bool,
 ) -> PyResult<PySurface> {
     guarded(|| {
         let options = BuildOptions {
@@ -1120,6 +1127,7 @@ fn build_surface(
             prepare,
             boundary: boundary_rule(boundary, &mesh.mesh)?,
             uniform_quintic,
+            strict,
         };
         let mesh = &mesh.mesh;
         let surface = py.detach(|| Surface::build(mesh, options)).map_err(to_py_error)?;

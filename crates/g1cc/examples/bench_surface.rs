@@ -60,7 +60,7 @@ fn main() {
     });
     let mut operators = (None, None);
     let acc3_assembly = median(repeats, || operators.0 = Some(g1cc::stencils::assemble_acc3(&mesh).unwrap()));
-    let g1_assembly = median(repeats, || operators.1 = Some(g1cc::stencils::assemble_g1(&mesh, Strategy::CS_S, false).unwrap()));
+    let g1_assembly = median(repeats, || operators.1 = Some(g1cc::stencils::assemble_g1(&mesh, Strategy::CS_S, false, true).unwrap()));
     let acc3_apply = median(repeats, || {
         std::hint::black_box(operators.0.as_ref().unwrap().apply(mesh.positions()));
     });

@@ -39,6 +39,8 @@ pub struct MeshStatistics {
     /// The genus when the mesh is one closed component.
     pub genus: Option<i64>,
     pub max_valence: usize,
+    /// Interior vertices with two faces (no G1 construction: ACC3 patches around them).
+    pub valence_two_vertices: usize,
     /// Tag lines g1cc does not apply, by name.
     pub tags: BTreeMap<String, usize>,
     /// Creased edges (sharpness > 0), and those of them infinitely sharp.
@@ -176,6 +178,9 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         genus_of_closed_components,
         genus,
         max_valence,
+        valence_two_vertices: (0..vertex_count as u32)
+            .filter(|&v| topology.is_used(v) && !topology.is_boundary_vertex(v) && topology.face_valence(v) == 2)
+            .count(),
         tags,
         crease_edges: edge_sharpness.iter().filter(|&&s| s > 0.0).count(),
         infinitely_sharp_edges: edge_sharpness.iter().filter(|&&s| s >= super::INFINITELY_SHARP).count(),

@@ -33,11 +33,14 @@ pub struct BuildOptions {
     pub boundary: BoundaryInterpolation,
     /// G1 only: elevate the ACC3 patches so that every patch has degree 5.
     pub uniform_quintic: bool,
+    /// G1 only: refuse an interior vertex of valence 2 (a `MeshError` naming it) instead of
+    /// giving its faces ACC3 patches ([`Surface::valence_two_fallback`]).
+    pub strict: bool,
 }
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly, uniform_quintic: false }
+        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly, uniform_quintic: false, strict: false }
     }
 }
 
@@ -81,7 +84,7 @@ impl Surface {
         };
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
-            Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic)?,
+            Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic, options.strict)?,
         };
         let patches = BezierPatches::factored(Arc::new(operator));
         Ok(Self { cage: cage.clone(), options, preparation, prepared, vertex_origin, patches, adjacency: OnceLock::new() })
@@ -120,6 +123,15 @@ impl Surface {
             _ => prepared,
         };
         self.patches.move_vertices(moved)
+    }
+
+    /// The interior vertices of valence 2 of [`Surface::mesh`] whose faces have ACC3 patches
+    /// in a G1 surface (C0 there): the paper's masks need valence 3 or more.
+    pub fn valence_two_fallback(&self) -> Vec<u32> {
+        match self.options.scheme {
+            Scheme::G1(_) => crate::stencils::valence_two_vertices(self.mesh()),
+            Scheme::Acc3 => Vec::new(),
+        }
     }
 
     /// The cage after the preparation steps, with its creases (before the cut).

@@ -90,7 +90,10 @@ fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy) -> MeshResult<V
 }
 
 /// The G1 operator; `uniform_quintic` elevates the ACC3 patches so every patch has degree 5.
-pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> MeshResult<SmoothingOperator> {
+/// An interior vertex of valence 2 has no G1 construction: its faces get ACC3 patches (C0
+/// there; [`valence_two_vertices`] lists them), or, with `refuse_valence_two`, it is an error
+/// naming the vertex.
+pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refuse_valence_two: bool) -> MeshResult<SmoothingOperator> {
     let report = precondition::check(mesh);
     if !report.holds() {
         return Err(MeshError::Invalid(format!(
@@ -123,6 +126,9 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
                 return Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?));
             }
             let (ev, valence) = (topology.origin(h), topology.face_valence(topology.origin(h)));
+            if valence < 3 && !refuse_valence_two {
+                return Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?));
+            }
             if valence < 3 {
                 // The paper's masks exist for valence 3 and more; a valence-2 vertex (two faces
                 // sharing two edges, as in Blender's Suzanne) has none.
@@ -130,7 +136,8 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
                     vertex: ev as usize,
                     reason: format!(
                         "an interior vertex of valence {valence} has no G1 construction (the paper's masks need valence 3 or more); \
-                         build this mesh with scheme 'acc3', or dissolve the vertex in the modeller"
+                         build without the strict option (ACC3 patches around it, C0 there), with scheme 'acc3', or dissolve the \
+                         vertex in the modeller"
                     ),
                 });
             }
@@ -151,6 +158,14 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool) -> Me
             }
         })
     })
+}
+
+/// The interior vertices of valence 2, whose faces the G1 operator gives ACC3 patches.
+pub fn valence_two_vertices(mesh: &Mesh) -> Vec<u32> {
+    let topology = mesh.topology();
+    (0..mesh.vertex_count() as u32)
+        .filter(|&v| topology.is_used(v) && !topology.is_boundary_vertex(v) && topology.face_valence(v) == 2)
+        .collect()
 }
 
 /// The mask key of one patch of the G1 surface.

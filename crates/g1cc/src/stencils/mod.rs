@@ -6,5 +6,5 @@ pub mod g1_assembly;
 pub mod operator;
 
 pub use acc3_assembly::assemble_acc3;
-pub use g1_assembly::assemble_g1;
+pub use g1_assembly::{assemble_g1, valence_two_vertices};
 pub use operator::{PatchMask, SmoothingOperator};
