@@ -80,12 +80,28 @@ pub fn boundary_corner(k: usize, i: usize, corner: bool) -> CornerBlock {
         corner_point[edge(k)] = 1.0 / 6.0;
     }
     let interior = in_face(i);
-    CornerBlock {
-        corner: corner_point,
-        edge_next: if i == 0 { on_boundary(0) } else { mean(&in_face(i - 1), &interior) },
-        edge_previous: if i + 1 == k { on_boundary(k) } else { mean(&interior, &in_face(i + 1)) },
-        interior,
-    }
+    // At a corner the boundary curves leave v in two directions; the inner edges leave it in
+    // the plane they span, at the angles of a quarter turn split evenly (as in a regular quad
+    // corner), so that every patch of the sector has the same tangent plane at v.
+    let inner_edge = |j: usize| -> Vec<f64> {
+        let angle = std::f64::consts::FRAC_PI_2 * j as f64 / k as f64;
+        let (s, c) = angle.sin_cos();
+        let (first, last) = (on_boundary(0), on_boundary(k));
+        let mut mask: Vec<f64> = first.iter().zip(&last).map(|(a, b)| c * a + s * b).collect();
+        mask[0] += 1.0 - c - s;
+        mask
+    };
+    let edge_next = match i {
+        0 => on_boundary(0),
+        _ if corner => inner_edge(i),
+        _ => mean(&in_face(i - 1), &interior),
+    };
+    let edge_previous = match i + 1 {
+        last if last == k => on_boundary(k),
+        _ if corner => inner_edge(i + 1),
+        _ => mean(&interior, &in_face(i + 1)),
+    };
+    CornerBlock { corner: corner_point, edge_next, edge_previous, interior }
 }
 
 /// Bézier points of one span of a uniform cubic B-spline from its four de Boor points:
