@@ -41,7 +41,41 @@ def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
     raw["edges"] = arrays
     raw["worst_edges"] = np.argsort(-arrays["normal_angle_max_deg"])[:10]
     raw["extraordinary_vertices"] = sorted(raw["extraordinary_vertices"], key=lambda v: -v["normal_angle_max_deg"])
+    raw["creases"] = crease_quality(surface, quadrature)
     return raw
+
+
+def crease_quality(surface: Surface, quadrature: int = 8) -> dict:
+    """Measures across the surface's creases (the edges it is cut along, which `edge_quality`'s
+    G1 measures leave out), at `quadrature` Gauss–Legendre points of each crease edge: per
+    crease patch side, `patch`, `side`, `neighbor`, `c0_gap` (largest |P_L − P_R|) and
+    `normal_angle_min_deg` / `normal_angle_max_deg` (a crease should have a positive angle);
+    and `c0_gap_max` over all. Empty arrays for a surface without creases."""
+    patch, side, neighbor, neighbor_side, reversed_ = surface._core.crease_sides()
+    nodes = (np.polynomial.legendre.leggauss(quadrature)[0] + 1) / 2
+    count = patch.size
+    if count == 0:
+        empty = np.zeros(0)
+        return {"patch": patch, "side": side, "neighbor": neighbor, "c0_gap": empty, "normal_angle_min_deg": empty,
+                "normal_angle_max_deg": empty, "c0_gap_max": 0.0}
+    t = np.tile(nodes, count)
+    t_other = np.where(np.repeat(reversed_, quadrature).astype(bool), 1 - t, t)
+
+    def side_uv(sides, ts):
+        sides = np.repeat(sides, quadrature)
+        u = np.select([sides == 0, sides == 1, sides == 2, sides == 3], [ts, np.ones_like(ts), ts, np.zeros_like(ts)])
+        v = np.select([sides == 0, sides == 1, sides == 2, sides == 3], [np.zeros_like(ts), ts, np.ones_like(ts), ts])
+        return u, v
+
+    here = surface.normals(np.repeat(patch, quadrature), *side_uv(side, t))
+    there = surface.normals(np.repeat(neighbor, quadrature), *side_uv(neighbor_side, t_other))
+    p_here = surface.evaluate(np.repeat(patch, quadrature), *side_uv(side, t))["P"]
+    p_there = surface.evaluate(np.repeat(neighbor, quadrature), *side_uv(neighbor_side, t_other))["P"]
+    gap = np.abs(p_here - p_there).max(axis=1).reshape(count, quadrature).max(axis=1)
+    angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(here, there), axis=1), (here * there).sum(axis=1)))
+    angle = angle.reshape(count, quadrature)
+    return {"patch": patch, "side": side, "neighbor": neighbor, "c0_gap": gap, "normal_angle_min_deg": angle.min(axis=1),
+            "normal_angle_max_deg": angle.max(axis=1), "c0_gap_max": float(gap.max())}
 
 
 def limit_distance(surface: Surface, samples_per_face: int = 64) -> dict:

@@ -793,6 +793,27 @@ impl PySurface {
         )
     }
 
+    /// The patch sides on a crease: (patch, side, neighbor, neighbor_side, reversed), each
+    /// (C,), one entry per side (so each crease edge twice), from the adjacency of the prepared
+    /// mesh where the cut mesh has a boundary.
+    #[allow(clippy::type_complexity)]
+    fn crease_sides<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<i64>>> {
+        let cut = self.surface.adjacency();
+        let whole = g1cc::patches::PatchAdjacency::of_quad_mesh(self.surface.prepared());
+        let mut columns: [Vec<i64>; 5] = Default::default();
+        for p in 0..whole.neighbor.len() {
+            for s in 0..4 {
+                let q = whole.neighbor[p][s];
+                if q != g1cc::mesh::NONE && cut.neighbor[p][s] == g1cc::mesh::NONE {
+                    for (column, value) in columns.iter_mut().zip([p as i64, s as i64, q as i64, whole.neighbor_side[p][s] as i64, whole.reversed[p][s] as i64]) {
+                        column.push(value);
+                    }
+                }
+            }
+        }
+        columns.into_iter().map(|c| c.into_pyarray(py)).collect()
+    }
+
     /// [P, Pu, Pv, Puu, Puv, Pvv] truncated to the requested order, each (n, 3).
     fn evaluate<'py>(
         &self,

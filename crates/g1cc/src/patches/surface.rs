@@ -118,10 +118,12 @@ impl Surface {
                 positions.len()
             )));
         };
-        let moved = match &self.vertex_origin {
+        let moved: Vec<[f64; 3]> = match &self.vertex_origin {
             Some(origin) if prepared.len() != self.mesh().vertex_count() => origin.iter().map(|&v| prepared[v as usize]).collect(),
             _ => prepared,
         };
+        // Vertex v of the prepared mesh is vertex v of the cut one (its first copy).
+        self.prepared.set_positions(moved[..self.prepared.vertex_count()].to_vec())?;
         self.patches.move_vertices(moved)
     }
 

@@ -1,0 +1,74 @@
+"""Creased surfaces, as users build them from tagged OBJ files: one shared curve along every
+crease (C0 gap at round-off), a real angle across it, G1 across every other edge, corners
+interpolated, and a distance to the creased Catmull–Clark limit of the same order as on
+untagged meshes. The rules themselves are checked against OpenSubdiv in test_opensubdiv.py."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import g1cc
+from conftest import DATA
+
+TAGGED = ["catmark_cube_creases2.obj", "catmark_tent_creases0.obj", "catmark_tent_creases1.obj",
+          "catmark_pyramid_creases0.obj", "catmark_inf_crease0.obj", "catmark_cube_creases1.obj"]
+
+
+def build(name, scheme="g1"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", g1cc.FeatureApproximationWarning)
+        return g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / name), scheme)
+
+
+@pytest.mark.parametrize("name", TAGGED)
+def test_creases_are_one_shared_curve_with_an_angle_and_g1_elsewhere(name):
+    surface = build(name)
+    size = np.ptp(surface.cage.vertices, axis=0).max()
+    quality = g1cc.analysis.edge_quality(surface)
+    creases = quality["creases"]
+    assert len(creases["patch"]) == 2 * surface.preparation["features"]["cut_edges"]
+    assert creases["c0_gap_max"] <= 1e-14 * size
+    if len(creases["patch"]):
+        assert creases["normal_angle_max_deg"].min() > 1.0  # each crease edge really is one
+    # G1 across the smooth edges, away from corners of crease sectors (C0 there: ACC3 patches).
+    edges = quality["edges"]
+    at_corner = np.isin(edges["vertices"], surface.mesh.corners[0]).any(axis=1)
+    assert edges["normal_angle_max_deg"][~at_corner].max() <= 1e-8
+    assert quality["c0_gap_max"] <= 1e-14 * size
+
+
+def test_semi_sharp_creases_are_refined_away_and_counted():
+    # Sharpness 2 (tent): two steps, after which nothing is sharp; the surface is smooth and
+    # differs from the untagged one (the crease shaped the refined control points).
+    surface = build("catmark_tent_creases0.obj")
+    assert surface.preparation["steps"] >= 2 and surface.preparation["features"]["cut_edges"] == 0
+    smooth = g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_tent_creases0.obj"), "g1", ignore_creases=True)
+    ids = np.arange(smooth.patch_count)
+    half = np.full(ids.size, 0.5)
+    assert np.abs(surface.evaluate(ids, half, half)["P"] - smooth.evaluate(ids, half, half)["P"]).max() > 1e-3
+    # Sharpness 5 (cube_creases1): still 2 after the 3 crease steps, so made infinitely sharp, loudly.
+    with pytest.warns(g1cc.FeatureApproximationWarning, match="semi-sharp crease edges still sharp after 3 steps"):
+        g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj"), "g1")
+
+
+@pytest.mark.parametrize("scheme", ["acc3", "g1"])
+def test_distance_to_the_creased_limit_is_of_the_order_of_untagged_meshes(scheme):
+    creased = g1cc.analysis.limit_distance(build("catmark_cube_creases2.obj", scheme), 16)
+    untagged = g1cc.analysis.limit_distance(build("catmark_xord_interior.obj", scheme), 16)
+    assert creased["projection_failures"] == 0
+    assert creased["geometry_max_relative"] <= max(10 * untagged["geometry_max_relative"], 1e-12)
+
+
+def test_update_follows_a_moving_creased_cage():
+    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj")
+    surface = g1cc.build(mesh, "g1")
+    moved = mesh.vertices * 2.0
+    surface.update(moved)
+    rebuilt = g1cc.build(g1cc.Mesh(moved, mesh.faces, creases=dict(zip(map(tuple, mesh.creases[0]), mesh.creases[1])),
+                                   boundary=mesh.interpolate_boundary), "g1")
+    np.testing.assert_allclose(surface.control_points()[0], rebuilt.control_points()[0], rtol=0, atol=1e-13)
+    # S belongs to the cut mesh: its columns are copies of the prepared vertices.
+    origin = surface.vertex_origin
+    assert origin.size == surface.mesh.vertex_count > surface.prepared.vertex_count
+    np.testing.assert_array_equal(surface.mesh.vertices, surface.prepared.vertices[origin])
