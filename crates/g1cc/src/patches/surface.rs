@@ -50,11 +50,9 @@ pub struct Surface {
     cage: Mesh,
     options: BuildOptions,
     preparation: PrepareReport,
-    /// The cage after the preparation steps, before it is cut along its creases.
-    prepared: Mesh,
-    /// For a mesh cut along its creases: the prepared mesh's vertex each vertex of `mesh()`
-    /// copies.
-    vertex_origin: Option<Vec<u32>>,
+    /// For a mesh cut along its creases: the cage after the preparation steps, before the cut
+    /// (otherwise that is `mesh()` itself), and its vertex that each vertex of `mesh()` copies.
+    uncut: Option<(Mesh, Vec<u32>)>,
     /// The patches, factored over S and the mesh they are built on.
     patches: BezierPatches,
     /// Made when first asked for: evaluation never needs it, analysis and export do.
@@ -74,20 +72,19 @@ impl Surface {
                 })?,
             };
         }
-        let cut = patch_mesh(&prepared, options.boundary)?;
-        let (mesh, vertex_origin) = match cut {
+        let (mesh, uncut) = match patch_mesh(&prepared, options.boundary)? {
             Some((cut, features)) => {
                 preparation.features = features;
-                (cut.mesh, Some(cut.origin))
+                (cut.mesh, Some((prepared, cut.origin)))
             }
-            None => (prepared.clone(), None),
+            None => (prepared, None),
         };
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
             Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic, options.strict)?,
         };
         let patches = BezierPatches::factored(Arc::new(operator));
-        Ok(Self { cage: cage.clone(), options, preparation, prepared, vertex_origin, patches, adjacency: OnceLock::new() })
+        Ok(Self { cage: cage.clone(), options, preparation, uncut, patches, adjacency: OnceLock::new() })
     }
 
     /// Follows moved vertices: `positions` are those of the cage (refined again through the
@@ -108,22 +105,22 @@ impl Surface {
                 }
             }
             current
-        } else if positions.len() == self.prepared.vertex_count() || positions.len() == self.mesh().vertex_count() {
+        } else if positions.len() == self.prepared().vertex_count() || positions.len() == self.mesh().vertex_count() {
             positions.to_vec()
         } else {
             return Err(MeshError::Invalid(format!(
                 "expected {} cage positions (or {} of the prepared mesh), got {}",
                 self.cage.vertex_count(),
-                self.prepared.vertex_count(),
+                self.prepared().vertex_count(),
                 positions.len()
             )));
         };
-        let moved: Vec<[f64; 3]> = match &self.vertex_origin {
-            Some(origin) if prepared.len() != self.mesh().vertex_count() => origin.iter().map(|&v| prepared[v as usize]).collect(),
-            _ => prepared,
-        };
+        let cut_count = self.mesh().vertex_count();
+        let Some((uncut, origin)) = &mut self.uncut else { return self.patches.move_vertices(prepared) };
+        let moved: Vec<[f64; 3]> =
+            if prepared.len() == cut_count { prepared } else { origin.iter().map(|&v| prepared[v as usize]).collect() };
         // Vertex v of the prepared mesh is vertex v of the cut one (its first copy).
-        self.prepared.set_positions(moved[..self.prepared.vertex_count()].to_vec())?;
+        uncut.set_positions(moved[..uncut.vertex_count()].to_vec())?;
         self.patches.move_vertices(moved)
     }
 
@@ -138,13 +135,13 @@ impl Surface {
 
     /// The cage after the preparation steps, with its creases (before the cut).
     pub fn prepared(&self) -> &Mesh {
-        &self.prepared
+        self.uncut.as_ref().map_or_else(|| self.mesh(), |(mesh, _)| mesh)
     }
 
     /// For a surface cut along creases: the vertex of [`Surface::prepared`] each vertex of
     /// [`Surface::mesh`] copies (`None`: the two meshes are the same).
     pub fn vertex_origin(&self) -> Option<&[u32]> {
-        self.vertex_origin.as_deref()
+        self.uncut.as_ref().map(|(_, origin)| origin.as_slice())
     }
 
     /// The mesh the patches are built on: the cage after the preparation steps, cut along its

@@ -41,6 +41,85 @@ impl VertexRule {
     }
 }
 
+/// The Catmull–Clark vertex point of an interior vertex: `(Q + 2R + (n − 3) v) / n` with Q the
+/// mean face point and R the mean edge midpoint.
+#[inline(always)]
+fn smooth_vertex_point(topology: Topology<'_>, positions: &[[f64; 3]], face_points: &[[f64; 3]], v: u32) -> [f64; 3] {
+    let p = positions[v as usize];
+    let mut face_sum = [0.0; 3];
+    let mut neighbour_sum = [0.0; 3];
+    let mut n = 0usize;
+    for h in topology.outgoing(v) {
+        face_sum = add(face_sum, face_points[topology.face(h) as usize]);
+        neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
+        n += 1;
+    }
+    let n = n as f64;
+    let q = scale(face_sum, 1.0 / n);
+    let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
+    scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
+}
+
+/// The vertex point of every vertex of an untagged mesh, and of the vertices of a tagged one
+/// that have no sharp interior edge and no sharpness of their own.
+#[inline(always)]
+fn ordinary_vertex_point(
+    topology: Topology<'_>,
+    positions: &[[f64; 3]],
+    face_points: &[[f64; 3]],
+    boundary: BoundaryInterpolation,
+    v: u32,
+) -> [f64; 3] {
+    let p = positions[v as usize];
+    if !topology.is_used(v) {
+        p
+    } else if topology.is_boundary_vertex(v) {
+        let first = topology.vertex_halfedge(v);
+        let last = topology.outgoing(v).last().unwrap();
+        if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
+            p
+        } else {
+            crease_vertex_point(positions, p, [topology.dest(first), topology.origin(topology.prev(last))])
+        }
+    } else {
+        smooth_vertex_point(topology, positions, face_points, v)
+    }
+}
+
+/// `(e_a + 6 v + e_b) / 8`: the cubic B-spline rule along a crease or boundary.
+#[inline(always)]
+fn crease_vertex_point(positions: &[[f64; 3]], p: [f64; 3], [a, b]: [u32; 2]) -> [f64; 3] {
+    scale(add(add(positions[a as usize], positions[b as usize]), scale(p, 6.0)), 0.125)
+}
+
+/// The refined position of a vertex with sharp edges or a sharpness of its own: OpenSubdiv's
+/// rule for it, blended with the rule after the step by the fractional weight when they differ.
+/// (Apart from the usual vertex loop, which it would slow down.)
+#[inline(never)]
+fn sharp_vertex_point(
+    topology: Topology<'_>,
+    sharpness: &Sharpness,
+    boundary: BoundaryInterpolation,
+    v: u32,
+    positions: &[[f64; 3]],
+    face_points: &[[f64; 3]],
+) -> [f64; 3] {
+    let p = positions[v as usize];
+    let edges = VertexEdges::of(topology, sharpness, boundary, v);
+    let point_of = |rule: VertexRule, after_step: bool| match rule {
+        VertexRule::Smooth | VertexRule::Dart => smooth_vertex_point(topology, positions, face_points, v),
+        VertexRule::Crease => crease_vertex_point(positions, p, edges.crease_ends(after_step)),
+        VertexRule::Corner => p,
+    };
+    let (rule, child) = (edges.rule(), edges.child_rule());
+    if rule == child || matches!(rule, VertexRule::Smooth | VertexRule::Dart) {
+        point_of(rule, false)
+    } else {
+        let w = edges.fractional_weight() as f64;
+        add(scale(point_of(rule, false), w), scale(point_of(child, true), 1.0 - w))
+    }
+}
+
 /// The rule of every vertex (`Smooth` for vertices no face uses), under `boundary`.
 pub fn vertex_rules(mesh: &Mesh, boundary: BoundaryInterpolation) -> Vec<VertexRule> {
     let topology = mesh.topology();
@@ -151,61 +230,26 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
             general[v] |= s > 0.0;
         }
     }
-    let smooth_point = |v: u32| -> [f64; 3] {
-        // (Q + 2R + (n − 3) v) / n with Q the mean face point and R the mean edge midpoint.
-        let p = positions[v as usize];
-        let mut face_sum = [0.0; 3];
-        let mut neighbour_sum = [0.0; 3];
-        let mut n = 0usize;
-        for h in topology.outgoing(v) {
-            face_sum = add(face_sum, face_points[topology.face(h) as usize]);
-            neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
-            n += 1;
-        }
-        let n = n as f64;
-        let q = scale(face_sum, 1.0 / n);
-        let r = scale(add(scale(p, n), neighbour_sum), 0.5 / n);
-        scale(add(add(q, scale(r, 2.0)), scale(p, n - 3.0)), 1.0 / n)
-    };
-    let crease_point = |p: [f64; 3], [a, b]: [u32; 2]| {
-        scale(add(add(positions[a as usize], positions[b as usize]), scale(p, 6.0)), 0.125)
-    };
-    refined.extend((0..vertex_count as u32).map(|v| {
-        let p = positions[v as usize];
-        if !topology.is_used(v) {
-            p
-        } else if general.get(v as usize) == Some(&true) {
-            let edges = VertexEdges::of(topology, sharpness, boundary, v);
-            let point_of = |rule: VertexRule, after_step: bool| match rule {
-                VertexRule::Smooth | VertexRule::Dart => smooth_point(v),
-                VertexRule::Crease => crease_point(p, edges.crease_ends(after_step)),
-                VertexRule::Corner => p,
-            };
-            let (rule, child) = (edges.rule(), edges.child_rule());
-            if rule == child || matches!(rule, VertexRule::Smooth | VertexRule::Dart) {
-                point_of(rule, false)
+    let ordinary_point = |v: u32| ordinary_vertex_point(topology, positions, &face_points, boundary, v);
+    // Two loops, so that the untagged one carries no branch for sharp vertices (6 % of a step).
+    if general.is_empty() {
+        refined.extend((0..vertex_count as u32).map(ordinary_point));
+    } else {
+        refined.extend((0..vertex_count as u32).map(|v| {
+            if general[v as usize] {
+                sharp_vertex_point(topology, sharpness, boundary, v, positions, &face_points)
             } else {
-                let w = edges.fractional_weight() as f64;
-                add(scale(point_of(rule, false), w), scale(point_of(child, true), 1.0 - w))
+                ordinary_point(v)
             }
-        } else if topology.is_boundary_vertex(v) {
-            let first = topology.vertex_halfedge(v);
-            let last = topology.outgoing(v).last().unwrap();
-            if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
-                p
-            } else {
-                crease_point(p, [topology.dest(first), topology.origin(topology.prev(last))])
-            }
-        } else {
-            smooth_point(v)
-        }
-    }));
+        }));
+    }
 
+    let creased_edges = !sharpness.halfedge.is_empty();
     refined.extend((0..edge_count as u32).map(|e| {
         let h = topology.edge_halfedge(e);
         let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
         let t = topology.twin(h);
-        let edge_sharpness = sharpness.halfedge(h);
+        let edge_sharpness = if creased_edges { sharpness.halfedge(h) } else { 0.0 };
         if t == NONE || edge_sharpness >= 1.0 {
             scale(ends, 0.5)
         } else {
