@@ -295,6 +295,16 @@ fn unit_cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     if length > 0.0 { [c[0] / length, c[1] / length, c[2] / length] } else { [0.0; 3] }
 }
 
+/// Appends the frame `masks` give over `stencil`.
+fn push_frame(frames: &mut LimitFrames, masks: &VertexMasks, stencil: &[u32], positions: &[[f64; 3]]) {
+    let tangent_u = apply(&masks.tangent_u, stencil, positions);
+    let tangent_v = apply(&masks.tangent_v, stencil, positions);
+    frames.positions.push(apply(&masks.position, stencil, positions));
+    frames.normals.push(unit_cross(tangent_u, tangent_v));
+    frames.tangents_u.push(tangent_u);
+    frames.tangents_v.push(tangent_v);
+}
+
 /// Limit frames of every vertex of `mesh`.
 pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<LimitFrames> {
     if !mesh.is_all_quads() {
@@ -321,12 +331,7 @@ pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<
         }
         let ring = one_ring(topology, v)?;
         if let Some((masks, stencil)) = sharp_vertex_masks(mesh, &ring, boundary) {
-            let tangent_u = apply(&masks.tangent_u, &stencil, positions);
-            let tangent_v = apply(&masks.tangent_v, &stencil, positions);
-            frames.positions.push(apply(&masks.position, &stencil, positions));
-            frames.normals.push(unit_cross(tangent_u, tangent_v));
-            frames.tangents_u.push(tangent_u);
-            frames.tangents_v.push(tangent_v);
+            push_frame(&mut frames, &masks, &stencil, positions);
             continue;
         }
         let k = ring.face_count();
@@ -339,13 +344,7 @@ pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<
             cache.resize_with(k + 1, || None);
         }
         let masks = cache[k].get_or_insert_with(make);
-        let stencil = ring.stencil();
-        let tangent_u = apply(&masks.tangent_u, &stencil, positions);
-        let tangent_v = apply(&masks.tangent_v, &stencil, positions);
-        frames.positions.push(apply(&masks.position, &stencil, positions));
-        frames.normals.push(unit_cross(tangent_u, tangent_v));
-        frames.tangents_u.push(tangent_u);
-        frames.tangents_v.push(tangent_v);
+        push_frame(&mut frames, masks, &ring.stencil(), positions);
     }
     Ok(frames)
 }
