@@ -72,3 +72,25 @@ def test_update_follows_a_moving_creased_cage():
     origin = surface.vertex_origin
     assert origin.size == surface.mesh.vertex_count > surface.prepared.vertex_count
     np.testing.assert_array_equal(surface.mesh.vertices, surface.prepared.vertices[origin])
+
+
+def test_holes_make_no_patches_and_leave_a_boundary():
+    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_hole_test2.obj")
+    assert mesh.holes.tolist() == [5, 6, 9, 10]
+    for scheme in ("acc3", "g1"):
+        surface = build("catmark_hole_test2.obj", scheme)
+        prepared = surface.prepared
+        holes = set(prepared.holes.tolist())
+        assert len(holes) == 4 * 4 ** surface.preparation["steps"] == surface.preparation["features"]["hole_faces"]
+        assert surface.patch_count == prepared.face_count - len(holes)
+        assert not holes & set(surface.face_of_patch.tolist())
+        # The patches around the hole have a boundary there: one hole of 2 × 2 faces, its rim
+        # 8 cage edges long, each split 2^steps times.
+        rim = 8 * 2 ** surface.preparation["steps"]
+        open_sides = (surface.adjacency["neighbor"] == -1).sum()
+        assert open_sides == prepared.info()["boundary_edges"] + rim
+        assert surface.mesh.info()["boundary_loops"] == prepared.info()["boundary_loops"] + 1
+        quality = g1cc.analysis.edge_quality(surface)
+        assert quality["c0_gap_max"] <= 1e-14
+        if scheme == "g1":
+            assert quality["normal_angle_max_deg"] <= 1e-9

@@ -187,14 +187,14 @@ def test_ctrl_c_interrupts_a_long_evaluation_promptly():
 
 
 def test_tags_that_a_build_does_not_apply_are_named_in_a_warning(tmp_path):
-    # Ignored input must not look applied: a face-varying tag and holes are not applied yet.
+    # Ignored input must not look applied: a face-varying tag is not applied.
     from conftest import DATA
 
     path = tmp_path / "tagged.obj"
     path.write_text((DATA / "opensubdiv" / "catmark_cube_creases2.obj").read_text()
-                    + "t facevaryinginterpolateboundary 1/0/0 1\nt hole 1/0/0 0\n")
+                    + "t facevaryinginterpolateboundary 1/0/0 1\n")
     with pytest.warns(g1cc.IgnoredTagsWarning,
-                      match=r"not applied \(facevaryinginterpolateboundary ×1, hole ×1\): hole faces still get"):
+                      match=r"not applied \(facevaryinginterpolateboundary ×1\): creases, corners, holes"):
         g1cc.build(g1cc.read_mesh(path), "g1")
     import warnings
 

@@ -90,10 +90,14 @@ def test_prepare_reaches_the_precondition_as_predicted(entry):
     # 2 for the precondition, 3 for semi-sharp creases. The prediction does not cut the mesh
     # along its infinitely sharp creases, which can put a boundary next to an extraordinary
     # vertex and so take one step more.
+    # Nor does it leave out hole faces, which can take away the faces that needed the steps.
     extra = 1 if info["infinitely_sharp_edges"] else 0
-    assert info["prepare_steps"] <= report["steps"] <= info["prepare_steps"] + extra
+    fewer = info["prepare_steps"] if info["holes"] else 0
+    assert info["prepare_steps"] - fewer <= report["steps"] <= info["prepare_steps"] + extra
     prepared_info = prepared.info()
-    assert prepared_info["precondition_ok"] and prepared_info["evs_isolated"]
+    # With holes, the precondition holds where the patches are: on the mesh without them.
+    patch_info = g1cc.build(mesh, "g1").mesh.info() if info["holes"] else prepared_info
+    assert patch_info["precondition_ok"] and patch_info["evs_isolated"]
     assert prepared_info["euler_characteristic"] == info["euler_characteristic"]
 
 

@@ -199,7 +199,8 @@ class Surface:
 
     @property
     def face_of_patch(self) -> np.ndarray:
-        """(P,) int64 index into `mesh` faces of each patch's face."""
+        """(P,) int64: the face of `prepared` each patch lies on. Patch k is face k of `mesh`, and
+        of `prepared` too unless it has holes (hole faces make no patches)."""
         return self._core.face_of_patch
 
     @property
@@ -335,19 +336,16 @@ class Surface:
 
 
 def _warn_of_ignored_tags(mesh: Mesh) -> None:
-    """One `IgnoredTagsWarning` naming the tags a build does not apply (creases, corners and the
-    boundary rule are applied; holes not yet): ignored input must never look like applied input."""
+    """One `IgnoredTagsWarning` naming the tags a build does not apply (creases, corners, holes
+    and the boundary rule are applied): ignored input must never look like applied input."""
     counts: dict[str, int] = {}
     for tag in mesh.tags:
         counts[tag["name"]] = counts.get(tag["name"], 0) + 1
-    holes = len(mesh.holes)
-    if counts or holes:
-        listed = ", ".join([f"{name} ×{count}" for name, count in sorted(counts.items())] +
-                           ([f"hole ×{holes}"] if holes else []))
+    if counts:
+        listed = ", ".join(f"{name} ×{count}" for name, count in sorted(counts.items()))
         warnings.warn(IgnoredTagsWarning(
             f"some of the mesh's OpenSubdiv tags are not applied ({listed}): "
-            + ("hole faces still get patches; " if holes else "") + "creases, corners and the boundary rule are"),
-            stacklevel=3)
+            "creases, corners, holes and the boundary rule are"), stacklevel=3)
 
 
 def _warn_of_approximated_features(surface: "Surface") -> None:

@@ -3,8 +3,9 @@
 //! edges. This is how infinitely sharp creases reach the patch schemes: a crease curve is to each
 //! side what a boundary is (`docs/conventions.md`, "Creases, corners and holes").
 //!
-//! The faces keep their order and size; vertex `v` of the mesh stays vertex `v` (its first
-//! sector), and the other copies follow the mesh's vertices.
+//! Hole faces are left out (their edges become boundary edges); the other faces keep their order
+//! and size. Vertex `v` of the mesh stays vertex `v` (its first sector), and the other copies
+//! follow the mesh's vertices.
 
 use super::features::{Corner, Crease, Features, INFINITELY_SHARP};
 use super::{Mesh, MeshResult, PolygonMesh, NONE};
@@ -18,6 +19,9 @@ pub struct CutMesh {
     /// `origin[w]`: the vertex of the uncut mesh that vertex `w` copies (`w` itself for
     /// `w < vertex_count` of the uncut mesh).
     pub origin: Vec<u32>,
+    /// `faces[f]`: the face of the uncut mesh that face `f` is (the faces that are not holes,
+    /// in order).
+    pub faces: Vec<u32>,
 }
 
 impl CutMesh {
@@ -32,50 +36,71 @@ impl CutMesh {
 /// be cut apart and keeps its fan whole, so a cut should not end inside the surface.
 /// `corners[v]` makes every copy of `v` a sharp vertex of the cut mesh. Sharp edges and vertices
 /// not cut or cornered keep their sharpness (the patch schemes pass them by, but the cut mesh's
-/// own refinement and limit stay those of `mesh`), and holes are kept.
+/// own refinement and limit stay those of `mesh`); hole faces are left out.
 pub fn cut_along(mesh: &Mesh, cut: &[bool], corners: &[bool]) -> MeshResult<CutMesh> {
     let topology = mesh.topology();
     let vertex_count = mesh.vertex_count();
     let mut origin: Vec<u32> = (0..vertex_count as u32).collect();
     // The vertex each face corner (half-edge, by origin) uses in the cut mesh.
     let mut corner_vertex: Vec<u32> = mesh.polygons().face_vertices.clone();
+    let sharpness = mesh.sharpness();
+    let is_hole = |h: u32| h != NONE && sharpness.is_hole(topology.face(h));
     for v in 0..vertex_count as u32 {
         if !topology.is_used(v) {
             continue;
         }
         let boundary = topology.is_boundary_vertex(v);
-        // Crossing from face(h) to face(rotate_ccw(h)) crosses the edge of prev(h).
+        // Crossing from face(h) to face(rotate_ccw(h)) crosses the edge of prev(h): a new sector
+        // starts there at a cut, and around a hole (whose faces are left out, so that the faces
+        // on either side of it become separate fans of v).
         let crosses_cut = |h: u32| cut[topology.prev(h) as usize] && topology.twin(topology.prev(h)) != NONE;
+        let breaks_after = |h: u32| crosses_cut(h) || is_hole(h) || is_hole(topology.rotate_ccw(h));
         let fan: Vec<u32> = topology.outgoing(v).collect();
         let cuts = fan.iter().filter(|&&h| crosses_cut(h)).count();
-        if cuts == 0 || (!boundary && cuts < 2) {
+        let holes = fan.iter().any(|&h| is_hole(h));
+        if (cuts == 0 && !holes) || (!boundary && !holes && cuts < 2) {
             continue;
         }
-        // Start right after a cut (interior) or at the boundary half-edge: sector 0 keeps v.
-        let start = if boundary { 0 } else { (fan.iter().position(|&h| crosses_cut(h)).unwrap_or(0) + 1) % fan.len() };
-        let mut copy = v;
+        // Start right after a break (interior) or at the boundary half-edge: v's first sector keeps v.
+        let start = if boundary { 0 } else { (fan.iter().position(|&h| breaks_after(h)).unwrap_or(0) + 1) % fan.len() };
+        let (mut copy, mut used, mut pending) = (v, false, false);
         for step in 0..fan.len() {
             let h = fan[(start + step) % fan.len()];
-            corner_vertex[h as usize] = copy;
-            if crosses_cut(h) && step + 1 < fan.len() {
-                copy = origin.len() as u32;
-                origin.push(v);
+            if !is_hole(h) {
+                if pending && used {
+                    copy = origin.len() as u32;
+                    origin.push(v);
+                }
+                pending = false;
+                used = true;
+                corner_vertex[h as usize] = copy;
             }
+            pending |= breaks_after(h);
         }
     }
-    let sharpness = mesh.sharpness();
     let kept_creases = (0..topology.halfedge_count() as u32)
         .filter(|&h| {
             let t = topology.twin(h);
             t != NONE && h < t && !cut[h as usize] && sharpness.halfedge(h) > 0.0
         })
-        .map(|h| Crease {
-            vertices: [corner_vertex[h as usize], corner_vertex[topology.next(h) as usize]],
-            sharpness: sharpness.halfedge(h),
+        .filter_map(|h| {
+            // Named from a side that is not a hole (an edge between two holes is gone).
+            let side = [h, topology.twin(h)].into_iter().find(|&g| !sharpness.is_hole(topology.face(g)))?;
+            Some(Crease {
+                vertices: [corner_vertex[side as usize], corner_vertex[topology.next(side) as usize]],
+                sharpness: sharpness.halfedge(h),
+            })
         })
         .collect();
+    let faces: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| !sharpness.is_hole(f)).collect();
+    let mut face_offsets = vec![0u32];
+    let mut face_vertices = Vec::with_capacity(corner_vertex.len());
+    for &f in &faces {
+        face_vertices.extend(topology.face_halfedges(f).map(|h| corner_vertex[h as usize]));
+        face_offsets.push(face_vertices.len() as u32);
+    }
     let positions = origin.iter().map(|&v| mesh.positions()[v as usize]).collect();
-    let mut polygons = PolygonMesh::new(positions, mesh.polygons().face_offsets.clone(), corner_vertex)?;
+    let mut polygons = PolygonMesh::new(positions, face_offsets, face_vertices)?;
     polygons.features = Features {
         creases: kept_creases,
         corners: (0..origin.len() as u32)
@@ -85,9 +110,8 @@ pub fn cut_along(mesh: &Mesh, cut: &[bool], corners: &[bool]) -> MeshResult<CutM
                 (s > 0.0).then_some(Corner { vertex: w, sharpness: s })
             })
             .collect(),
-        holes: mesh.features().holes.clone(),
         ..Features::default()
     };
     polygons.tags = mesh.tags().to_vec();
-    Ok(CutMesh { mesh: Mesh::new(polygons)?, origin })
+    Ok(CutMesh { mesh: Mesh::new(polygons)?, origin, faces })
 }

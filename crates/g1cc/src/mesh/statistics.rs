@@ -62,7 +62,8 @@ pub struct MeshStatistics {
     pub precondition: PreconditionReport,
     /// The steps `subdivision::prepare` takes, predicted from the topology and the semi-sharp
     /// creases: one more when cutting along an infinitely sharp crease puts a boundary next to
-    /// an extraordinary vertex (which the prediction does not look for).
+    /// an extraordinary vertex, fewer when the faces that needed them are holes (the prediction
+    /// looks for neither).
     pub prepare_steps: usize,
 }
 

@@ -50,9 +50,10 @@ pub struct Surface {
     cage: Mesh,
     options: BuildOptions,
     preparation: PrepareReport,
-    /// For a mesh cut along its creases: the cage after the preparation steps, before the cut
-    /// (otherwise that is `mesh()` itself), and its vertex that each vertex of `mesh()` copies.
-    uncut: Option<(Mesh, Vec<u32>)>,
+    /// For a mesh cut along its creases (or with holes): the cage after the preparation steps,
+    /// before the cut (otherwise that is `mesh()` itself), its vertex that each vertex of
+    /// `mesh()` copies, and its face that each face of `mesh()` is.
+    uncut: Option<(Mesh, Vec<u32>, Vec<u32>)>,
     /// The patches, factored over S and the mesh they are built on.
     patches: BezierPatches,
     /// Made when first asked for: evaluation never needs it, analysis and export do.
@@ -75,7 +76,7 @@ impl Surface {
         let (mesh, uncut) = match patch_mesh(&prepared, options.boundary)? {
             Some((cut, features)) => {
                 preparation.features = features;
-                (cut.mesh, Some((prepared, cut.origin)))
+                (cut.mesh, Some((prepared, cut.origin, cut.faces)))
             }
             None => (prepared, None),
         };
@@ -116,7 +117,7 @@ impl Surface {
             )));
         };
         let cut_count = self.mesh().vertex_count();
-        let Some((uncut, origin)) = &mut self.uncut else { return self.patches.move_vertices(prepared) };
+        let Some((uncut, origin, _)) = &mut self.uncut else { return self.patches.move_vertices(prepared) };
         let moved: Vec<[f64; 3]> =
             if prepared.len() == cut_count { prepared } else { origin.iter().map(|&v| prepared[v as usize]).collect() };
         // Vertex v of the prepared mesh is vertex v of the cut one (its first copy).
@@ -135,13 +136,13 @@ impl Surface {
 
     /// The cage after the preparation steps, with its creases (before the cut).
     pub fn prepared(&self) -> &Mesh {
-        self.uncut.as_ref().map_or_else(|| self.mesh(), |(mesh, _)| mesh)
+        self.uncut.as_ref().map_or_else(|| self.mesh(), |(mesh, _, _)| mesh)
     }
 
     /// For a surface cut along creases: the vertex of [`Surface::prepared`] each vertex of
     /// [`Surface::mesh`] copies (`None`: the two meshes are the same).
     pub fn vertex_origin(&self) -> Option<&[u32]> {
-        self.uncut.as_ref().map(|(_, origin)| origin.as_slice())
+        self.uncut.as_ref().map(|(_, origin, _)| origin.as_slice())
     }
 
     /// The mesh the patches are built on: the cage after the preparation steps, cut along its
@@ -171,8 +172,12 @@ impl Surface {
     pub fn boundary(&self) -> BoundaryInterpolation {
         self.options.boundary
     }
-    /// The face of `mesh()` each patch lies on (patch k is face k).
+    /// The face of [`Surface::prepared`] each patch lies on: patch k is face k of `mesh()`,
+    /// and so of the prepared mesh unless that has holes (which make no patches).
     pub fn face_of_patch(&self) -> Vec<u32> {
-        (0..self.patches.patch_count() as u32).collect()
+        match &self.uncut {
+            Some((_, _, faces)) => faces.clone(),
+            None => (0..self.patches.patch_count() as u32).collect(),
+        }
     }
 }

@@ -37,6 +37,8 @@ pub struct FeatureReport {
     pub smoothed_corners: usize,
     /// Vertices the patches interpolate as corners.
     pub corners: usize,
+    /// Hole faces, which make no patches.
+    pub hole_faces: usize,
 }
 
 pub use crate::mesh::features::CREASE_STEPS;
@@ -47,11 +49,11 @@ const MAX_STEPS: usize = 3;
 
 /// The mesh the patch schemes see for `mesh`: cut along every sharp edge (semi-sharp ones
 /// count as infinitely sharp) except chains that end inside the surface, with the vertices whose
-/// rule is a corner marked sharp; `None` when nothing needs cutting or marking (a mesh without
-/// sharp features under the edge-only rule).
+/// rule is a corner marked sharp, and without its hole faces; `None` when nothing needs cutting,
+/// marking or leaving out (a mesh without features under the edge-only rule).
 pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Option<(CutMesh, FeatureReport)>> {
     let sharpness = mesh.sharpness();
-    if !sharpness.has_sharp_elements() && boundary == BoundaryInterpolation::EdgeOnly {
+    if !sharpness.has_sharp_elements() && sharpness.hole.is_empty() && boundary == BoundaryInterpolation::EdgeOnly {
         return Ok(None);
     }
     let topology = mesh.topology();
@@ -92,6 +94,7 @@ pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Op
         })
         .collect();
     report.corners = corners.iter().filter(|&&c| c).count();
+    report.hole_faces = sharpness.hole.iter().filter(|&&h| h).count();
     for h in 0..cut.len() as u32 {
         if cut[h as usize] && h < topology.twin(h) {
             report.cut_edges += 1;
