@@ -184,8 +184,11 @@ class Mesh:
         return Mesh._wrap(self._core.subdivide(levels, boundary))
 
     def prepare(self, boundary: str | None = None, *, report: bool = False):
-        """Catmull–Clark steps until the paper's precondition holds (0, 1 or 2 steps).
-        Returns the prepared mesh, or (mesh, {"steps": int, "reasons": [[str]]}) with report=True."""
+        """Catmull–Clark steps until the paper's precondition holds (0, 1 or 2 steps), after
+        those that make semi-sharp creases smooth or infinitely sharp (at most 3). The
+        precondition is checked on the mesh the patches see: cut along the creases, without the
+        hole faces. Returns the prepared mesh, or (mesh, {"steps": int, "reasons": [[str]],
+        "features": {...}}) with report=True."""
         core, steps = self._core.prepare(boundary)
         prepared = Mesh._wrap(core)
         return (prepared, steps) if report else prepared
