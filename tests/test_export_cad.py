@@ -159,3 +159,27 @@ def test_iges_files_hold_one_exact_surface_per_patch(tmp_path):
             ours = surface.evaluate([k], [u], [v])["P"][0]
             assert np.linalg.norm(np.array([p.X(), p.Y(), p.Z()]) - ours) <= 1e-12 * max(1, np.abs(ours).max())
     assert occ_edge_angle(surface, geometry) <= 1e-9
+
+
+@pytest.mark.parametrize("name, closed", [("opensubdiv/catmark_cube_creases2.obj", True),
+                                          ("opensubdiv/catmark_inf_crease0.obj", False),
+                                          ("opensubdiv/catmark_hole_test2.obj", False)])
+def test_creased_step_files_stay_one_sewn_shell(tmp_path, name, closed):
+    """The patches are cut along creases, the STEP shell is not: both sides of a crease share
+    its edge, so the free edges are the prepared mesh's boundary and the rims of its holes."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", g1cc.FeatureApproximationWarning)
+        surface = g1cc.build(g1cc.read_mesh(DATA / name), "g1")
+    assert surface.preparation["features"]["cut_edges"] + surface.preparation["features"]["hole_faces"] > 0
+    path = tmp_path / "creased.step"
+    surface.save(path)
+    shape = read_step(path)
+    assert BRepCheck_Analyzer(shape).IsValid()
+    assert len(shapes(shape, TopAbs_FACE)) == surface.patch_count
+    assert (len(shapes(shape, TopAbs_SOLID)) == 1) == closed
+    free = ShapeAnalysis_FreeBounds(shape)
+    free_edges = sum(len(shapes(w, TopAbs_EDGE)) for w in (free.GetClosedWires(), free.GetOpenWires()))
+    rims = surface.mesh.info()["boundary_edges"] - 2 * surface.preparation["features"]["cut_edges"]
+    assert free_edges == rims and (rims == 0) == closed

@@ -56,7 +56,8 @@ def describe(info: dict) -> str:
         ("components", f"{info['components']}, Euler characteristic {info['euler_characteristic']}, genus {genus}"),
         ("EVs isolated", "yes" if info["evs_isolated"] else
          f"no ({info['ev_ev_edges']} EV-EV edges, {info['faces_with_2plus_evs']} faces with 2+ EVs)"),
-        ("precondition", "holds" if info["precondition_ok"] else
+        ("precondition", ("holds" + (f"; prepare takes {info['prepare_steps']} Catmull-Clark step(s) for the semi-sharp "
+                                     "creases" if info["prepare_steps"] else "")) if info["precondition_ok"] else
          f"fails; prepare takes {info['prepare_steps']} Catmull-Clark step(s)"),
     ]
     if info["crease_edges"] or info["sharp_vertices"] or info["holes"]:

@@ -152,12 +152,16 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
     let x = w.add("DIRECTION('',(1.E0,0.E0,0.E0))");
     let placement = w.add(&format!("AXIS2_PLACEMENT_3D('',#{origin},#{z},#{x})"));
 
-    // One vertex per mesh vertex, at its patch corner.
-    let mut vertex_ids = vec![0usize; mesh.vertex_count()];
+    // One vertex per vertex of the prepared mesh, at its patch corner: the copies that cutting
+    // along a crease made of a vertex are one vertex of the shell again, and the two sides of a
+    // crease share its edge, so that the shell stays sewn there.
+    let origin = |v: u32| surface.vertex_origin().map_or(v, |origin| origin[v as usize]);
+    let mut vertex_ids = vec![0usize; surface.prepared().vertex_count()];
     for f in 0..mesh.face_count() as u32 {
         let d = patches.degree(f as usize);
         let net = patches.net(f as usize);
         for (c, &v) in topology.face_vertices(f).iter().enumerate() {
+            let v = origin(v);
             if vertex_ids[v as usize] == 0 {
                 let corner = [net[0], net[d * (d + 1)], net[d * (d + 1) + d], net[d]][c];
                 let point = w.point(corner);
@@ -166,10 +170,25 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
         }
     }
     // One edge curve per mesh edge, running from origin to destination of its half-edge,
-    // drawn from the adjacent patch of the higher degree.
+    // drawn from the adjacent patch of the higher degree; a crease's two boundary edges (the same
+    // ends in the prepared mesh) share the first one's curve.
     let mut edge_ids = vec![0usize; topology.edge_count()];
+    // Per edge, the prepared vertex its curve starts at.
+    let mut edge_starts = vec![0u32; topology.edge_count()];
+    // Boundary edges of the cut mesh by their prepared ends: (curve, start, how many use it).
+    let mut crease_edges: std::collections::HashMap<(u32, u32), (usize, u32, usize)> = std::collections::HashMap::new();
     for e in 0..topology.edge_count() as u32 {
         let h = topology.edge_halfedge(e);
+        let (a, b) = (origin(topology.origin(h)), origin(topology.dest(h)));
+        edge_starts[e as usize] = a;
+        if topology.twin(h) == NONE && surface.vertex_origin().is_some() {
+            if let Some((id, start, uses)) = crease_edges.get_mut(&(a.min(b), a.max(b))) {
+                edge_ids[e as usize] = *id;
+                edge_starts[e as usize] = *start;
+                *uses += 1;
+                continue;
+            }
+        }
         let face = topology.face(h) as usize;
         let side = (h - topology.face_halfedges(face as u32).start) as usize;
         let mut d = patches.degree(face);
@@ -191,8 +210,10 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
             d + 1,
             d + 1
         ));
-        edge_ids[e as usize] =
-            w.add(&format!("EDGE_CURVE('',#{},#{},#{curve},.T.)", vertex_ids[topology.origin(h) as usize], vertex_ids[topology.dest(h) as usize]));
+        edge_ids[e as usize] = w.add(&format!("EDGE_CURVE('',#{},#{},#{curve},.T.)", vertex_ids[a as usize], vertex_ids[b as usize]));
+        if topology.twin(h) == NONE {
+            crease_edges.insert((a.min(b), a.max(b)), (edge_ids[e as usize], a, 1));
+        }
     }
     let mut faces = Vec::with_capacity(mesh.face_count());
     for f in 0..mesh.face_count() as u32 {
@@ -211,7 +232,7 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
             .face_halfedges(f)
             .map(|h| {
                 let e = topology.edge(h);
-                let forward = topology.edge_halfedge(e) == h;
+                let forward = edge_starts[e as usize] == origin(topology.origin(h));
                 format!("#{}", w.add(&format!("ORIENTED_EDGE('',*,*,#{},{})", edge_ids[e as usize], if forward { ".T." } else { ".F." })))
             })
             .collect();
@@ -219,7 +240,8 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
         let bound = w.add(&format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
         faces.push(format!("#{}", w.add(&format!("ADVANCED_FACE('',(#{bound}),#{surface_id},.T.)"))));
     }
-    let closed = (0..topology.edge_count() as u32).all(|e| !topology.is_boundary_edge(e));
+    // Closed when every edge has two faces (a crease's two sides sharing one).
+    let closed = crease_edges.values().all(|&(_, _, uses)| uses == 2);
     let representation = if closed {
         let shell = w.add(&format!("CLOSED_SHELL('',({}))", faces.join(",")));
         let solid = w.add(&format!("MANIFOLD_SOLID_BREP('{name}',#{shell})"));
