@@ -94,3 +94,20 @@ def test_holes_make_no_patches_and_leave_a_boundary():
         assert quality["c0_gap_max"] <= 1e-14
         if scheme == "g1":
             assert quality["normal_angle_max_deg"] <= 1e-9
+
+
+def test_preparing_again_changes_nothing():
+    """Once the crease steps are spent, what is still semi-sharp is made infinitely sharp in
+    the prepared mesh too, so building on a surface's mesh (as the CLI's comparisons do) takes
+    no further step and gives the same patches."""
+    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj")  # sharpness 5
+    prepared, report = mesh.prepare(report=True)
+    assert report["steps"] == 3 and prepared.info()["largest_semi_sharpness"] == 0
+    assert prepared.prepare(report=True)[1]["steps"] == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", g1cc.FeatureApproximationWarning)
+        first = g1cc.build(mesh, "g1")
+        again = g1cc.build(first.mesh, "g1")
+    assert first.preparation["features"]["semi_sharp_made_sharp"] == 11 * 2 ** 3
+    assert again.preparation["steps"] == 0 and again.patch_count == first.patch_count
+    np.testing.assert_allclose(again.control_points()[0], first.control_points()[0], rtol=0, atol=1e-14)

@@ -120,6 +120,29 @@ impl Mesh {
         &self.polygons.features
     }
 
+    /// The same mesh with every semi-sharp crease and corner made infinitely sharp (what
+    /// `prepare` hands on once its crease steps are spent, so that preparing again changes
+    /// nothing), and how many crease edges that changed.
+    pub fn with_semi_sharp_made_infinite(&self) -> (Self, usize) {
+        let semi = |s: f32| s > 0.0 && s < INFINITELY_SHARP;
+        let mut polygons = (*self.polygons).clone();
+        let mut sharpness = (*self.sharpness).clone();
+        let topology = self.topology();
+        let changed = (0..topology.halfedge_count() as u32)
+            .filter(|&h| semi(sharpness.halfedge(h)) && (topology.twin(h) == NONE || h < topology.twin(h)))
+            .count();
+        for s in sharpness.halfedge.iter_mut().chain(sharpness.vertex.iter_mut()).filter(|s| semi(**s)) {
+            *s = INFINITELY_SHARP;
+        }
+        for crease in polygons.features.creases.iter_mut().filter(|c| semi(c.sharpness)) {
+            crease.sharpness = INFINITELY_SHARP;
+        }
+        for corner in polygons.features.corners.iter_mut().filter(|c| semi(c.sharpness)) {
+            corner.sharpness = INFINITELY_SHARP;
+        }
+        (Self { polygons: Arc::new(polygons), half_edges: self.half_edges.clone(), sharpness: Arc::new(sharpness) }, changed)
+    }
+
     /// The same mesh with no sharp features (what `ignore_creases` builds on): tags not
     /// applied stay as they were.
     pub fn without_features(&self) -> Self {

@@ -73,6 +73,14 @@ impl Surface {
                 })?,
             };
         }
+        // Without preparation semi-sharp creases are made sharp here, as preparation does once
+        // its crease steps are spent.
+        let mut made_sharp = preparation.features.semi_sharp_made_sharp;
+        if prepared.sharpness().largest_semi_sharpness() > 0.0 {
+            let changed;
+            (prepared, changed) = prepared.with_semi_sharp_made_infinite();
+            made_sharp += changed;
+        }
         let (mesh, uncut) = match patch_mesh(&prepared, options.boundary)? {
             Some((cut, features)) => {
                 preparation.features = features;
@@ -80,6 +88,7 @@ impl Surface {
             }
             None => (prepared, None),
         };
+        preparation.features.semi_sharp_made_sharp = made_sharp;
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
             Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic, options.strict)?,

@@ -28,7 +28,8 @@ pub struct PrepareReport {
 pub struct FeatureReport {
     /// Crease edges the patches are cut along (each side gets boundary rules there).
     pub cut_edges: usize,
-    /// Of those, semi-sharp edges left when the step budget ran out, made infinitely sharp.
+    /// Crease edges still semi-sharp when the crease steps ran out, made infinitely sharp (in
+    /// the prepared mesh too; cut unless they end at darts).
     pub semi_sharp_made_sharp: usize,
     /// Crease edges of chains that end inside the surface (at darts): the patches are smooth
     /// across them (the refined control points keep their crease).
@@ -95,14 +96,7 @@ pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Op
         .collect();
     report.corners = corners.iter().filter(|&&c| c).count();
     report.hole_faces = sharpness.hole.iter().filter(|&&h| h).count();
-    for h in 0..cut.len() as u32 {
-        if cut[h as usize] && h < topology.twin(h) {
-            report.cut_edges += 1;
-            if sharpness.halfedge(h) < crate::mesh::INFINITELY_SHARP {
-                report.semi_sharp_made_sharp += 1;
-            }
-        }
-    }
+    report.cut_edges = (0..cut.len() as u32).filter(|&h| cut[h as usize] && h < topology.twin(h)).count();
     Ok(Some((cut_along(mesh, &cut, &corners)?, report)))
 }
 
@@ -127,6 +121,13 @@ pub fn prepare_for(
         let check = needs(cut.as_ref().map_or(&current, |(cut, _)| &cut.mesh));
         if check.holds() && !crease_step {
             report.features = cut.map(|(_, features)| features).unwrap_or_default();
+            if semi_sharpness > 0.0 {
+                // The crease steps are spent: what is still semi-sharp becomes infinitely sharp
+                // in the mesh handed on (the patches already cut it so), and counted.
+                let (sharpened, changed) = current.with_semi_sharp_made_infinite();
+                current = sharpened;
+                report.features.semi_sharp_made_sharp = changed;
+            }
             return Ok((current, report));
         }
         if report.steps == CREASE_STEPS + MAX_STEPS {
