@@ -111,3 +111,13 @@ def test_preparing_again_changes_nothing():
     assert first.preparation["features"]["semi_sharp_made_sharp"] == 11 * 2 ** 3
     assert again.preparation["steps"] == 0 and again.patch_count == first.patch_count
     np.testing.assert_allclose(again.control_points()[0], first.control_points()[0], rtol=0, atol=1e-14)
+
+
+def test_rebuild_compares_schemes_on_one_mesh_warning_once():
+    with pytest.warns(g1cc.FeatureApproximationWarning, match="darts"):
+        g1 = g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_inf_crease0.obj"), "g1")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        acc3 = g1cc.surface.rebuild(g1, "acc3")
+    assert acc3.patch_count == g1.patch_count and acc3.preparation["steps"] == 0
+    np.testing.assert_array_equal(acc3.mesh.vertices, g1.mesh.vertices)

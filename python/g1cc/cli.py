@@ -21,7 +21,7 @@ from g1cc.errors import InternalError, MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
-from g1cc.surface import EXACT_FORMATS, SAVE_FORMATS, SCHEMES, build
+from g1cc.surface import EXACT_FORMATS, SAVE_FORMATS, SCHEMES, build, rebuild
 
 EXAMPLES = """\
 examples:
@@ -184,7 +184,7 @@ def command_analyze(args) -> None:
         meshes = {path: read_mesh(path, reorient=args.reorient) for path in args.mesh}
         for path, (name, scheme, strategy) in work:
             mesh = meshes[path]
-            surface = build(mesh, "g1", strategy) if scheme == "g1" else build(build(mesh, "g1").mesh, "acc3")
+            surface = build(mesh, "g1", strategy) if scheme == "g1" else rebuild(build(mesh, "g1"), "acc3")
             quality = analysis.edge_quality(surface)
             entry = {key: quality[key] for key in ("normal_jump_l2", "gauss_jump_max", "mean_jump_max",
                                                    "c0_gap_max", "normal_angle_max_deg", "g1_residual_max")}
@@ -254,13 +254,13 @@ def _parse_size(text: str) -> tuple[int, int]:
 
 def _scheme_surfaces(mesh, names):
     """Surfaces for scheme names ('acc3', or a G1 strategy), all on the mesh G1 prepares."""
-    prepared = build(mesh, "g1").mesh
+    prepared = build(mesh, "g1")
     surfaces = []
     for name in names:
         if name == "acc3":
-            surfaces.append(build(prepared, "acc3"))
+            surfaces.append(rebuild(prepared, "acc3"))
         elif name in STRATEGIES:
-            surfaces.append(build(prepared, "g1", name))
+            surfaces.append(rebuild(prepared, "g1", name))
         else:
             raise MeshError(f"unknown scheme {name!r}; use acc3 or one of {', '.join(STRATEGIES)}")
     return surfaces

@@ -399,3 +399,11 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
                                           strict))
     _warn_of_approximated_features(surface)
     return surface
+
+
+def rebuild(surface: Surface, scheme: str, strategy: str = "cs-s") -> Surface:
+    """`scheme` built on `surface.mesh` (already prepared, so no further step), to compare
+    schemes on one mesh; the warnings `build` gave for `surface` are not given again."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", (FeatureApproximationWarning, IgnoredTagsWarning))
+        return build(surface.mesh, scheme, strategy)
