@@ -78,12 +78,6 @@ pub struct Features {
     pub boundary: Option<BoundaryInterpolation>,
 }
 
-impl Features {
-    pub fn is_empty(&self) -> bool {
-        self.creases.is_empty() && self.corners.is_empty() && self.holes.is_empty()
-    }
-}
-
 /// A sharpness value as stored: ≥ 0, and at most [`INFINITELY_SHARP`] (larger values, `inf`
 /// included, mean the same and are stored as 10). The error says what is wrong with any other.
 pub fn checked_sharpness(value: f64) -> Result<f32, String> {
