@@ -43,6 +43,21 @@ def read_step(path):
     return reader.OneShape()
 
 
+def read_sewn_shell(path, surface, closed):
+    """The shape of a STEP file of `surface`: valid, one face per patch, a solid when `closed`."""
+    shape = read_step(path)
+    assert BRepCheck_Analyzer(shape).IsValid()
+    assert len(shapes(shape, TopAbs_FACE)) == surface.patch_count
+    assert (len(shapes(shape, TopAbs_SOLID)) == 1) == closed
+    return shape
+
+
+def free_edge_count(shape):
+    """Edges of `shape` that only one face uses (OpenCascade's free bounds)."""
+    free = ShapeAnalysis_FreeBounds(shape)
+    return sum(len(shapes(w, TopAbs_EDGE)) for w in (free.GetClosedWires(), free.GetOpenWires()))
+
+
 def lopsided(mesh):
     """A copy stretched differently along x, y and z, so that a u/v swap would show."""
     return g1cc.Mesh(mesh.vertices * np.array([1.0, 2.7, 0.45]) + np.array([0.3, -1.0, 2.0]), mesh.faces)
@@ -77,13 +92,8 @@ def test_step_files_open_as_sewn_valid_g1_shells(tmp_path, name, closed):
     surface = g1cc.build(lopsided(g1cc.read_mesh(DATA / name)), "g1")
     path = tmp_path / "surface.step"
     surface.save(path)
-    shape = read_step(path)
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert len(shapes(shape, TopAbs_FACE)) == surface.patch_count
-    assert (len(shapes(shape, TopAbs_SOLID)) == 1) == closed
-    free = ShapeAnalysis_FreeBounds(shape)
-    free_edges = sum(len(shapes(w, TopAbs_EDGE)) for w in (free.GetClosedWires(), free.GetOpenWires()))
-    assert free_edges == surface.mesh.info()["boundary_edges"]
+    shape = read_sewn_shell(path, surface, closed)
+    assert free_edge_count(shape) == surface.mesh.info()["boundary_edges"]
     geometry = occ_surfaces(shape, surface)
     rng = np.random.default_rng(5)
     for k in range(surface.patch_count):
@@ -175,11 +185,6 @@ def test_creased_step_files_stay_one_sewn_shell(tmp_path, name, closed):
     assert surface.preparation["features"]["cut_edges"] + surface.preparation["features"]["hole_faces"] > 0
     path = tmp_path / "creased.step"
     surface.save(path)
-    shape = read_step(path)
-    assert BRepCheck_Analyzer(shape).IsValid()
-    assert len(shapes(shape, TopAbs_FACE)) == surface.patch_count
-    assert (len(shapes(shape, TopAbs_SOLID)) == 1) == closed
-    free = ShapeAnalysis_FreeBounds(shape)
-    free_edges = sum(len(shapes(w, TopAbs_EDGE)) for w in (free.GetClosedWires(), free.GetOpenWires()))
+    shape = read_sewn_shell(path, surface, closed)
     rims = surface.mesh.info()["boundary_edges"] - 2 * surface.preparation["features"]["cut_edges"]
-    assert free_edges == rims and (rims == 0) == closed
+    assert free_edge_count(shape) == rims and (rims == 0) == closed

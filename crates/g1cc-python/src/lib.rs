@@ -197,8 +197,7 @@ impl PyMesh {
     #[getter]
     fn creases<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<f64>>) {
         let creases = &self.mesh.features().creases;
-        let pairs: Vec<i64> = creases.iter().flat_map(|c| c.vertices.map(i64::from)).collect();
-        let pairs = Array2::from_shape_vec((creases.len(), 2), pairs).expect("two ids per crease").into_pyarray(py);
+        let pairs = Array2::from_shape_fn((creases.len(), 2), |(i, j)| i64::from(creases[i].vertices[j])).into_pyarray(py);
         (pairs, creases.iter().map(|c| c.sharpness as f64).collect::<Vec<_>>().into_pyarray(py))
     }
 
@@ -406,10 +405,9 @@ fn patch_masks<'py>(
             "acc5" => space.net_to_patch_stencil(&acc5_patch1(space)),
             name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
         }
-        .expect("patch-1 masks use only the 2N+8 stencil");
-        let (size, width) = (net.len(), net[0][0].len());
-        let flat: Vec<f64> = net.into_iter().flatten().flatten().collect();
-        let array = numpy::ndarray::Array3::from_shape_vec((size, size, width), flat).unwrap().into_pyarray(py);
+        .ok_or_else(|| exceptions::InternalError::new_err("patch-1 masks reach beyond the 2N+8 stencil"))?;
+        let (size, width) = (net.len(), net.first().and_then(|row| row.first()).map_or(0, Vec::len));
+        let array = numpy::ndarray::Array3::from_shape_fn((size, size, width), |(i, j, k)| net[i][j][k]).into_pyarray(py);
         Ok((array, space.stencil_labels()))
     })
 }

@@ -75,7 +75,7 @@ fn ordinary_vertex_point(
         p
     } else if topology.is_boundary_vertex(v) {
         let first = topology.vertex_halfedge(v);
-        let last = topology.outgoing(v).last().unwrap();
+        let last = topology.outgoing(v).last().unwrap_or(first);
         if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
             p
         } else {
