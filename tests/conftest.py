@@ -1,8 +1,11 @@
 """Shared fixtures: the repo's test meshes, the optional `shared/meshes/` collection beside the
-checkout (tests that sweep it skip cleanly when it is absent), and generated meshes."""
+checkout (tests that sweep it skip cleanly when it is absent), generated meshes, and `require`,
+which turns a missing tool into a skip on a developer's machine and into a failure under CI."""
 
+import importlib
 import json
 import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +13,36 @@ import pytest
 
 DATA = Path(__file__).parent / "data"
 SHARED_MESHES = Path(os.environ.get("G1CC_SHARED", Path(__file__).resolve().parents[2] / "shared")) / "meshes"
+
+
+# Under CI (the variable CI set, as `.ci/run` does) every tool the suite uses must be there: a
+# test that would skip for want of OpenSubdiv, chromium, node or a reader package fails instead,
+# so that a green run has checked everything. Data that is not ours (`shared/meshes/`) may be
+# absent anywhere; the sweeps over it still skip.
+UNDER_CI = os.environ.get("CI", "").lower() not in ("", "0", "false", "no")
+
+
+def require(available: bool, what: str):
+    """Skip the calling test (or module) when `available` is false, or fail it under CI;
+    `what` names the missing tool and how to get it."""
+    if not available:
+        if UNDER_CI:
+            pytest.fail(f"CI is set and {what}", pytrace=False)
+        pytest.skip(what, allow_module_level=True)
+
+
+def require_module(name: str):
+    """The module `name`, imported; a missing one is `require`'s skip or failure."""
+    try:
+        return importlib.import_module(name)
+    except ImportError as error:
+        require(False, f"the Python module {name} is not installed ({error}); `make test` installs it")
+
+
+def require_programs(*names: str):
+    """Each program on PATH; a missing one is `require`'s skip or failure."""
+    missing = [name for name in names if shutil.which(name) is None]
+    require(not missing, f"{', '.join(missing)} not installed (scripts/install-system-packages.sh installs them)")
 
 
 def shared_manifest():
@@ -77,6 +110,30 @@ def edge_continuity(surface, select=None, samples=9):
         "c1": max(np.linalg.norm(ca + cb, axis=1).max(initial=0.0), np.linalg.norm(aa - ab, axis=1).max(initial=0.0)),
         "angle": (2 * np.arcsin(np.clip(np.linalg.norm(na - nb, axis=1) / 2, 0, 1))).max(initial=0.0),
     }
+
+
+def fundamental_forms(surface, patch, u, v):
+    """Gauss and mean curvature, unit normal and shape operator at the points, computed here
+    from `evaluate`'s derivatives by the first and second fundamental forms (the library's own
+    curvature code is not used): S = I⁻¹ II in the basis (Pu, Pv), n = Pu × Pv normalised;
+    NaN where Pu and Pv are (nearly) parallel."""
+    d = surface.evaluate(patch, u, v, derivatives=2)
+    n = np.cross(d["Pu"], d["Pv"])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    dot = lambda a, b: np.sum(a * b, axis=1)  # noqa: E731
+    E, F, G = dot(d["Pu"], d["Pu"]), dot(d["Pu"], d["Pv"]), dot(d["Pv"], d["Pv"])
+    L, M, N = dot(d["Puu"], n), dot(d["Puv"], n), dot(d["Pvv"], n)
+    first = np.stack([np.stack([E, F], -1), np.stack([F, G], -1)], -2)
+    second = np.stack([np.stack([L, M], -1), np.stack([M, N], -1)], -2)
+    # Where Pu ∥ Pv (a degenerate corner) there is no shape operator, and near it (sine of the
+    # angle under 1e-5) this formula loses every digit: NaN there.
+    regular = E * G - F * F > 1e-10 * (E * G + 1e-300)
+    shape_operator = np.full(first.shape, np.nan)
+    shape_operator[regular] = np.linalg.solve(first[regular], second[regular])
+    gauss = np.full(E.shape, np.nan)
+    gauss[regular] = np.linalg.det(shape_operator[regular])
+    return {"gauss": gauss, "mean": np.trace(shape_operator, axis1=1, axis2=2) / 2,
+            "normal": n, "shape_operator": shape_operator, "derivatives": d}
 
 
 def extraordinary_flags(mesh):

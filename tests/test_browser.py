@@ -1,9 +1,8 @@
 """The viewer and the report in a real browser: Debian's chromium (/usr/bin/chromium, never a
 downloaded one) driven by playwright-core from npm (installed into the virtual environment's
-folder on first use). Skipped without chromium, node or npm."""
+folder on first use). Skipped without chromium, node or npm; failed for want of them under CI."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +11,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require, require_module, require_programs
 
 CHROMIUM = Path("/usr/bin/chromium")
 DRIVER = Path(__file__).parent / "browser" / "drive.js"
@@ -20,15 +19,15 @@ DRIVER = Path(__file__).parent / "browser" / "drive.js"
 
 @pytest.fixture(scope="module")
 def node_modules():
-    if not CHROMIUM.exists() or shutil.which("node") is None or shutil.which("npm") is None:
-        pytest.skip("chromium, node and npm are needed for the browser tests")
+    require(CHROMIUM.exists(), f"{CHROMIUM} (Debian's chromium) is not installed; scripts/install-system-packages.sh installs it")
+    require_programs("node", "npm")
     prefix = Path(sys.prefix) / "node"
     if not (prefix / "node_modules" / "playwright-core").exists():
         prefix.mkdir(parents=True, exist_ok=True)
         install = subprocess.run(["npm", "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--silent",
                                   "playwright-core@1"], capture_output=True, text=True, timeout=300)
         if install.returncode != 0:
-            pytest.skip(f"could not install playwright-core: {install.stderr[-300:]}")
+            require(False, f"could not install playwright-core: {install.stderr[-300:]}")
     return prefix / "node_modules"
 
 
@@ -71,7 +70,7 @@ def test_served_viewer_loads_its_files(tmp_path, node_modules):
 
 
 def test_report_opens_with_no_missing_resources(tmp_path, node_modules):
-    pytest.importorskip("pyvista")
+    require_module("pyvista")
     from g1cc.report import write_report
 
     report = tmp_path / "report.html"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
 G1CC = [sys.executable, "-m", "g1cc.cli"]
 
@@ -81,7 +81,7 @@ def test_bad_usage_exits_2_and_help_has_examples():
 
 
 def test_demo_builds_spot_and_reports_the_g1_error(tmp_path):
-    pytest.importorskip("pyvista", reason="the demo's report renders with pyvista")
+    require_module("pyvista")
     result = run("demo", "--output-dir", tmp_path, "--json")
     payload = json.loads(result.stdout)
     assert payload["preparation_steps"] == 2 and payload["patches"] == 2928

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA, side_uv
+from conftest import DATA, require_module, side_uv
 
-OCP = pytest.importorskip("OCP", reason="OpenCascade (cadquery-ocp-novtk) is not installed")
+OCP = require_module("OCP")
 from OCP.BRep import BRep_Tool  # noqa: E402
 from OCP.BRepCheck import BRepCheck_Analyzer  # noqa: E402
 from OCP.gp import gp_Pnt, gp_Vec  # noqa: E402
@@ -65,10 +65,15 @@ def lopsided(mesh):
 
 def occ_surfaces(shape, surface):
     """OpenCascade's surfaces, matched to our patches by their centre points."""
+    return occ_surfaces_scaled(shape, surface, 1.0)
+
+
+def occ_surfaces_scaled(shape, surface, scale):
+    """OpenCascade's surfaces, matched to our patches by their centre points times `scale`."""
     faces = [TopoDS.Face(f) for f in shapes(shape, TopAbs_FACE)]
     geometry = [BRep_Tool.Surface_s(f) for f in faces]
-    centres = surface.evaluate(np.arange(surface.patch_count), np.full(surface.patch_count, 0.5),
-                               np.full(surface.patch_count, 0.5))["P"]
+    centres = scale * surface.evaluate(np.arange(surface.patch_count), np.full(surface.patch_count, 0.5),
+                                       np.full(surface.patch_count, 0.5))["P"]
     matched = [None] * surface.patch_count
     for g in geometry:
         p = g.Value(0.5, 0.5)
@@ -125,12 +130,20 @@ def test_acc3_step_shows_the_normal_jump(tmp_path):
     assert BRepCheck_Analyzer(shape).IsValid()
     assert occ_edge_angle(surface, occ_surfaces(shape, surface)) > 1e-3
     assert "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING_MIM_LF" in path.read_text()
-    # In inches OpenCascade (which works in millimetres) scales the geometry by 25.4.
-    surface.save(tmp_path / "inch.step", unit="in")
-    inch = read_step(tmp_path / "inch.step")
-    corner = BRep_Tool.Surface_s(TopoDS.Face(shapes(inch, TopAbs_FACE)[0])).Value(0.0, 0.0)
-    ours = surface.control_net(0)[0, 0]
-    np.testing.assert_allclose([corner.X(), corner.Y(), corner.Z()], 25.4 * ours, rtol=1e-12)
+
+
+@pytest.mark.parametrize("unit, millimetres", [("mm", 1.0), ("cm", 10.0), ("m", 1000.0), ("in", 25.4)])
+def test_step_units_scale_the_geometry_opencascade_reads(tmp_path, unit, millimetres):
+    # OpenCascade works in millimetres: it scales what the file's unit says.
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    path = tmp_path / f"{unit}.step"
+    surface.save(path, unit=unit)
+    shape = read_step(path)
+    geometry = occ_surfaces_scaled(shape, surface, millimetres)
+    for k in (0, surface.patch_count - 1):
+        corner = geometry[k].Value(0.0, 0.0)
+        np.testing.assert_allclose([corner.X(), corner.Y(), corner.Z()], millimetres * surface.control_net(k)[0, 0],
+                                   rtol=1e-12, atol=1e-12 * millimetres)
 
 
 def test_every_real_has_a_point_and_a_capital_e(tmp_path):
@@ -148,11 +161,12 @@ def test_every_real_has_a_point_and_a_capital_e(tmp_path):
         surface.save(tmp_path / "x.step", schema="ap203")
 
 
-def test_iges_files_hold_one_exact_surface_per_patch(tmp_path):
+@pytest.mark.parametrize("suffix", [".igs", ".iges"])
+def test_iges_files_hold_one_exact_surface_per_patch(tmp_path, suffix):
     from OCP.IGESControl import IGESControl_Reader
 
     surface = g1cc.build(lopsided(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_xord_boundary.obj")), "g1")
-    path = tmp_path / "surface.igs"
+    path = tmp_path / f"surface{suffix}"
     surface.save(path)
     lines = path.read_text().splitlines()
     assert all(len(line) == 80 for line in lines) and lines[-1][72] == "T"

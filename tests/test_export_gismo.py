@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
-gs = pytest.importorskip("pygismo", reason="pygismo is not installed")
+gs = require_module("pygismo")
 GISMO_SIDE = {0: 3, 1: 2, 2: 4, 3: 1}  # ours (v=0, u=1, v=1, u=0) -> G+Smo (south, east, north, west)
 
 

@@ -1,9 +1,8 @@
 """glTF export checked by the Khronos glTF validator (npm `gltf-validator`, installed into the
-virtual environment's folder on first use; skipped without node and npm) and read back by
+virtual environment's folder on first use; skipped without node and npm, failed for want of them under CI) and read back by
 trimesh: no errors or warnings, vertices, normals and the custom curvature attributes intact."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +11,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require, require_module, require_programs
 
 VALIDATOR_VERSION = "2.0.0-dev.3.10"
 SCRIPT = Path(__file__).parent / "gltf" / "validate.js"
@@ -20,8 +19,7 @@ SCRIPT = Path(__file__).parent / "gltf" / "validate.js"
 
 @pytest.fixture(scope="module")
 def validator():
-    if shutil.which("node") is None or shutil.which("npm") is None:
-        pytest.skip("node and npm are needed for the glTF validator")
+    require_programs("node", "npm")
     prefix = Path(sys.prefix) / "node"
     modules = prefix / "node_modules"
     if not (modules / "gltf-validator").exists():
@@ -29,7 +27,7 @@ def validator():
         install = subprocess.run(["npm", "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--silent",
                                   f"gltf-validator@{VALIDATOR_VERSION}"], capture_output=True, text=True, timeout=300)
         if install.returncode != 0:
-            pytest.skip(f"could not install gltf-validator: {install.stderr[-300:]}")
+            require(False, f"could not install gltf-validator: {install.stderr[-300:]}")
     return modules
 
 
@@ -46,7 +44,7 @@ def test_glb_passes_the_khronos_validator(tmp_path, validator):
 
 
 def test_glb_reads_back_with_its_attributes(tmp_path):
-    trimesh = pytest.importorskip("trimesh")
+    trimesh = require_module("trimesh")
     surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
     path = tmp_path / "surface.glb"
     surface.save(path, samples=4)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
-trimesh = pytest.importorskip("trimesh", reason="trimesh is not installed")
+trimesh = require_module("trimesh")
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_binary_stl(tmp_path, surface):
 
 
 def test_meshio_reads_obj_ply_and_stl(tmp_path, surface):
-    meshio = pytest.importorskip("meshio", reason="meshio is not installed")
+    meshio = require_module("meshio")
     tessellation = surface.tessellate(3)
     for suffix in (".obj", ".ply", ".stl"):
         path = tmp_path / f"surface{suffix}"

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
-rhino3dm = pytest.importorskip("rhino3dm", reason="rhino3dm is not installed")
+rhino3dm = require_module("rhino3dm")
 
 
 def test_3dm_surfaces_evaluate_to_our_patches(tmp_path):

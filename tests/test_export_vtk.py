@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
-vtk = pytest.importorskip("vtk", reason="vtk is not installed")
+vtk = require_module("vtk")
 
 
 def read(path):
@@ -51,7 +51,7 @@ def test_tessellated_vtu_carries_point_data(tmp_path, surface):
     np.testing.assert_allclose(normals, t.normals, atol=1e-15)
     gauss = np.array([data.GetArray("gauss").GetValue(k) for k in range(grid.GetNumberOfPoints())])
     np.testing.assert_allclose(gauss, t.gauss, rtol=1e-15)
-    meshio = pytest.importorskip("meshio")
+    meshio = require_module("meshio")
     mesh = meshio.read(path)
     assert sum(len(block.data) for block in mesh.cells) == len(t.triangles)
     np.testing.assert_allclose(np.ravel(mesh.point_data["mean"]), t.mean, rtol=1e-15)

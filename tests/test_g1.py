@@ -22,6 +22,29 @@ def golden(denominator, numerators):
     return np.array(numerators, dtype=float) / denominator
 
 
+def regular_quintic_masks(labels):
+    """(36, 16) masks b_ij (i outer) of a regular face's patch over the stencil `labels`, built
+    here from the textbook: B-spline to Bézier per direction (b0 = (d0 + 4d1 + d2)/6, b1 =
+    (2d1 + d2)/3, b2 = (d1 + 2d2)/3, b3 = (d1 + 4d2 + d3)/6), then two degree elevations
+    (b'_k = k/(n+1) b_(k−1) + (1 − k/(n+1)) b_k). The stencil: v at grid (1, 1), e1 along u, e2
+    along v, e3, e4 opposite, f_i between e_i and e_(i+1); label (i, j) is grid (i, j)."""
+    to_bezier = np.array([[1, 4, 1, 0], [0, 4, 2, 0], [0, 2, 4, 0], [0, 1, 4, 1]]) / 6.0
+    operator = to_bezier
+    for n in (3, 4):
+        elevate = np.zeros((n + 2, n + 1))
+        for k in range(n + 2):
+            if k > 0:
+                elevate[k, k - 1] = k / (n + 1)
+            if k <= n:
+                elevate[k, k] = 1 - k / (n + 1)
+        operator = elevate @ operator
+    grid = {"v": (1, 1), "e1": (2, 1), "e2": (1, 2), "e3": (0, 1), "e4": (1, 0),
+            "f1": (2, 2), "f2": (0, 2), "f3": (0, 0), "f4": (2, 0)}
+    cells = [grid[label] if label in grid else tuple(int(c) for c in label.strip("()").split(",")) for label in labels]
+    assert sorted(cells) == [(a, b) for a in range(4) for b in range(4)]
+    return np.array([[operator[i, a] * operator[j, b] for a, b in cells] for i in range(6) for j in range(6)])
+
+
 def test_golden_masks():
     np.testing.assert_allclose(g1cc.masks(6)["b10"][:13], golden(660, [360, 76, 58, 22, 4, 22, 58, 19, 10, 1, 1, 10, 19]), atol=1e-14)
     cs = g1cc.masks(6, "cs-s")
@@ -34,9 +57,9 @@ def test_golden_masks():
     np.testing.assert_allclose(g1cc.masks(6, "acc5")["b10"][:13], golden(660, [360, 88, 52, 16, 16, 16, 52, 22, 4, 4, 4, 4, 22]), atol=1e-15)
     labels = cs["labels"]
     assert labels[:3] == ["v", "e1", "e2"] and labels[13:] == ["(3,0)", "(3,1)", "(3,2)", "(3,3)", "(2,3)", "(1,3)", "(0,3)"]
-    # Valence 4: the regular masks, the degree-elevated bicubic B-spline (= ACC5 there).
-    regular = g1cc.masks(4)
-    np.testing.assert_allclose(regular["b22"], g1cc.masks(4, "acc5")["b22"], atol=0)
+    # Valence 4: the regular masks are the bicubic B-spline patch, degree-elevated (below).
+    np.testing.assert_allclose(np.stack([g1cc.masks(4)[f"b{i}{j}"] for i in range(6) for j in range(6)]),
+                               regular_quintic_masks(g1cc.masks(4)["labels"]), atol=1e-15)
     for key in (k for k in cs if k != "labels"):
         assert abs(cs[key].sum() - 1) < 1e-13
     with pytest.raises(ValueError, match="no solution"):

@@ -1,6 +1,6 @@
 """Independent check of g1cc's Catmull–Clark refinement and limit against OpenSubdiv
 (Far::PrimvarRefiner in double precision, the file's boundary rule, EDGE_ONLY when it says none;
-uniform creasing), where the machine has libosd-dev (CI installs it).
+uniform creasing), where the machine has libosd-dev (CI installs it; without it the module skips, or fails under CI).
 
 Both refine each mesh once; OpenSubdiv's limit of its refined vertices (matched to ours by their
 refined positions, which agree to round-off) must equal ours: positions to 1e-12 (relative to
@@ -21,7 +21,6 @@ reader in `opensubdiv/read_obj.h` reads them as OpenSubdiv's own regression read
 the creased refinement and limit are compared too.
 """
 
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -30,12 +29,12 @@ import pytest
 from scipy.spatial import cKDTree
 
 import g1cc
-from conftest import DATA, SHARED_MESHES, shared_manifest
+from conftest import DATA, SHARED_MESHES, require, require_programs, shared_manifest
 
 HEADER = Path("/usr/include/opensubdiv/far/primvarRefiner.h")
 SOURCE = Path(__file__).parent / "opensubdiv" / "osd_limit.cpp"
-pytestmark = pytest.mark.skipif(not HEADER.exists() or shutil.which("g++") is None,
-                                reason="OpenSubdiv (libosd-dev) or g++ not installed")
+require(HEADER.exists(), "OpenSubdiv (Debian's libosd-dev) is not installed; scripts/install-system-packages.sh installs it")
+require_programs("g++")
 
 
 @pytest.fixture(scope="module")

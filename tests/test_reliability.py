@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import g1cc
+from conftest import require_module
 
 FORMATS = (".step", ".igs", ".xml", ".bv", ".vtu", ".obj", ".ply", ".stl", ".glb", ".3dm")
 
@@ -55,7 +56,7 @@ def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
     # 1e308 is finite, but the smoothing weights carry the control points past the largest
     # double: every writer refuses with an error naming the file, and writes nothing.
     if suffix == ".3dm":
-        pytest.importorskip("rhino3dm")
+        require_module("rhino3dm")
     mesh = g1cc.read_mesh(g1cc.default_mesh_path())
     surface = g1cc.build(g1cc.Mesh(mesh.vertices * 1e308, mesh.faces), "g1")
     points, _ = surface.control_points()
@@ -104,7 +105,7 @@ def test_sizes_beyond_the_machine_are_refused_before_anything_is_allocated(call,
 @pytest.mark.parametrize("suffix", [".step", ".ply", ".3dm", ".obj"])
 def test_writes_go_through_links_keep_modes_and_name_the_target_on_failure(tmp_path, suffix):
     if suffix == ".3dm":
-        pytest.importorskip("rhino3dm")
+        require_module("rhino3dm")
     surface = g1cc.build(pillow(), "acc3")
     real = tmp_path / f"real{suffix}"
     real.write_text("old")

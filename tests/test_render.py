@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, require_module
 
-pytest.importorskip("pyvista", reason="pyvista is not installed")
+require_module("pyvista")
 from g1cc.render import MODES, render, worst_ev  # noqa: E402
 
-plt = pytest.importorskip("matplotlib.pyplot")
+plt = require_module("matplotlib.pyplot")
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA, edge_continuity, extraordinary_flags, torus_arrays
+from conftest import DATA, edge_continuity, extraordinary_flags, fundamental_forms, torus_arrays
 
 RNG = np.random.default_rng(7)
 
@@ -118,8 +118,16 @@ def test_tessellation_and_saving(tmp_path):
     assert t.positions.shape == (25 * surface.patch_count, 3)
     assert t.triangles.shape == (2 * 16 * surface.patch_count, 3)
     np.testing.assert_array_equal(t.patch_ids[:25], 0)
-    k = surface.curvatures(t.patch_ids[:25], t.uv[:25, 0], t.uv[:25, 1])
-    np.testing.assert_allclose(t.gauss[:25], k["gauss"], rtol=1e-12)
+    # The tessellation's curvatures against the fundamental forms of the derivatives, at every sample.
+    # Five samples are left out: the carpet's five corners (one face each), where the edge-only
+    # rule makes the two boundary tangents opposite (Pu ∥ Pv, no tangent plane).
+    forms = fundamental_forms(surface, t.patch_ids, t.uv[:, 0], t.uv[:, 1])
+    regular = np.isfinite(forms["gauss"])
+    assert (~regular).sum() == 5 and np.all(t.uv[~regular] == 1)
+    size = np.abs(forms["mean"][regular]).max()
+    np.testing.assert_allclose(t.gauss[regular], forms["gauss"][regular], atol=1e-10 * size ** 2)
+    np.testing.assert_allclose(t.mean[regular], forms["mean"][regular], atol=1e-10 * size)
+    np.testing.assert_allclose(t.normals[regular], forms["normal"][regular], atol=1e-12)
     np.testing.assert_allclose(t.positions[24], surface.control_net(0)[3, 3], atol=1e-14)
     for name in ("surface.obj", "surface.ply"):
         surface.save(tmp_path / name, samples=4)

@@ -43,6 +43,12 @@ class Tessellation:
     uv: np.ndarray
     triangles: np.ndarray
 
+    def __repr__(self) -> str:
+        # The arrays' sizes, not their contents (the dataclass default prints them whole).
+        patches = int(self.patch_ids.max()) + 1 if self.patch_ids.size else 0
+        return (f"Tessellation(samples={self.positions.shape[0]}, triangles={self.triangles.shape[0]}, "
+                f"patches={patches}, dtype={self.positions.dtype})")
+
 
 CURVATURE_KEYS = ("gauss", "mean", "k1", "k2", "direction1", "direction2")
 

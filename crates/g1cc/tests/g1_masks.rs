@@ -34,13 +34,54 @@ const STRATEGIES: [Strategy; 6] = [
     Strategy { second_order: g1cc::schemes::g1::SecondOrder::Direct, theta: Theta::Finite(0.3) },
 ];
 
+/// The patch of a regular face over its 16-vertex stencil, built here from the textbook: the
+/// cubic B-spline to Bézier matrix per direction, then two degree elevations
+/// (`b'_k = k/(n+1) b_(k−1) + (1 − k/(n+1)) b_k`). Row k of the result gives quintic Bézier
+/// point k in terms of B-spline vertices 0..3.
+fn regular_quintic_operator() -> Vec<[f64; 4]> {
+    let mut operator: Vec<[f64; 4]> =
+        vec![[1. / 6., 4. / 6., 1. / 6., 0.], [0., 4. / 6., 2. / 6., 0.], [0., 2. / 6., 4. / 6., 0.], [0., 1. / 6., 4. / 6., 1. / 6.]];
+    for n in 3..5 {
+        let elevated = (0..n + 2)
+            .map(|k| {
+                let mut row = [0.0; 4];
+                for (c, value) in row.iter_mut().enumerate() {
+                    let below = if k > 0 { k as f64 / (n + 1) as f64 * operator[k - 1][c] } else { 0.0 };
+                    let here = if k <= n { (1.0 - k as f64 / (n + 1) as f64) * operator[k][c] } else { 0.0 };
+                    *value = below + here;
+                }
+                row
+            })
+            .collect();
+        operator = elevated;
+    }
+    operator
+}
+
+#[test]
+fn valence_4_masks_are_the_degree_elevated_bicubic_b_spline() {
+    // Stencil order v, e1..e4, f1..f4, (3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3), as grid
+    // cells (u, v) of the face's 4×4 B-spline vertices: v at (1, 1), e1 along u, e2 along v.
+    let cells = [(1, 1), (2, 1), (1, 2), (0, 1), (1, 0), (2, 2), (0, 2), (0, 0), (2, 0), (3, 0), (3, 1), (3, 2), (3, 3), (2, 3), (1, 3), (0, 3)];
+    let operator = regular_quintic_operator();
+    for strategy in STRATEGIES {
+        let masks = g1_stencil_masks(4, strategy);
+        assert_eq!(masks.len(), 6);
+        for (i, row) in masks.iter().enumerate() {
+            assert_eq!(row.len(), 6);
+            for (j, mask) in row.iter().enumerate() {
+                let expected: Vec<f64> = cells.iter().map(|&(a, b)| operator[i][a] * operator[j][b]).collect();
+                assert_close(mask, &expected, 1e-15, &format!("{strategy:?} b{i}{j}"));
+            }
+        }
+    }
+}
+
 #[test]
 fn acc3_and_acc5_golden_masks_for_valence_6() {
     let block = interior_corner(6);
     assert_close(&block.edge_next, &scaled(22.0, &[12., 4., 2., 0., 0., 0., 2., 1., 0., 0., 0., 0., 1.]), 1e-15, "ACC3 b10");
     assert_close(&block.interior, &scaled(11.0, &[6., 2., 2., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0.]), 1e-15, "ACC3 b11");
-    let acc5 = g1_stencil_masks(4, Strategy::CS_S); // valence 4: ACC5 of the B-spline
-    assert_eq!(acc5.len(), 6);
     let space = EvNeighbourhood::new(6);
     let m10 = space.to_patch_stencil(&acc5_patch1(space)[1][0]).unwrap();
     assert_close(&one_ring(&m10, 6), &scaled(660.0, &[360., 88., 52., 16., 16., 16., 52., 22., 4., 4., 4., 4., 22.]), 1e-15, "ACC5 b10");

@@ -1,0 +1,194 @@
+"""Public calls that no other test checks by value, each against a reference computed here
+independently of the library: the mesh's own arrays parsed from the file by hand, the paper's
+precondition counted from the faces, curvatures from the fundamental forms of `evaluate`'s
+derivatives (themselves checked by finite differences), the masks' defining properties, and
+the BezierView file parsed as its format says."""
+
+import numpy as np
+import pytest
+
+import g1cc
+from conftest import DATA, edge_continuity, extraordinary_flags, fundamental_forms
+
+CARPET = DATA / "gismo" / "ev_valence5_carpet.obj"
+
+
+def obj_faces(path):
+    """The `f` lines of an OBJ file, parsed here (1-based `v`, `v/vt` or `v/vt/vn` entries)."""
+    faces = []
+    for line in path.read_text().splitlines():
+        if line.startswith("f "):
+            faces.append([int(token.split("/")[0]) - 1 for token in line.split()[1:]])
+    return faces
+
+
+def test_face_arrays_are_the_files_faces():
+    path = g1cc.default_mesh_path()
+    faces = obj_faces(path)
+    mesh = g1cc.read_mesh(path)
+    np.testing.assert_array_equal(mesh.face_indices, np.concatenate(faces))
+    np.testing.assert_array_equal(mesh.face_offsets, np.concatenate([[0], np.cumsum([len(f) for f in faces])]))
+    assert mesh.face_indices.dtype == np.int64 and repr(mesh) == f"Mesh(vertices=188, faces={len(faces)})"
+
+
+def test_precondition_lists_the_faces_the_paper_forbids():
+    mesh = g1cc.read_mesh(g1cc.default_mesh_path())
+    faces = obj_faces(g1cc.default_mesh_path())
+    ev = extraordinary_flags(mesh)
+    expected_non_quads = [f for f, face in enumerate(faces) if len(face) != 4]
+    expected_several = [f for f, face in enumerate(faces) if ev[face].sum() >= 2]
+    found = mesh.precondition()
+    assert found["non_quad_faces"] == expected_non_quads and len(expected_non_quads) == 20
+    assert found["faces_with_several_evs"] == expected_several and len(expected_several) > 0
+    prepared = mesh.prepare()
+    assert prepared.precondition() == {"non_quad_faces": [], "faces_with_several_evs": [], "evs_with_irregular_ring": []}
+    # Two EVs on one face of an all-quad mesh: the cube's faces each carry four valence-3 vertices.
+    cube = g1cc.read_mesh(DATA / "gismo" / "polycube.obj")
+    several = cube.precondition()["faces_with_several_evs"]
+    cube_ev = extraordinary_flags(cube)
+    assert several == [f for f, face in enumerate(obj_faces(DATA / "gismo" / "polycube.obj")) if cube_ev[face].sum() >= 2]
+
+
+def test_surface_keeps_the_cage_it_was_given_and_names_its_scheme():
+    cage = g1cc.read_mesh(g1cc.default_mesh_path())
+    surface = g1cc.build(cage, "g1")
+    np.testing.assert_array_equal(surface.cage.vertices, cage.vertices)
+    np.testing.assert_array_equal(surface.cage.face_indices, cage.face_indices)
+    assert surface.mesh.face_count == surface.patch_count != cage.face_count  # prepared: refined twice
+    assert surface.scheme == "g1" and g1cc.build(cage).scheme == "acc3"
+    assert repr(surface) == f"Surface(scheme='g1', patches={surface.patch_count})"
+    tessellation = surface.tessellate(3)
+    assert repr(tessellation) == (f"Tessellation(samples={9 * surface.patch_count}, "
+                                  f"triangles={8 * surface.patch_count}, patches={surface.patch_count}, dtype=float64)")
+
+
+def test_second_derivatives_are_finite_differences_of_the_first():
+    surface = g1cc.build(g1cc.read_mesh(CARPET), "g1")
+    rng = np.random.default_rng(3)
+    p = rng.integers(0, surface.patch_count, 200)
+    u, v = rng.uniform(0.05, 0.95, (2, 200))
+    h = 1e-5
+    d = surface.evaluate(p, u, v, derivatives=2)
+    at = lambda uu, vv: surface.evaluate(p, uu, vv, derivatives=1)  # noqa: E731
+    scale = np.abs(d["Pu"]).max()
+    np.testing.assert_allclose(d["Puu"], (at(u + h, v)["Pu"] - at(u - h, v)["Pu"]) / (2 * h), atol=1e-5 * scale)
+    np.testing.assert_allclose(d["Pvv"], (at(u, v + h)["Pv"] - at(u, v - h)["Pv"]) / (2 * h), atol=1e-5 * scale)
+
+
+def test_curvatures_are_those_of_the_fundamental_forms():
+    # Principal curvatures are the eigenvalues of the shape operator of the fundamental forms
+    # (conftest.fundamental_forms), directions its eigenvectors mapped by (Pu, Pv).
+    surface = g1cc.build(g1cc.read_mesh(DATA / "keenan" / "spot_quadrangulated.obj"), "g1")
+    rng = np.random.default_rng(7)
+    p = rng.integers(0, surface.patch_count, 300)
+    u, v = rng.uniform(0, 1, (2, 300))
+    forms = fundamental_forms(surface, p, u, v)
+    d, n, shape_operator = forms["derivatives"], forms["normal"], forms["shape_operator"]
+    gauss, mean = forms["gauss"], forms["mean"]
+    dot = lambda a, b: np.sum(a * b, axis=1)  # noqa: E731
+    ours = surface.curvatures(p, u, v)
+    size = max(1.0, np.abs(mean).max())
+    np.testing.assert_allclose(ours["gauss"], gauss, atol=1e-9 * size ** 2)
+    np.testing.assert_allclose(ours["mean"], mean, atol=1e-9 * size)
+    # The sign of `mean` follows the normal Pu × Pv; k1 ≥ k2 are mean ± sqrt(mean² − gauss).
+    root = np.sqrt(np.maximum(mean ** 2 - gauss, 0))
+    np.testing.assert_allclose(ours["k1"], mean + root, atol=1e-7 * size)
+    np.testing.assert_allclose(ours["k2"], mean - root, atol=1e-7 * size)
+    assert np.all(ours["k1"] >= ours["k2"])
+    distinct = root > 1e-3 * size
+    assert distinct.sum() > 250
+    for key, k in (("direction1", ours["k1"]), ("direction2", ours["k2"])):
+        t = ours[key][distinct]
+        np.testing.assert_allclose(np.linalg.norm(t, axis=1), 1, atol=1e-12)
+        np.testing.assert_allclose(dot(t, n[distinct]), 0, atol=1e-12)
+        # A principal direction t = a Pu + b Pv solves S (a, b) = k (a, b).
+        coefficients = np.stack([np.linalg.lstsq(np.stack([pu, pv], -1), tt, rcond=None)[0]
+                                 for pu, pv, tt in zip(d["Pu"][distinct], d["Pv"][distinct], t)])
+        residual = np.einsum("nij,nj->ni", shape_operator[distinct], coefficients) - k[distinct, None] * coefficients
+        assert np.abs(residual).max() < 1e-6 * size * np.abs(coefficients).max(), key
+    assert np.abs(dot(ours["direction1"][distinct], ours["direction2"][distinct])).max() < 1e-8
+
+
+def test_a_valid_theta_gives_another_g1_surface():
+    mesh = g1cc.read_mesh(CARPET)
+    default, other = g1cc.build(mesh, "g1"), g1cc.build(mesh, "g1", theta=0.3)
+    assert edge_continuity(other)["angle"] < 1e-10 and edge_continuity(other)["gap"] < 1e-13
+    differing = [k for k in range(other.patch_count)
+                 if np.abs(other.control_net(k) - default.control_net(k)).max() > 1e-6]
+    assert 0 < len(differing) <= 10  # only the patches around the valence-5 EV
+    # θ enters through the masks: the surface's patch-1 nets are masks(5, theta=0.3) applied.
+    assert np.abs(g1cc.masks(5, theta=0.3)["b21"] - g1cc.masks(5)["b21"]).max() > 1e-6
+
+
+def test_edge_and_corner_interpolates_the_cages_corners():
+    mesh = g1cc.read_mesh(CARPET)
+    corners = np.nonzero(mesh.vertex_classes()["boundary"] & (mesh.vertex_classes()["faces"] == 1))[0]
+    assert corners.size == 5  # the carpet is a pentagon of quads around its valence-5 EV
+    for scheme in ("acc3", "g1"):
+        sharp = g1cc.build(mesh, scheme, boundary="edge-and-corner")
+        soft = g1cc.build(mesh, scheme, boundary="edge-only")
+        nets = lambda s: np.concatenate([s.control_net(k).reshape(-1, 3) for k in range(s.patch_count)])  # noqa: E731
+        for c in mesh.vertices[corners]:
+            assert np.linalg.norm(nets(sharp) - c, axis=1).min() < 1e-14
+            assert np.linalg.norm(nets(soft) - c, axis=1).min() > 1e-3
+        assert edge_continuity(sharp)["gap"] < 1e-13
+
+
+def reflected(labels, valence):
+    """Index map of the mirror through patch 1's diagonal: e_i ↔ e_(3−i), f_i ↔ f_(2−i) (mod N,
+    1-based), (i, j) ↔ (j, i), v fixed."""
+    position = {label: k for k, label in enumerate(labels)}
+    image = []
+    for label in labels:
+        if label == "v":
+            image.append(position["v"])
+        elif label[0] == "e":
+            image.append(position[f"e{(3 - int(label[1:]) - 1) % valence + 1}"])
+        elif label[0] == "f":
+            image.append(position[f"f{(2 - int(label[1:]) - 1) % valence + 1}"])
+        else:
+            i, j = label.strip("()").split(",")
+            image.append(position[f"({j},{i})"])
+    return np.array(image)
+
+
+@pytest.mark.parametrize("valence", [3, 5, 6, 8])
+def test_every_strategys_masks_have_its_defining_properties(valence):
+    acc5 = g1cc.masks(valence, "acc5")
+    mirror = reflected(acc5["labels"], valence)
+    for strategy in ("cs-s", "cs-as", "ncs-s", "ncs-as"):
+        masks = g1cc.masks(valence, strategy)
+        keys = [k for k in masks if k != "labels"]
+        assert len(keys) == 36
+        for key in keys:
+            assert abs(masks[key].sum() - 1) < 1e-13, (strategy, key)  # partition of unity
+        # The limit point and the masks away from the EV are ACC5's in every strategy.
+        np.testing.assert_allclose(masks["b00"], acc5["b00"], atol=1e-15)
+        np.testing.assert_allclose(masks["b55"], acc5["b55"], atol=1e-15)
+        # NCS keeps ACC5's twist mask M11; CS changes it (eq. 17).
+        if strategy.startswith("ncs"):
+            np.testing.assert_allclose(masks["b11"], acc5["b11"], atol=1e-15)
+        elif valence != 3:
+            assert np.abs(masks["b11"] - acc5["b11"]).max() > 1e-4, strategy
+        # S: mirror-symmetric (b_ij is b_ji reflected); AS (θ = 0) is not, at orders 3 and 4.
+        asymmetry = max(np.abs(masks[f"b{i}{j}"] - masks[f"b{j}{i}"][mirror]).max() for i in range(6) for j in range(6))
+        if strategy.endswith("-s"):
+            assert asymmetry < 1e-13, (strategy, asymmetry)
+        else:
+            assert asymmetry > 1e-4, (strategy, asymmetry)
+
+
+def test_bezierview_file_holds_every_control_net(tmp_path):
+    surface = g1cc.build(g1cc.read_mesh(CARPET), "g1")
+    path = tmp_path / "carpet.bv"
+    surface.save(path)
+    lines = path.read_text().split("\n")
+    k, line = 0, 0
+    while line < len(lines) and lines[line].strip():
+        kind, degree, degree_v = map(int, lines[line].split())
+        assert kind == 5 and degree == degree_v == surface.degrees[k]
+        points = np.array([list(map(float, lines[line + 1 + r].split())) for r in range((degree + 1) ** 2)])
+        np.testing.assert_array_equal(points.reshape(degree + 1, degree + 1, 3), surface.control_net(k))
+        line += 1 + (degree + 1) ** 2
+        k += 1
+    assert k == surface.patch_count and np.isfinite(points).all()
