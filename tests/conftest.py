@@ -45,6 +45,12 @@ def require_programs(*names: str):
     require(not missing, f"{', '.join(missing)} not installed (scripts/install-system-packages.sh installs them)")
 
 
+def without_file_header(data: bytes) -> bytes:
+    """A written file's bytes less what names the file and the time of writing (the STEP
+    FILE_NAME record), so that two writes of the same surface compare equal."""
+    return b"\n".join(line for line in data.split(b"\n") if not line.startswith(b"FILE_NAME("))
+
+
 def shared_manifest():
     """Entries of shared/meshes/manifest.json, or [] when shared/ is not there."""
     path = SHARED_MESHES / "manifest.json"

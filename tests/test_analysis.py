@@ -6,7 +6,7 @@ import pytest
 
 import g1cc
 from g1cc import analysis
-from conftest import DATA
+from conftest import DATA, fundamental_forms, side_uv
 from test_mesh import CUBE_FACES, CUBE_VERTICES
 
 G1_MESHES = ["keenan/spot_quadrangulated.obj", "keenan/blub_quadrangulated.obj", "gismo/polycube.obj",
@@ -23,9 +23,44 @@ def test_normal_jump_is_round_off_for_g1_and_positive_for_acc3(name):
         assert quality["g1_residual_max"] < 1e-11
     acc3 = analysis.edge_quality(g1cc.build(g1cc.build(mesh, "g1").mesh, "acc3"))
     assert acc3["normal_jump_l2"] > 1e-4
-    worst = acc3["edges"]["normal_angle_max_deg"][acc3["worst_edges"][0]]
-    assert worst == pytest.approx(acc3["normal_angle_max_deg"])
-    assert acc3["extraordinary_vertices"][0]["normal_angle_max_deg"] == pytest.approx(worst)
+
+
+def test_edge_measures_equal_a_quadrature_computed_here():
+    # Every per-edge measure of ACC3 on the polycube (closed: no degenerate corner), recomputed
+    # from `evaluate` with numpy's Gauss–Legendre nodes on [0, 1]: [[n]] of the edge is
+    # sqrt(Σ w |n_L − n_R|²), the maxima are over the nodes and both ends.
+    surface = g1cc.build(g1cc.build(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), "g1").mesh, "acc3")
+    quality = analysis.edge_quality(surface, quadrature=6)
+    edges = quality["edges"]
+    nodes, weights = np.polynomial.legendre.leggauss(6)
+    nodes, weights = (nodes + 1) / 2, weights / 2
+    t = np.concatenate([nodes, [0.0, 1.0]])
+    reversed_ = surface.adjacency["reversed"][edges["patch"], edges["side"]]
+    count = edges["patch"].size
+    here_uv = side_uv(np.repeat(edges["side"], t.size), np.tile(t, count))
+    there_t = np.where(np.repeat(reversed_, t.size), 1 - np.tile(t, count), np.tile(t, count))
+    there_uv = side_uv(np.repeat(edges["neighbor_side"], t.size), there_t)
+    here = fundamental_forms(surface, np.repeat(edges["patch"], t.size), *here_uv)
+    there = fundamental_forms(surface, np.repeat(edges["neighbor"], t.size), *there_uv)
+    shape = (count, t.size)
+    normal_gap = np.linalg.norm(here["normal"] - there["normal"], axis=1).reshape(shape)
+    jump = np.sqrt((weights * normal_gap[:, :6] ** 2).sum(axis=1))
+    np.testing.assert_allclose(edges["normal_jump_l2"], jump, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(edges["normal_angle_max_deg"], np.degrees(2 * np.arcsin(normal_gap / 2)).max(axis=1),
+                               rtol=1e-9, atol=1e-12)
+    points = lambda forms: forms["derivatives"]["P"]  # noqa: E731
+    np.testing.assert_allclose(edges["c0_gap"], np.linalg.norm(points(here) - points(there), axis=1).reshape(shape).max(axis=1),
+                               atol=1e-15)
+    for key in ("gauss", "mean"):
+        expected = np.abs(here[key] - there[key]).reshape(shape).max(axis=1)
+        np.testing.assert_allclose(edges[f"{key}_jump_max"], expected, rtol=1e-8, atol=1e-8 * np.abs(here[key]).max())
+    assert quality["normal_jump_l2"] == pytest.approx(np.sqrt((jump ** 2).sum()), rel=1e-12)
+    assert quality["normal_angle_max_deg"] == pytest.approx(edges["normal_angle_max_deg"].max(), rel=1e-12)
+    assert quality["normal_angle_max_deg"] > 0.1
+    # Per vertex: the worst edge at each extraordinary vertex.
+    for entry in quality["extraordinary_vertices"]:
+        at_vertex = (edges["vertices"] == entry["vertex"]).any(axis=1)
+        assert entry["normal_angle_max_deg"] == pytest.approx(edges["normal_angle_max_deg"][at_vertex].max(), rel=1e-12)
 
 
 def test_edge_arrays_have_one_row_per_shared_edge():
@@ -38,13 +73,64 @@ def test_edge_arrays_have_one_row_per_shared_edge():
     assert at_ev.sum() == 5  # the five edges of the valence-5 EV
 
 
-def test_limit_distance_on_g1_surfaces():
-    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), "g1")
+def closest_points(surface, targets, candidates=3, iterations=30):
+    """Distance from each target to the surface, the unit normal there and whether that point is
+    on a patch side (where an ACC3 surface has two normals), found here: the
+    nearest samples of a 33×33 grid per patch give starting points on `candidates` patches,
+    each refined by Gauss–Newton on |S(u, v) − x|² within [0, 1]², the closest kept."""
+    from scipy.spatial import cKDTree
+
+    grid = surface.tessellate(33, curvatures=False)
+    _, nearest = cKDTree(grid.positions).query(targets, k=8 * candidates)
+    best = np.full(len(targets), np.inf)
+    normal = np.zeros((len(targets), 3))
+    on_side = np.zeros(len(targets), dtype=bool)
+    for rank in range(candidates):
+        # the rank-th distinct patch among each target's nearest samples
+        pick = []
+        for row in nearest:
+            patches = list(dict.fromkeys(grid.patch_ids[row]))
+            pick.append(row[list(grid.patch_ids[row]).index(patches[min(rank, len(patches) - 1)])])
+        pick = np.array(pick)
+        patch, (u, v) = grid.patch_ids[pick], grid.uv[pick].T.copy()
+        for _ in range(iterations):
+            d = surface.evaluate(patch, u, v, derivatives=1)
+            r = d["P"] - targets
+            jacobian = np.stack([d["Pu"], d["Pv"]], axis=-1)
+            step = np.linalg.solve(np.einsum("nki,nkj->nij", jacobian, jacobian), -np.einsum("nki,nk->ni", jacobian, r)[..., None])[..., 0]
+            u, v = np.clip(u + step[:, 0], 0, 1), np.clip(v + step[:, 1], 0, 1)
+        distance = np.linalg.norm(surface.evaluate(patch, u, v)["P"] - targets, axis=1)
+        closer = distance < best
+        best[closer] = distance[closer]
+        normal[closer] = surface.normals(patch[closer], u[closer], v[closer])
+        on_side[closer] = (np.minimum(np.minimum(u, 1 - u), np.minimum(v, 1 - v)) < 1e-9)[closer]
+    return best, normal, on_side
+
+
+@pytest.mark.parametrize("scheme", ["acc3", "cs-s"])
+def test_limit_distance_equals_a_projection_computed_here(scheme):
+    # The limit points and normals of the mesh refined twice (OpenSubdiv's, see
+    # test_opensubdiv.py), projected onto the surface by the search above.
+    mesh = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), "g1").mesh
+    surface = g1cc.build(mesh, "acc3") if scheme == "acc3" else g1cc.build(mesh, "g1", scheme)
     distance = analysis.limit_distance(surface, samples_per_face=16)
+    refined = mesh.subdivide(2)
+    targets = refined.limit_points()
     assert distance["projection_failures"] == 0 and distance["refinement_levels"] == 2
-    assert distance["samples"] >= 16 * surface.patch_count * 0.9
-    assert 0 < distance["geometry_rms"] <= distance["geometry_max"] < 1e-2 * np.ptp(surface.mesh.vertices)
-    assert distance["normal_max"] < 0.1
+    assert distance["samples"] == refined.vertex_count == 1154
+    found, normals, on_side = closest_points(surface, targets)
+    diagonal = np.linalg.norm(np.ptp(surface.mesh.vertices, axis=0))
+    assert distance["geometry_max"] == pytest.approx(found.max(), rel=1e-6)
+    assert distance["geometry_rms"] == pytest.approx(np.sqrt(np.mean(found ** 2)), rel=1e-6)
+    assert distance["geometry_max_relative"] == pytest.approx(found.max() / diagonal, rel=1e-6)
+    # Polynomial patches do not reproduce the limit near the cube's valence-3 EVs: 1e-3 of the size.
+    assert 1e-4 < distance["geometry_max_relative"] < 1e-2
+    error = np.linalg.norm(refined.limit_normals() - normals, axis=1)
+    if scheme == "acc3":  # two normals on the patch sides at an EV: compare inside the patches
+        assert error[~on_side].max() <= distance["normal_max"] * (1 + 1e-9) and on_side.sum() < 1154 / 2
+    else:
+        assert distance["normal_max"] == pytest.approx(error.max(), rel=1e-5)
+        assert distance["normal_rms"] == pytest.approx(np.sqrt(np.mean(error ** 2)), rel=1e-5)
 
 
 def test_convergence_on_valence_3_is_quadratic():

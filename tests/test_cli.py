@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA, require_module
+from conftest import DATA, require_module, without_file_header
 
 G1CC = [sys.executable, "-m", "g1cc.cli"]
 
@@ -88,20 +88,32 @@ def test_demo_builds_spot_and_reports_the_g1_error(tmp_path):
     assert payload["measures"]["cs-s"]["normal_jump_l2"] < 1e-10 < payload["measures"]["acc3"]["normal_jump_l2"]
     assert all(Path(p).exists() for p in payload["written"])
     report = (tmp_path / "spot_report.html").read_text()
-    assert report.count("data:image/png;base64,") == 4 and "Table 1" in report
-    assert (tmp_path / "spot_g1.step").read_text().startswith("ISO-10303-21;")
+    assert report.count("data:image/png;base64,") == 4
+    for scheme in ("acc3", "cs-s"):  # the page shows the numbers the command printed
+        assert f"{payload['measures'][scheme]['normal_jump_l2']:.2e}" in report
+    step = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "g1")
+    (tmp_path / "api").mkdir()
+    step.save(tmp_path / "api" / "spot_g1.step")  # the same name: a STEP file names itself inside
+    assert without_file_header((tmp_path / "spot_g1.step").read_bytes()) == without_file_header(
+        (tmp_path / "api" / "spot_g1.step").read_bytes())
 
 
 def test_analyze_and_convergence_commands(tmp_path):
     carpet = DATA / "gismo" / "ev_valence5_carpet.obj"
     table = run("analyze", carpet, DATA / "gismo" / "bitorus.obj").stdout
-    assert "Table 1" in table and "cs-s" in table and "Table 2" in table
+    both = json.loads(run("analyze", carpet, DATA / "gismo" / "bitorus.obj", "--json").stdout)
+    # Table 2: one row per mesh, its vertex and face counts, then [[n]] per scheme.
+    rows = {line.split()[0]: line.split() for line in table.split("Table 2")[1].splitlines()[2:]}
+    for path, entry in both.items():
+        row = rows[Path(path).stem]
+        assert [int(row[1]), int(row[2])] == [entry["info"]["vertices"], entry["info"]["faces"]]
+        assert row[-5:] == [f"{entry['schemes'][s]['normal_jump_l2']:.2e}" for s in ("acc3", "cs-s", "cs-as", "ncs-s", "ncs-as")]
     payload = json.loads(run("analyze", carpet, "--strategy", "cs-s", "--limit", "--json").stdout)
     entry = payload[str(carpet)]["schemes"]["cs-s"]
     assert entry["normal_jump_l2"] < 1e-12 and entry["limit"]["projection_failures"] == 0
     plot = tmp_path / "rates.png"
     out = run("convergence", carpet, "--levels", "1", "--schemes", "acc3,cs-s", "--plot", plot).stdout
-    assert "rate" in out and plot.stat().st_size > 1000
+    assert out.splitlines()[-1] == f"wrote {plot}"  # values: test_cli_flags.test_convergence_json_and_plot_are_the_study
 
 
 def test_console_script_is_installed():

@@ -97,14 +97,32 @@ fn limit_distance_is_zero_where_the_surface_is_the_limit() {
 }
 
 #[test]
-fn limit_distance_is_small_and_positive_near_evs() {
+fn limit_distance_near_evs_moves_with_the_mesh_as_a_distance_must() {
+    // The value itself is checked against a closest-point search written apart in
+    // tests/test_analysis.py; here the properties any distance has: rigid motions keep it,
+    // a uniform scaling by 2^k multiplies it by 2^k (exactly: powers of two round alike), and
+    // the relative value stays.
     let mut polygons = cube();
     for (k, p) in polygons.positions.iter_mut().enumerate() {
         p[k % 3] += 0.2 * (k as f64).sin();
     }
-    let mesh = Mesh::new(polygons).unwrap();
-    let g1 = Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
-    let distance = limit_distance(&g1, 3, BoundaryInterpolation::EdgeOnly).unwrap();
-    assert_eq!(distance.projection_failures, 0);
-    assert!(distance.geometry_max > 1e-6 && distance.geometry_max_relative < 1e-2, "{distance:?}");
+    let distance_of = |positions: Vec<[f64; 3]>| {
+        let mut moved = polygons.clone();
+        moved.positions = positions;
+        let g1 = Surface::build(&Mesh::new(moved).unwrap(), BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
+        limit_distance(&g1, 3, BoundaryInterpolation::EdgeOnly).unwrap()
+    };
+    let base = distance_of(polygons.positions.clone());
+    assert_eq!(base.projection_failures, 0);
+    // Polynomial patches miss the limit near the eight valence-3 EVs by about 1e-3 of the size.
+    assert!(base.geometry_max_relative > 1e-4 && base.geometry_max_relative < 5e-3, "{base:?}");
+    assert!(base.normal_max > 1e-3 && base.normal_max < 0.1, "{base:?}");
+    let scaled = distance_of(polygons.positions.iter().map(|p| p.map(|x| 4.0 * x)).collect());
+    assert_eq!(scaled.geometry_max, 4.0 * base.geometry_max);
+    assert_eq!(scaled.normal_max, base.normal_max);
+    let (c, s) = (0.6f64, 0.8f64); // a rotation about z and a shift
+    let moved = distance_of(polygons.positions.iter().map(|p| [c * p[0] - s * p[1] + 3.0, s * p[0] + c * p[1] - 1.0, p[2] + 0.5]).collect());
+    assert!((moved.geometry_max - base.geometry_max).abs() <= 1e-12 * base.geometry_max.max(1.0), "{moved:?} {base:?}");
+    assert!((moved.normal_max - base.normal_max).abs() <= 1e-10, "{moved:?} {base:?}");
+    assert_eq!(moved.samples, base.samples);
 }
