@@ -4,8 +4,10 @@
 use std::path::Path;
 
 use g1cc::mesh::io::{build_mesh, parse_bytes, write_polygons, MeshFormat, ParsedMesh};
-use g1cc::mesh::primitives::torus;
+use g1cc::mesh::primitives::{cube, torus};
 use g1cc::mesh::{MeshError, PolygonMesh};
+use g1cc::patches::{BuildOptions, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
 use proptest::prelude::*;
 
 fn parse(text: &[u8], format: MeshFormat) -> Result<ParsedMesh, MeshError> {
@@ -125,12 +127,73 @@ fn writers_round_trip_exactly() {
     assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 3, "no temporary files left behind");
 }
 
+/// A valid mesh as OBJ text: the cube (eight extraordinary vertices, so the G1 build prepares
+/// and builds biquintic patches) beside a 4×3 torus, a semi-sharp crease on the cube's edge
+/// 0–2, a corner and a texture coordinate. Mutations of it start from a mesh that builds.
 fn sample_obj() -> Vec<u8> {
-    let polygons: PolygonMesh = torus(4, 3, 2.0, 1.0);
+    let mut polygons: PolygonMesh = cube();
+    let ring = torus(4, 3, 2.0, 1.0);
+    let offset = polygons.vertex_count() as u32;
+    polygons.positions.extend(ring.positions.iter().map(|p| [p[0] + 5.0, p[1], p[2]]));
+    for f in 0..ring.face_count() {
+        let face: Vec<u32> = ring.face(f).iter().map(|v| v + offset).collect();
+        polygons.face_vertices.extend(&face);
+        polygons.face_offsets.push(polygons.face_vertices.len() as u32);
+    }
     let mut out = Vec::new();
     g1cc::mesh::io::obj::write(&polygons, &mut out).unwrap();
-    out.extend_from_slice(b"t crease 2/1/0 1 2 3.0\nvt 0 1\nf 1/1 2/1 3/1\n");
+    out.extend_from_slice(b"t crease 2/1/0 0 2 3.0\nt corner 1/1/0 5 10\nvt 0 1\n");
     out
+}
+
+/// Everything a user does with a mesh that was read: statistics, limit, both surfaces,
+/// evaluation. An error is fine; a panic fails the test, and so does a non-finite number
+/// from finite input.
+fn use_the_mesh(mesh: &g1cc::mesh::Mesh) {
+    let _ = g1cc::mesh::statistics::statistics(mesh);
+    let finite_input = mesh.positions().iter().flatten().all(|x| x.is_finite() && x.abs() < 1e100);
+    if let Ok(limit) = g1cc::subdivision::limit_points(mesh, Default::default()) {
+        assert!(!finite_input || limit.iter().flatten().all(|x| x.is_finite()));
+    }
+    for scheme in [Scheme::Acc3, Scheme::G1(Strategy::CS_S)] {
+        if let Ok(surface) = Surface::build(mesh, BuildOptions { scheme, ..Default::default() }) {
+            for patch in 0..surface.patches().patch_count() {
+                let point = surface.patches().evaluate(patch, 0.3, 0.6, 1);
+                assert!(!finite_input || point.p.iter().chain(&point.pu).all(|x| x.is_finite()), "patch {patch}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_mutation_base_builds_and_most_mutations_reach_the_surface() {
+    let (mesh, _) = build_mesh(parse(&sample_obj(), MeshFormat::Obj).unwrap(), Path::new("input"), true).unwrap();
+    assert_eq!(mesh.features().creases.len(), 1);
+    use_the_mesh(&mesh);
+    // Digit edits keep the syntax: a fixed sequence of them (a linear congruential generator)
+    // must mostly give meshes that build, so that the property test below reaches that far.
+    let base = sample_obj();
+    let digits: Vec<usize> = (0..base.len()).filter(|&i| base[i].is_ascii_digit()).collect();
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) as usize
+    };
+    let mut built = 0;
+    for _ in 0..200 {
+        let mut data = base.clone();
+        for _ in 0..3 {
+            let i = digits[next() % digits.len()];
+            data[i] = b'0' + (next() % 10) as u8;
+        }
+        if let Ok(parsed) = parse(&data, MeshFormat::Obj) {
+            if let Ok((mesh, _)) = build_mesh(parsed, Path::new("input"), true) {
+                use_the_mesh(&mesh);
+                built += 1;
+            }
+        }
+    }
+    assert!(built >= 60, "only {built} of 200 digit mutations built a mesh");
 }
 
 proptest! {
@@ -147,26 +210,28 @@ proptest! {
         data.extend_from_slice(&bytes);
         for format in [MeshFormat::Obj, MeshFormat::Off, MeshFormat::Ply] {
             if let Ok(parsed) = parse(&data, format) {
-                let _ = build_mesh(parsed, Path::new("input"), true);
+                if let Ok((mesh, _)) = build_mesh(parsed, Path::new("input"), true) {
+                    use_the_mesh(&mesh);
+                }
             }
         }
     }
 
     #[test]
-    fn mutated_obj_never_panics(edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..12)) {
+    fn mutated_obj_never_panics(edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..4), 1..12)) {
         let mut data = sample_obj();
         for (at, byte, kind) in edits {
             let i = at.index(data.len());
             match kind {
                 0 => data[i] = byte,
                 1 => { data.remove(i); }
-                _ => data.insert(i, byte),
+                2 => data.insert(i, byte),
+                _ => if data[i].is_ascii_digit() { data[i] = b'0' + byte % 10 },
             }
         }
         if let Ok(parsed) = parse(&data, MeshFormat::Obj) {
             if let Ok((mesh, _)) = build_mesh(parsed, Path::new("input"), true) {
-                let _ = g1cc::mesh::statistics::statistics(&mesh);
-                let _ = g1cc::subdivision::limit_points(&mesh, Default::default());
+                use_the_mesh(&mesh);
             }
         }
     }
