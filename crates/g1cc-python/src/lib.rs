@@ -1173,6 +1173,13 @@ fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool) -> PyResult<(Py
 
 /// Panics inside a rayon task with the GIL released, as a defect deep in the core would: the
 /// test that `guarded` turns it into `g1cc.InternalError` (never reachable from the API).
+/// The core's work counter: Bézier nets computed by calls made on this thread (see
+/// `g1cc::patches::bezier::nets_computed_on_this_thread`); for the tests' work tripwires.
+#[pyfunction]
+fn _nets_computed_on_this_thread() -> u64 {
+    g1cc::patches::bezier::nets_computed_on_this_thread()
+}
+
 #[pyfunction]
 fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
     use rayon::prelude::*;
@@ -1191,6 +1198,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(build_surface, m)?)?;
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(_nets_computed_on_this_thread, m)?)?;
     m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;

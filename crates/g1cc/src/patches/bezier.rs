@@ -10,6 +10,24 @@ use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::for_each_net;
 use crate::stencils::SmoothingOperator;
 
+thread_local! {
+    static NETS_COMPUTED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+fn count_nets(count: usize) {
+    NETS_COMPUTED.with(|n| n.set(n.get() + count as u64));
+}
+
+/// How many Bézier nets of factored patches were computed (`S_p · V`) by calls made on this
+/// thread: one for each net computed alone, and every net of a bulk computation
+/// ([`BezierPatches::points`], [`BezierPatches::remember_irregular_nets`]) counted on the
+/// thread that asked for it, whichever threads did the work. A work counter, not a timing: a
+/// test can check that an accessor about one patch computes no more than that patch's net.
+/// Thread-local, so it costs no synchronisation on the evaluation paths that count.
+pub fn nets_computed_on_this_thread() -> u64 {
+    NETS_COMPUTED.with(|n| n.get())
+}
+
 /// The largest degree the fixed-size evaluation buffers hold.
 pub const MAX_DEGREE: usize = 15;
 
@@ -84,8 +102,14 @@ impl FactoredNets {
         std::array::from_fn(|k| positions[stencil[k] as usize])
     }
 
-    /// `S_p · V` into `scratch`.
+    /// `S_p · V` into `scratch`, counted by [`nets_computed_on_this_thread`].
     fn net_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
+        count_nets(1);
+        self.uncounted_net_into(patch, scratch)
+    }
+
+    /// [`FactoredNets::net_into`] for the bulk paths, which count their nets once, up front.
+    fn uncounted_net_into<'a>(&self, patch: usize, scratch: &'a mut NetScratch) -> &'a [[f64; 3]] {
         let (operator, positions) = (&self.operator, self.operator.mesh().positions());
         if operator.is_bspline_patch(patch) {
             scratch[..16].copy_from_slice(&bspline_patch_net(&self.grid(patch)));
@@ -175,10 +199,11 @@ impl BezierPatches {
             Nets::Stored { points, .. } => points,
             Nets::Factored(nets) => nets.all.get_or_init(|| {
                 let offsets = self.offsets();
+                count_nets(offsets.len() - 1);
                 let mut points = vec![[0.0; 3]; *offsets.last().unwrap() as usize];
                 for_each_net(offsets, &mut points, |p, net| {
                     let mut scratch: NetScratch = [[0.0; 3]; 36];
-                    net.copy_from_slice(self.net_with(p, &mut scratch));
+                    net.copy_from_slice(nets.uncounted_net_into(p, &mut scratch));
                 });
                 points
             }),
@@ -219,6 +244,7 @@ impl BezierPatches {
         nets.irregular.get_or_init(|| {
             let operator = &nets.operator;
             let irregular: Vec<usize> = (0..operator.patch_count()).filter(|&p| !operator.is_bspline_patch(p)).collect();
+            count_nets(irregular.len());
             let mut offsets = Vec::with_capacity(irregular.len() + 1);
             offsets.push(0u32);
             for &p in &irregular {
