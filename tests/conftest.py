@@ -2,9 +2,11 @@
 checkout (tests that sweep it skip cleanly when it is absent), generated meshes, and `require`,
 which turns a missing tool into a skip on a developer's machine and into a failure under CI."""
 
+import base64
 import importlib
 import json
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -49,6 +51,88 @@ def without_file_header(data: bytes) -> bytes:
     """A written file's bytes less what names the file and the time of writing (the STEP
     FILE_NAME record), so that two writes of the same surface compare equal."""
     return b"\n".join(line for line in data.split(b"\n") if not line.startswith(b"FILE_NAME("))
+
+
+NUMBER = re.compile(rb"(?<![A-Za-z_#])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eEdD][-+]?\d+)?")
+NON_FINITE_WORD = re.compile(rb"(?i)(?<![a-z])(?:nan|inf|infinity)(?![a-z])")
+
+
+def numbers_in_file(path) -> np.ndarray:
+    """Every number a written file holds, read by its format's layout (written here, from the
+    formats' specifications, not by the library): binary PLY and STL, GLB's float accessors,
+    Rhino's control points (rhino3dm); in text formats every numeric token, where a `nan` or
+    `inf` word is itself a failure."""
+    path = Path(path)
+    data = path.read_bytes()
+    suffix = path.suffix.lower()
+    if suffix == ".stl":
+        count = int(np.frombuffer(data[80:84], "<u4")[0])
+        records = np.frombuffer(data[84:84 + 50 * count], dtype=np.dtype([("v", "<f4", 12), ("attribute", "<u2")]))
+        return records["v"].ravel().astype(float)
+    if suffix == ".glb":
+        json_length = int(np.frombuffer(data[12:16], "<u4")[0])
+        document = json.loads(data[20:20 + json_length])
+        binary = data[20 + json_length + 8:]
+        values = []
+        for accessor in document["accessors"]:
+            if accessor["componentType"] == 5126:  # FLOAT
+                view = document["bufferViews"][accessor["bufferView"]]
+                start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
+                width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}[accessor["type"]]
+                values.append(np.frombuffer(binary, "<f4", accessor["count"] * width, start))
+        return np.concatenate(values).astype(float)
+    if suffix == ".3dm":
+        rhino3dm = require_module("rhino3dm")
+        model = rhino3dm.File3dm.Read(str(path))
+        points = []
+        for item in model.Objects:
+            surface = item.Geometry
+            for i in range(surface.Points.CountU):
+                for j in range(surface.Points.CountV):
+                    p = surface.Points[i, j]
+                    points.extend([p.X, p.Y, p.Z, p.W])
+        return np.array(points)
+    if suffix == ".html" and b"window.G1CC_DATA" in data:  # the viewer's payload (viewer_data.rs)
+        payload = base64.b64decode(re.search(rb'window.G1CC_DATA = "([^"]*)"', data).group(1))
+        assert payload[:8] == b"G1CCVIEW"
+        _, v, t, lines, evs = np.frombuffer(payload, "<u4", 5, 8)
+        floats = np.frombuffer(payload, "<f4", 8 * int(v), 28)  # positions, normals, gauss, mean
+        uv_start = 28 + 4 * (8 * int(v) + int(v))  # after the uint32 patch ids
+        uv = np.frombuffer(payload, "<f4", 2 * int(v), uv_start)
+        rest = np.frombuffer(payload, "<f4", 3 * int(lines + evs), uv_start + 4 * (2 * int(v) + 3 * int(t)))
+        assert uv_start + 4 * (2 * int(v) + 3 * int(t) + 3 * int(lines + evs)) == len(payload)
+        return np.concatenate([floats, uv, rest]).astype(float)
+    if suffix == ".html":  # the report: its text, less scripts and embedded images
+        data = re.sub(rb"(?s)<script.*?</script>|data:[a-z/+]+;base64,[A-Za-z0-9+/=]*", b"", data)
+    if data.startswith(b"ply") and b"format binary_little_endian" in data[:200]:
+        header, body = data.split(b"end_header\n", 1)
+        kinds = {"double": "<f8", "float": "<f4", "int": "<i4", "uint": "<u4", "uchar": "u1"}
+        values, offset = [], 0
+        element = None
+        layout = {}
+        for line in header.decode().splitlines():
+            words = line.split()
+            if words[0] == "element":
+                element = words[1]
+                layout[element] = (int(words[2]), [])
+            elif words[0] == "property":
+                layout[element][1].append(words[1:])
+        for name, (count, properties) in layout.items():
+            if properties and properties[0][0] == "list":  # faces: uchar count, then indices
+                _, count_type, index_type, _ = properties[0]
+                for _ in range(count):
+                    size = int(np.frombuffer(body, kinds[count_type], 1, offset)[0])
+                    offset += np.dtype(kinds[count_type]).itemsize + size * np.dtype(kinds[index_type]).itemsize
+                continue
+            dtype = np.dtype([(p[1], kinds[p[0]]) for p in properties])
+            table = np.frombuffer(body, dtype, count, offset)
+            offset += dtype.itemsize * count
+            values += [table[p[1]].astype(float) for p in properties]
+        assert offset == len(body), "PLY body longer or shorter than its header says"
+        return np.concatenate(values)
+    words = NON_FINITE_WORD.findall(data)
+    assert not words, f"{path.name}: non-finite words {words[:3]}"
+    return np.array([float(token.replace(b"D", b"E").replace(b"d", b"e")) for token in NUMBER.findall(data)])
 
 
 def shared_manifest():

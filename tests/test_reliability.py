@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import require_module
+from conftest import DATA, numbers_in_file, require_module
+
+DATA_CARPET = DATA / "gismo" / "ev_valence5_carpet.obj"
 
 FORMATS = (".step", ".igs", ".xml", ".bv", ".vtu", ".obj", ".ply", ".stl", ".glb", ".3dm")
 
@@ -51,6 +53,38 @@ def test_normals_and_curvatures_do_not_depend_on_the_size_of_the_mesh():
         np.testing.assert_array_equal(curvatures["direction2"], expected["direction2"])
 
 
+@pytest.mark.parametrize("suffix", FORMATS + (".vtu tessellated", ".xml with S", ".html viewer", ".html report",
+                                    ".obj mesh", ".off mesh", ".ply mesh"))
+def test_every_writer_writes_only_finite_numbers(tmp_path, suffix):
+    # Ordinary input, every file g1cc writes, every number in it read back by the format's
+    # layout (conftest.numbers_in_file), and the count of numbers is what the surface holds.
+    surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "g1")
+    name, _, kind = suffix.partition(" ")
+    path = tmp_path / f"out{name}"
+    if kind == "viewer":
+        g1cc.viewer.write_html(surface, path, samples=3)
+        numbers = numbers_in_file(path)
+    elif kind == "report":
+        require_module("pyvista")
+        from g1cc.report import write_report
+
+        write_report(g1cc.read_mesh(DATA_CARPET), path, levels=1)
+        numbers = numbers_in_file(path)
+    elif kind == "mesh":
+        surface.mesh.write(path)
+        numbers = numbers_in_file(path)
+        assert numbers.size >= 3 * surface.mesh.vertex_count
+    else:
+        if name == ".3dm":
+            require_module("rhino3dm")
+        surface.save(path, samples=3, tessellated=kind == "tessellated", smoothing_matrix=kind == "with")
+        numbers = numbers_in_file(path)
+        minimum = 3 * 9 * surface.patch_count if name in (".obj", ".ply", ".stl", ".glb") or kind else \
+            3 * int(np.sum((surface.degrees + 1) ** 2))
+        assert numbers.size >= minimum, (suffix, numbers.size, minimum)
+    assert np.isfinite(numbers).all(), suffix
+
+
 @pytest.mark.parametrize("suffix", FORMATS)
 def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
     # 1e308 is finite, but the smoothing weights carry the control points past the largest
@@ -65,6 +99,29 @@ def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
     with pytest.raises(g1cc.MeshError, match=r"surface\.\w+: .*not finite.*Nothing was written"):
         surface.save(target)
     assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("suffix", FORMATS + (".html",))
+def test_single_precision_formats_refuse_what_they_cannot_store(tmp_path, suffix):
+    # 1e39 is a finite double but beyond the largest float: STL, glTF and the viewer store
+    # floats, and would write infinity. They refuse, naming the sample; the others write it.
+    if suffix == ".3dm":
+        require_module("rhino3dm")
+    mesh = g1cc.read_mesh(DATA_CARPET)
+    surface = g1cc.build(g1cc.Mesh(mesh.vertices * 1e39, mesh.faces), "g1")
+    target = tmp_path / f"surface{suffix}"
+    save = (lambda: g1cc.viewer.write_html(surface, target, samples=3)) if suffix == ".html" else (
+        lambda: surface.save(target, samples=3))
+    if suffix in (".stl", ".glb", ".html"):
+        with pytest.raises(g1cc.MeshError, match=r"surface\.(stl|glb|html): (the viewer.s data: )?the position of tessellation sample 0 "
+                                                 r"\(patch 0\) is -?\d\.\d+e3[89], beyond "
+                                                 r"the largest number this format stores \(single precision"):
+            save()
+        assert os.listdir(tmp_path) == []
+    else:
+        save()
+        numbers = numbers_in_file(target)
+        assert np.isfinite(numbers).all() and np.abs(numbers).max() > 1e38
 
 
 def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
@@ -189,7 +246,6 @@ def test_ctrl_c_interrupts_a_long_evaluation_promptly():
 
 def test_tags_that_a_build_does_not_apply_are_named_in_a_warning(tmp_path):
     # Ignored input must not look applied: a face-varying tag is not applied.
-    from conftest import DATA
 
     path = tmp_path / "tagged.obj"
     path.write_text((DATA / "opensubdiv" / "catmark_cube_creases2.obj").read_text()

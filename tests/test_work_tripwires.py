@@ -3,8 +3,9 @@ in proportion to the whole surface (the defect of the first round: `control_net(
 every net on each call). Two counts, neither depending on the machine's speed or load:
 - the core's work counter, Bézier nets computed by calls made on this thread
   (`_core._nets_computed_on_this_thread`, bulk computations counted on the thread that asks);
-- the process's minor page faults (first touches of fresh memory, counted by the kernel),
-  which see whole-surface buffers the first time they are made.
+- the process's minor page faults (first touches of fresh memory, counted by the kernel): a
+  call about one patch must touch none. (Only as an upper bound: memory the process freed
+  earlier is reused without faults, so a count can miss work, never invent it.)
 The surface: a 40 000-patch torus with four extraordinary vertices."""
 
 import resource
@@ -77,10 +78,8 @@ def test_the_counts_see_whole_surface_work():
     # used to do on each call, counted once (then kept); and a net computed alone.
     surface = g1cc.build(torus_with_two_evs(2), "g1")
     nets = _core._nets_computed_on_this_thread()
-    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     surface.control_points()
     assert _core._nets_computed_on_this_thread() - nets == surface.patch_count
-    assert resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults > 4_000
     fresh = g1cc.build(torus_with_two_evs(3), "g1")
     biquintic = int(np.argmax(fresh.degrees == 5))
     assert work(lambda: fresh.control_net(biquintic), repeat=5)[0] == 5

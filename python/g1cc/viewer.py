@@ -17,6 +17,7 @@ import webbrowser
 from importlib import resources
 from pathlib import Path
 
+from g1cc.errors import MeshError
 from g1cc.files import write_text_atomically
 
 ASSETS = ("three.module.min.js", "OrbitControls.js", "viewer.js")
@@ -36,9 +37,18 @@ def _page(import_map: dict, data_script: str, viewer_script: str) -> str:
     return page.replace("<!--DATA-->", data_script).replace("<!--VIEWER-->", viewer_script)
 
 
+def _viewer_bytes(surface, samples: int, target) -> bytes:
+    """The viewer's data (float32: see export/viewer_data.rs); an error names `target`."""
+    try:
+        return surface._core.viewer_bytes(samples)
+    except MeshError as error:
+        raise type(error)(f"{os.fspath(target)}: {error}") from None
+
+
 def write_html(surface, path: str | os.PathLike, samples: int = 8) -> None:
-    """Writes one self-contained HTML page showing `surface` (atomically)."""
-    data = base64.b64encode(surface._core.viewer_bytes(samples)).decode("ascii")
+    """Writes one self-contained HTML page showing `surface` (atomically); nothing is written
+    when the surface has numbers the page's single-precision data cannot hold."""
+    data = base64.b64encode(_viewer_bytes(surface, samples, path)).decode("ascii")
     page = _page({"three": _data_url(_asset("three.module.min.js")),
                   "three/addons/controls/OrbitControls.js": _data_url(_asset("OrbitControls.js"))},
                  f"<script>window.G1CC_DATA = \"{data}\";</script>",
@@ -50,7 +60,7 @@ def prepare_site(surface, folder: Path, samples: int = 8) -> Path:
     """Writes the served page, its scripts and `surface.bin` into `folder`; returns index.html."""
     for name in ASSETS:
         (folder / name).write_text(_asset(name), encoding="utf-8")
-    (folder / "surface.bin").write_bytes(surface._core.viewer_bytes(samples))
+    (folder / "surface.bin").write_bytes(_viewer_bytes(surface, samples, folder / "surface.bin"))
     page = _page({"three": "./three.module.min.js", "three/addons/controls/OrbitControls.js": "./OrbitControls.js"},
                  "", '<script type="module" src="viewer.js"></script>')
     index = folder / "index.html"

@@ -1016,7 +1016,7 @@ impl PySurface {
             py.detach(|| {
                 let text = if tessellated {
                     let t = tessellate(patches, samples).map_err(to_mesh_error)?;
-                    g1cc::export::ensure_finite_tessellation(&t, &path)?;
+                    g1cc::export::ensure_finite_tessellation(&t, &path, g1cc::export::Precision::Double)?;
                     tessellation_vtu_text(&t)
                 } else {
                     g1cc::export::ensure_finite_nets(patches, &path)?;
@@ -1041,7 +1041,7 @@ impl PySurface {
                 let flags = mesh.extraordinary_flags();
                 let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
                 let t = tessellate(surface.patches(), samples).map_err(to_mesh_error)?;
-                g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"))?;
+                g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"), g1cc::export::Precision::Single)?;
                 Ok(g1cc::export::viewer_data::viewer_bytes(&t, samples, &evs))
             })
             .map_err(to_py_error)?;

@@ -128,7 +128,7 @@ pub fn glb_bytes(t: &Tessellation) -> Vec<u8> {
 }
 
 pub fn write_glb(t: &Tessellation, path: &Path) -> MeshResult<()> {
-    super::ensure_finite_tessellation(t, path)?;
+    super::ensure_finite_tessellation(t, path, super::Precision::Single)?;
 
     let bytes = glb_bytes(t);
     write_atomically(path, |out: &mut dyn Write| out.write_all(&bytes))

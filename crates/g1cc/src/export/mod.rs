@@ -32,23 +32,42 @@ pub fn ensure_finite_nets(patches: &BezierPatches, path: &Path) -> MeshResult<()
     Err(refused(path, MeshError::NonFiniteResult { what: format!("control point {} of patch {patch}", k - offsets[patch] as usize), value }))
 }
 
-/// Every position, normal and curvature of a tessellation is finite; otherwise the first
-/// sample that is not, as the error of writing `path`.
-pub fn ensure_finite_tessellation(t: &Tessellation, path: &Path) -> MeshResult<()> {
-    fn first_bad(name: &str, mut values: impl Iterator<Item = f64>, per_sample: usize) -> Option<(String, usize)> {
-        values.position(|x| !x.is_finite()).map(|k| (name.to_string(), k / per_sample))
-    }
-    let found = first_bad("position", t.positions.iter().flatten().copied(), 3)
-        .or_else(|| first_bad("normal", t.normals.iter().flatten().copied(), 3))
-        .or_else(|| first_bad("Gauss curvature", t.gauss.iter().copied(), 1))
-        .or_else(|| first_bad("mean curvature", t.mean.iter().copied(), 1));
-    let Some((name, sample)) = found else { return Ok(()) };
-    let value = [t.positions[sample], t.normals[sample]]
-        .into_iter()
-        .flatten()
-        .chain([t.gauss.get(sample).copied().unwrap_or(0.0), t.mean.get(sample).copied().unwrap_or(0.0)])
-        .find(|x: &f64| !x.is_finite())
-        .unwrap_or(f64::NAN);
+/// How a format stores its numbers, and so the largest magnitude it can hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// Doubles (or decimal text of them): any finite number.
+    Double,
+    /// Single precision (STL, glTF, the viewer's data): finite numbers up to `f32::MAX`;
+    /// anything larger would be written as infinity.
+    Single,
+}
+
+/// Every position, normal and curvature of a tessellation is finite and, for a
+/// single-precision format, within its range; otherwise the first sample that is not, as the
+/// error of writing `path`.
+pub fn ensure_finite_tessellation(t: &Tessellation, path: &Path, precision: Precision) -> MeshResult<()> {
+    let largest = match precision {
+        Precision::Double => f64::MAX,
+        Precision::Single => f32::MAX as f64,
+    };
+    let storable = |x: f64| x.abs() <= largest; // false for NaN too
+    let first_bad = |name: &str, mut values: &mut dyn Iterator<Item = f64>, per_sample: usize| -> Option<(String, usize, f64)> {
+        let mut k = 0;
+        for x in &mut values {
+            if !storable(x) {
+                return Some((name.to_string(), k / per_sample, x));
+            }
+            k += 1;
+        }
+        None
+    };
+    let found = first_bad("position", &mut t.positions.iter().flatten().copied(), 3)
+        .or_else(|| first_bad("normal", &mut t.normals.iter().flatten().copied(), 3))
+        .or_else(|| first_bad("Gauss curvature", &mut t.gauss.iter().copied(), 1))
+        .or_else(|| first_bad("mean curvature", &mut t.mean.iter().copied(), 1));
+    let Some((name, sample, value)) = found else { return Ok(()) };
     let patch = t.patch_ids.get(sample).copied().unwrap_or(0);
-    Err(refused(path, MeshError::NonFiniteResult { what: format!("the {name} of tessellation sample {sample} (patch {patch})"), value }))
+    let what = format!("the {name} of tessellation sample {sample} (patch {patch})");
+    let error = if value.is_finite() { MeshError::OutOfSinglePrecision { what, value } } else { MeshError::NonFiniteResult { what, value } };
+    Err(refused(path, error))
 }

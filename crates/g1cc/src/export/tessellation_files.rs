@@ -10,9 +10,10 @@ use crate::mesh::{MeshError, MeshResult};
 use crate::patches::Tessellation;
 
 pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResult<()> {
-    super::ensure_finite_tessellation(tessellation, path)?;
-
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let precision = if matches!(extension.as_deref(), Some("stl") | Some("glb")) { super::Precision::Single } else { super::Precision::Double };
+    super::ensure_finite_tessellation(tessellation, path, precision)?;
+
     match extension.as_deref() {
         Some("obj") => write_atomically(path, |out| write_obj(tessellation, out)),
         Some("ply") => write_atomically(path, |out| write_ply(tessellation, out)),

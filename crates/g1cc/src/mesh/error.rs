@@ -58,6 +58,13 @@ pub enum MeshError {
     )]
     NonFiniteResult { what: String, value: f64 },
 
+    /// A finite number beyond what a single-precision format (STL, glTF) can store.
+    #[error(
+        "{what} is {value:e}, beyond the largest number this format stores (single precision, about 3.4e38); \
+         scale the mesh towards unit size. Nothing was written"
+    )]
+    OutOfSinglePrecision { what: String, value: f64 },
+
     /// An output refused before it was allocated (see `mesh::limits`).
     #[error("{what} would need {needed}, but {limit}; ask for less")]
     TooLarge { what: String, needed: String, limit: String },
