@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import SHARED_MESHES, shared_manifest
+from conftest import SHARED_MESHES, extraordinary_flags, shared_manifest
 
 ENTRIES = shared_manifest()
 COMPARED_KEYS = [
@@ -96,12 +96,21 @@ def test_prepare_reaches_the_precondition_as_predicted(entry):
     assert info["prepare_steps"] - fewer <= report["steps"] <= info["prepare_steps"] + extra
     prepared_info = prepared.info()
     # With holes, the precondition holds where the patches are: on the mesh without them.
-    patch_info = g1cc.build(mesh, "g1").mesh.info() if info["holes"] else prepared_info
+    patch_mesh = g1cc.build(mesh, "g1").mesh if info["holes"] else prepared
+    patch_info = patch_mesh.info() if info["holes"] else prepared_info
     assert patch_info["precondition_ok"] and patch_info["evs_isolated"]
+    # The precondition counted here from the faces (not by the library's check): all quads,
+    # and no face with two extraordinary vertices.
+    faces = patch_mesh.faces
+    assert isinstance(faces, np.ndarray) and faces.shape[1] == 4
+    assert extraordinary_flags(patch_mesh)[faces].sum(axis=1).max(initial=0) <= 1
     assert prepared_info["euler_characteristic"] == info["euler_characteristic"]
+    if not info["holes"]:  # V − E + F is kept by refinement, counted here
+        edges = {tuple(sorted(e)) for f in faces for e in zip(f, np.roll(f, -1))}
+        assert prepared.vertex_count - len(edges) + len(faces) == info["euler_characteristic"] + info["unused_vertices"]
 
 
-@pytest.mark.parametrize("entry", SMALL + INVALID, ids=_ids(SMALL + INVALID))
+@pytest.mark.parametrize("entry", VALID + INVALID, ids=_ids(VALID + INVALID))
 def test_every_mesh_builds_with_both_schemes_or_gives_a_clear_error(entry):
     """Surface or `MeshError`, never a panic (an `InternalError`) or anything else; a G1 surface
     is G1 across every edge not at a valence-2 fallback or a corner of a crease (tolerance
