@@ -1,25 +1,43 @@
 #!/usr/bin/env bash
-# Line coverage of the Rust core and of the Python package by the whole suite (both test
-# suites together: most of the core's export and binding paths are exercised from Python).
-# Needs cargo-llvm-cov (`cargo install cargo-llvm-cov --version 0.6.16 --locked`, with
-# `rustup component add llvm-tools-preview`) and coverage.py in .venv (`pip install coverage`).
-# Writes target/coverage/{rust.txt,python.txt} and leaves the normal release build in .venv.
-# Not part of `make test`: the instrumented build and run take about 15 minutes on 2 cores.
+# Line coverage of the Rust crates and of the Python package by the whole suite, both test
+# suites together (most of the core's export and binding paths are reached from Python):
+# LLVM source-based coverage (rustc -C instrument-coverage, llvm-profdata and llvm-cov from
+# `rustup component add llvm-tools-preview`) and coverage.py (`pip install coverage` in .venv).
+# The instrumented build lives in target/coverage/build, so the normal build is untouched; the
+# release extension is put back into .venv at the end. Writes target/coverage/{rust.txt,
+# rust-files.txt,python.txt}. Not part of `make test`: about 15 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=target/coverage
-mkdir -p "$out"
-# shellcheck disable=SC1090
-source <(cargo llvm-cov show-env --export-prefix)
-cargo llvm-cov clean --workspace
-cargo test --workspace --exclude g1cc-python --quiet
-VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --release --quiet  # release: the suite runs at its usual speed
-.venv/bin/python -m coverage run --source=g1cc --omit='*/viewer_assets/*' -m pytest -q -p no:cacheprovider || true
+out="$PWD/target/coverage"
+rm -rf "$out/profiles"
+mkdir -p "$out/profiles"
+tools="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin"
+[ -x "$tools/llvm-cov" ] || { echo "llvm-tools missing: rustup component add llvm-tools-preview" >&2; exit 1; }
+
+instrumented() {
+  RUSTFLAGS="-C instrument-coverage" CARGO_TARGET_DIR="$out/build" LLVM_PROFILE_FILE="$out/profiles/%p-%m.profraw" "$@"
+}
+# Release builds: the Python suite runs at its usual speed (a debug core would take hours).
+instrumented cargo test --release --workspace --exclude g1cc-python --quiet
+binaries=$(instrumented cargo test --release --workspace --exclude g1cc-python --no-run --message-format=json 2>/dev/null |
+  sed -n 's/.*"executable":"\([^"]*\)".*/\1/p')
+instrumented env VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --release --quiet
+# The Ctrl-C latency test measures time and fails on the slower instrumented build: not a gap.
+instrumented .venv/bin/python -m coverage run --source=g1cc -m pytest -q -p no:cacheprovider \
+  --deselect tests/test_reliability.py::test_ctrl_c_interrupts_a_long_evaluation_promptly
 .venv/bin/python -m coverage report --sort=cover > "$out/python.txt"
-cargo llvm-cov report --summary-only --ignore-filename-regex '/tests/|examples/' > "$out/rust.txt"
-cargo llvm-cov report --text --ignore-filename-regex '/tests/|examples/' > "$out/rust-lines.txt"
-# Put the uninstrumented release build back.
-env -u RUSTFLAGS -u CARGO_LLVM_COV -u LLVM_PROFILE_FILE -u CARGO_LLVM_COV_TARGET_DIR -u CARGO_TARGET_DIR \
-  VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --release --quiet
-tail -n 3 "$out/rust.txt"
-tail -n 3 "$out/python.txt"
+
+"$tools/llvm-profdata" merge -sparse "$out"/profiles/*.profraw -o "$out/merged.profdata"
+objects=()
+for binary in $binaries; do objects+=(--object "$binary"); done
+extension=$(ls "$out"/build/release/lib_core.so)
+ignore='(/tests/|/examples/|/\.cargo/registry/|/rustc/|/\.rustup/)'
+"$tools/llvm-cov" report --instr-profile="$out/merged.profdata" "$extension" "${objects[@]}" \
+  --ignore-filename-regex="$ignore" > "$out/rust.txt"
+"$tools/llvm-cov" show --instr-profile="$out/merged.profdata" "$extension" "${objects[@]}" \
+  --ignore-filename-regex="$ignore" --show-line-counts-or-regions > "$out/rust-lines.txt"
+
+# The uninstrumented release extension back into .venv (its build in target/ is current).
+VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --release --quiet
+tail -n 1 "$out/rust.txt"
+tail -n 1 "$out/python.txt"

@@ -4,11 +4,14 @@ precondition counted from the faces, curvatures from the fundamental forms of `e
 derivatives (themselves checked by finite differences), the masks' defining properties, and
 the BezierView file parsed as its format says."""
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA, edge_continuity, extraordinary_flags, fundamental_forms
+from conftest import DATA, edge_continuity, extraordinary_flags, fundamental_forms, side_uv
 
 CARPET = DATA / "gismo" / "ev_valence5_carpet.obj"
 
@@ -192,3 +195,97 @@ def test_bezierview_file_holds_every_control_net(tmp_path):
         line += 1 + (degree + 1) ** 2
         k += 1
     assert k == surface.patch_count and np.isfinite(points).all()
+
+
+def test_crease_measures_equal_normals_compared_here():
+    surface = g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj"), "g1")
+    creases = g1cc.analysis.crease_quality(surface, quadrature=5)
+    assert creases["patch"].size > 0
+    assert g1cc.analysis.edge_quality(surface, quadrature=5)["creases"]["c0_gap_max"] == creases["c0_gap_max"]
+    nodes = (np.polynomial.legendre.leggauss(5)[0] + 1) / 2
+    t = np.tile(nodes, creases["patch"].size)
+    t_other = np.where(np.repeat(creases["reversed"], 5), 1 - t, t)
+    here = (np.repeat(creases["patch"], 5), *side_uv(np.repeat(creases["side"], 5), t))
+    there = (np.repeat(creases["neighbor"], 5), *side_uv(np.repeat(creases["neighbor_side"], 5), t_other))
+    gap = np.linalg.norm(surface.evaluate(*here)["P"] - surface.evaluate(*there)["P"], axis=1)
+    assert creases["c0_gap_max"] <= 1e-14 and gap.max() <= 1e-14  # one curve: C0 at round-off
+    cosine = np.sum(surface.normals(*here) * surface.normals(*there), axis=1).clip(-1, 1)
+    angle = np.degrees(np.arccos(cosine)).reshape(-1, 5)
+    np.testing.assert_allclose(creases["normal_angle_max_deg"], angle.max(axis=1), atol=1e-6)
+    np.testing.assert_allclose(creases["normal_angle_min_deg"], angle.min(axis=1), atol=1e-6)
+    assert angle.min() > 1  # sharp everywhere along the creases
+
+
+def test_ev_points_are_the_patch_corners_at_the_evs():
+    from g1cc.render import ev_points
+
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), "g1")
+    points = ev_points(surface)
+    assert len(points) == extraordinary_flags(surface.mesh).sum() > 8
+    corners = np.concatenate([surface.control_net(k)[[0, 0, -1, -1], [0, -1, 0, -1]] for k in range(surface.patch_count)])
+    assert all(np.linalg.norm(corners - p, axis=1).min() < 1e-14 for p in points)
+
+
+def test_convergence_plot_draws_every_scheme(tmp_path):
+    import matplotlib.pyplot as plt
+    from g1cc.plots import plot_convergence
+
+    study = {"levels": [0, 1, 2], "errors": {"acc3": {"geometry": [1e-1, 2e-2, 4e-3], "normal": [1.0, 0.5, 0.25]},
+                                            "cs-s": {"geometry": [1e-2, 1e-3, 1e-4], "normal": [0.1, 0.01, 0.001]}},
+             "rates": {"acc3": {"geometry": 2.32, "normal": 1.0}, "cs-s": {"geometry": 3.32, "normal": 3.32}}}
+    path = tmp_path / "rates.png"
+    plot_convergence(study, path, "test")
+    image = plt.imread(path)
+    assert image.shape[:2] == (418, 990)  # 9 × 3.8 inches at 110 dpi
+    # Both schemes' lines, in matplotlib's first two colours (C0 blue, C1 orange), are drawn.
+    for colour in ((0.12, 0.47, 0.71), (1.0, 0.5, 0.05)):
+        assert (np.abs(image[..., :3] - colour).max(axis=-1) < 0.05).sum() > 200, colour
+
+
+def test_atomic_writes_keep_the_old_file_until_they_succeed(tmp_path):
+    from g1cc.files import TEMPORARY_PREFIX, atomic_target, write_text_atomically
+
+    path = tmp_path / "page.html"
+    path.write_text("old")
+    path.chmod(0o640)
+    with pytest.raises(RuntimeError):
+        with atomic_target(path, ".html") as temporary:
+            Path(temporary).write_text("half")
+            raise RuntimeError("the writer failed")
+    assert path.read_text() == "old" and os.listdir(tmp_path) == ["page.html"]
+    write_text_atomically(path, "new")
+    assert path.read_text() == "new" and (path.stat().st_mode & 0o777) == 0o640
+    assert not [name for name in os.listdir(tmp_path) if name.startswith(TEMPORARY_PREFIX)]
+
+
+# Public names checked elsewhere under another spelling, or through the command line.
+CHECKED_ELSEWHERE = {
+    "g1cc.viewer.serve": "test_cli_flags.test_view_writes_the_page_or_serves_it (g1cc view --no-browser)",
+    "g1cc.rhino.write_3dm": "test_export_rhino (Surface.save to .3dm)",
+}
+
+
+def test_every_public_name_is_used_by_a_test():
+    import importlib
+    import inspect
+    import re
+
+    source = "\n".join(path.read_text() for path in Path(__file__).parent.glob("test_*.py"))
+    missing = []
+    for module_name in ("g1cc", "g1cc.analysis", "g1cc.viewer", "g1cc.render", "g1cc.report", "g1cc.plots",
+                        "g1cc.rhino", "g1cc.schemes", "g1cc.files", "g1cc.sample_data"):
+        module = importlib.import_module(module_name)
+        for name in getattr(module, "__all__", [n for n in vars(module) if not n.startswith("_")]):
+            value = getattr(module, name)
+            if inspect.ismodule(value) or (module_name != "g1cc" and getattr(value, "__module__", module_name) != module_name):
+                continue
+            if not (callable(value) or inspect.isclass(value)):
+                continue  # constants
+            qualified = f"{module_name}.{name}"
+            if qualified not in CHECKED_ELSEWHERE and not re.search(rf"\b{name}\b", source):
+                missing.append(qualified)
+            if inspect.isclass(value) and not issubclass(value, BaseException):
+                for attribute in (a for a in vars(value) if not a.startswith("_") or a == "__repr__"):
+                    if not re.search(rf"\.{attribute}\b|\brepr\(", source):
+                        missing.append(f"{qualified}.{attribute}")
+    assert not missing, f"public names no test uses: {missing}"

@@ -48,7 +48,8 @@ def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
 def crease_quality(surface: Surface, quadrature: int = 8) -> dict:
     """Measures across the surface's creases (the edges it is cut along, which `edge_quality`'s
     G1 measures leave out), at `quadrature` Gauss–Legendre points of each crease edge: per
-    crease patch side, `patch`, `side`, `neighbor`, `c0_gap` (largest |P_L − P_R|) and
+    crease patch side, `patch`, `side`, `neighbor`, `neighbor_side`, `reversed` (the
+    neighbour's side runs the other way), `c0_gap` (largest |P_L − P_R|) and
     `normal_angle_min_deg` / `normal_angle_max_deg` (a crease should have a positive angle);
     and `c0_gap_max` over all. Empty arrays for a surface without creases."""
     patch, side, neighbor, neighbor_side, reversed_ = surface._core.crease_sides()
@@ -56,7 +57,8 @@ def crease_quality(surface: Surface, quadrature: int = 8) -> dict:
     count = patch.size
     if count == 0:
         empty = np.zeros(0)
-        return {"patch": patch, "side": side, "neighbor": neighbor, "c0_gap": empty, "normal_angle_min_deg": empty,
+        return {"patch": patch, "side": side, "neighbor": neighbor, "neighbor_side": neighbor_side,
+                "reversed": reversed_.astype(bool), "c0_gap": empty, "normal_angle_min_deg": empty,
                 "normal_angle_max_deg": empty, "c0_gap_max": 0.0}
     t = np.tile(nodes, count)
     t_other = np.where(np.repeat(reversed_, quadrature).astype(bool), 1 - t, t)
@@ -74,7 +76,8 @@ def crease_quality(surface: Surface, quadrature: int = 8) -> dict:
     gap = np.abs(p_here - p_there).max(axis=1).reshape(count, quadrature).max(axis=1)
     angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(here, there), axis=1), (here * there).sum(axis=1)))
     angle = angle.reshape(count, quadrature)
-    return {"patch": patch, "side": side, "neighbor": neighbor, "c0_gap": gap, "normal_angle_min_deg": angle.min(axis=1),
+    return {"patch": patch, "side": side, "neighbor": neighbor, "neighbor_side": neighbor_side,
+            "reversed": reversed_.astype(bool), "c0_gap": gap, "normal_angle_min_deg": angle.min(axis=1),
             "normal_angle_max_deg": angle.max(axis=1), "c0_gap_max": float(gap.max())}
 
 
