@@ -3,11 +3,13 @@ their points, outputs are fresh arrays of the documented shapes, the GIL is rele
 points are evaluated, and bad queries are refused before anything is computed."""
 
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import g1cc
+from conftest import DATA
 
 RNG = np.random.default_rng(16)
 
@@ -183,3 +185,53 @@ def test_out_arrays_that_alias_or_do_not_fit_are_refused(spot):
     buffer = np.zeros((4, 3))
     with pytest.raises(ValueError, match="borrowed"):
         spot.evaluate(ids, buffer.reshape(-1)[:4], u, 0, out={"P": buffer})
+
+
+PORTABLE_SCRIPT = r'''
+import sys
+import numpy as np
+import g1cc
+mesh = g1cc.read_mesh(sys.argv[1])
+surface = g1cc.build(mesh, "g1")
+rng = np.random.default_rng(11)
+count = surface.patch_count
+scattered = rng.integers(0, count, 5000)
+grouped = np.repeat(np.arange(count), 7)
+lone = np.arange(count)
+results = {"points": surface.control_points()[0]}
+for name, ids in (("scattered", scattered), ("grouped", grouped), ("lone", lone)):
+    u, v = rng.uniform(0, 1, (2, ids.size))
+    for key, value in surface.evaluate(ids, u, v, derivatives=2).items():
+        results[f"{name}_{key}"] = value
+    results[f"{name}_normals"] = surface.normals(ids, u, v)
+    results[f"{name}_gauss"] = surface.curvatures(ids, u, v)["gauss"]
+for key, value in surface.evaluate_grid(5, derivatives=2).items():
+    results[f"grid_{key}"] = value
+tessellation = surface.tessellate(4)
+results["tessellation_positions"], results["tessellation_mean"] = tessellation.positions, tessellation.mean
+np.savez(sys.argv[2], **results)
+'''
+
+
+def test_portable_kernels_give_the_bits_of_the_avx2_kernels(tmp_path):
+    # The AVX2 kernels (the smoothing operator, grids, scattered and lone points) run wherever
+    # the CPU has AVX2; the portable ones only where it has not. G1CC_PORTABLE_KERNELS picks
+    # the portable ones: both must give the same bits on every path.
+    import os
+    import subprocess
+    import sys
+
+    if "avx2" not in Path("/proc/cpuinfo").read_text():
+        pytest.skip("this CPU has no AVX2: the portable kernels are the only ones it runs")
+    script = tmp_path / "kernels.py"
+    script.write_text(PORTABLE_SCRIPT)
+    mesh = DATA / "keenan" / "spot_quadrangulated.obj"
+    outputs = {}
+    for name, portable in (("avx2", "0"), ("portable", "1")):
+        environment = {**os.environ, "G1CC_PORTABLE_KERNELS": portable}
+        subprocess.run([sys.executable, str(script), str(mesh), str(tmp_path / f"{name}.npz")], env=environment,
+                       check=True, timeout=300)
+        outputs[name] = np.load(tmp_path / f"{name}.npz")
+    assert len(outputs["avx2"].files) == 33  # 1 + 3 × (6 + 2) + 6 + 2
+    for key in outputs["avx2"].files:
+        np.testing.assert_array_equal(outputs["avx2"][key], outputs["portable"][key], err_msg=key)

@@ -8,9 +8,11 @@
 //! - [`schemes`]: per-valence masks (ACC3);
 //! - [`stencils`]: the smoothing operator S, assembled from a mesh and a scheme;
 //! - [`patches`]: Bézier patches, evaluation, tessellation, the built `Surface`;
-//! - [`analysis`], [`export`]: consumers of patches (quality measures; files).
+//! - [`analysis`], [`export`]: consumers of patches (quality measures; files);
+//! - [`cpu`]: the choice of vector kernels, used by any layer.
 
 pub mod analysis;
+pub mod cpu;
 pub mod export;
 pub mod mesh;
 pub mod patches;

@@ -51,15 +51,8 @@ pub fn ensure_finite_tessellation(t: &Tessellation, path: &Path, precision: Prec
         Precision::Single => f32::MAX as f64,
     };
     let storable = |x: f64| x.abs() <= largest; // false for NaN too
-    let first_bad = |name: &str, mut values: &mut dyn Iterator<Item = f64>, per_sample: usize| -> Option<(String, usize, f64)> {
-        let mut k = 0;
-        for x in &mut values {
-            if !storable(x) {
-                return Some((name.to_string(), k / per_sample, x));
-            }
-            k += 1;
-        }
-        None
+    let first_bad = |name: &str, values: &mut dyn Iterator<Item = f64>, per_sample: usize| -> Option<(String, usize, f64)> {
+        values.enumerate().find(|&(_, x)| !storable(x)).map(|(k, x)| (name.to_string(), k / per_sample, x))
     };
     let found = first_bad("position", &mut t.positions.iter().flatten().copied(), 3)
         .or_else(|| first_bad("normal", &mut t.normals.iter().flatten().copied(), 3))

@@ -329,8 +329,8 @@ impl SmoothingOperator {
         }
         let mut sums = [[0.0; MAX_DENSE_ROWS]; 3];
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
+        if crate::cpu::use_avx2() {
+            // SAFETY: the CPU has AVX2, checked by use_avx2.
             unsafe { accumulate_columns_avx2(&mask.columns, rows, &stencil, positions, &mut sums) };
         } else {
             accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);

@@ -379,8 +379,8 @@ pub(crate) struct GridOfPatch<'a> {
 /// AVX2 when the CPU has it (no FMA: the same bits on either path).
 pub(crate) fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
+    if crate::cpu::use_avx2() {
+        // SAFETY: the CPU has AVX2, checked by use_avx2.
         unsafe { contract_grid_avx2::<ORDER>(grid, rows, emit) };
         return;
     }

@@ -185,8 +185,8 @@ unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
     writer: &W,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above; the rest as the caller guarantees.
+    if crate::cpu::use_avx2() {
+        // SAFETY: the CPU has AVX2, checked by use_avx2; the rest as the caller guarantees.
         return unsafe { evaluate_runs_avx2(query, points, writer) };
     }
     unsafe { evaluate_runs::<false, I, W>(query, points, writer) }

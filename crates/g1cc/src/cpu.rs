@@ -1,0 +1,22 @@
+//! Which vector instructions the kernels use: the one switch for every SIMD path (the smoothing
+//! operator's accumulation, grid and scattered evaluation). Every AVX2 kernel gives the same
+//! bits as its portable twin (no FMA, the same order of additions), so the choice changes speed
+//! only. Setting the environment variable `G1CC_PORTABLE_KERNELS` (to anything but `0`) before
+//! the first call picks the portable kernels on any CPU: the tests run both and compare bits.
+
+use std::sync::OnceLock;
+
+/// True when the AVX2 kernels are to be used: the CPU has AVX2 and `G1CC_PORTABLE_KERNELS` is
+/// not set. Decided once per process.
+#[inline]
+pub fn use_avx2() -> bool {
+    static DECISION: OnceLock<bool> = OnceLock::new();
+    *DECISION.get_or_init(|| {
+        let portable = std::env::var_os("G1CC_PORTABLE_KERNELS").is_some_and(|v| v != "0");
+        #[cfg(target_arch = "x86_64")]
+        let available = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let available = false;
+        available && !portable
+    })
+}
