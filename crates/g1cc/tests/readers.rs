@@ -236,3 +236,38 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn malformed_ply_and_off_files_name_the_line_and_the_problem() {
+    let vertices = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+    let faces = "element face 1\nproperty list uchar int vertex_indices\n";
+    let cases: Vec<(String, MeshFormat, &str)> = vec![
+        (format!("ply\nformat binary_middle_endian 1.0\n{vertices}{faces}end_header\n"), MeshFormat::Ply, "input:2: unknown PLY format"),
+        (format!("ply\nformat ascii 1.0\nelement vertex\n{faces}end_header\n"), MeshFormat::Ply, "input:3: an element line needs a name and a count"),
+        (format!("ply\nformat ascii 1.0\nelement vertex -3\n{faces}end_header\n"), MeshFormat::Ply, "input:3: element count -3 is out of range"),
+        (format!("ply\nformat ascii 1.0\n{vertices}element face 1\nproperty list uchar vertex_indices\nend_header\n"), MeshFormat::Ply,
+         "input:8: a list property needs a count type, an item type and a name"),
+        (format!("ply\nformat ascii 1.0\n{vertices}element face 1\nproperty list float int vertex_indices\nend_header\n"), MeshFormat::Ply,
+         "input:8: a list count type must be an integer type"),
+        (format!("ply\nformat ascii 1.0\nelement vertex 3\nproperty float\n{faces}end_header\n"), MeshFormat::Ply, "input:4: a property needs a type and a name"),
+        (format!("ply\nformat ascii 1.0\n{vertices}{faces}obj_info x\nfrobnicate 3\nend_header\n"), MeshFormat::Ply, "input:10: unknown PLY header line 'frobnicate'"),
+        (format!("ply\nformat ascii 1.0\n{vertices}end_header\n0 0 0\n1 0 0\n0 1 0\n"), MeshFormat::Ply, "a PLY mesh needs 'vertex' and 'face' elements"),
+        (format!("ply\nformat ascii 1.0\n{vertices}{faces}end_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n"), MeshFormat::Ply,
+         "input:13: a face needs at least 3 vertices, found 2"),
+        (format!("ply\nformat ascii 1.0\n{vertices}{faces}end_header\n0 0 0 7\n1 0 0\n0 1 0\n3 0 1 2\n"), MeshFormat::Ply,
+         "input:10: unexpected value '7' at the end of the record"),
+        (format!("ply\nformat ascii 1.0\n{vertices}{faces}end_header\n0 0\n"), MeshFormat::Ply, "input:10: vertex 0 has too few values"),
+        ("OFF BINARY\n3 1 0\n".to_string(), MeshFormat::Off, "input:1: binary OFF is not supported"),
+        ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n".to_string(), MeshFormat::Off, "input:4: a vertex needs 3 coordinates, found 2"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n".to_string(), MeshFormat::Off, "input:6: a face needs at least 3 vertices, found 2"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n".to_string(), MeshFormat::Off, "input:6: the face announces 3 vertices but lists 2"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n0 1\n".to_string(), MeshFormat::Off, "input:7: unexpected data after the last face"),
+        ("OFF\n3 1 2\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n0 1\n".to_string(), MeshFormat::Off,
+         "the header announces 2 sharp edges but 1 records follow the faces"),
+        ("OFF\n3 1 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n0 1 2\n".to_string(), MeshFormat::Off, "input:7: a sharp edge is two 0-based vertex ids 'v1 v2'"),
+    ];
+    for (text, format, expected) in cases {
+        let got = message(parse(text.as_bytes(), format));
+        assert!(got.contains(expected), "{text:?}\n  gave {got:?}\n  expected {expected:?}");
+    }
+}
