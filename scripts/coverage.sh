@@ -22,10 +22,19 @@ instrumented cargo test --release --workspace --exclude g1cc-python --quiet
 binaries=$(instrumented cargo test --release --workspace --exclude g1cc-python --no-run --message-format=json 2>/dev/null |
   sed -n 's/.*"executable":"\([^"]*\)".*/\1/p')
 instrumented env VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --release --quiet
+# coverage.py in every Python process the tests start too (the CLI and viewer subprocesses),
+# through a .pth file present only during the run.
+site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+printf 'import coverage; coverage.process_startup()\n' > "$site/g1cc-coverage-run.pth"
+trap 'rm -f "$site/g1cc-coverage-run.pth"' EXIT
+printf '[run]\nsource = g1cc\nparallel = true\ndata_file = %s/.coverage\n' "$out" > "$out/coveragerc"
+rm -f "$out"/.coverage*
 # The Ctrl-C latency test measures time and fails on the slower instrumented build: not a gap.
-instrumented .venv/bin/python -m coverage run --source=g1cc -m pytest -q -p no:cacheprovider \
+COVERAGE_PROCESS_START="$out/coveragerc" instrumented .venv/bin/python -m pytest -q -p no:cacheprovider \
   --deselect tests/test_reliability.py::test_ctrl_c_interrupts_a_long_evaluation_promptly
-.venv/bin/python -m coverage report --sort=cover > "$out/python.txt"
+rm -f "$site/g1cc-coverage-run.pth"
+.venv/bin/python -m coverage combine --rcfile="$out/coveragerc" --quiet
+.venv/bin/python -m coverage report --rcfile="$out/coveragerc" -m --sort=cover > "$out/python.txt"
 
 "$tools/llvm-profdata" merge -sparse "$out"/profiles/*.profraw -o "$out/merged.profdata"
 objects=()
