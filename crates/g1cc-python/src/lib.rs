@@ -1171,8 +1171,6 @@ fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool) -> PyResult<(Py
     })
 }
 
-/// Panics inside a rayon task with the GIL released, as a defect deep in the core would: the
-/// test that `guarded` turns it into `g1cc.InternalError` (never reachable from the API).
 /// The core's work counter: Bézier nets computed by calls made on this thread (see
 /// `g1cc::patches::bezier::nets_computed_on_this_thread`); for the tests' work tripwires.
 #[pyfunction]
@@ -1180,6 +1178,8 @@ fn _nets_computed_on_this_thread() -> u64 {
     g1cc::patches::bezier::nets_computed_on_this_thread()
 }
 
+/// Panics inside a rayon task with the GIL released, as a defect deep in the core would: the
+/// test that `guarded` turns it into `g1cc.InternalError` (never reachable from the API).
 #[pyfunction]
 fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
     use rayon::prelude::*;
