@@ -13,9 +13,11 @@ import math
 import numpy as np
 
 from g1cc.mesh import Mesh
+from g1cc.schemes import STRATEGIES
 from g1cc.surface import Surface, build
 
-SCHEME_NAMES = ("acc3", "cs-s", "cs-as", "ncs-s", "ncs-as")
+# The surfaces the paper compares: ACC3 and each G1 strategy, by the names of `build`.
+SCHEME_NAMES = ("acc3", *STRATEGIES)
 EDGE_FIELDS = ("patch", "side", "neighbor", "neighbor_side", "c0_gap", "normal_angle_max_deg",
                "normal_jump_l2", "gauss_jump_max", "mean_jump_max", "g1_residual")
 

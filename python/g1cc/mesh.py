@@ -14,7 +14,7 @@ import numpy as np
 from g1cc import _core
 from g1cc.errors import InvalidFaceError, MeshError
 
-BOUNDARY_RULES = ("edge-only", "edge-and-corner")
+BOUNDARY_RULES = tuple(_core.BOUNDARY_RULES)  # ("edge-only", "edge-and-corner"), from the core
 VERTEX_RULES = ("smooth", "dart", "crease", "corner")
 
 

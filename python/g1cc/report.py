@@ -15,7 +15,6 @@ from g1cc import analysis
 from g1cc.files import write_text_atomically
 from g1cc.surface import build, rebuild
 
-SCHEMES = ("acc3", "cs-s", "cs-as", "ncs-s", "ncs-as")
 
 
 def _image(path: Path) -> str:
@@ -34,7 +33,7 @@ def write_report(mesh, path: str | os.PathLike, *, levels: int = 2, name: str = 
     step = progress or (lambda: None)
     g1 = build(mesh, "g1")
     prepared = g1.mesh
-    surfaces = {scheme: rebuild(g1, "acc3") if scheme == "acc3" else rebuild(g1, "g1", scheme) for scheme in SCHEMES}
+    surfaces = {scheme: rebuild(g1, "acc3") if scheme == "acc3" else rebuild(g1, "g1", scheme) for scheme in analysis.SCHEME_NAMES}
     step()
     quality = {}
     for scheme, surface in surfaces.items():

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from g1cc import _core
 
-STRATEGIES = ("cs-s", "cs-as", "ncs-s", "ncs-as")
-BASELINES = ("acc3", "acc5")
+# From the core, which parses them: the paper's four G1 strategies, and the two mask families
+# the construction starts from.
+STRATEGIES = tuple(_core.STRATEGIES)  # ("cs-s", "cs-as", "ncs-s", "ncs-as")
+BASELINES = tuple(_core.BASELINES)  # ("acc3", "acc5")
 
 
 def masks(valence: int, strategy: str = "cs-s", theta: float | None = None) -> dict:

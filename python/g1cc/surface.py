@@ -18,7 +18,7 @@ from g1cc import _core
 from g1cc.errors import FeatureApproximationWarning, IgnoredTagsWarning, MeshError
 from g1cc.mesh import Mesh, real_positions
 
-SCHEMES = ("acc3", "g1")
+SCHEMES = tuple(_core.SCHEMES)  # ("acc3", "g1"), from the core
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
 TESSELLATION_FORMATS = (".obj", ".ply", ".stl", ".glb")
 EXACT_FORMATS = (".step", ".stp", ".igs", ".iges", ".xml", ".bv", ".3dm", ".vtu")

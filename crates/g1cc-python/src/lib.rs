@@ -93,18 +93,7 @@ fn boundary_rule(name: Option<&str>, mesh: &Mesh) -> PyResult<BoundaryInterpolat
 }
 
 fn boundary_named(name: &str) -> PyResult<BoundaryInterpolation> {
-    match name {
-        "edge-only" => Ok(BoundaryInterpolation::EdgeOnly),
-        "edge-and-corner" => Ok(BoundaryInterpolation::EdgeAndCorner),
-        other => Err(PyValueError::new_err(format!("boundary must be 'edge-only' or 'edge-and-corner', not {other:?}"))),
-    }
-}
-
-fn boundary_name(rule: BoundaryInterpolation) -> &'static str {
-    match rule {
-        BoundaryInterpolation::EdgeOnly => "edge-only",
-        BoundaryInterpolation::EdgeAndCorner => "edge-and-corner",
-    }
+    BoundaryInterpolation::from_name(name).map_err(PyValueError::new_err)
 }
 
 fn points_to_numpy<'py>(py: Python<'py>, points: &[[f64; 3]]) -> Bound<'py, PyArray2<f64>> {
@@ -220,7 +209,7 @@ impl PyMesh {
     /// The boundary rule the mesh asks for ('edge-only', 'edge-and-corner'), or None.
     #[getter]
     fn interpolate_boundary(&self) -> Option<&'static str> {
-        self.mesh.sharpness().boundary.map(boundary_name)
+        self.mesh.sharpness().boundary.map(BoundaryInterpolation::name)
     }
 
     /// The same mesh without creases, corners or holes.
@@ -374,11 +363,7 @@ impl PyMesh {
 }
 
 fn scheme_from_name(name: &str, strategy: &str, theta: Option<f64>) -> PyResult<Scheme> {
-    match name {
-        "acc3" => Ok(Scheme::Acc3),
-        "g1" => Ok(Scheme::G1(Strategy::from_name(strategy, theta).map_err(PyValueError::new_err)?)),
-        other => Err(PyValueError::new_err(format!("unknown scheme {other:?}; available: 'acc3', 'g1'"))),
-    }
+    Scheme::from_names(name, strategy, theta).map_err(PyValueError::new_err)
 }
 
 /// The largest valence `patch_masks` computes (its arrays grow as 36 × (2N + 8); a mesh's EVs
@@ -400,9 +385,10 @@ fn patch_masks<'py>(
             return Err(PyValueError::new_err(format!("valence must be between 3 and {MAX_MASK_VALENCE}, not {valence}")));
         }
         let space = EvNeighbourhood::new(valence);
+        let [acc3, acc5] = g1cc::schemes::BASELINE_NAMES;
         let net = match strategy {
-            "acc3" => space.net_to_patch_stencil(&acc3_patch1(space)),
-            "acc5" => space.net_to_patch_stencil(&acc5_patch1(space)),
+            name if name == acc3 => space.net_to_patch_stencil(&acc3_patch1(space)),
+            name if name == acc5 => space.net_to_patch_stencil(&acc5_patch1(space)),
             name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
         }
         .ok_or_else(|| exceptions::InternalError::new_err("patch-1 masks reach beyond the 2N+8 stencil"))?;
@@ -754,10 +740,7 @@ impl PySurface {
 
     #[getter]
     fn scheme(&self) -> &'static str {
-        match self.surface.scheme() {
-            Scheme::Acc3 => "acc3",
-            Scheme::G1(_) => "g1",
-        }
+        self.surface.scheme().name()
     }
 
     #[getter]
@@ -1199,6 +1182,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(_nets_computed_on_this_thread, m)?)?;
+    // The vocabulary, from the core: the Python layer and the CLI take their names from here.
+    m.add("SCHEMES", Scheme::NAMES.to_vec())?;
+    m.add("STRATEGIES", Strategy::NAMES.to_vec())?;
+    m.add("BASELINES", g1cc::schemes::BASELINE_NAMES.to_vec())?;
+    m.add("BOUNDARY_RULES", BoundaryInterpolation::NAMES.to_vec())?;
     m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;

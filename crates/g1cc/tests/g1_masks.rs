@@ -182,3 +182,25 @@ fn masks_sum_to_one_and_symmetric_strategies_are_mirror_symmetric() {
         }
     }
 }
+
+#[test]
+fn every_name_parses_to_what_it_names_and_back() {
+    use g1cc::mesh::BoundaryInterpolation;
+    use g1cc::schemes::Scheme;
+    for (name, strategy) in Strategy::NAMES.iter().zip(Strategy::NAMED) {
+        assert_eq!(Strategy::from_name(name, None), Ok(strategy));
+        assert_eq!(strategy.name(), Some(*name));
+        assert_eq!(Scheme::from_names("g1", name, None).map(Scheme::name), Ok("g1"));
+    }
+    assert_eq!(Strategy::NAMED, [Strategy::CS_S, Strategy::CS_AS, Strategy::NCS_S, Strategy::NCS_AS]);
+    // A θ of one's own has no paper name; θ = 1 is CS-S's own.
+    assert_eq!(Strategy::from_name("cs-s", Some(0.3)).unwrap().name(), None);
+    assert_eq!(Strategy::from_name("cs-as", Some(1.0)).unwrap().name(), Some("cs-s"));
+    assert_eq!(Scheme::from_names("acc3", "ignored", None), Ok(Scheme::Acc3));
+    assert!(Scheme::from_names("loop", "cs-s", None).unwrap_err().contains("available: 'acc3', 'g1'"));
+    assert!(Strategy::from_name("cs", None).unwrap_err().contains("unknown G1 strategy"));
+    for name in BoundaryInterpolation::NAMES {
+        assert_eq!(BoundaryInterpolation::from_name(name).map(BoundaryInterpolation::name), Ok(name));
+    }
+    assert!(BoundaryInterpolation::from_name("none").is_err());
+}

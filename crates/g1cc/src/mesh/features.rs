@@ -44,6 +44,26 @@ impl BoundaryInterpolation {
         }
     }
 
+    /// The rule names every front end accepts, in the order edge-only, edge-and-corner.
+    pub const NAMES: [&'static str; 2] = ["edge-only", "edge-and-corner"];
+
+    /// "edge-only" or "edge-and-corner".
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::EdgeOnly => Self::NAMES[0],
+            Self::EdgeAndCorner => Self::NAMES[1],
+        }
+    }
+
+    /// The rule called `name` ([`BoundaryInterpolation::NAMES`]).
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        match name {
+            "edge-only" => Ok(Self::EdgeOnly),
+            "edge-and-corner" => Ok(Self::EdgeAndCorner),
+            other => Err(format!("boundary must be 'edge-only' or 'edge-and-corner', not {other:?}")),
+        }
+    }
+
     /// The tag value [`BoundaryInterpolation::from_tag`] reads.
     pub fn tag(self) -> i64 {
         match self {

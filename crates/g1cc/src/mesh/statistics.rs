@@ -189,10 +189,7 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         crease_steps: (mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::CREASE_STEPS),
         sharp_vertices: features.corners.iter().filter(|c| c.sharpness > 0.0).count(),
         holes: features.holes.len(),
-        interpolate_boundary: features.boundary.map(|b| match b {
-            super::BoundaryInterpolation::EdgeOnly => "edge-only",
-            super::BoundaryInterpolation::EdgeAndCorner => "edge-and-corner",
-        }),
+        interpolate_boundary: features.boundary.map(super::BoundaryInterpolation::name),
         bbox,
         precondition_ok: report.holds(),
         prepare_steps: precondition::prepare_steps_needed(mesh, &report)

@@ -9,18 +9,10 @@ use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
 use crate::mesh::precondition::{self, PreconditionReport};
 use crate::mesh::{Mesh, MeshError, MeshResult};
-use crate::schemes::g1::Strategy;
+pub use crate::schemes::Scheme;
 use crate::stencils::{assemble_acc3, assemble_g1, SmoothingOperator};
 use crate::subdivision::{patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport};
 
-/// Which approximation of the Catmull–Clark limit to build.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Scheme {
-    /// Loop & Schaefer's bicubic patches (C0 at extraordinary vertices).
-    Acc3,
-    /// The paper's surface: G1 biquintic patches around EVs, ACC3 elsewhere.
-    G1(Strategy),
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {

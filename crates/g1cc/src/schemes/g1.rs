@@ -56,15 +56,22 @@ impl Strategy {
     pub const NCS_S: Strategy = Strategy { second_order: SecondOrder::Direct, theta: Theta::Finite(1.0) };
     pub const NCS_AS: Strategy = Strategy { second_order: SecondOrder::Direct, theta: Theta::Finite(0.0) };
 
+    /// The paper's four strategies by name, in the order of [`Strategy::NAMED`].
+    pub const NAMES: [&'static str; 4] = ["cs-s", "cs-as", "ncs-s", "ncs-as"];
+    /// The strategies [`Strategy::NAMES`] name.
+    pub const NAMED: [Strategy; 4] = [Self::CS_S, Self::CS_AS, Self::NCS_S, Self::NCS_AS];
+
+    /// The paper's name of this strategy, or None for a θ of one's own.
+    pub fn name(self) -> Option<&'static str> {
+        Self::NAMED.iter().position(|s| s.key() == self.key()).map(|k| Self::NAMES[k])
+    }
+
     /// "cs-s", "cs-as", "ncs-s", "ncs-as", with an optional θ replacing the named one.
     pub fn from_name(name: &str, theta: Option<f64>) -> Result<Self, String> {
-        let mut strategy = match name {
-            "cs-s" => Self::CS_S,
-            "cs-as" => Self::CS_AS,
-            "ncs-s" => Self::NCS_S,
-            "ncs-as" => Self::NCS_AS,
-            other => return Err(format!("unknown G1 strategy {other:?}; use cs-s, cs-as, ncs-s or ncs-as")),
+        let Some(k) = Self::NAMES.iter().position(|&n| n == name) else {
+            return Err(format!("unknown G1 strategy {name:?}; use cs-s, cs-as, ncs-s or ncs-as"));
         };
+        let mut strategy = Self::NAMED[k];
         if let Some(t) = theta {
             strategy.theta = Self::theta_from(t)?;
         }
