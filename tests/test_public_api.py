@@ -289,3 +289,19 @@ def test_every_public_name_is_used_by_a_test():
                     if not re.search(rf"\.{attribute}\b|\brepr\(", source):
                         missing.append(f"{qualified}.{attribute}")
     assert not missing, f"public names no test uses: {missing}"
+
+
+def test_every_subpackage_is_reachable_from_the_package():
+    # As numpy and scipy do: `import g1cc` then `g1cc.render`, without importing pyvista until then.
+    import subprocess
+    import sys
+
+    code = ("import sys, g1cc; heavy = [m for m in ('pyvista', 'matplotlib', 'rhino3dm') if m in sys.modules]; "
+            "names = ['analysis', 'cli', 'errors', 'files', 'mesh', 'plots', 'render', 'report', 'rhino', 'schemes', "
+            "'surface', 'viewer']; assert all(n in dir(g1cc) for n in names); "
+            "assert all(getattr(g1cc, n).__name__ == 'g1cc.' + n for n in names); print(heavy)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]"  # nothing heavy imported by `import g1cc` itself
+    with pytest.raises(AttributeError, match="has no attribute 'nonesuch'"):
+        g1cc.nonesuch  # noqa: B018

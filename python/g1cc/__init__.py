@@ -15,3 +15,19 @@ from g1cc.surface import Surface, Tessellation, build
 
 __all__ = [*errors.__all__, "Mesh", "Surface", "Tessellation", "build", "default_mesh_path", "masks", "read_mesh"]
 __version__ = "0.1.0"
+
+# Subpackages whose imports are heavy (pyvista, matplotlib, rhino3dm) or only for the command
+# line load on first use, as numpy's and scipy's do: `import g1cc; g1cc.render.render(...)`.
+_LAZY_SUBMODULES = ("cli", "plots", "render", "report", "rhino")
+
+
+def __getattr__(name: str):
+    if name in _LAZY_SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"g1cc.{name}")
+    raise AttributeError(f"module 'g1cc' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_LAZY_SUBMODULES])
