@@ -173,3 +173,24 @@ def test_ignore_creases_builds_the_smooth_surface_on_purpose(tmp_path):
     cage = np.abs(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj").vertices).max()
     # The creased cube reaches out to its cage's corners (interpolated); the smooth one shrinks.
     assert np.abs(sharp).max() == pytest.approx(cage, abs=1e-12) and np.abs(smooth).max() < 0.9 * cage
+
+
+def test_version_is_the_installed_distributions():
+    from importlib.metadata import version
+
+    result = run("--version")
+    assert result.stdout.strip() == f"g1cc {version('g1cc')}" == f"g1cc {g1cc.__version__}"
+
+
+def test_a_missing_optional_package_names_the_extra_that_installs_it(tmp_path):
+    # pyvista made unimportable in a child process: the render command says how to get it.
+    blocker = tmp_path / "pyvista.py"
+    blocker.write_text("raise ImportError('blocked for the test')\n")
+    import os
+
+    result = subprocess.run([*G1CC, "render", str(DATA / "gismo" / "ev_valence5_carpet.obj"), "-o", str(tmp_path / "x.png")],
+                            capture_output=True, text=True, timeout=120,
+                            env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.strip() == ("g1cc: error: rendering needs the pyvista package: pip install 'g1cc[render]' "
+                                     "(or pip install pyvista)")

@@ -17,6 +17,7 @@ import numpy as np
 
 from tqdm import tqdm
 
+from g1cc import __version__
 from g1cc.errors import InternalError, MeshError
 from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
@@ -350,6 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="g1cc", description="Catmull-Clark meshes to G1 polynomial Bezier surfaces.",
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"g1cc {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name: str, function, help_text: str, example: str, needs_mesh: bool = True):

@@ -25,7 +25,7 @@ def _pyvista():
     except ImportError:
         from g1cc.errors import MeshError
 
-        raise MeshError("rendering needs the pyvista package (pip install pyvista)") from None
+        raise MeshError("rendering needs the pyvista package: pip install 'g1cc[render]' (or pip install pyvista)") from None
     pyvista.OFF_SCREEN = True
     return pyvista
 

@@ -18,7 +18,7 @@ def write_3dm(surface, path: str | os.PathLike) -> None:
     try:
         import rhino3dm
     except ImportError:
-        raise MeshError(f"{path}: writing .3dm needs the rhino3dm package (pip install rhino3dm)") from None
+        raise MeshError(f"{path}: writing .3dm needs the rhino3dm package: pip install 'g1cc[rhino]' (or pip install rhino3dm)") from None
     model = rhino3dm.File3dm()
     model.Settings.ModelUnitSystem = rhino3dm.UnitSystem.Millimeters
     points, offsets = surface.control_points()
