@@ -79,7 +79,9 @@ def main():
             "Levels ℓ = 0..3: the mesh refined ℓ times, then each scheme built; errors are the maxima over "
             "the exact limit samples (the original mesh refined to a fixed finest level, 16 or more samples per "
             "face of the finest level built), projected by Newton iteration. Rates: least-squares slopes of "
-            "−log2(error) against ℓ. Near an EV of valence N the Catmull–Clark neighbourhood shrinks by its "
+            "−log2(error) against the refinement level of the mesh each scheme builds on (ℓ plus its "
+            "preparation steps), over the distinct levels only: levels whose preparation reaches an earlier "
+            "level's mesh build the same surface (the cube's G1 levels 0 and 1). Near an EV of valence N the Catmull–Clark neighbourhood shrinks by its "
             "subdominant eigenvalue λ_N per step, not by 1/2, so the attainable geometry rate there is about "
             "−2·log2(λ_N).", "",
             "| mesh | EV valences | bound −2·log2(λ_N) | " + " | ".join(f"{n} geometry / normal" for n, _ in ROWS) + " |",

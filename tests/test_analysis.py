@@ -155,3 +155,31 @@ def test_g1_is_never_worse_than_acc3_and_its_normal_error_decreases(name):
 def test_unknown_scheme_is_refused():
     with pytest.raises(ValueError, match="unknown scheme"):
         analysis.convergence(g1cc.Mesh(CUBE_VERTICES, CUBE_FACES), levels=1, schemes=("loop",))
+
+
+def test_levels_that_build_the_same_surface_are_named_and_left_out_of_the_rates(tmp_path):
+    # Spot needs one step for ACC3 (triangles) and two for G1 (the precondition): levels 0..2
+    # of the cage build ACC3 on mesh levels 1, 1, 2 and G1 on 2, 2, 2 (one surface).
+    spot = g1cc.read_mesh(g1cc.default_mesh_path())
+    study = analysis.convergence(spot, levels=2, schemes=("acc3", "cs-s"), samples_per_face=4)
+    assert study["mesh_levels"] == {"acc3": [1, 1, 2], "cs-s": [2, 2, 2]}
+    assert study["coinciding"] == {"acc3": [1], "cs-s": [1, 2]}
+    assert study["errors"]["cs-s"]["geometry"][0] == study["errors"]["cs-s"]["geometry"][2]  # the same surface
+    # ACC3's rate is the one slope between its two distinct mesh levels; G1 has none.
+    errors = study["errors"]["acc3"]["geometry"]
+    assert study["rates"]["acc3"]["geometry"] == pytest.approx(np.log2(errors[0] / errors[2]), rel=1e-12)
+    assert study["slopes"]["acc3"]["geometry"] == [pytest.approx(study["rates"]["acc3"]["geometry"], rel=1e-12)]
+    assert np.isnan(study["rates"]["cs-s"]["geometry"]) and study["slopes"]["cs-s"]["geometry"] == []
+    assert analysis.coinciding_note(study, "cs-s").startswith("cs-s: levels 0-2 build the same surface (preparation "
+                                                               "refines to mesh level 2)")
+    assert analysis.coinciding_note(study, "cs-s").endswith("ask for more levels")
+    # The plot draws one point per distinct mesh level and says there is no rate.
+    from g1cc.plots import plot_convergence
+
+    plot_convergence(study, tmp_path / "spot.png", "spot")
+    assert (tmp_path / "spot.png").stat().st_size > 0
+    # A mesh its schemes build on directly: every level distinct, rates over all of them.
+    carpet = analysis.convergence(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), levels=2,
+                                  schemes=("acc3",), samples_per_face=4)
+    assert carpet["mesh_levels"] == {"acc3": [0, 1, 2]} and carpet["coinciding"] == {"acc3": []}
+    assert analysis.coinciding_note(carpet, "acc3") is None and len(carpet["slopes"]["acc3"]["normal"]) == 2

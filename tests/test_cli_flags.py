@@ -334,3 +334,12 @@ def test_every_flag_of_every_command_is_in_this_module():
             if flags and not any(f'"{o}"' in source for o in flags):
                 missing.append(f"{name} {'/'.join(flags)}")
     assert not missing, f"commands or flags no test runs: {missing}"
+
+
+def test_convergence_json_is_standard_json_with_null_for_a_rate_that_cannot_be_fitted(capsys):
+    spot = g1cc.default_mesh_path()
+    text = ok(capsys, "convergence", spot, "--levels", "2", "--schemes", "acc3,cs-s", "--samples", "4", "--json")
+    payload = json.loads(text, parse_constant=lambda name: pytest.fail(f"non-standard JSON constant {name}"))
+    assert payload["rates"]["cs-s"] == {"geometry": None, "normal": None} and payload["rates"]["acc3"]["geometry"] > 0
+    table = ok(capsys, "convergence", spot, "--levels", "2", "--schemes", "acc3,cs-s", "--samples", "4")
+    assert "note: cs-s: levels 0-2 build the same surface (preparation refines to mesh level 2)" in table

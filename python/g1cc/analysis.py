@@ -101,9 +101,15 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
     """Errors against the limit of `mesh` when `mesh` is refined ℓ = 0..levels times first.
 
     The limit is sampled identically at every level (the mesh refined to a fixed finest level),
-    so the errors are comparable. Returns `levels` (list), `errors[scheme]["geometry"|"normal"]`
-    (max over the samples, per level), `rates[scheme]["geometry"|"normal"]` (least-squares slope
-    of −log2(error) against ℓ) and `projection_failures[scheme]` (per level)."""
+    so the errors are comparable. A scheme builds on the refined mesh after its own preparation
+    steps, so the first levels can build the same surface (Spot: G1 needs two steps, so levels
+    0..2 of the cage are one surface). Returns `levels` (list), `mesh_levels[scheme]` (per
+    level, how often the mesh the surface is built on was refined: ℓ + preparation steps),
+    `errors[scheme]["geometry"|"normal"]` (max over the samples, per level), `rates[scheme][kind]`
+    (least-squares slope of −log2(error) against the mesh level, over the distinct mesh levels
+    only; NaN with fewer than two), `slopes[scheme][kind]` (the same between consecutive
+    distinct mesh levels, the local rates), `coinciding[scheme]` (the levels whose surface is
+    an earlier level's) and `projection_failures[scheme]` (per level)."""
     unknown = [s for s in schemes if s not in SCHEME_NAMES]
     if unknown:
         raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
@@ -112,10 +118,12 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
     finest = levels + max(0, math.ceil(math.log(max(samples_per_face, 1), 4))) + 2
     errors = {s: {"geometry": [], "normal": []} for s in schemes}
     failures = {s: [] for s in schemes}
+    mesh_levels = {s: [] for s in schemes}
     current = mesh
     for level in range(levels + 1):
         for scheme in schemes:
             surface = _scheme_surface(current, scheme)
+            mesh_levels[scheme].append(level + surface.preparation["steps"])
             extra = finest - level - surface.preparation["steps"]
             result = surface._core.limit_distance(max(extra, 0))
             errors[scheme]["geometry"].append(result["geometry_max"])
@@ -123,11 +131,35 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
             failures[scheme].append(result["projection_failures"])
         if level < levels:
             current = current.subdivide()
-    x = np.arange(levels + 1, dtype=float)
 
-    def rate(values):
-        y = -np.log2(np.maximum(np.asarray(values), 1e-300))
-        return float(np.polyfit(x, y, 1)[0]) if len(values) > 1 else float("nan")
+    def distinct(scheme):
+        """Indices of the first level built on each mesh level."""
+        seen = {}
+        for k, m in enumerate(mesh_levels[scheme]):
+            seen.setdefault(m, k)
+        return sorted(seen.values())
 
-    rates = {s: {kind: rate(errors[s][kind]) for kind in ("geometry", "normal")} for s in schemes}
-    return {"levels": list(range(levels + 1)), "errors": errors, "rates": rates, "projection_failures": failures}
+    def fitted(scheme, kind):
+        keep = distinct(scheme)
+        x = np.array([mesh_levels[scheme][k] for k in keep], dtype=float)
+        y = -np.log2(np.maximum(np.array([errors[scheme][kind][k] for k in keep]), 1e-300))
+        rate = float(np.polyfit(x, y, 1)[0]) if len(keep) > 1 else float("nan")
+        return rate, [float(v) for v in np.diff(y) / np.diff(x)]
+
+    rates = {s: {kind: fitted(s, kind)[0] for kind in ("geometry", "normal")} for s in schemes}
+    slopes = {s: {kind: fitted(s, kind)[1] for kind in ("geometry", "normal")} for s in schemes}
+    coinciding = {s: [k for k in range(levels + 1) if k not in distinct(s)] for s in schemes}
+    return {"levels": list(range(levels + 1)), "mesh_levels": mesh_levels, "errors": errors, "rates": rates,
+            "slopes": slopes, "coinciding": coinciding, "projection_failures": failures}
+
+
+def coinciding_note(study: dict, scheme: str) -> str | None:
+    """One sentence saying which levels of `scheme` built an earlier level's surface, or None."""
+    same = study["coinciding"][scheme]
+    if not same:
+        return None
+    first = study["mesh_levels"][scheme][0]
+    shared = [k for k, m in enumerate(study["mesh_levels"][scheme]) if m == first]
+    return (f"{scheme}: levels {shared[0]}-{shared[-1]} build the same surface (preparation refines to mesh level {first}); "
+            f"its rate uses the distinct mesh levels only" + ("" if len(same) < len(study["levels"]) - 1 else
+                                                              ", and there are fewer than two: ask for more levels"))

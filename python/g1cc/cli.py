@@ -86,7 +86,7 @@ def _read(args) -> Mesh:
 def command_info(args) -> None:
     info = _read(args).info()
     if args.json:
-        print(json.dumps(info, indent=1))
+        print(as_json(info, indent=1))
     else:
         print(f"{args.mesh}")
         print(describe(info))
@@ -104,7 +104,7 @@ def command_subdivide(args) -> None:
     mesh.write(args.output)
     summary = {"output": str(args.output), "levels": args.levels,
                "vertices": mesh.vertex_count, "faces": mesh.face_count}
-    print(json.dumps(summary) if args.json else
+    print(as_json(summary) if args.json else
           f"wrote {args.output}: {mesh.vertex_count} vertices, {mesh.face_count} faces ({args.levels} levels)")
 
 
@@ -114,7 +114,7 @@ def command_prepare(args) -> None:
     summary = {"output": str(args.output), "steps": report["steps"], "reasons": report["reasons"],
                "vertices": mesh.vertex_count, "faces": mesh.face_count}
     if args.json:
-        print(json.dumps(summary))
+        print(as_json(summary))
         return
     print(f"wrote {args.output}: {mesh.vertex_count} vertices, {mesh.face_count} faces "
           f"after {report['steps']} Catmull-Clark step(s)")
@@ -143,7 +143,7 @@ def command_build(args) -> None:
                "valence_two_fallback": surface.valence_two_fallback["vertices"].tolist(),
                "samples": args.samples}
     if args.json:
-        print(json.dumps(summary))
+        print(as_json(summary))
         return
     for output in args.output:
         exact = output.suffix.lower() in EXACT_FORMATS and not (output.suffix.lower() == ".vtu" and args.tessellated)
@@ -155,7 +155,7 @@ def command_masks(args) -> None:
     result = masks(args.valence, args.strategy, args.theta)
     labels = result.pop("labels")
     if args.json:
-        print(json.dumps({"valence": args.valence, "strategy": args.strategy, "theta": args.theta,
+        print(as_json({"valence": args.valence, "strategy": args.strategy, "theta": args.theta,
                           "labels": labels, "masks": {k: v.tolist() for k, v in result.items()}}))
         return
     print(f"masks of patch 1 around a vertex of valence {args.valence}, strategy {args.strategy}"
@@ -199,7 +199,7 @@ def command_analyze(args) -> None:
             results[str(path)]["schemes"][name] = entry
             bar.update()
     if args.json:
-        print(json.dumps(results))
+        print(as_json(results))
         return
     names = [Path(p).stem for p in results]
     print("Table 1: rows strategies, columns meshes ([[n]], <c_G>, <c_M>)")
@@ -232,15 +232,36 @@ def command_convergence(args) -> None:
 
         plot_convergence(study, args.plot, Path(args.mesh).stem)
     if args.json:
-        print(json.dumps(study))
+        print(as_json(study))
         return
     print(f"{'scheme':<8}{'kind':<10}" + "".join(f"{'level ' + str(l):>12}" for l in study["levels"]) + f"{'rate':>8}")
     for scheme in schemes:
         for kind in ("geometry", "normal"):
             values = study["errors"][scheme][kind]
             print(f"{scheme:<8}{kind:<10}" + "".join(f"{v:>12.3e}" for v in values) + f"{study['rates'][scheme][kind]:>8.2f}")
+    for scheme in schemes:
+        note = analysis.coinciding_note(study, scheme)
+        if note:
+            print(f"note: {note}")
     if args.plot:
         print(f"wrote {args.plot}")
+
+
+def as_json(value, indent=None) -> str:
+    """`--json` output: standard JSON, a NaN (a rate that cannot be fitted) written as null."""
+    return json.dumps(_without_nan(value), indent=indent, allow_nan=False)
+
+
+def _without_nan(value):
+    """`value` with every NaN float replaced by None (JSON has no NaN; a rate that cannot be
+    fitted is NaN)."""
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {key: _without_nan(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_without_nan(item) for item in value]
+    return value
 
 
 def _parse_size(text: str) -> tuple[int, int]:
@@ -284,7 +305,7 @@ def command_render(args) -> None:
         bar.update()
     summary = {"output": str(args.output), "mode": args.mode, "schemes": names, "ev": ev,
                "size": [size[0] * len(names), size[1]]}
-    print(json.dumps(summary) if args.json else f"wrote {args.output}: {args.mode}, {', '.join(names)}"
+    print(as_json(summary) if args.json else f"wrote {args.output}: {args.mode}, {', '.join(names)}"
           + (f", zoom on vertex {ev}" if ev is not None else ""))
 
 
@@ -295,7 +316,7 @@ def command_report(args) -> None:
     with tqdm(total=4, desc="report", unit="step", disable=not _show_progress(args), file=sys.stderr) as bar:
         numbers = write_report(mesh, args.output, levels=args.levels, name=Path(args.mesh).stem, progress=bar.update)
     if args.json:
-        print(json.dumps({"output": str(args.output), **numbers}))
+        print(as_json({"output": str(args.output), **numbers}))
     else:
         print(f"wrote {args.output}")
 
@@ -307,7 +328,7 @@ def command_view(args) -> None:
     surface = build(mesh, "g1", args.strategy) if args.scheme == "g1" else build(mesh, "acc3")
     if args.html:
         viewer.write_html(surface, args.html, samples=args.samples)
-        print(json.dumps({"output": str(args.html)}) if args.json else f"wrote {args.html}")
+        print(as_json({"output": str(args.html)}) if args.json else f"wrote {args.html}")
         return
     viewer.serve(surface, samples=args.samples, open_browser=not args.no_browser,
                  announce=lambda message: print(message, flush=True))
@@ -331,7 +352,7 @@ def command_demo(args) -> None:
         bar.update()
     headline = {name: numbers["quality"][name] for name in ("acc3", "cs-s")}
     if args.json:
-        print(json.dumps({"mesh": str(path), "info": info, "preparation_steps": numbers["preparation_steps"],
+        print(as_json({"mesh": str(path), "info": info, "preparation_steps": numbers["preparation_steps"],
                           "patches": g1.patch_count, "measures": headline, "rates": numbers["rates"],
                           "written": [str(w) for w in written]}))
         return

@@ -15,13 +15,20 @@ def plot_convergence(study: dict, path: str | os.PathLike, title: str) -> None:
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=110)
+    ticks = set()
     for axis, kind in zip(axes, ("geometry", "normal")):
         for scheme, errors in study["errors"].items():
-            axis.semilogy(study["levels"], errors[kind], marker="o",
-                          label=f"{scheme} (rate {study['rates'][scheme][kind]:.2f})")
-        axis.set_xlabel("refinement level")
+            # One point per distinct mesh level: levels whose preparation reaches an earlier
+            # level's mesh build the same surface (study["coinciding"]).
+            mesh_levels = study.get("mesh_levels", {}).get(scheme, study["levels"])
+            keep = [k for k in range(len(mesh_levels)) if k not in study.get("coinciding", {}).get(scheme, [])]
+            rate = study["rates"][scheme][kind]
+            axis.semilogy([mesh_levels[k] for k in keep], [errors[kind][k] for k in keep], marker="o",
+                          label=f"{scheme} (rate {rate:.2f})" if rate == rate else f"{scheme} (one mesh level: no rate)")
+            ticks.update(mesh_levels[k] for k in keep)
+        axis.set_xlabel("refinement level of the mesh the surface is built on")
         axis.set_ylabel(f"{kind} error (max)")
-        axis.set_xticks(study["levels"])
+        axis.set_xticks(sorted(ticks))
         axis.grid(True, which="both", alpha=0.3)
         axis.legend(fontsize=8)
     figure.suptitle(f"distance to the Catmull-Clark limit: {title}")

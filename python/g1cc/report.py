@@ -64,7 +64,10 @@ def write_report(mesh, path: str | os.PathLike, *, levels: int = 2, name: str = 
         f"<tr><td>{s}</td><td>{q['normal_jump_l2']:.2e}</td><td>{q['normal_angle_max_deg']:.2e}</td>"
         f"<td>{q['gauss_jump_max']:.2e}</td><td>{q['mean_jump_max']:.2e}</td><td>{q['limit_geometry_max_relative']:.2e}</td>"
         f"<td>{q['limit_normal_max']:.2e}</td><td>{q['projection_failures']}</td></tr>" for s, q in quality.items())
-    rates = "".join(f"<tr><td>{s}</td><td>{r['geometry']:.2f}</td><td>{r['normal']:.2f}</td></tr>" for s, r in study["rates"].items())
+    rate = lambda value: f"{value:.2f}" if value == value else "n/a"  # noqa: E731 (NaN: one mesh level)
+    rates = "".join(f"<tr><td>{s}</td><td>{rate(r['geometry'])}</td><td>{rate(r['normal'])}</td></tr>"
+                    for s, r in study["rates"].items())
+    notes = "".join(f"<p>{html.escape(note)}.</p>" for note in (analysis.coinciding_note(study, s) for s in study["rates"]) if note)
     ev_section = (f"<h2>At the highest-valence EV (vertex {ev}, valence {prepared.vertex_classes()['valence'][ev]})</h2>"
                   f"<p>Reflection lines and mean curvature.</p><img src=\"{images['ev']}\"><img src=\"{images['ev_mean']}\">"
                   if ev is not None else "<p>The mesh has no extraordinary vertex.</p>")
@@ -85,7 +88,7 @@ td,th{{border:1px solid #ccc;padding:4px 8px;text-align:right}}td:first-child{{t
 <table><tr><th>scheme</th><th>[[n̂]]</th><th>max normal angle (deg)</th><th>⟨c_G⟩</th><th>⟨c_M⟩</th>
 <th>distance to limit / diagonal</th><th>normal error</th><th>projection failures</th></tr>{rows}</table>
 <h2>Convergence to the Catmull–Clark limit (Fig. 10)</h2>
-<img src="{images['convergence']}"><table><tr><th>scheme</th><th>geometry rate</th><th>normal rate</th></tr>{rates}</table>
+<img src="{images['convergence']}"><table><tr><th>scheme</th><th>geometry rate</th><th>normal rate</th></tr>{rates}</table>{notes}
 <h2>Isophotes, whole object</h2><img src="{images['whole']}">
 {ev_section}
 <p>Measures as in Section 6 of Marsala, Mantzaflaris &amp; Mourrain (CAGD 99, 2022); see g1cc's docs/results.md.</p>
