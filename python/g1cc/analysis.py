@@ -146,9 +146,10 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
         rate = float(np.polyfit(x, y, 1)[0]) if len(keep) > 1 else float("nan")
         return rate, [float(v) for v in np.diff(y) / np.diff(x)]
 
-    rates = {s: {kind: fitted(s, kind)[0] for kind in ("geometry", "normal")} for s in schemes}
-    slopes = {s: {kind: fitted(s, kind)[1] for kind in ("geometry", "normal")} for s in schemes}
-    coinciding = {s: [k for k in range(levels + 1) if k not in distinct(s)] for s in schemes}
+    fits = {s: {kind: fitted(s, kind) for kind in ("geometry", "normal")} for s in schemes}
+    rates = {s: {kind: fit[0] for kind, fit in fits[s].items()} for s in schemes}
+    slopes = {s: {kind: fit[1] for kind, fit in fits[s].items()} for s in schemes}
+    coinciding = {s: sorted(set(range(levels + 1)) - set(distinct(s))) for s in schemes}
     return {"levels": list(range(levels + 1)), "mesh_levels": mesh_levels, "errors": errors, "rates": rates,
             "slopes": slopes, "coinciding": coinciding, "projection_failures": failures}
 
