@@ -10,7 +10,7 @@
 set -u
 packages="libosd-dev libegl1 libegl-mesa0 libgl1-mesa-dri chromium"
 command -v node >/dev/null && command -v npm >/dev/null || packages="$packages nodejs npm"
-under_ci() { case "${CI:-}" in ""|0|false|no) return 1 ;; *) return 0 ;; esac; }
+under_ci() { local ci="${CI:-}"; case "${ci,,}" in ""|0|false|no) return 1 ;; *) return 0 ;; esac; }  # as tests/conftest.py reads it
 missing() {
   local package
   for package in $packages; do

@@ -115,7 +115,8 @@ def test_curvatures_are_those_of_the_fundamental_forms():
 def test_a_valid_theta_gives_another_g1_surface():
     mesh = g1cc.read_mesh(CARPET)
     default, other = g1cc.build(mesh, "g1"), g1cc.build(mesh, "g1", theta=0.3)
-    assert edge_continuity(other)["angle"] < 1e-10 and edge_continuity(other)["gap"] < 1e-13
+    continuity = edge_continuity(other)
+    assert continuity["angle"] < 1e-10 and continuity["gap"] < 1e-13
     differing = [k for k in range(other.patch_count)
                  if np.abs(other.control_net(k) - default.control_net(k)).max() > 1e-6]
     assert 0 < len(differing) <= 10  # only the patches around the valence-5 EV

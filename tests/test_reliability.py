@@ -77,10 +77,12 @@ def test_every_writer_writes_only_finite_numbers(tmp_path, suffix):
     else:
         if name == ".3dm":
             require_module("rhino3dm")
-        surface.save(path, samples=3, tessellated=kind == "tessellated", smoothing_matrix=kind == "with")
+        surface.save(path, samples=3, tessellated=kind == "tessellated", smoothing_matrix=kind == "with S")
         numbers = numbers_in_file(path)
-        minimum = 3 * 9 * surface.patch_count if name in (".obj", ".ply", ".stl", ".glb") or kind else \
-            3 * int(np.sum((surface.degrees + 1) ** 2))
+        if kind == "with S":
+            assert b"<SparseMatrix" in path.read_bytes()
+        sampled = name in (".obj", ".ply", ".stl", ".glb") or kind == "tessellated"
+        minimum = 3 * 9 * surface.patch_count if sampled else 3 * int(np.sum((surface.degrees + 1) ** 2))
         assert numbers.size >= minimum, (suffix, numbers.size, minimum)
     assert np.isfinite(numbers).all(), suffix
 
