@@ -6,7 +6,7 @@ Catmull-Clark Subdivision Surfaces" (CAGD 99, 2022). Arrays in, arrays out: posi
 (V, 3) float64 numpy arrays, faces (F, k) integer arrays or lists of index lists.
 """
 
-from g1cc import analysis, errors, viewer
+from g1cc import analysis, errors, iga, viewer
 from g1cc.errors import *  # noqa: F403 (the exception classes, listed in errors.__all__)
 from g1cc.mesh import Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path

@@ -38,6 +38,12 @@ class FeatureApproximationWarning(UserWarning):
     message): darts and lone sharp vertices smoothed, semi-sharp creases made sharp."""
 
 
+class SingularCornerWarning(UserWarning):
+    """Some patches have parallel tangents at a corner (a boundary corner under the edge-only
+    rule), where derivatives in the surface's metric are unbounded: integrals of them converge
+    slowly there. The message counts the patches and names the remedy."""
+
+
 __all__ = [
     "DegenerateNormalsWarning",
     "FeatureApproximationWarning",
@@ -49,4 +55,5 @@ __all__ = [
     "NonFiniteVertexError",
     "NonManifoldError",
     "OrientationError",
+    "SingularCornerWarning",
 ]

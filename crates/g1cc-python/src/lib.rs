@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+mod iga;
+
 use g1cc::mesh::io::{read_mesh, write_polygons};
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
@@ -1182,6 +1184,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(_nets_computed_on_this_thread, m)?)?;
+    iga::register(m)?;
     // The vocabulary, from the core: the Python layer and the CLI take their names from here.
     m.add("SCHEMES", Scheme::NAMES.to_vec())?;
     m.add("STRATEGIES", Strategy::NAMES.to_vec())?;

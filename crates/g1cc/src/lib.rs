@@ -14,6 +14,7 @@
 pub mod analysis;
 pub mod cpu;
 pub mod export;
+pub mod iga;
 pub mod mesh;
 pub mod patches;
 pub mod schemes;
