@@ -6,7 +6,6 @@ docs/make_iga_results.py)."""
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 import g1cc
 from conftest import DATA, SHARED_MESHES, require_module, shared_manifest, side_uv, torus_arrays
@@ -118,7 +117,7 @@ def test_matrices_are_symmetric_and_definite_with_the_right_null_spaces(name, su
     mass, stiffness, bilaplacian = forms["mass"], forms["stiffness"], forms["bilaplacian"]
     n = iga.dimension(surface)
     for form in forms.values():
-        assert abs(form - form.T).max() <= 1e-13 * abs(form).max()
+        assert (form != form.T).nnz == 0  # symmetric to the bit (the upper triangle mirrored)
     ones = np.ones(n)
     area = iga.gauss_rule(surface).weights.sum()
     assert ones @ mass @ ones == pytest.approx(area, rel=1e-13)
@@ -239,38 +238,19 @@ def test_spot_eigenvalues_settle_under_refinement():
     np.testing.assert_allclose(coarse[1], 1.61477, rtol=1e-5)
 
 
-def test_gismo_assembles_the_same_matrices_over_our_multipatch_and_s(tmp_path):
-    gs = require_module("pygismo")
+def test_gismo_assembles_the_same_matrices_over_our_multipatch_and_s():
+    require_module("pygismo")
     for valence in (4, 5):
         mesh, _ = iga.planar_ev_domain(valence, 2)
         surface = g1cc.build(mesh, "g1", boundary="edge-and-corner")
-        path = tmp_path / f"domain{valence}.xml"
-        surface.save(path, smoothing_matrix=True)
-        data = gs.io.gsFileData(str(path))
-        multipatch = gs.core.gsMultiPatch()
-        data.getId(surface.patch_count, multipatch)
-        text = path.read_text()
-        triplets = np.array([line.split() for line in text[text.index("<SparseMatrix"):].splitlines()[1:-2]], dtype=float)
-        smoothing = sp.csc_matrix((triplets[:, 2], (triplets[:, 0].astype(int), triplets[:, 1].astype(int))),
-                                  shape=(int(triplets[:, 0].max()) + 1, surface.mesh.vertex_count))
-        bases = gs.core.gsMultiBasis(multipatch)
-        mapped = gs.msplines.gsMappedBasis2(bases, smoothing)
-        options = gs.io.gsOptionList()
-        options.addInt("quB", "", 16)
-        options.addReal("quA", "", 1.0)
-        no_conditions = gs.pde.gsBoundaryConditions()
-        mass = gs.utils.gsL2Projection.matrix(mapped, bases, multipatch, 1, no_conditions, options)
-        ours = iga.matrices(surface, quadrature=20)
-        assert abs(mass - ours["mass"]).max() <= 1e-13 * abs(ours["mass"]).max()
-        # pygismo keeps references, not copies: every argument must outlive the assembler.
-        load, conditions = gs.core.gsFunctionExpr("1", 3), gs.pde.gsBoundaryConditions()
-        assembler = gs.assembler.gsBiharmonicExprAssembler(multipatch, bases, load, conditions)
-        settings = assembler.options()
-        settings.setInt("ExprAssembler.quB", 16)
-        assembler.setOptions(settings)
-        assembler.setSpaceBasis(mapped)
-        assembler.assemble()
-        assert abs(assembler.matrix() - ours["bilaplacian"]).max() <= 1e-13 * abs(ours["bilaplacian"]).max()
+        theirs = iga.gismo_matrices(surface, extra_points=16)
+        ours = iga.matrices(surface, ["mass", "bilaplacian"], quadrature=20)
+        for name in ("mass", "bilaplacian"):
+            assert abs(theirs[name] - ours[name]).max() <= 1e-13 * abs(ours[name]).max(), (valence, name)
+        # With G+Smo's default rule (degree + 1 points) against ours of 4 and 6 points: the
+        # bicubic patches are affine maps, integrated exactly by both; the biquintic ones not.
+        default = iga.gismo_matrices(surface)
+        assert abs(default["mass"] - ours["mass"]).max() <= 1e-6 * abs(ours["mass"]).max()
 
 
 def test_singular_corners_are_found_and_warned_of():

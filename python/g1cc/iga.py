@@ -69,42 +69,51 @@ def _domain(surface: Surface, domain):
     return np.unique(ids).astype(np.uint32).tolist()
 
 
-def planar_ev_domain(valence: int, cells: int, ghost_rings: int = 1):
-    """A planar test domain with one extraordinary vertex: `valence` sectors around the origin,
-    each a `cells`×`cells` grid of parallelograms spanned by unit directions 2π/valence apart
-    (valence 4: a regular square grid), surrounded by `ghost_rings` rings of further cells.
-    Returns (mesh, faces): the faces of the domain proper. Integrating over their patches
-    only (`domain_of_faces`), the ghost rings give the domain's boundary the interior rules,
-    so that no boundary rule of Catmull–Clark restricts the space there (`docs/iga.md`)."""
+def planar_ev_domain(valence: int, cells: int, ghost_rings: int = 1, *, sectors: int | None = None):
+    """A planar test domain around one vertex at the origin: `sectors` (default `valence`)
+    sectors of `cells`×`cells` parallelograms spanned by unit directions 2π/valence apart
+    (valence 4: a regular square grid), surrounded by `ghost_rings` rings of further cells on
+    their outer sides. With all `valence` sectors the vertex is an interior EV; with fewer the
+    fan is open, and the vertex a boundary vertex of `sectors` + 1 edges (2 sectors: a regular
+    one), whose two boundary spokes get the boundary rules.
+
+    Returns (mesh, faces): the faces of the domain proper. Integrating over their patches only
+    (`domain_of_faces`), the ghost rings give the outer boundary the interior rules, so that no
+    boundary rule of Catmull–Clark restricts the space there (`docs/iga.md`)."""
     from g1cc.mesh import Mesh
 
+    sectors = valence if sectors is None else sectors
+    if not 1 <= sectors <= valence or valence < 3 or cells < 1 or ghost_rings < 0:
+        raise ValueError(f"a domain needs valence ≥ 3, 1 ≤ sectors ≤ valence, cells ≥ 1 and ghost_rings ≥ 0 "
+                         f"(got {valence}, {sectors}, {cells}, {ghost_rings})")
     n = cells + ghost_rings
-    angles = 2 * np.pi * np.arange(valence) / valence
-    directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(valence)], axis=1) / cells
-    points = [np.zeros(3)]
-    spoke = lambda i, a: 1 + (i % valence) * n + (a - 1)  # noqa: E731 (vertex a on spoke i)
-    points += [a * directions[i] for i in range(valence) for a in range(1, n + 1)]
-    interior_base = len(points)
-    interior = lambda i, a, b: interior_base + (i * n * n) + (a - 1) * n + (b - 1)  # noqa: E731
-    points += [a * directions[i] + b * directions[(i + 1) % valence] for i in range(valence)
-               for a in range(1, n + 1) for b in range(1, n + 1)]
+    closed = sectors == valence
+    spokes = sectors if closed else sectors + 1
+    angles = 2 * np.pi * np.arange(spokes) / valence
+    directions = np.stack([np.cos(angles), np.sin(angles), np.zeros(spokes)], axis=1) / cells
+    # Vertex 0 the centre, then a = 1..n along each spoke, then the sectors' interiors.
+    points = [np.zeros((1, 3)), (np.arange(1, n + 1)[None, :, None] * directions[:, None, :]).reshape(-1, 3)]
+    a, b = np.meshgrid(np.arange(1, n + 1), np.arange(1, n + 1), indexing="ij")
+    for i in range(sectors):
+        points.append((a[..., None] * directions[i] + b[..., None] * directions[(i + 1) % spokes]).reshape(-1, 3))
+    interior_base = 1 + spokes * n
 
     def vertex(i, a, b):
         if a == 0 and b == 0:
             return 0
         if b == 0:
-            return spoke(i, a)
+            return 1 + i * n + a - 1
         if a == 0:
-            return spoke(i + 1, b)
-        return interior(i, a, b)
+            return 1 + ((i + 1) % spokes) * n + b - 1
+        return interior_base + i * n * n + (a - 1) * n + (b - 1)
 
     faces, inside = [], []
-    for i in range(valence):
+    for i in range(sectors):
         for a in range(n):
             for b in range(n):
                 inside.append(a < cells and b < cells)
                 faces.append([vertex(i, a, b), vertex(i, a + 1, b), vertex(i, a + 1, b + 1), vertex(i, a, b + 1)])
-    return Mesh(np.array(points), faces), np.flatnonzero(inside)
+    return Mesh(np.vstack(points), faces), np.flatnonzero(inside)
 
 
 def domain_of_faces(surface: Surface, faces, levels: int = 0) -> np.ndarray:
@@ -399,6 +408,48 @@ def solve_biharmonic(surface: Surface, f, g, dg_dn, *, quadrature: int | None = 
     constraint = boundary_constraint(surface, g, dg_dn, domain=domain)
     return _solve_constrained(bilaplacian_matrix(surface, quadrature=quadrature, domain=domain),
                               load_vector(surface, f, quadrature=quadrature, domain=domain), constraint)
+
+
+def gismo_matrices(surface: Surface, *, extra_points: int = 1) -> dict:
+    """The mass and bilaplacian matrices as G+Smo assembles them (needs pygismo): over the
+    multipatch and S of `surface.save(".xml", smoothing_matrix=True)`, read back by G+Smo,
+    with its mapped basis (`gsMappedBasis`) as the basis. G+Smo's Gauss rule has degree +
+    `extra_points` points per direction (its default is 1; compare with `matrices(surface,
+    quadrature=...)` of as many). For cross-checking our assembly; on a surface without
+    creases (G+Smo's basis is over `surface.mesh`, ours over `surface.prepared`)."""
+    import tempfile
+    from pathlib import Path
+
+    import pygismo as gs
+    from scipy.sparse import csc_matrix, csr_array
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "surface.xml"
+        surface.save(path, smoothing_matrix=True)
+        data = gs.io.gsFileData(str(path))
+        multipatch = gs.core.gsMultiPatch()
+        data.getId(surface.patch_count, multipatch)
+        text = path.read_text()
+    # S in G+Smo's order of coefficients: the file's (row, column, value) triplets.
+    triplets = np.array([line.split() for line in text[text.index("<SparseMatrix"):].splitlines()[1:-2]], dtype=float)
+    smoothing = csc_matrix((triplets[:, 2], (triplets[:, 0].astype(int), triplets[:, 1].astype(int))),
+                           shape=(int(triplets[:, 0].max()) + 1, surface.mesh.vertex_count))
+    # pygismo keeps references to its arguments, not copies: every one must outlive its use.
+    bases = gs.core.gsMultiBasis(multipatch)
+    mapped = gs.msplines.gsMappedBasis2(bases, smoothing)
+    options = gs.io.gsOptionList()
+    options.addInt("quB", "", extra_points)
+    options.addReal("quA", "", 1.0)
+    no_conditions = gs.pde.gsBoundaryConditions()
+    mass = gs.utils.gsL2Projection.matrix(mapped, bases, multipatch, 1, no_conditions, options)
+    load = gs.core.gsFunctionExpr("1", 3)
+    assembler = gs.assembler.gsBiharmonicExprAssembler(multipatch, bases, load, no_conditions)
+    settings = assembler.options()
+    settings.setInt("ExprAssembler.quB", extra_points)
+    assembler.setOptions(settings)
+    assembler.setSpaceBasis(mapped)
+    assembler.assemble()
+    return {"mass": csr_array(mass), "bilaplacian": csr_array(assembler.matrix())}
 
 
 def laplace_beltrami_eigenpairs(surface: Surface, count: int = 10, *, quadrature: int | None = None):

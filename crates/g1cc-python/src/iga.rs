@@ -12,7 +12,7 @@ use super::{contiguous, guarded, points_to_numpy, PySurface};
 
 fn iga_error(error: IgaError) -> PyErr {
     match error {
-        IgaError::PatchOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
+        IgaError::PatchOutOfRange { .. } | IgaError::DomainOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
         IgaError::DegenerateMetric { .. } => super::exceptions::MeshError::new_err(error.to_string()),
         _ => PyValueError::new_err(error.to_string()),
     }

@@ -8,7 +8,8 @@
 //! - [`schemes`]: per-valence masks (ACC3);
 //! - [`stencils`]: the smoothing operator S, assembled from a mesh and a scheme;
 //! - [`patches`]: Bézier patches, evaluation, tessellation, the built `Surface`;
-//! - [`analysis`], [`export`]: consumers of patches (quality measures; files);
+//! - [`analysis`], [`export`], [`iga`]: consumers of patches (quality measures; files;
+//!   isogeometric analysis on the basis of S);
 //! - [`cpu`]: the choice of vector kernels, used by any layer.
 
 pub mod analysis;

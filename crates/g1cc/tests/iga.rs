@@ -169,7 +169,7 @@ fn matrices_are_symmetric_sum_to_the_area_and_annihilate_constants() {
             for i in 0..m.size {
                 for k in m.indptr[i] as usize..m.indptr[i + 1] as usize {
                     let j = m.indices[k];
-                    assert!((values[k] - entry(values, j as usize, i as u32)).abs() <= 1e-14 * scale, "{name} {op:?}: ({i}, {j})");
+                    assert_eq!(values[k], entry(values, j as usize, i as u32), "{name} {op:?}: ({i}, {j}) symmetric to the bit");
                 }
                 let row_sum: f64 = values[m.indptr[i] as usize..m.indptr[i + 1] as usize].iter().sum();
                 if *op != Operator::Mass {
@@ -220,4 +220,24 @@ fn bad_queries_are_errors_that_say_what_is_wrong() {
     assert!(message(nan).contains("not in [0, 1]"));
     assert!(assemble(&surface, &[Operator::Mass], Some(0), None).is_err());
     assert!(integrate_against_basis(&surface, &[0], &[0.5], &[0.5], &[]).is_err());
+}
+
+#[test]
+fn a_domain_integrates_over_its_patches_only() {
+    let surface = build(&mesh("gismo/ev_valence5_carpet.obj"), g1());
+    let all: Vec<u32> = (0..surface.patches().patch_count() as u32).collect();
+    assert_eq!(assemble(&surface, &Operator::ALL, None, Some(&all)).unwrap(), assemble(&surface, &Operator::ALL, None, None).unwrap());
+    let half: Vec<u32> = all.iter().copied().filter(|p| p % 2 == 0).collect();
+    let q = quadrature_points(&surface, None, Some(&half)).unwrap();
+    assert!(q.patches.iter().all(|p| p % 2 == 0));
+    let area: f64 = q.weights.iter().sum();
+    let m = assemble(&surface, &[Operator::Mass], None, Some(&half)).unwrap();
+    assert!((m.values[0].iter().sum::<f64>() - area).abs() <= 1e-14 * area);
+    // Functions that vanish on the domain have empty rows; the others keep their patterns.
+    let whole = quadrature_points(&surface, None, None).unwrap();
+    assert!(area < 0.7 * whole.weights.iter().sum::<f64>());
+    let message = |domain: &[u32]| assemble(&surface, &[Operator::Mass], None, Some(domain)).unwrap_err().to_string();
+    assert!(message(&[2, 1]).starts_with("domain entry 1: patch 1 does not come after"), "{}", message(&[2, 1]));
+    assert!(message(&[0, 0]).starts_with("domain entry 1"));
+    assert!(message(&[0, 20]).starts_with("domain entry 1: patch 20 is out of range"));
 }

@@ -130,7 +130,7 @@ fn domain_patches(surface: &Surface, domain: Option<&[u32]>) -> IgaResult<Vec<u3
     let Some(domain) = domain else { return Ok((0..patch_count as u32).collect()) };
     for (index, &patch) in domain.iter().enumerate() {
         if patch as usize >= patch_count {
-            return Err(IgaError::PatchOutOfRange { index, patch: patch as i64, patch_count });
+            return Err(IgaError::DomainOutOfRange { index, patch: patch as i64, patch_count });
         }
         if index > 0 && domain[index - 1] >= patch {
             return Err(IgaError::UnsortedDomain { index, patch: patch as i64 });
@@ -156,12 +156,12 @@ pub fn assemble(surface: &Surface, operators: &[Operator], per_direction: Option
     let mut values = vec![vec![0.0; indices.len()]; operators.len()];
     let positions = surface.mesh().positions();
     for first in (0..domain.len()).step_by(PATCHES_PER_BATCH) {
-        let batch: Vec<Vec<Vec<f64>>> = domain[first..domain.len().min(first + PATCHES_PER_BATCH)]
-            .par_iter()
-            .map(|&p| local_matrices(surface, p as usize, operators, &rules, positions))
+        let last = domain.len().min(first + PATCHES_PER_BATCH);
+        let batch: Vec<(Vec<u32>, Vec<Vec<f64>>)> = (first..last)
+            .into_par_iter()
+            .map(|k| Ok(folded(&patch_degrees[k], local_matrices(surface, domain[k] as usize, operators, &rules, positions)?)))
             .collect::<IgaResult<_>>()?;
-        for (k, local) in batch.iter().enumerate() {
-            let dofs = &patch_degrees[first + k];
+        for (dofs, local) in &batch {
             let n = dofs.len();
             for (a, &row) in dofs.iter().enumerate() {
                 let columns = &indices[indptr[row as usize] as usize..indptr[row as usize + 1] as usize];
@@ -215,6 +215,36 @@ fn pattern(size: usize, patch_degrees: &[Vec<u32>]) -> (Vec<u64>, Vec<u32>) {
     (indptr, rows.concat())
 }
 
+/// Local matrices over a patch's distinct functions: a function with several stencil slots (a
+/// vertex named twice, or crease copies of one vertex) gets the sum of their rows and columns,
+/// each entry of the upper triangle summed slot by slot in increasing order and mirrored, so
+/// that the global matrix, one term per patch and entry, is symmetric to the bit.
+fn folded(slot_dofs: &[u32], local: Vec<Vec<f64>>) -> (Vec<u32>, Vec<Vec<f64>>) {
+    let mut dofs = slot_dofs.to_vec();
+    dofs.sort_unstable();
+    dofs.dedup();
+    if dofs.len() == slot_dofs.len() {
+        return (slot_dofs.to_vec(), local);
+    }
+    let (n, m) = (slot_dofs.len(), dofs.len());
+    let slots_of: Vec<Vec<usize>> = dofs.iter().map(|d| (0..n).filter(|&a| slot_dofs[a] == *d).collect()).collect();
+    let matrices = local
+        .iter()
+        .map(|matrix| {
+            let mut out = vec![0.0; m * m];
+            for i in 0..m {
+                for j in i..m {
+                    let sum: f64 = slots_of[i].iter().flat_map(|&a| slots_of[j].iter().map(move |&b| matrix[a * n + b])).sum();
+                    out[i * m + j] = sum;
+                    out[j * m + i] = sum;
+                }
+            }
+            out
+        })
+        .collect();
+    (dofs, matrices)
+}
+
 /// Per operator, the dense matrix over one patch's slot functions (slot a, slot b at a n + b).
 fn local_matrices(surface: &Surface, patch: usize, operators: &[Operator], rules: &Rules, positions: &[[f64; 3]]) -> IgaResult<Vec<Vec<f64>>> {
     let functions = PatchFunctions::new(surface, patch);
@@ -246,14 +276,23 @@ fn local_matrices(surface: &Surface, patch: usize, operators: &[Operator], rules
                         1
                     }
                 };
+                // The upper triangle only; the lower is its mirror (below), so the matrices
+                // are symmetric to the bit.
                 for a in 0..n {
                     let ta = &terms[width * a..width * a + width];
-                    for b in 0..n {
+                    for b in a..n {
                         let tb = &terms[width * b..width * b + width];
                         let product: f64 = ta.iter().zip(tb).map(|(x, y)| x * y).sum();
                         matrix[a * n + b] += weight * product;
                     }
                 }
+            }
+        }
+    }
+    for matrix in &mut local {
+        for a in 0..n {
+            for b in 0..a {
+                matrix[a * n + b] = matrix[b * n + a];
             }
         }
     }

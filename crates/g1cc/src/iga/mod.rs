@@ -40,6 +40,9 @@ pub enum IgaError {
     #[error("point {index}: patch id {patch} is out of range (the surface has {patch_count} patches)")]
     PatchOutOfRange { index: usize, patch: i64, patch_count: usize },
 
+    #[error("domain entry {index}: patch {patch} is out of range (the surface has {patch_count} patches)")]
+    DomainOutOfRange { index: usize, patch: i64, patch_count: usize },
+
     #[error("domain entry {index}: patch {patch} does not come after the entry before it (a domain lists patches in increasing order, each once)")]
     UnsortedDomain { index: usize, patch: i64 },
 
