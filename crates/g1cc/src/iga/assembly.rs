@@ -339,20 +339,46 @@ fn functions_at(surface: &Surface, degrees: &Degrees, patch: usize, u: f64, v: f
     (summed, frame)
 }
 
+/// Walks the points `range` of a query in order, computing each point's slot jets and tangent
+/// frame, the patch's functions made once for each run of points on one patch (a Gauss rule's
+/// points come patch by patch), and calls `visit(q, functions, jets, frame)`.
+fn for_each_point(
+    surface: &Surface,
+    patches: &[i64],
+    u: &[f64],
+    v: &[f64],
+    range: std::ops::Range<usize>,
+    mut visit: impl FnMut(usize, &PatchFunctions, &[Jet], Option<TangentFrame>),
+) {
+    let positions = surface.mesh().positions();
+    let mut current: Option<(i64, PatchFunctions)> = None;
+    let mut jets: Vec<Jet> = Vec::new();
+    for q in range {
+        if current.as_ref().is_none_or(|(patch, _)| *patch != patches[q]) {
+            current = Some((patches[q], PatchFunctions::new(surface, patches[q] as usize)));
+        }
+        let Some((_, functions)) = current.as_ref() else { continue };
+        jets.resize(functions.len(), [0.0; 6]);
+        functions.jets(u[q], v[q], &mut jets);
+        let frame = TangentFrame::new(&functions.geometry(&jets, positions));
+        visit(q, functions, &jets, frame);
+    }
+}
+
 /// `b_i = Σ_q weights[q] φ_i(patch_q, u_q, v_q)`: with weights = quadrature weight × area ×
 /// f(x_q), the load vector `∫ f φ_i`.
 pub fn integrate_against_basis(surface: &Surface, patches: &[i64], u: &[f64], v: &[f64], weights: &[f64]) -> IgaResult<Vec<f64>> {
     check_points(surface, patches, u, v, Some(weights))?;
     let degrees = Degrees::of(surface);
+    // Each task lists its terms in point and slot order; one thread adds them up in that order.
     let parts: Vec<Vec<(u32, f64)>> = (0..patches.len())
         .into_par_iter()
         .step_by(POINTS_PER_TASK)
         .map(|first| {
             let mut part = Vec::new();
-            for q in first..patches.len().min(first + POINTS_PER_TASK) {
-                let (terms, _) = functions_at(surface, &degrees, patches[q] as usize, u[q], v[q]);
-                part.extend(terms.into_iter().map(|(w, jet)| (w, weights[q] * jet[0])));
-            }
+            for_each_point(surface, patches, u, v, first..patches.len().min(first + POINTS_PER_TASK), |q, functions, jets, _| {
+                part.extend(functions.vertices().iter().zip(jets).map(|(&w, jet)| (degrees.of_vertex(w), weights[q] * jet[0])));
+            });
             part
         })
         .collect();
@@ -370,21 +396,26 @@ pub fn evaluate_function(surface: &Surface, coefficients: &[f64], patches: &[i64
     if coefficients.len() != degrees.count {
         return Err(IgaError::CoefficientCount { what: "coefficients", expected: degrees.count, got: coefficients.len() });
     }
-    Ok((0..patches.len())
+    let parts: Vec<Vec<FunctionValues>> = (0..patches.len())
         .into_par_iter()
-        .with_min_len(POINTS_PER_TASK / 4)
-        .map(|q| {
-            let (terms, frame) = functions_at(surface, &degrees, patches[q] as usize, u[q], v[q]);
-            let mut jet = [0.0; 6];
-            for (w, term) in terms {
-                jet.iter_mut().zip(term).for_each(|(s, t)| *s += coefficients[w as usize] * t);
-            }
-            match frame {
-                Some(frame) => FunctionValues { value: jet[0], gradient: frame.gradient(&jet), hessian: frame.hessian(&jet), laplacian: frame.laplacian(&jet) },
-                None => FunctionValues { value: jet[0], gradient: [f64::NAN; 3], hessian: [[f64::NAN; 3]; 3], laplacian: f64::NAN },
-            }
+        .step_by(POINTS_PER_TASK)
+        .map(|first| {
+            let mut part = Vec::with_capacity(POINTS_PER_TASK);
+            for_each_point(surface, patches, u, v, first..patches.len().min(first + POINTS_PER_TASK), |_, functions, jets, frame| {
+                let mut jet = [0.0; 6];
+                for (&w, term) in functions.vertices().iter().zip(jets) {
+                    let c = coefficients[degrees.of_vertex(w) as usize];
+                    jet.iter_mut().zip(term).for_each(|(s, t)| *s += c * t);
+                }
+                part.push(match frame {
+                    Some(frame) => FunctionValues { value: jet[0], gradient: frame.gradient(&jet), hessian: frame.hessian(&jet), laplacian: frame.laplacian(&jet) },
+                    None => FunctionValues { value: jet[0], gradient: [f64::NAN; 3], hessian: [[f64::NAN; 3]; 3], laplacian: f64::NAN },
+                });
+            });
+            part
         })
-        .collect())
+        .collect();
+    Ok(parts.concat())
 }
 
 /// The basis at points, one row a point: values, and with `gradients` the surface gradient's
