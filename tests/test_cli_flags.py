@@ -343,3 +343,29 @@ def test_convergence_json_is_standard_json_with_null_for_a_rate_that_cannot_be_f
     assert payload["rates"]["cs-s"] == {"geometry": None, "normal": None} and payload["rates"]["acc3"]["geometry"] > 0
     table = ok(capsys, "convergence", spot, "--levels", "2", "--schemes", "acc3,cs-s", "--samples", "4")
     assert "note: cs-s: levels 0-2 build the same surface (preparation refines to mesh level 2)" in table
+
+
+def test_batch_flags(capsys, tmp_path):
+    require_module("dask")
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for name in ("ev_valence5_carpet", "ev_valence3_carpet"):
+        (folder / f"{name}.obj").write_bytes((DATA / "gismo" / f"{name}.obj").read_bytes())
+    out = tmp_path / "out"
+    # --format and --samples: tessellations of 3×3 samples a patch, as Surface.save writes them.
+    text = ok(capsys, "batch", folder / "*.obj", "-o", out, "--format", "ply,glb", "--samples", "3", "--workers", "2",
+              "--scheme", "acc3", "--boundary", "edge-and-corner")
+    assert text.startswith("2 meshes: 2 converted")
+    surface = g1cc.build(g1cc.read_mesh(folder / "ev_valence3_carpet.obj"), "acc3", boundary="edge-and-corner")
+    surface.save(tmp_path / "expected.ply", samples=3)
+    assert without_file_header((out / "ev_valence3_carpet.ply").read_bytes()) == without_file_header((tmp_path / "expected.ply").read_bytes())
+    assert (out / "ev_valence5_carpet.glb").exists()
+    # Up to date now; --force converts again; --scheduler synchronous runs in this process.
+    assert ok(capsys, "batch", folder / "*.obj", "-o", out, "--format", "ply,glb", "--samples", "3", "--scheme", "acc3",
+              "--boundary", "edge-and-corner", "--scheduler", "synchronous").startswith("2 meshes: 0 converted, 2 up to date")
+    forced = json.loads(ok(capsys, "batch", folder / "*.obj", "-o", out, "--format", "ply,glb", "--scheme", "acc3",
+                           "--scheduler", "synchronous", "--force", "--json"))
+    assert forced["converted"] == 2 and forced["up to date"] == 0
+    with pytest.raises(SystemExit) as usage:
+        g1cc_main(capsys, "batch", folder / "*.obj", "-o", out, "--workers", "0")
+    assert usage.value.code == 2 and "must be at least 1, not 0" in capsys.readouterr().err

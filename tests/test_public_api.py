@@ -273,7 +273,7 @@ def test_every_public_name_is_used_by_a_test():
 
     source = "\n".join(path.read_text() for path in Path(__file__).parent.glob("test_*.py"))
     missing = []
-    for module_name in ("g1cc", "g1cc.analysis", "g1cc.iga", "g1cc.viewer", "g1cc.render", "g1cc.report", "g1cc.plots",
+    for module_name in ("g1cc", "g1cc.analysis", "g1cc.batch", "g1cc.iga", "g1cc.viewer", "g1cc.render", "g1cc.report", "g1cc.plots",
                         "g1cc.rhino", "g1cc.schemes", "g1cc.files", "g1cc.sample_data"):
         module = importlib.import_module(module_name)
         for name in getattr(module, "__all__", [n for n in vars(module) if not n.startswith("_")]):
@@ -298,7 +298,7 @@ def test_every_subpackage_is_reachable_from_the_package():
     import sys
 
     code = ("import sys, g1cc; heavy = [m for m in ('pyvista', 'matplotlib', 'rhino3dm') if m in sys.modules]; "
-            "names = ['analysis', 'cli', 'errors', 'files', 'iga', 'mesh', 'plots', 'render', 'report', 'rhino', 'schemes', "
+            "names = ['analysis', 'batch', 'cli', 'errors', 'files', 'iga', 'mesh', 'plots', 'render', 'report', 'rhino', 'schemes', "
             "'surface', 'viewer']; assert all(n in dir(g1cc) for n in names); "
             "assert all(getattr(g1cc, n).__name__ == 'g1cc.' + n for n in names); print(heavy)")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 
 # Subpackages whose imports are heavy (pyvista, matplotlib, rhino3dm) or only for the command
 # line load on first use, as numpy's and scipy's do: `import g1cc; g1cc.render.render(...)`.
-_LAZY_SUBMODULES = ("cli", "plots", "render", "report", "rhino")
+_LAZY_SUBMODULES = ("batch", "cli", "plots", "render", "report", "rhino")
 
 
 def __getattr__(name: str):

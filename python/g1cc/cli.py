@@ -35,6 +35,7 @@ examples:
   g1cc analyze spot.obj polycube.obj --strategy all --limit   Table 1 and 2 of the paper
   g1cc convergence polycube.obj --levels 3 --plot rates.png   Fig. 10 of the paper
   g1cc render spot.obj --mode isophotes --compare acc3,cs-s -o spot.png   Fig. 1 of the paper
+  g1cc batch "models/**/*.obj" -o out --format step,glb   convert a folder on Dask (all cores)
   g1cc demo                                run the demo on the bundled Spot mesh
 """
 
@@ -334,6 +335,30 @@ def command_view(args) -> None:
                  announce=lambda message: print(message, flush=True))
 
 
+def command_batch(args) -> int:
+    from g1cc import batch
+
+    rows = batch.convert(args.patterns, args.output, formats=args.format, scheme=args.scheme, strategy=args.strategy,
+                         scheduler=args.scheduler, workers=args.workers, force=args.force,
+                         progress=_show_progress(args), boundary=args.boundary, samples=args.samples,
+                         reorient=args.reorient)
+    counts = {status: sum(row["status"] == status for row in rows) for status in batch.STATUSES}
+    summary = {"meshes": len(rows), **counts, "summary": str(args.output / "summary.parquet"),
+               "failed_inputs": [{"input": row["input"], "error": row["error"]} for row in rows if row["status"] == "failed"]}
+    if args.json:
+        print(as_json(summary))
+    else:
+        print(f"{len(rows)} meshes: {counts['converted']} converted, {counts['up to date']} up to date, "
+              f"{counts['failed']} failed; summary in {args.output / 'summary.parquet'} and .csv")
+        for failure in summary["failed_inputs"]:
+            print(f"  failed: {failure['input']}: {failure['error']}")
+    if counts["failed"]:
+        print(f"g1cc: error: {counts['failed']} of {len(rows)} meshes failed (their rows in the summary say why)",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
 def command_demo(args) -> None:
     from g1cc.report import write_report
 
@@ -465,6 +490,21 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--schemes", default="acc3,cs-s,cs-as,ncs-s,ncs-as", help="comma-separated (default all five)")
     sub.add_argument("--samples", type=at_least(1), default=16, help="limit samples per face of the finest level (default 16)")
     sub.add_argument("--plot", type=Path, help="write the log-log plot (PNG) here")
+    sub = add("batch", command_batch, "convert many meshes on Dask, with a summary table (Parquet and CSV)",
+              'g1cc batch "models/**/*.obj" -o out --format step,glb --scheduler tcp://10.0.0.5:8786', needs_mesh=False)
+    sub.add_argument("patterns", nargs="+", help="mesh files or glob patterns (quote them; ** recurses)")
+    sub.add_argument("-o", "--output", type=Path, required=True, help="output folder (inputs' folders mirrored below it)")
+    sub.add_argument("--format", default="step", help="comma-separated output formats, e.g. step,glb,3dm (default step)")
+    sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
+    sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
+    sub.add_argument("--scheduler", help="address of a dask.distributed scheduler (default: a local cluster), "
+                                         "or 'synchronous' (one at a time, in this process)")
+    sub.add_argument("--workers", type=at_least(1), help="local cluster: worker processes (default: one per core)")
+    sub.add_argument("--force", action="store_true", help="convert meshes whose outputs are up to date too")
+    sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side of tessellations (default 8)")
+    sub.add_argument("--reorient", action="store_true", help="flip inconsistently oriented faces instead of failing")
+    sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
+                     help="corner rule (default: each mesh's interpolateboundary tag, else edge-only)")
     sub = add("demo", command_demo, "run the demo on the bundled Spot control mesh", "g1cc demo", needs_mesh=False)
     sub.add_argument("--output-dir", type=Path, default=Path("demo-output"), help="where to write (default demo-output)")
     return parser
@@ -492,8 +532,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     warnings.showwarning = _one_line_warning
     try:
-        args.function(args)
-    except (MeshError, OSError, ValueError, MemoryError) as error:
+        status = args.function(args)
+    except (MeshError, OSError, ValueError, MemoryError, ImportError) as error:
         print(f"g1cc: error: {error or type(error).__name__}", file=sys.stderr)
         return 1
     except InternalError as error:
@@ -502,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("g1cc: interrupted", file=sys.stderr)
         return 130
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":
