@@ -10,7 +10,7 @@ REQUIREMENTS_STAMP := $(VENV)/.requirements
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
 # cadquery-ocp-novtk (OpenCascade), pygismo (G+Smo), trimesh, meshio, vtk and rhino3dm are readers for the
 # export tests, never g1cc dependencies.
-PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pyvista>=0.43' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7' 'pygismo>=25' 'trimesh>=4' 'rhino3dm>=8' 'meshio>=5' 'vtk>=9.2' 'dask[distributed]>=2024.1' 'pyarrow>=14'
+PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pyvista>=0.43' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7' 'pygismo>=25' 'trimesh>=4' 'rhino3dm>=8' 'meshio>=5' 'vtk>=9.2' 'dask[distributed]>=2024.1' 'pyarrow>=14' 'nbclient>=0.8' 'nbformat>=5' 'ipykernel>=6'
 
 SYSTEM_STAMP := $(VENV)/.system-packages
 

@@ -138,7 +138,9 @@ def test_without_dask_the_message_names_the_extra(inputs, tmp_path):
 
 @pytest.mark.skipif(not SHARED_MESHES.exists(), reason="shared meshes not present")
 def test_the_shared_corpus_on_two_workers_matches_a_serial_run(tmp_path):
-    rows = batch.convert(str(SHARED_MESHES / "**" / "*.obj"), tmp_path / "cluster", formats="step", workers=2, progress=False)
+    # glb at 2×2 samples a patch: the corpus's STEP files would take 1.3 GB of disk.
+    rows = batch.convert(str(SHARED_MESHES / "**" / "*.obj"), tmp_path / "cluster", formats="glb", samples=2, workers=2,
+                         progress=False)
     assert len(rows) == 149
     failed = {os.path.relpath(r["input"], SHARED_MESHES): r["error"] for r in rows if r["status"] == "failed"}
     # Every non-manifold mesh is a row with its error; so is the one boundary rule we refuse.
@@ -149,5 +151,5 @@ def test_the_shared_corpus_on_two_workers_matches_a_serial_run(tmp_path):
     assert len(failed) >= 8 and built | set(failed) == {os.path.relpath(r["input"], SHARED_MESHES) for r in rows}
     # A serial run of every third mesh gives the same rows.
     some = [r["input"] for r in rows][::3]
-    serial = batch.convert(some, tmp_path / "serial", formats="step", scheduler="synchronous", progress=False)
+    serial = batch.convert(some, tmp_path / "serial", formats="glb", samples=2, scheduler="synchronous", progress=False)
     assert comparable(serial) == comparable([r for r in rows if r["input"] in set(some)])

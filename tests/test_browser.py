@@ -78,3 +78,17 @@ def test_report_opens_with_no_missing_resources(tmp_path, node_modules):
     result = drive(node_modules, "report", report.as_uri(), tmp_path)
     assert result["errors"] == [] and result["failed"] == []
     assert len(result["images"]) == 4 and all(complete and width > 0 for complete, width in result["images"])
+
+
+def test_notebook_display_draws_the_viewer_inside_its_cell(tmp_path, node_modules):
+    import matplotlib.pyplot as plt
+
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    page = tmp_path / "notebook.html"
+    # What Jupyter does with _repr_html_: the HTML inside the output cell of a bigger page.
+    page.write_text(f"<!doctype html><html><body><div class='output'>{surface._repr_html_()}</div></body></html>")
+    result = drive(node_modules, "notebook", page.as_uri(), tmp_path)
+    assert result["errors"] == [] and result["failed"] == []
+    shaded = plt.imread(tmp_path / "notebook.png")[..., :3]
+    patches = plt.imread(tmp_path / "notebook_patches.png")[..., :3]
+    assert shaded.std() > 0.1 and np.abs(shaded - patches).mean() > 0.02

@@ -238,6 +238,18 @@ class Mesh:
         """Writes .obj, .off or .ply (by extension), atomically."""
         self._core.write(os.fspath(path))
 
+    def _repr_html_(self) -> str:
+        """Jupyter: the mesh's (ACC3) surface in the interactive viewer, and its statistics."""
+        from g1cc.notebook import mesh_html
+
+        return mesh_html(self)
+
+    def _repr_png_(self) -> bytes | None:
+        """Jupyter where no JavaScript runs: an isophote render of the ACC3 surface (pyvista)."""
+        from g1cc.notebook import mesh_png
+
+        return mesh_png(self)
+
     def __repr__(self) -> str:
         creases, holes = len(self.creases[1]), len(self.holes)
         features = (f", creases={creases}" if creases else "") + (f", holes={holes}" if holes else "")

@@ -337,6 +337,18 @@ class Surface:
             raise MeshError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
                             f"use one of {', '.join(SAVE_FORMATS)}")
 
+    def _repr_html_(self) -> str:
+        """Jupyter: the interactive viewer inline, and the surface's numbers (g1cc.notebook)."""
+        from g1cc.notebook import surface_html
+
+        return surface_html(self)
+
+    def _repr_png_(self) -> bytes | None:
+        """Jupyter where no JavaScript runs: an isophote render (needs pyvista, else None)."""
+        from g1cc.notebook import surface_png
+
+        return surface_png(self)
+
     def __repr__(self) -> str:
         return f"Surface(scheme={self.scheme!r}, patches={self.patch_count})"
 

@@ -45,15 +45,20 @@ def _viewer_bytes(surface, samples: int, target) -> bytes:
         raise type(error)(f"{os.fspath(target)}: {error}") from None
 
 
-def write_html(surface, path: str | os.PathLike, samples: int = 8) -> None:
-    """Writes one self-contained HTML page showing `surface` (atomically); nothing is written
-    when the surface has numbers the page's single-precision data cannot hold."""
-    data = base64.b64encode(_viewer_bytes(surface, samples, path)).decode("ascii")
-    page = _page({"three": _data_url(_asset("three.module.min.js")),
+def page_html(surface, samples: int = 8, target="the viewer page") -> str:
+    """One self-contained HTML page showing `surface`: three.js and the data inlined, so it works
+    offline and from a file; an error (numbers single precision cannot hold) names `target`."""
+    data = base64.b64encode(_viewer_bytes(surface, samples, target)).decode("ascii")
+    return _page({"three": _data_url(_asset("three.module.min.js")),
                   "three/addons/controls/OrbitControls.js": _data_url(_asset("OrbitControls.js"))},
                  f"<script>window.G1CC_DATA = \"{data}\";</script>",
                  f'<script type="module">{_asset("viewer.js")}</script>')
-    write_text_atomically(path, page)
+
+
+def write_html(surface, path: str | os.PathLike, samples: int = 8) -> None:
+    """Writes one self-contained HTML page showing `surface` (atomically); nothing is written
+    when the surface has numbers the page's single-precision data cannot hold."""
+    write_text_atomically(path, page_html(surface, samples, path))
 
 
 def prepare_site(surface, folder: Path, samples: int = 8) -> Path:

@@ -1,5 +1,6 @@
 // Drives Debian's chromium (never a downloaded browser) with playwright-core for g1cc's viewer
-// and report tests. Usage: node drive.js viewer|report URL OUTPUT_FOLDER; prints a JSON summary.
+// and report tests. Usage: node drive.js viewer|notebook|report URL OUTPUT_FOLDER; prints a JSON
+// summary. "notebook": a page holding the viewer in an iframe, as a Jupyter cell does.
 const { chromium } = require("playwright-core");
 const [kind, url, out] = process.argv.slice(2);
 const ARGS = ["--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -24,6 +25,12 @@ const ARGS = ["--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable
     const box = await page.locator("#view").boundingBox();
     await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
     summary.pick = await page.locator("#pick").textContent();
+  } else if (kind === "notebook") {
+    const frame = page.frames().find((f) => f !== page.mainFrame());
+    await frame.waitForFunction(() => window.G1CC_READY === true, null, { timeout: 60000 });
+    await page.locator("iframe").screenshot({ path: `${out}/notebook.png` });
+    await frame.selectOption("#mode", "5");
+    await page.locator("iframe").screenshot({ path: `${out}/notebook_patches.png` });
   } else {
     summary.images = await page.evaluate(() => Array.from(document.images).map((i) => [i.complete, i.naturalWidth]));
   }
