@@ -194,3 +194,21 @@ def test_a_missing_optional_package_names_the_extra_that_installs_it(tmp_path):
     assert result.returncode == 1 and "Traceback" not in result.stderr
     assert result.stderr.strip() == ("g1cc: error: rendering needs the pyvista package: pip install 'g1cc[render]' "
                                      "(or pip install pyvista)")
+
+
+def test_demo_without_pyvista_writes_everything_and_the_report_shows_the_viewer(tmp_path):
+    import os
+
+    blocker = tmp_path / "blocked" / "pyvista.py"
+    blocker.parent.mkdir()
+    blocker.write_text("raise ImportError('blocked for the test')\n")
+    out = tmp_path / "demo"
+    result = subprocess.run([*G1CC, "demo", "--output-dir", str(out)], capture_output=True, text=True, timeout=300,
+                            env={**os.environ, "PYTHONPATH": str(blocker.parent)})
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.strip() == ("g1cc: warning: the report's renders need the pyvista package: pip install "
+                                     "'g1cc[render]' (or pip install pyvista); it shows the interactive viewer instead")
+    assert sorted(p.name for p in out.iterdir()) == ["spot_g1.glb", "spot_g1.step", "spot_report.html"]
+    report = (out / "spot_report.html").read_text()
+    assert report.count("<iframe srcdoc=") == 1 and "G1CC_DATA" in report and "data:image/png" in report  # the plot
+    assert "Isophotes, whole object" not in report

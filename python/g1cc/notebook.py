@@ -31,11 +31,9 @@ def _table(rows: list[tuple[str, str]]) -> str:
 
 
 def _viewer(surface) -> str:
-    from g1cc.viewer import page_html
+    from g1cc.viewer import iframe_html
 
-    page = page_html(surface, _samples(surface.patch_count), "the notebook view")
-    return (f'<iframe srcdoc="{html.escape(page, quote=True)}" sandbox="allow-scripts" '
-            f'style="width:100%;height:{VIEW_HEIGHT}px;border:0" title="g1cc viewer"></iframe>')
+    return iframe_html(surface, _samples(surface.patch_count), VIEW_HEIGHT)
 
 
 def surface_rows(surface) -> list[tuple[str, str]]:

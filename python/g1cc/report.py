@@ -9,6 +9,7 @@ import base64
 import html
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 from g1cc import analysis
@@ -23,6 +24,14 @@ def _image(path: Path) -> str:
 
 def _histogram(counts: dict) -> str:
     return ", ".join(f"{k}:{v}" for k, v in counts.items()) or "–"
+
+
+def _can_render() -> bool:
+    try:
+        import pyvista  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def write_report(mesh, path: str | os.PathLike, *, levels: int = 2, name: str = "mesh", progress=None) -> dict:
@@ -51,13 +60,18 @@ def write_report(mesh, path: str | os.PathLike, *, levels: int = 2, name: str = 
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
         plot_convergence(study, folder / "convergence.png", name)
-        pair = [surfaces["acc3"], surfaces["cs-s"]]
-        render(pair, folder / "whole.png", mode="isophotes", size=(520, 420), titles=["ACC3", "G1 CS-S"])
-        images = {"convergence": _image(folder / "convergence.png"), "whole": _image(folder / "whole.png")}
-        if ev is not None:
-            render(pair, folder / "ev.png", mode="zebra", size=(520, 420), ev=ev, titles=["ACC3", "G1 CS-S"], samples=20)
-            render(pair, folder / "ev_mean.png", mode="mean", size=(520, 420), ev=ev, titles=["ACC3", "G1 CS-S"], samples=20)
-            images["ev"], images["ev_mean"] = _image(folder / "ev.png"), _image(folder / "ev_mean.png")
+        images = {"convergence": _image(folder / "convergence.png")}
+        if _can_render():
+            pair = [surfaces["acc3"], surfaces["cs-s"]]
+            render(pair, folder / "whole.png", mode="isophotes", size=(520, 420), titles=["ACC3", "G1 CS-S"])
+            images["whole"] = _image(folder / "whole.png")
+            if ev is not None:
+                render(pair, folder / "ev.png", mode="zebra", size=(520, 420), ev=ev, titles=["ACC3", "G1 CS-S"], samples=20)
+                render(pair, folder / "ev_mean.png", mode="mean", size=(520, 420), ev=ev, titles=["ACC3", "G1 CS-S"], samples=20)
+                images["ev"], images["ev_mean"] = _image(folder / "ev.png"), _image(folder / "ev_mean.png")
+        else:
+            warnings.warn("the report's renders need the pyvista package: pip install 'g1cc[render]' (or pip install "
+                          "pyvista); it shows the interactive viewer instead", stacklevel=2)
     step()
 
     rows = "".join(
@@ -68,9 +82,16 @@ def write_report(mesh, path: str | os.PathLike, *, levels: int = 2, name: str = 
     rates = "".join(f"<tr><td>{s}</td><td>{rate(r['geometry'])}</td><td>{rate(r['normal'])}</td></tr>"
                     for s, r in study["rates"].items())
     notes = "".join(f"<p>{html.escape(note)}.</p>" for note in (analysis.coinciding_note(study, s) for s in study["rates"]) if note)
-    ev_section = (f"<h2>At the highest-valence EV (vertex {ev}, valence {prepared.vertex_classes()['valence'][ev]})</h2>"
-                  f"<p>Reflection lines and mean curvature.</p><img src=\"{images['ev']}\"><img src=\"{images['ev_mean']}\">"
-                  if ev is not None else "<p>The mesh has no extraordinary vertex.</p>")
+    if "whole" not in images:
+        from g1cc.viewer import iframe_html
+
+        pictures = ("<h2>G1 CS-S surface</h2><p>Interactive (isophotes, zebra, curvature, patches); the static "
+                    "renders need the render extra (pyvista).</p>" + iframe_html(surfaces["cs-s"], 4, 520))
+    else:
+        pictures = f"<h2>Isophotes, whole object</h2><img src=\"{images['whole']}\">\n" + (
+            f"<h2>At the highest-valence EV (vertex {ev}, valence {prepared.vertex_classes()['valence'][ev]})</h2>"
+            f"<p>Reflection lines and mean curvature.</p><img src=\"{images['ev']}\"><img src=\"{images['ev_mean']}\">"
+            if ev is not None else "<p>The mesh has no extraordinary vertex.</p>")
     page = f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>g1cc report: {html.escape(name)}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}
@@ -89,8 +110,7 @@ td,th{{border:1px solid #ccc;padding:4px 8px;text-align:right}}td:first-child{{t
 <th>distance to limit / diagonal</th><th>normal error</th><th>projection failures</th></tr>{rows}</table>
 <h2>Convergence to the Catmull–Clark limit (Fig. 10)</h2>
 <img src="{images['convergence']}"><table><tr><th>scheme</th><th>geometry rate</th><th>normal rate</th></tr>{rates}</table>{notes}
-<h2>Isophotes, whole object</h2><img src="{images['whole']}">
-{ev_section}
+{pictures}
 <p>Measures as in Section 6 of Marsala, Mantzaflaris &amp; Mourrain (CAGD 99, 2022); see g1cc's docs/results.md.</p>
 </body></html>
 """

@@ -55,6 +55,16 @@ def page_html(surface, samples: int = 8, target="the viewer page") -> str:
                  f'<script type="module">{_asset("viewer.js")}</script>')
 
 
+def iframe_html(surface, samples: int = 4, height: int = 480) -> str:
+    """The page of `page_html` as an `<iframe srcdoc>` to put inside another page (a notebook
+    cell, the report): sandboxed to scripts, and carrying everything it needs."""
+    import html
+
+    page = page_html(surface, samples, "the embedded view")
+    return (f'<iframe srcdoc="{html.escape(page, quote=True)}" sandbox="allow-scripts" '
+            f'style="width:100%;height:{height}px;border:0" title="g1cc viewer"></iframe>')
+
+
 def write_html(surface, path: str | os.PathLike, samples: int = 8) -> None:
     """Writes one self-contained HTML page showing `surface` (atomically); nothing is written
     when the surface has numbers the page's single-precision data cannot hold."""
