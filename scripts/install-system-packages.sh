@@ -2,13 +2,14 @@
 # Debian packages g1cc's demo and tests use, none of them a g1cc dependency: OpenSubdiv
 # (libosd-dev) for the independent limit check, Mesa's EGL for offscreen renders (render,
 # report, demo), chromium for the viewer and report tests (driven by playwright-core, never a
-# downloaded browser), and node with npm for the browser driver and the Khronos glTF validator
+# downloaded browser), Blender for the add-on's headless test (Debian's, on the system Python
+# 3.11 the add-on shares g1cc's packages with), and node with npm for the browser driver and the Khronos glTF validator
 # (only when the machine has no node of its own: a NodeSource node carries its npm).
 # Installs what is missing when run as root; otherwise only warns. Under CI (the variable CI
 # set, as .ci/run does) a package it cannot install is an error, exit 1: the tests that need it
 # would fail anyway, and this says why first.
 set -u
-packages="libosd-dev libegl1 libegl-mesa0 libgl1-mesa-dri chromium"
+packages="libosd-dev libegl1 libegl-mesa0 libgl1-mesa-dri chromium blender"
 command -v node >/dev/null && command -v npm >/dev/null || packages="$packages nodejs npm"
 under_ci() { local ci="${CI:-}"; case "${ci,,}" in ""|0|false|no) return 1 ;; *) return 0 ;; esac; }  # as tests/conftest.py reads it
 missing() {
