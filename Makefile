@@ -11,11 +11,11 @@ RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml
 # cadquery-ocp-novtk (OpenCascade), pygismo (G+Smo), trimesh, meshio, vtk and rhino3dm are readers for the
 # export tests, never g1cc dependencies; dask and pyarrow the batch extra; nbclient, nbformat and
 # ipykernel run the example notebooks.
-PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pyvista>=0.43' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7' 'pygismo>=25' 'trimesh>=4' 'rhino3dm>=8' 'meshio>=5' 'vtk>=9.2' 'dask[distributed]>=2024.1' 'pyarrow>=14' 'nbclient>=0.8' 'nbformat>=5' 'ipykernel>=6' 'mypy>=1.5'
+PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'matplotlib>=3.7' 'pyvista>=0.43' 'pytest>=7' 'hypothesis>=6' 'cadquery-ocp-novtk>=7.7' 'pygismo>=25' 'trimesh>=4' 'rhino3dm>=8' 'meshio>=5' 'vtk>=9.2' 'dask[distributed]>=2024.1' 'pyarrow>=14' 'nbclient>=0.8' 'nbformat>=5' 'ipykernel>=6' 'mypy>=1.5' 'sphinx>=7' 'myst-parser>=2'
 
 SYSTEM_STAMP := $(VENV)/.system-packages
 
-.PHONY: demo test test-rust test-python bench bench-quick wheel clean
+.PHONY: demo test test-rust test-python bench bench-quick wheel docs clean
 
 # Offscreen renders need Mesa's EGL: pick it when there is no display.
 export VTK_DEFAULT_OPENGL_WINDOW ?= vtkEGLRenderWindow
@@ -55,10 +55,15 @@ bench: $(STAMP)
 bench-quick: $(STAMP)
 	$(BIN)/python bench/bench_vs_opensubdiv.py --quick
 
+# The documentation site (the API from the docstrings, the pages of docs/) into docs/site/_build.
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -q -W -b html docs/site docs/site/_build
+	@echo "open docs/site/_build/index.html"
+
 # The abi3 wheel (CPython 3.11 and later) and the source distribution, into dist/.
 wheel: $(STAMP)
 	$(BIN)/maturin build --release --quiet --out dist
 	$(BIN)/maturin sdist --out dist
 
 clean:
-	rm -rf $(VENV) target dist
+	rm -rf $(VENV) target dist docs/site/_build

@@ -91,7 +91,7 @@ def rate(rows, k, key, part=1):
 
 
 def convergence_table(title, cases):
-    lines = [f"### {title}", "", "| case | level | patches | L2 | rate | H1 | rate | H2 | rate |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"## {title}", "", "| case | level | patches | L2 | rate | H1 | rate | H2 | rate |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for label, rows in cases:
         for k, (patches, errors, _, _) in enumerate(rows):
             cells = []
@@ -103,7 +103,7 @@ def convergence_table(title, cases):
 
 
 def near_ev_table(cases):
-    lines = ["### Where the error is: the EV's cage faces against the whole domain (finest level)", "",
+    lines = ["## Where the error is: the EV's cage faces against the whole domain (finest level)", "",
              "| case | EV faces' share of the domain | share of L2² | share of H1² | share of H2² | H2 rate on the EV faces | H2 rate elsewhere |",
              "|---|---:|---:|---:|---:|---:|---:|"]
     for label, rows, ev_fraction in cases:
@@ -175,7 +175,7 @@ def plot_error_maps(path, valence=5, level=3):
 
 
 def spectrum_table(meshes, levels, count=8):
-    lines = ["### Laplace–Beltrami spectrum on closed surfaces (G1, eigsh shift-invert)", "",
+    lines = ["## Laplace–Beltrami spectrum on closed surfaces (G1, eigsh shift-invert)", "",
              "| surface | level | patches | λ0 | λ1 … λ7 | constant eigenvector: max deviation | seconds |", "|---|---:|---:|---:|---|---:|---:|"]
     for name, mesh in meshes:
         for level in range(levels):
@@ -206,7 +206,7 @@ def gradient_jump(surface, coefficients, samples=7):
 
 
 def c1_table():
-    lines = ["### C1 check: largest jump of the surface gradient across patch edges (relative to the largest gradient)", "",
+    lines = ["## C1 check: largest jump of the surface gradient across patch edges (relative to the largest gradient)", "",
              "Random coefficients (two draws) and single basis functions (three vertices), 5 points inside each edge.", "",
              "| mesh | G1 | ACC3 |", "|---|---:|---:|"]
     meshes = [("carpet3", "gismo/ev_valence3_carpet.obj"), ("carpet5", "gismo/ev_valence5_carpet.obj"),
@@ -235,7 +235,7 @@ def timing_table():
               "t = time.perf_counter(); m = iga.matrices(s); t = time.perf_counter() - t;"
               "print(s.patch_count, m['mass'].shape[0], m['mass'].nnz, t,"
               " hashlib.sha256(b''.join(m[k].data.tobytes() for k in m)).hexdigest()[:16])")
-    lines = ["### Assembly time (mass, stiffness and bilaplacian together)", "",
+    lines = ["## Assembly time (mass, stiffness and bilaplacian together)", "",
              "| surface | patches | functions | nonzeros | threads | seconds | digest of the values |", "|---|---:|---:|---:|---:|---:|---|"]
     for threads in (1, os.cpu_count()):
         out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
@@ -250,7 +250,7 @@ def gismo_table():
         import pygismo  # noqa: F401
     except ImportError:
         return ["(pygismo is not installed: the comparison with G+Smo was not run.)", ""]
-    lines = ["### Against G+Smo (pygismo): its assembly over our multipatch and S", "",
+    lines = ["## Against G+Smo (pygismo): its assembly over our multipatch and S", "",
              "| domain | matrix | largest difference / largest entry: both 20 points a direction | G+Smo's default rule (degree + 1) against ours (degree + 2) |",
              "|---|---|---:|---:|"]
     for valence in (4, 5, 6):

@@ -25,7 +25,7 @@ EDGE_FIELDS = ("patch", "side", "neighbor", "neighbor_side", "c0_gap", "normal_a
 def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
     """Measures across every shared patch edge, by `quadrature`-point Gauss–Legendre rules.
 
-    Returns `normal_jump_l2` ([[n̂]] = sqrt(Σ_e ∫_e |n̂_L − n̂_R|²)), `gauss_jump_max` (⟨c_G⟩),
+    Returns `normal_jump_l2` ([[n̂]] = sqrt(Σ_e ∫_e ‖n̂_L − n̂_R‖²)), `gauss_jump_max` (⟨c_G⟩),
     `mean_jump_max` (⟨c_M⟩), `c0_gap_max`, `normal_angle_max_deg`, `g1_residual_max` (eq. (2)
     with the gluing data of eq. (3) on edges at an EV); `edges`: a dict of (E,) arrays keyed
     by EDGE_FIELDS plus `vertices` (E, 2) (g1_residual is NaN away from EVs); `worst_edges`:
@@ -51,7 +51,7 @@ def crease_quality(surface: Surface, quadrature: int = 8) -> dict:
     """Measures across the surface's creases (the edges it is cut along, which `edge_quality`'s
     G1 measures leave out), at `quadrature` Gauss–Legendre points of each crease edge: per
     crease patch side, `patch`, `side`, `neighbor`, `neighbor_side`, `reversed` (the
-    neighbour's side runs the other way), `c0_gap` (largest |P_L − P_R|) and
+    neighbour's side runs the other way), `c0_gap` (largest ‖P_L − P_R‖) and
     `normal_angle_min_deg` / `normal_angle_max_deg` (a crease should have a positive angle);
     and `c0_gap_max` over all. Empty arrays for a surface without creases."""
     patch, side, neighbor, neighbor_side, reversed_ = surface._core.crease_sides()
@@ -88,7 +88,7 @@ def limit_distance(surface: Surface, samples_per_face: int = 64) -> dict:
     mesh refined k times (4^k ≥ samples_per_face samples per face), each projected onto the
     surface by Newton iteration from the face it descends from. Returns `geometry_max`,
     `geometry_rms` (and `_relative`, divided by the bounding-box diagonal), `normal_max`,
-    `normal_rms` (|n̂_CC − n̂(P⊥)|), `projection_failures`, `samples`, `refinement_levels`."""
+    `normal_rms` (‖n̂_CC − n̂(P⊥)‖), `projection_failures`, `samples`, `refinement_levels`."""
     levels = max(0, math.ceil(math.log(max(samples_per_face, 1), 4)))
     return surface._core.limit_distance(levels)
 

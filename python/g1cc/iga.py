@@ -128,7 +128,7 @@ def domain_of_faces(surface: Surface, faces, levels: int = 0) -> np.ndarray:
 
 def singular_corners(surface: Surface, domain=None) -> np.ndarray:
     """The patches (of `domain`, default all) with parallel or vanishing tangents at a corner:
-    |Pu × Pv| ≤ 1e-10 |Pu| |Pv| there (under the edge-only rule, the one-face corners of a
+    ‖Pu × Pv‖ ≤ 1e-10 ‖Pu‖ ‖Pv‖ there (under the edge-only rule, the one-face corners of a
     mesh's boundary)."""
     patches = np.arange(surface.patch_count) if domain is None else np.asarray(_domain(surface, domain), dtype=np.int64)
     ids = np.repeat(patches, 4)
@@ -290,7 +290,7 @@ def basis_at(surface: Surface, patch_ids, u, v, *, gradients: bool = False):
 def errors(surface: Surface, coefficients, exact, gradient=None, hessian=None, *, quadrature: int | None = None,
            domain=None) -> dict:
     """Errors of the function with `coefficients` against exact solution callables of (x, y, z):
-    "L2" ‖u − u_h‖, "H1" |u − u_h|₁ (surface gradient), "H2" |u − u_h|₂ (tangential Hessian,
+    "L2" ‖u − u_h‖, "H1" ‖∇(u − u_h)‖ (surface gradient), "H2" ‖∇²(u − u_h)‖ (tangential Hessian,
     Frobenius), each given only with its callable (`gradient` returns (n, 3), `hessian`
     (n, 3, 3)), and the same norms of the exact solution ("L2_exact", ...) for relative errors;
     over `domain` (default all patches)."""

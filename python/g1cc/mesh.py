@@ -101,7 +101,7 @@ class Mesh:
 
     @property
     def face_offsets(self) -> np.ndarray:
-        """(F+1,) int64: face f is `face_indices[face_offsets[f]:face_offsets[f+1]]`."""
+        """(F+1,) int64: face f is ``face_indices[face_offsets[f]:face_offsets[f+1]]``."""
         return self._core.face_offsets
 
     @property

@@ -269,7 +269,7 @@ class Surface:
         return {key: _grid_shape(array, samples) for key, array in zip(CURVATURE_KEYS, arrays)}
 
     def normals(self, patch_ids, u, v) -> np.ndarray:
-        """(n, 3) unit normals Pu × Pv / |Pu × Pv|."""
+        """(n, 3) unit normals Pu × Pv / ‖Pu × Pv‖."""
         return self._core.normals(*_points(patch_ids, u, v))
 
     def curvatures(self, patch_ids, u, v) -> dict:
