@@ -56,6 +56,9 @@ def test_edge_measures_equal_a_quadrature_computed_here():
         np.testing.assert_allclose(edges[f"{key}_jump_max"], expected, rtol=1e-8, atol=1e-8 * np.abs(here[key]).max())
     assert quality["normal_jump_l2"] == pytest.approx(np.sqrt((jump ** 2).sum()), rel=1e-12)
     assert quality["normal_angle_max_deg"] == pytest.approx(edges["normal_angle_max_deg"].max(), rel=1e-12)
+    # The paper's convention for ⟨c_M⟩ (Table 1): the mean curvature as κ1 + κ2.
+    summed = np.abs((here["mean"] - there["mean"]) * 2).max()
+    assert quality["mean_jump_max_sum"] == pytest.approx(summed, rel=1e-8) == 2 * quality["mean_jump_max"]
     assert quality["normal_angle_max_deg"] > 0.1
     # Per vertex: the worst edge at each extraordinary vertex.
     for entry in quality["extraordinary_vertices"]:

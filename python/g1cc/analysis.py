@@ -26,7 +26,8 @@ def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
     """Measures across every shared patch edge, by `quadrature`-point Gauss–Legendre rules.
 
     Returns `normal_jump_l2` ([[n̂]] = sqrt(Σ_e ∫_e ‖n̂_L − n̂_R‖²)), `gauss_jump_max` (⟨c_G⟩),
-    `mean_jump_max` (⟨c_M⟩), `c0_gap_max`, `normal_angle_max_deg`, `g1_residual_max` (eq. (2)
+    `mean_jump_max` (⟨c_M⟩, mean curvature (κ1 + κ2)/2), `mean_jump_max_sum` (the same with the
+    mean curvature taken as κ1 + κ2, the convention of the paper's Table 1: twice it), `c0_gap_max`, `normal_angle_max_deg`, `g1_residual_max` (eq. (2)
     with the gluing data of eq. (3) on edges at an EV); `edges`: a dict of (E,) arrays keyed
     by EDGE_FIELDS plus `vertices` (E, 2) (g1_residual is NaN away from EVs); `worst_edges`:
     indices into those arrays, by normal angle, largest first (at most 10);
@@ -44,6 +45,7 @@ def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
     raw["worst_edges"] = np.argsort(-arrays["normal_angle_max_deg"])[:10]
     raw["extraordinary_vertices"] = sorted(raw["extraordinary_vertices"], key=lambda v: -v["normal_angle_max_deg"])
     raw["creases"] = crease_quality(surface, quadrature)
+    raw["mean_jump_max_sum"] = 2.0 * raw["mean_jump_max"]
     return raw
 
 
