@@ -23,32 +23,13 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 IMAGES = ROOT / "docs" / "images"
 
-# The manufactured solution u = sin(a x + b) cos(c y): Δu = −(a² + c²) u, Δ²u = (a² + c²)² u.
-A, B, C = 2.0, 0.3, 1.5
-K2 = A * A + C * C
-
-
-def exact(x, y, z):
-    return np.sin(A * x + B) * np.cos(C * y)
-
-
-def gradient(x, y, z):
-    return np.stack([A * np.cos(A * x + B) * np.cos(C * y), -C * np.sin(A * x + B) * np.sin(C * y), 0 * x], axis=1)
-
-
-def hessian(x, y, z):
-    h = np.zeros((np.size(x), 3, 3))
-    h[:, 0, 0], h[:, 1, 1] = -A * A * exact(x, y, z), -C * C * exact(x, y, z)
-    h[:, 0, 1] = h[:, 1, 0] = -A * C * np.cos(A * x + B) * np.sin(C * y)
-    return h
-
-
-def normal_derivative(x, y, z, conormals):
-    return np.einsum("ij,ij->i", gradient(x, y, z), conormals)
+# The manufactured solution u = sin(2x + 0.3) cos(1.5y).
+SOLUTION = iga.SineSolution()
+exact, gradient, hessian = SOLUTION.value, SOLUTION.gradient, SOLUTION.hessian
 
 
 def biharmonic(surface, domain):
-    return iga.solve_biharmonic(surface, lambda x, y, z: K2 * K2 * exact(x, y, z), exact, normal_derivative, domain=domain)
+    return iga.solve_biharmonic(surface, SOLUTION.bilaplacian, exact, SOLUTION.normal_derivative, domain=domain)
 
 
 def projection(surface, domain):
@@ -63,7 +44,7 @@ def projection(surface, domain):
 
 
 def poisson(surface, domain):
-    return iga.solve_poisson(surface, lambda x, y, z: K2 * exact(x, y, z), exact, domain=domain)
+    return iga.solve_poisson(surface, lambda x, y, z: -SOLUTION.laplacian(x, y, z), exact, domain=domain)
 
 
 def study(valence, scheme, levels, solve, sectors=None):

@@ -11,28 +11,9 @@ import g1cc
 from conftest import DATA, SHARED_MESHES, require_module, shared_manifest, side_uv, torus_arrays
 from g1cc import iga
 
-# The manufactured solution of the planar problems: u = sin(a x + b) cos(c y).
-A, B, C = 2.0, 0.3, 1.5
-
-
-def exact(x, y, z):
-    return np.sin(A * x + B) * np.cos(C * y)
-
-
-def exact_gradient(x, y, z):
-    return np.stack([A * np.cos(A * x + B) * np.cos(C * y), -C * np.sin(A * x + B) * np.sin(C * y), 0 * x], axis=1)
-
-
-def exact_hessian(x, y, z):
-    hessian = np.zeros((np.size(x), 3, 3))
-    hessian[:, 0, 0] = -A * A * exact(x, y, z)
-    hessian[:, 1, 1] = -C * C * exact(x, y, z)
-    hessian[:, 0, 1] = hessian[:, 1, 0] = -A * C * np.cos(A * x + B) * np.sin(C * y)
-    return hessian
-
-
-def normal_derivative(x, y, z, conormals):
-    return np.einsum("ij,ij->i", exact_gradient(x, y, z), conormals)
+# The manufactured solution of the planar problems: u = sin(2x + 0.3) cos(1.5y).
+SOLUTION = iga.SineSolution()
+exact, exact_gradient, exact_hessian = SOLUTION.value, SOLUTION.gradient, SOLUTION.hessian
 
 
 def flattened(name, zero=2):
@@ -186,12 +167,11 @@ def rates(errors):
 
 
 def biharmonic(surface, domain):
-    f = lambda x, y, z: (A * A + C * C) ** 2 * exact(x, y, z)  # noqa: E731
-    return iga.solve_biharmonic(surface, f, exact, normal_derivative, domain=domain)
+    return iga.solve_biharmonic(surface, SOLUTION.bilaplacian, exact, SOLUTION.normal_derivative, domain=domain)
 
 
 def poisson(surface, domain):
-    return iga.solve_poisson(surface, lambda x, y, z: (A * A + C * C) * exact(x, y, z), exact, domain=domain)
+    return iga.solve_poisson(surface, lambda x, y, z: -SOLUTION.laplacian(x, y, z), exact, domain=domain)
 
 
 def test_biharmonic_on_a_regular_grid_converges_at_the_optimal_bicubic_rates():
@@ -344,3 +324,24 @@ def test_each_matrix_alone_is_the_one_assembled_with_the_others():
              "bilaplacian": iga.bilaplacian_matrix(surface)}
     for name in iga.OPERATORS:
         assert (together[name] != alone[name]).nnz == 0, name
+
+
+def test_the_manufactured_solution_has_the_derivatives_it_claims():
+    solution = iga.SineSolution(a=1.3, b=0.2, c=0.7)
+    rng = np.random.default_rng(4)
+    x, y = rng.random(20), rng.random(20)
+    z = np.zeros(20)
+    h = 1e-5
+    dx = lambda f: (f(x + h, y, z) - f(x - h, y, z)) / (2 * h)  # noqa: E731
+    dy = lambda f: (f(x, y + h, z) - f(x, y - h, z)) / (2 * h)  # noqa: E731
+    np.testing.assert_allclose(solution.gradient(x, y, z)[:, :2], np.stack([dx(solution.value), dy(solution.value)], 1), atol=1e-9)
+    hessian = solution.hessian(x, y, z)
+    gx = lambda x, y, z: solution.gradient(x, y, z)[:, 0]  # noqa: E731
+    gy = lambda x, y, z: solution.gradient(x, y, z)[:, 1]  # noqa: E731
+    np.testing.assert_allclose(hessian[:, :2, :2], np.stack([np.stack([dx(gx), dy(gx)], 1), np.stack([dx(gy), dy(gy)], 1)], 1), atol=1e-8)
+    np.testing.assert_allclose(solution.laplacian(x, y, z), hessian[:, 0, 0] + hessian[:, 1, 1], atol=1e-14)
+    second = lambda f, d: (f(x + d[0], y + d[1], z) - 2 * f(x, y, z) + f(x - d[0], y - d[1], z)) / 1e-6  # noqa: E731
+    bilaplacian = second(solution.laplacian, (1e-3, 0)) + second(solution.laplacian, (0, 1e-3))
+    np.testing.assert_allclose(solution.bilaplacian(x, y, z), bilaplacian, rtol=1e-5, atol=1e-6)
+    conormals = np.tile([0.6, 0.8, 0.0], (20, 1))
+    np.testing.assert_allclose(solution.normal_derivative(x, y, z, conormals), 0.6 * dx(solution.value) + 0.8 * dy(solution.value), atol=1e-9)

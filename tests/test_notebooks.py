@@ -44,6 +44,8 @@ def test_reprs_show_the_viewer_and_the_numbers_and_fall_back_to_a_table_when_lar
     assert (tmp_path / "view.html").read_text() == g1cc.viewer.page_html(surface, samples=4)
     page = surface._repr_html_()
     assert "20 (15 bicubic, 5 biquintic)" in page and "G1CC_DATA" in page
+    # The view is the embeddable page at the largest sampling the notebook allows (8 for 20 patches).
+    assert page.startswith(g1cc.viewer.iframe_html(surface, samples=8, height=notebook.VIEW_HEIGHT))
     monkeypatch.setattr(notebook, "INLINE_PATCH_LIMIT", 10)
     small = surface._repr_html_()
     assert "<iframe" not in small and "no inline view above 10 patches" in small

@@ -69,6 +69,41 @@ def _domain(surface: Surface, domain):
     return np.unique(ids).astype(np.uint32).tolist()
 
 
+@dataclass(frozen=True)
+class SineSolution:
+    """The manufactured solution u = sin(a x + b) cos(c y) of the planar studies (docs/iga.md),
+    with everything a solver check needs, each a callable of (x, y, z) arrays: `value`,
+    `gradient` (n, 3), `hessian` (n, 3, 3), `laplacian` (−(a² + c²) u), `bilaplacian`
+    ((a² + c²)² u), and `normal_derivative(x, y, z, conormals)`."""
+
+    a: float = 2.0
+    b: float = 0.3
+    c: float = 1.5
+
+    def value(self, x, y, z):
+        return np.sin(self.a * x + self.b) * np.cos(self.c * y)
+
+    def gradient(self, x, y, z):
+        a, b, c = self.a, self.b, self.c
+        return np.stack([a * np.cos(a * x + b) * np.cos(c * y), -c * np.sin(a * x + b) * np.sin(c * y), 0 * x], axis=1)
+
+    def hessian(self, x, y, z):
+        a, b, c = self.a, self.b, self.c
+        h = np.zeros((np.size(x), 3, 3))
+        h[:, 0, 0], h[:, 1, 1] = -a * a * self.value(x, y, z), -c * c * self.value(x, y, z)
+        h[:, 0, 1] = h[:, 1, 0] = -a * c * np.cos(a * x + b) * np.sin(c * y)
+        return h
+
+    def laplacian(self, x, y, z):
+        return -(self.a**2 + self.c**2) * self.value(x, y, z)
+
+    def bilaplacian(self, x, y, z):
+        return (self.a**2 + self.c**2) ** 2 * self.value(x, y, z)
+
+    def normal_derivative(self, x, y, z, conormals):
+        return np.einsum("ij,ij->i", self.gradient(x, y, z), conormals)
+
+
 def planar_ev_domain(valence: int, cells: int, ghost_rings: int = 1, *, sectors: int | None = None):
     """A planar test domain around one vertex at the origin: `sectors` (default `valence`)
     sectors of `cells`×`cells` parallelograms spanned by unit directions 2π/valence apart
