@@ -345,3 +345,10 @@ def test_the_manufactured_solution_has_the_derivatives_it_claims():
     np.testing.assert_allclose(solution.bilaplacian(x, y, z), bilaplacian, rtol=1e-5, atol=1e-6)
     conormals = np.tile([0.6, 0.8, 0.0], (20, 1))
     np.testing.assert_allclose(solution.normal_derivative(x, y, z, conormals), 0.6 * dx(solution.value) + 0.8 * dy(solution.value), atol=1e-9)
+
+
+def test_results_the_machine_cannot_hold_are_refused_before_any_allocation():
+    # A million patches at 64×64 Gauss points: 4.1e9 points, some 400 GB.
+    surface = g1cc.build(g1cc.Mesh(*torus_arrays(1000, 1000)), "acc3")
+    with pytest.raises(MemoryError, match=r"a Gauss rule at 4096000000 points would need \d+\.\d GiB, but this machine has"):
+        iga.gauss_rule(surface, 64)

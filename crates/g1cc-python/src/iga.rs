@@ -14,6 +14,7 @@ fn iga_error(error: IgaError) -> PyErr {
     match error {
         IgaError::PatchOutOfRange { .. } | IgaError::DomainOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
         IgaError::DegenerateMetric { .. } => super::exceptions::MeshError::new_err(error.to_string()),
+        IgaError::TooLarge(_) => pyo3::exceptions::PyMemoryError::new_err(error.to_string()),
         _ => PyValueError::new_err(error.to_string()),
     }
 }

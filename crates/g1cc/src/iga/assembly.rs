@@ -319,6 +319,14 @@ fn check_points(surface: &Surface, patches: &[i64], u: &[f64], v: &[f64], weight
 
 /// Points a task of the pointwise functions handles.
 const POINTS_PER_TASK: usize = 4096;
+/// Tasks of a load vector whose terms are held before they are added up (some 64 MB of terms).
+const TASKS_PER_BATCH: usize = 64;
+
+/// Refuses a result of `points` points at `bytes_per_point` that the machine cannot hold.
+fn ensure_output(points: u128, bytes_per_point: u128, what: &str) -> IgaResult<()> {
+    crate::mesh::limits::ensure_memory(points * bytes_per_point, || format!("{what} at {points} points"))
+        .map_err(|error| IgaError::TooLarge(error.to_string()))
+}
 
 /// The basis functions nonzero at one point, with their jets: (function, jet) with repeated
 /// functions summed, sorted by function; and the surface's tangent frame there.
@@ -370,21 +378,25 @@ fn for_each_point(
 pub fn integrate_against_basis(surface: &Surface, patches: &[i64], u: &[f64], v: &[f64], weights: &[f64]) -> IgaResult<Vec<f64>> {
     check_points(surface, patches, u, v, Some(weights))?;
     let degrees = Degrees::of(surface);
-    // Each task lists its terms in point and slot order; one thread adds them up in that order.
-    let parts: Vec<Vec<(u32, f64)>> = (0..patches.len())
-        .into_par_iter()
-        .step_by(POINTS_PER_TASK)
-        .map(|first| {
-            let mut part = Vec::new();
-            for_each_point(surface, patches, u, v, first..patches.len().min(first + POINTS_PER_TASK), |q, functions, jets, _| {
-                part.extend(functions.vertices().iter().zip(jets).map(|(&w, jet)| (degrees.of_vertex(w), weights[q] * jet[0])));
-            });
-            part
-        })
-        .collect();
+    // Each task lists its terms in point and slot order; one thread adds them up in that order,
+    // a batch of tasks at a time, so that the terms held at once stay bounded.
     let mut load = vec![0.0; degrees.count];
-    for (w, value) in parts.into_iter().flatten() {
-        load[w as usize] += value;
+    for batch in (0..patches.len()).step_by(POINTS_PER_TASK * TASKS_PER_BATCH) {
+        let end = patches.len().min(batch + POINTS_PER_TASK * TASKS_PER_BATCH);
+        let parts: Vec<Vec<(u32, f64)>> = (batch..end)
+            .into_par_iter()
+            .step_by(POINTS_PER_TASK)
+            .map(|first| {
+                let mut part = Vec::new();
+                for_each_point(surface, patches, u, v, first..end.min(first + POINTS_PER_TASK), |q, functions, jets, _| {
+                    part.extend(functions.vertices().iter().zip(jets).map(|(&w, jet)| (degrees.of_vertex(w), weights[q] * jet[0])));
+                });
+                part
+            })
+            .collect();
+        for (w, value) in parts.into_iter().flatten() {
+            load[w as usize] += value;
+        }
     }
     Ok(load)
 }
@@ -396,6 +408,7 @@ pub fn evaluate_function(surface: &Surface, coefficients: &[f64], patches: &[i64
     if coefficients.len() != degrees.count {
         return Err(IgaError::CoefficientCount { what: "coefficients", expected: degrees.count, got: coefficients.len() });
     }
+    ensure_output(patches.len() as u128, 2 * std::mem::size_of::<FunctionValues>() as u128, "a function's values")?;
     let parts: Vec<Vec<FunctionValues>> = (0..patches.len())
         .into_par_iter()
         .step_by(POINTS_PER_TASK)
@@ -422,6 +435,9 @@ pub fn evaluate_function(surface: &Surface, coefficients: &[f64], patches: &[i64
 /// x, y and z components too (NaN rows where the metric is singular).
 pub fn basis_at_points(surface: &Surface, patches: &[i64], u: &[f64], v: &[f64], gradients: bool) -> IgaResult<SparseRows> {
     check_points(surface, patches, u, v, None)?;
+    // A row holds up to a stencil's functions (36 control points of a biquintic patch mix at most
+    // some 2N + 8 of them; 64 is a generous bound), each an index and up to four values, twice.
+    ensure_output(patches.len() as u128, 2 * 64 * (4 + 4 * 8), "the basis")?;
     let degrees = Degrees::of(surface);
     let rows: Vec<(Vec<u32>, Vec<[f64; 4]>)> = (0..patches.len())
         .into_par_iter()
@@ -457,7 +473,11 @@ pub fn basis_at_points(surface: &Surface, patches: &[i64], u: &[f64], v: &[f64],
 pub fn quadrature_points(surface: &Surface, per_direction: Option<usize>, domain: Option<&[u32]>) -> IgaResult<QuadraturePoints> {
     let rules = Rules::new(surface, per_direction)?;
     let positions = surface.mesh().positions();
-    let parts: Vec<IgaResult<QuadraturePoints>> = domain_patches(surface, domain)?
+    let domain = domain_patches(surface, domain)?;
+    let points: u128 = domain.iter().map(|&p| rules.of(surface.patches().evaluation_basis(p as usize)).0.len().pow(2) as u128).sum();
+    // Each point: patch, u, v, weight, position, held twice while the parts are joined.
+    ensure_output(points, 2 * (4 + 8 * 3 + 24), "a Gauss rule")?;
+    let parts: Vec<IgaResult<QuadraturePoints>> = domain
         .into_par_iter()
         .map(|patch| {
             let patch = patch as usize;

@@ -54,6 +54,10 @@ pub enum IgaError {
 
     #[error("a Gauss rule needs 1 to {max} points per direction, not {points}")]
     QuadratureOrder { points: usize, max: usize },
+
+    /// A result the machine's memory cannot hold (the message gives what and how much).
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 pub type IgaResult<T> = Result<T, IgaError>;
