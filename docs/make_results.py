@@ -45,6 +45,56 @@ def table(meshes, title):
     return lines
 
 
+def remark_table():
+    """The paper's Remark (Section 6.3): the singular values of D = [T_u, T_v, ∂_u, ∂_v] for
+    N = 3..16, the principal angle between the two mask planes, and, on a cage with random
+    heights around the EV, the angle between the G1 patch's normal at the EV and the exact
+    limit normal; with the plot of the trailing singular values."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from g1cc.iga import planar_ev_domain
+
+    lines = ["## The Remark (Section 6.3): the patch's tangent plane at an EV against the limit's", "",
+             "D has columns T_u, T_v (the limit tangent masks, OpenSubdiv's scaling) and ∂_u = M10 − M00, "
+             "∂_v = M01 − M00 (CS-S), over the 2N+8 stencil (`analysis.tangent_planes_at_ev`). The normal "
+             "angle is measured on the valence-N domain of `iga.planar_ev_domain` (3 rings of cells) with "
+             "heights drawn from N(0, 0.2²) (seed 1), edge-and-corner boundary.", "",
+             "| N | σ1 | σ2 | σ3 | σ4 | σ3, σ4 with unit columns | angle between the mask planes (deg) | normal angle at the EV on a random cage (deg) |",
+             "|---:|---:|---:|---:|---:|---|---:|---:|"]
+    valences, trailing = list(range(3, 17)), []
+    rng = np.random.default_rng(1)
+    for n in valences:
+        remark = analysis.tangent_planes_at_ev(n)
+        domain, _ = planar_ev_domain(n, 3, ghost_rings=0)
+        heights = domain.vertices.copy()
+        heights[:, 2] = rng.normal(scale=0.2, size=len(heights))
+        cage = g1cc.Mesh(heights, domain.faces)
+        surface = g1cc.build(cage, "g1", boundary="edge-and-corner")
+        limit = cage.limit_normals(boundary="edge-and-corner")[0]
+        normal = surface.normals([0], [0.0], [0.0])[0]
+        angle = np.degrees(2 * np.arcsin(min(1.0, np.linalg.norm(normal - limit) / 2)))
+        s, unit = remark["singular_values"], remark["singular_values_normalized"]
+        trailing.append(unit[2:])
+        lines.append(f"| {n} | {s[0]:.3f} | {s[1]:.3f} | {s[2]:.1e} | {s[3]:.1e} | {unit[2]:.3f}, {unit[3]:.3f} | "
+                     f"{remark['angles_deg'][0]:.2f} | {angle:.2f} |")
+    figure, axis = plt.subplots(figsize=(6, 3.6))
+    trailing = np.array(trailing)
+    axis.semilogy(valences, np.maximum(trailing[:, 0], 1e-17), "o-", label="σ3 (unit columns)")
+    axis.semilogy(valences, np.maximum(trailing[:, 1], 1e-17), "s-", label="σ4 (unit columns)")
+    axis.set_xlabel("valence N")
+    axis.set_title("Remark: trailing singular values of [T_u, T_v, ∂_u, ∂_v]")
+    axis.legend()
+    axis.grid(True, which="both", alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(IMAGES / "remark_tangent_planes.png", dpi=110)
+    plt.close(figure)
+    return lines + ["", "![remark](images/remark_tangent_planes.png)", ""]
+
+
 def main():
     started = time.time()
     single = [(f"carpet{n}", g1cc.read_mesh(DATA / "gismo" / f"ev_valence{n}_carpet.obj")) for n in (3, 5, 6, 8, 10)]
@@ -97,6 +147,7 @@ def main():
             f"{study['rates'][s]['geometry']:.2f} / {study['rates'][s]['normal']:.2f}" for s, _ in ROWS) + " |")
         plot_convergence(study, IMAGES / f"convergence_{name}.png", name)
     out += ["", "![polycube](images/convergence_polycube.png)", "", "![carpet5](images/convergence_carpet5.png)", ""]
+    out += remark_table()
     out.append(f"(generated in {time.time() - started:.0f} s)")
     (ROOT / "docs" / "results_tables.md").write_text("\n".join(out) + "\n")
     print("\n".join(out))

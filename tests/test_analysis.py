@@ -186,3 +186,18 @@ def test_levels_that_build_the_same_surface_are_named_and_left_out_of_the_rates(
                                   schemes=("acc3",), samples_per_face=4)
     assert carpet["mesh_levels"] == {"acc3": [0, 1, 2]} and carpet["coinciding"] == {"acc3": []}
     assert analysis.coinciding_note(carpet, "acc3") is None and len(carpet["slopes"]["acc3"]["normal"]) == 2
+
+
+def test_the_remark_tangent_planes_nearly_coincide_and_coincide_at_valence_4():
+    # Section 6.3's Remark: two small trailing singular values of [T_u, T_v, ∂_u, ∂_v]. Measured
+    # (docs/results_tables.md): unit-column σ3 0.019–0.071, principal angles 1.5–5.2°; zero at N = 4,
+    # where the patch is the B-spline's and its tangents the limit's.
+    regular = analysis.tangent_planes_at_ev(4)
+    assert np.all(regular["singular_values"][2:] <= 1e-15 * regular["singular_values"][0])
+    assert np.all(regular["angles_deg"] <= 1e-12)
+    for n in (3, 5, 6, 8, 16):
+        remark = analysis.tangent_planes_at_ev(n)
+        unit = remark["singular_values_normalized"]
+        assert 1e-3 < unit[3] <= unit[2] < 0.08, (n, unit)
+        assert 1.0 < unit[1] <= unit[0] < 1.8
+        assert 1.0 < remark["angles_deg"][0] < 5.5, (n, remark["angles_deg"])

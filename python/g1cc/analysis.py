@@ -166,3 +166,35 @@ def coinciding_note(study: dict, scheme: str) -> str | None:
     return (f"{scheme}: levels {shared[0]}-{shared[-1]} build the same surface (preparation refines to mesh level {first}); "
             f"its rate uses the distinct mesh levels only" + ("" if len(same) < len(study["levels"]) - 1 else
                                                               ", and there are fewer than two: ask for more levels"))
+
+
+def tangent_planes_at_ev(valence: int, strategy: str = "cs-s") -> dict:
+    """The paper's Remark (Section 6.3) at an interior EV of `valence`: D has as columns the
+    masks of the Catmull–Clark limit tangents T_u, T_v (over the 2N+8 stencil, OpenSubdiv's
+    scaling) and of the G1 patch's derivative directions ∂_u = M10 − M00, ∂_v = M01 − M00.
+    Two small trailing singular values mean the two tangent planes nearly coincide for any
+    cage. Returns `singular_values` (4,), `singular_values_normalized` (of D with unit
+    columns) and `angles_deg`, the principal angles between span{T_u, T_v} and span{∂_u, ∂_v}.
+
+    The limit tangent masks are read off g1cc's own limit frames (each stencil vertex's weight:
+    the tangent when only that vertex has x = 1), on the valence-N domain of
+    `iga.planar_ev_domain`, whose EV is vertex 0 and corner 0 of face 0."""
+    from scipy.linalg import subspace_angles
+
+    from g1cc.iga import planar_ev_domain
+    from g1cc.schemes import masks
+
+    domain, _ = planar_ev_domain(valence, 3, ghost_rings=0)
+    stencil = domain.ev_patch_stencil(0, 0)
+    limit = np.zeros((len(stencil), 2))
+    for slot, vertex in enumerate(stencil):
+        positions = domain.vertices.copy()
+        positions[:, 0] = 0.0
+        positions[vertex, 0] = 1.0
+        first, second = Mesh(positions, domain.faces).limit_tangents()
+        limit[slot] = first[0, 0], second[0, 0]
+    patch = masks(valence, strategy)
+    d = np.column_stack([limit, patch["b10"] - patch["b00"], patch["b01"] - patch["b00"]])
+    return {"singular_values": np.linalg.svd(d, compute_uv=False),
+            "singular_values_normalized": np.linalg.svd(d / np.linalg.norm(d, axis=0), compute_uv=False),
+            "angles_deg": np.degrees(subspace_angles(d[:, :2], d[:, 2:]))}
