@@ -45,6 +45,36 @@ def table(meshes, title):
     return lines
 
 
+def paper_figures():
+    """The paper's Fig. 1 (isophotes, ACC3 against G1, at a valence-6 EV) and Figs. 7–8
+    (isophotes, Gauss and mean curvature of the four strategies at a valence-5 and a valence-8
+    EV) as we render them (`g1cc.render`, zoomed on the EV), into docs/images/."""
+    from g1cc.render import render, worst_ev
+
+    carpet = lambda n: g1cc.read_mesh(DATA / "gismo" / f"ev_valence{n}_carpet.obj")  # noqa: E731
+    lines = ["## Figs. 1, 7 and 8: isophotes and curvature at the EV", "",
+             "Rendered by `g1cc.render` from the exact derivatives (no triangle normals), zoomed on the EV of the "
+             "G+Smo carpets; Gauss and mean curvature maps share a symmetric colour range within each figure.", ""]
+    six = surface_for(carpet(6), ("cs-s", "cs-s"))
+    pair = [surface_for(carpet(6), ("acc3", None)), six]
+    render(pair, IMAGES / "fig1_carpet6_isophotes.png", mode="isophotes", size=(420, 340), ev=worst_ev(six),
+           titles=["ACC3", "G1 CS-S"], samples=24, stripes=16)
+    lines += ["Fig. 1, valence 6: ACC3 (left) bends its isophotes at the patch edges around the EV; G1 CS-S "
+              "(right) keeps them continuous.", "", "![fig1](images/fig1_carpet6_isophotes.png)", ""]
+    strategies = [row for row in ROWS if row[1] is not None]
+    for figure, valence in ((7, 5), (8, 8)):
+        surfaces = [surface_for(carpet(valence), row) for row in strategies]
+        ev = worst_ev(surfaces[0])
+        lines.append(f"Fig. {figure}, valence {valence}, left to right " + ", ".join(name.upper() for name, _ in strategies) + ":")
+        lines.append("")
+        for mode in ("isophotes", "gauss", "mean"):
+            name = f"fig{figure}_carpet{valence}_{mode}.png"
+            render(surfaces, IMAGES / name, mode=mode, size=(320, 280), ev=ev, titles=[n.upper() for n, _ in strategies],
+                   samples=24, stripes=40)
+            lines += [f"![fig{figure} {mode}](images/{name})", ""]
+    return lines
+
+
 def remark_table():
     """The paper's Remark (Section 6.3): the singular values of D = [T_u, T_v, ∂_u, ∂_v] for
     N = 3..16, the principal angle between the two mask planes, and, on a cage with random
@@ -148,6 +178,7 @@ def main():
         plot_convergence(study, IMAGES / f"convergence_{name}.png", name)
     out += ["", "![polycube](images/convergence_polycube.png)", "", "![carpet5](images/convergence_carpet5.png)", ""]
     out += remark_table()
+    out += paper_figures()
     out.append(f"(generated in {time.time() - started:.0f} s)")
     (ROOT / "docs" / "results_tables.md").write_text("\n".join(out) + "\n")
     print("\n".join(out))
