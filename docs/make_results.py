@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Regenerates docs/results.md and docs/images/convergence_*.png: our versions of Table 1,
-Table 2 and Fig. 10 of the paper, from the repo's test meshes and `shared/meshes/` when present.
+"""Regenerates docs/results_tables.md (every number docs/results.md quotes) and docs/images/
+(fig1*, fig7*, fig8*, fig10_ev_convergence, convergence_*, remark_tangent_planes): our versions
+of the paper's Tables 1–2, Figs. 1, 7, 8 and 10 and its Remark, from the repo's test meshes and
+`shared/meshes/` when present.
 
     .venv/bin/python docs/make_results.py
 """
 
-import math
 import platform
 import sys
 import time
@@ -29,10 +30,128 @@ def surface_for(mesh, row):
     return g1cc.build(g1.mesh, "acc3") if strategy is None else g1
 
 
-def subdominant_eigenvalue(n):
-    """λ_N of Catmull–Clark at an interior vertex of valence N."""
-    c, h = math.cos(2 * math.pi / n), math.cos(math.pi / n)
-    return (5 + c + h * math.sqrt(2 * (9 + c))) / 16
+EV_CASES = [(n, False) for n in (3, 5, 6, 8, 10)] + [(n, True) for n in (4, 5, 6, 7)]
+KINDS = (("geometry", "geometry"), ("normal", "unit normal"), ("non_normalised_normal", "non-normalised normal"))
+
+
+def ev_case_name(valence, boundary):
+    return f"boundary, valence {valence} ({valence - 1} faces)" if boundary else f"interior, valence {valence}"
+
+
+def ev_convergence_section():
+    """Fig. 10 as the EV-local study (`analysis.ev_convergence`, levels 0..7): the last local
+    slopes of every scheme against the rates the eigenvalues predict, the local slopes per level
+    of ACC3 and CS-S, and the plots with the asymptotes drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    names = [name for name, _ in ROWS]
+    lines = ["## Fig. 10: convergence next to one EV, to the asymptote", "",
+             "`analysis.ev_convergence`: the cage `single_ev_cage` (one EV, 4 rings of cells over a planar fan, "
+             "lifted by a cubic height) refined ℓ = 0..7 times, keeping only the EV's 4 rings at each level (which "
+             "the refinement of the whole cage equals there, tested), each scheme built on that, and its patches at "
+             "the EV compared with the exact limit at 17×17 limit points a face (the faces refined 4 more times). "
+             "Errors are maxima; slopes are local, −log2(e_{ℓ+1}/e_ℓ). Predicted (`analysis.predicted_rates`): with "
+             "λ1 ≥ λ2 the leading eigenvalues of the one-ring subdivision matrix after 1 and μ the next, geometry "
+             "−log2 μ, unit normal log2(λ2/μ), non-normalised normal (∂u × ∂v in the patch's parameter) "
+             "−log2(λ1·λ2).", "",
+             "| EV | λ1, λ2, μ | predicted geometry / normal / non-normalised | "
+             + " | ".join(f"{n} slope 6→7" for n in names) + " | CS-S / ACC3 error at ℓ = 7, geometry / normal |",
+             "|---|---|---|" + "---|" * len(names) + "---|"]
+    studies = {}
+    for valence, boundary in EV_CASES:
+        study = analysis.ev_convergence(valence, boundary, levels=7)
+        studies[(valence, boundary)] = study
+        predicted = study["predicted"]
+        first, second = predicted["tangential"]
+        failures = sum(sum(v) for v in study["projection_failures"].values())
+        lines.append(f"| {ev_case_name(valence, boundary)} | {first:.4f}, {second:.4f}, {predicted['mu']:.4f} | "
+                     + " / ".join(f"{predicted[k]:.2f}" for k, _ in KINDS) + " | "
+                     + " | ".join(" / ".join(f"{study['slopes'][s][k][-1]:.2f}" for k, _ in KINDS) for s in names)
+                     + " | " + " / ".join(f"{study['errors']['cs-s'][k][-1] / study['errors']['acc3'][k][-1]:.2f}"
+                                          for k in ("geometry", "normal"))
+                     + " |" + (f" <!-- {failures} projections did not converge -->" if failures else ""))
+    lines += ["", "Local slopes per level (ℓ → ℓ + 1 for ℓ = 0..6), ACC3 and CS-S:", "",
+              "| EV | scheme | measure | " + " | ".join(f"{k}→{k + 1}" for k in range(7)) + " | predicted |",
+              "|---|---|---|" + "---:|" * 8]
+    for (valence, boundary), study in studies.items():
+        for scheme in ("acc3", "cs-s"):
+            for kind, label in KINDS:
+                lines.append(f"| {ev_case_name(valence, boundary)} | {scheme} | {label} | "
+                             + " | ".join(f"{v:.2f}" for v in study["slopes"][scheme][kind])
+                             + f" | {study['predicted'][kind]:.2f} |")
+    shown = [(3, False), (5, False), (6, False), (8, False), (4, True), (6, True)]
+    figure, axes = plt.subplots(2, 3, figsize=(12, 7), sharex=True)
+    styles = {"acc3": ("tab:red", "ACC3"), "cs-s": ("tab:blue", "G1 CS-S")}
+    for axis, case in zip(axes.ravel(), shown):
+        study = studies[case]
+        levels = np.array(study["levels"])
+        for kind, marker, label in (("geometry", "o", "geometry"), ("normal", "s", "normal")):
+            for scheme, (colour, name) in styles.items():
+                errors = np.array(study["errors"][scheme][kind])
+                axis.semilogy(levels, errors, marker=marker, color=colour, linestyle="-" if kind == "geometry" else ":",
+                              label=f"{name} {label}")
+            # The asymptote through CS-S's last error: e_ℓ ∝ 2^(−rate·ℓ).
+            rate = study["predicted"][kind]
+            last = study["errors"]["cs-s"][kind][-1]
+            axis.semilogy(levels, last * 2.0 ** (-rate * (levels - levels[-1])), color="0.4", linestyle="--",
+                          linewidth=1, label=f"predicted {label} rate" if case == shown[0] else None)
+            axis.annotate(f"{rate:.2f}", (levels[1], last * 2.0 ** (-rate * (levels[1] - levels[-1]))), fontsize=8,
+                          color="0.3")
+        axis.set_title(ev_case_name(*case), fontsize=10)
+        axis.grid(True, which="both", alpha=0.3)
+    for axis in axes[-1]:
+        axis.set_xlabel("refinement level ℓ")
+    for axis in axes[:, 0]:
+        axis.set_ylabel("max error next to the EV")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=5, fontsize=8)
+    figure.suptitle("Fig. 10: errors next to one EV, with the asymptotes the eigenvalues predict (dashed)")
+    figure.tight_layout(rect=(0, 0.07, 1, 0.97))
+    figure.savefig(IMAGES / "fig10_ev_convergence.png", dpi=100)
+    plt.close(figure)
+    return lines + ["", "![fig10](images/fig10_ev_convergence.png)", ""]
+
+
+def boundary_normal_section():
+    """OpenSubdiv's normal at a boundary EV (Biermann et al.'s mask) against the exact one, at
+    the EV of `single_ev_cage(valence, boundary=True)` refined 1–3 times; when OpenSubdiv
+    (libosd-dev) and g++ are present."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    import numpy as np
+
+    header = Path("/usr/include/opensubdiv/far/primvarRefiner.h")
+    if not header.exists() or shutil.which("g++") is None:
+        return ["## OpenSubdiv's boundary-EV normal", "", "(skipped: OpenSubdiv's headers or g++ are missing)", ""]
+    lines = ["## OpenSubdiv's boundary-EV normal against the exact one", "",
+             "‖n̂_OSD − n̂_exact‖ at the EV of `single_ev_cage(valence, boundary=True)`, the cage refined ℓ times "
+             "(`tests/opensubdiv/osd_limit.cpp`), and the fan's leading eigenvalues:", "",
+             "| boundary EV | leading eigenvalues after 1 | ℓ = 1 | ℓ = 2 | ℓ = 3 |", "|---|---|---:|---:|---:|"]
+    with tempfile.TemporaryDirectory() as folder:
+        binary = Path(folder) / "osd_limit"
+        subprocess.run(["g++", "-O2", "-std=c++14", "-o", str(binary), str(ROOT / "tests" / "opensubdiv" / "osd_limit.cpp"),
+                        "-losdCPU"], check=True)
+        for valence in (4, 5, 6, 7):
+            cage = analysis.single_ev_cage(valence, boundary=True)
+            path = Path(folder) / f"fan{valence}.obj"
+            cage.write(path)
+            differences = []
+            for levels in (1, 2, 3):
+                run = subprocess.run([str(binary), str(path), str(levels)], capture_output=True, text=True, check=True)
+                osd = np.loadtxt(run.stdout.splitlines()).reshape(-1, 9)
+                mesh = g1cc.read_mesh(path).subdivide(levels)
+                row = int(np.argmin(np.linalg.norm(osd[:, :3] - mesh.vertices[0], axis=1)))
+                differences.append(float(np.linalg.norm(mesh.limit_normals()[0] - osd[row, 6:9])))
+            values = analysis.subdivision_eigenvalues(valence, boundary=True)[1:5]
+            lines.append(f"| {ev_case_name(valence, True)} | {', '.join(f'{v:.4f}' for v in values)} | "
+                         + " | ".join(f"{d:.4f}" for d in differences) + " |")
+    return lines + [""]
 
 
 def table(meshes, title):
@@ -155,16 +274,17 @@ def main():
         out.append(f"| {name} | {info['vertices']} | {info['faces']} | {fmt(info['interior_ev_by_valence'])} | "
                    f"{fmt(info['boundary_ev_by_valence'])} | " + " | ".join(f"{j:.1e}" for j in jumps) + " |")
 
-    out += ["", "## Fig. 10: convergence to the Catmull–Clark limit", "",
+    out += ev_convergence_section()
+    out += ["## Convergence of whole meshes", "",
             "Levels ℓ = 0..3: the mesh refined ℓ times, then each scheme built; errors are the maxima over "
             "the exact limit samples (the original mesh refined to a fixed finest level, 16 or more samples per "
             "face of the finest level built), projected by Newton iteration. Rates: least-squares slopes of "
             "−log2(error) against the refinement level of the mesh each scheme builds on (ℓ plus its "
             "preparation steps), over the distinct levels only: levels whose preparation reaches an earlier "
-            "level's mesh build the same surface (the cube's G1 levels 0 and 1). Near an EV of valence N the Catmull–Clark neighbourhood shrinks by its "
-            "subdominant eigenvalue λ_N per step, not by 1/2, so the attainable geometry rate there is about "
-            "−2·log2(λ_N).", "",
-            "| mesh | EV valences | bound −2·log2(λ_N) | " + " | ".join(f"{n} geometry / normal" for n, _ in ROWS) + " |",
+            "level's mesh build the same surface (the cube's G1 levels 0 and 1). *Asymptotic*: the slowest of "
+            "the mesh's EVs by `analysis.predicted_rates` (interior EVs; the carpets' boundary is regular); four "
+            "levels do not reach it (see the EV-local study above).", "",
+            "| mesh | EV valences | asymptotic geometry / normal | " + " | ".join(f"{n} geometry / normal" for n, _ in ROWS) + " |",
             "|---|---|---|" + "---|" * len(ROWS)]
     cube = g1cc.Mesh([[x, y, z] for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)],
                      [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]])
@@ -172,11 +292,13 @@ def main():
     studies += [(f"carpet{n}", g1cc.read_mesh(DATA / "gismo" / f"ev_valence{n}_carpet.obj"), [n]) for n in (3, 5, 6, 8)]
     for name, mesh, valences in studies:
         study = analysis.convergence(mesh, levels=3)
-        bound = min(-2 * math.log2(subdominant_eigenvalue(n)) for n in valences)
-        out.append(f"| {name} | {', '.join(map(str, valences))} | {bound:.2f} | " + " | ".join(
+        rates = [analysis.predicted_rates(n) for n in valences]
+        slowest = min(r["geometry"] for r in rates), min(r["normal"] for r in rates)
+        out.append(f"| {name} | {', '.join(map(str, valences))} | {slowest[0]:.2f} / {slowest[1]:.2f} | " + " | ".join(
             f"{study['rates'][s]['geometry']:.2f} / {study['rates'][s]['normal']:.2f}" for s, _ in ROWS) + " |")
         plot_convergence(study, IMAGES / f"convergence_{name}.png", name)
     out += ["", "![polycube](images/convergence_polycube.png)", "", "![carpet5](images/convergence_carpet5.png)", ""]
+    out += boundary_normal_section()
     out += remark_table()
     out += paper_figures()
     out.append(f"(generated in {time.time() - started:.0f} s)")

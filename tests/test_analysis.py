@@ -201,3 +201,84 @@ def test_the_remark_tangent_planes_nearly_coincide_and_coincide_at_valence_4():
         assert 1e-3 < unit[3] <= unit[2] < 0.08, (n, unit)
         assert 1.0 < unit[1] <= unit[0] < 1.8
         assert 1.0 < remark["angles_deg"][0] < 5.5, (n, remark["angles_deg"])
+
+
+def test_subdivision_eigenvalues_are_the_closed_form_inside_and_defective_at_a_boundary_ev_of_four_faces():
+    # Interior: λ_k = (5 + cos(2πk/N) + cos(πk/N)·√(18 + 2cos(2πk/N)))/16 for k = 1, 2 (to 1e-12).
+    for n in range(3, 11):
+        values = analysis.subdivision_eigenvalues(n)
+        lam = [(5 + np.cos(2 * np.pi * k / n) + np.cos(np.pi * k / n) * np.sqrt(18 + 2 * np.cos(2 * np.pi * k / n))) / 16
+               for k in (1, 2)]
+        assert values[0] == pytest.approx(1, abs=1e-12)
+        assert values[1] == pytest.approx(lam[0], abs=1e-12) and values[2] == pytest.approx(lam[0], abs=1e-12)
+        assert np.min(np.abs(values - lam[1])) < 1e-12
+    rates = analysis.predicted_rates(5)
+    assert rates["geometry"] == pytest.approx(-np.log2(0.3401), abs=1e-3)
+    assert rates["normal"] == pytest.approx(np.log2(0.5500 / 0.3401), abs=1e-3)
+    assert rates["non_normalised_normal"] == pytest.approx(-2 * np.log2(0.5500), abs=1e-3)
+    # A regular boundary vertex: the cubic B-spline's 1, 1/2, 1/2, 1/4.
+    assert analysis.subdivision_eigenvalues(3, boundary=True)[:4] == pytest.approx([1, 0.5, 0.5, 0.25], abs=1e-12)
+    # Four faces (valence 5): 1/2 twice, with one eigenvector only.
+    matrix = analysis.subdivision_matrix(5, boundary=True)
+    assert np.sum(np.abs(analysis.subdivision_eigenvalues(5, boundary=True) - 0.5) < 1e-9) == 2
+    assert np.linalg.matrix_rank(matrix - 0.5 * np.eye(len(matrix)), tol=1e-9) == len(matrix) - 1
+
+
+def test_the_cropped_ev_neighbourhood_builds_the_patches_of_the_whole_refined_cage():
+    # The study refines only the EV's rings: at level 2 the patches at the EV must be those of the
+    # whole cage refined twice (to 1e-13 of the cage's size), for ACC3 and G1.
+    cage = analysis.single_ev_cage(5)
+    whole = cage.subdivide(2)
+    part, ev = analysis.ev_rings(cage, 0, 4)
+    for _ in range(2):
+        part, ev = analysis.ev_rings(part.subdivide(), ev, 4)
+    assert np.allclose(part.vertices[ev], whole.vertices[0], atol=1e-15)
+    for scheme in ("acc3", "cs-s"):
+        full, cropped = (analysis._scheme_surface(m, scheme) for m in (whole, part))
+        faces_full = np.flatnonzero((whole.faces == 0).any(axis=1))
+        faces_part = np.flatnonzero((part.faces == ev).any(axis=1))
+        nets_full = sorted(full.control_net(int(f)).round(12).tobytes() for f in faces_full)
+        nets_part = sorted(cropped.control_net(int(f)).round(12).tobytes() for f in faces_part)
+        assert len(faces_part) == 5 and nets_full == nets_part
+
+
+@pytest.mark.parametrize("valence", [3, 5, 6])
+def test_ev_convergence_reaches_the_rates_the_eigenvalues_predict(valence):
+    # Next to one EV, levels 0..7: the last local slope of CS-S and ACC3 is within ±0.15 of
+    # geometry −log2 μ, unit normal log2(λ/μ) and non-normalised normal −2·log2 λ.
+    study = analysis.ev_convergence(valence, levels=7, schemes=("acc3", "cs-s"))
+    predicted = study["predicted"]
+    assert predicted["tangential"][0] == pytest.approx(predicted["tangential"][1], abs=1e-12)
+    for scheme in ("acc3", "cs-s"):
+        assert max(study["projection_failures"][scheme]) == 0
+        for kind in ("geometry", "normal", "non_normalised_normal"):
+            assert study["slopes"][scheme][kind][-1] == pytest.approx(predicted[kind], abs=0.15), (scheme, kind)
+    # The hypothesis min(2, −log2 μ) is refuted at valence 3: μ_3 = 1/6, rate 2.58.
+    if valence == 3:
+        assert predicted["mu"] == pytest.approx(1 / 6, abs=1e-12) and predicted["geometry"] > 2.5
+
+
+def test_ev_convergence_refuses_what_it_cannot_study():
+    with pytest.raises(ValueError, match="valence"):
+        analysis.ev_convergence(2)
+    with pytest.raises(ValueError, match="scheme"):
+        analysis.ev_convergence(5, schemes=("acc5",))
+    with pytest.raises(ValueError, match="quad mesh"):
+        analysis.ev_rings(g1cc.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]]), 0, 2)
+
+
+@pytest.mark.parametrize("scheme", ["acc3", "cs-s", "ncs-as"])
+def test_every_patch_corner_is_the_limit_point_of_its_vertex(scheme):
+    # The paper: the G1 surface interpolates the Catmull–Clark limit at the EVs (and ACC3 at every
+    # vertex). Every patch corner equals its vertex's exact limit point, to 1e-12 of the mesh size.
+    surface = analysis._scheme_surface(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), scheme)
+    faces = surface.mesh.faces
+    assert surface.patch_count == len(faces)
+    corners = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
+    patches = np.repeat(np.arange(len(faces)), 4)
+    at = surface.evaluate(patches, np.tile(corners[:, 0], len(faces)), np.tile(corners[:, 1], len(faces)))
+    limit = surface.mesh.limit_points()[faces.ravel()]
+    scale = np.abs(surface.mesh.vertices).max()
+    assert np.abs(at["P"] - limit).max() <= 1e-12 * scale
+    ev = surface.mesh.info()["interior_ev_by_valence"]
+    assert ev  # EVs of valence 3, 5 and 6 are among the corners checked

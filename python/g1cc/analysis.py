@@ -3,7 +3,9 @@
 - `edge_quality(surface)`: `[[n̂]]`, curvature jumps, C0 gaps, normal angles and the residual of
   eq. (2), overall, per edge and per extraordinary vertex;
 - `limit_distance(surface)`: geometry and normal errors against the exact Catmull–Clark limit;
-- `convergence(mesh)`: both errors under refinement, for every scheme, with fitted rates.
+- `convergence(mesh)`: both errors under refinement, for every scheme, with fitted rates;
+- `ev_convergence(valence)`: the errors next to one EV under refinement, to levels where they
+  reach their asymptotic rates, and those rates predicted from `subdivision_eigenvalues`.
 """
 
 from __future__ import annotations
@@ -198,3 +200,151 @@ def tangent_planes_at_ev(valence: int, strategy: str = "cs-s") -> dict:
     return {"singular_values": np.linalg.svd(d, compute_uv=False),
             "singular_values_normalized": np.linalg.svd(d / np.linalg.norm(d, axis=0), compute_uv=False),
             "angles_deg": np.degrees(subspace_angles(d[:, :2], d[:, 2:]))}
+
+
+def _ev_domain(valence: int, boundary: bool, rings: int):
+    """The planar fan of `iga.planar_ev_domain` around vertex 0: `valence` sectors of
+    rings×rings cells (interior), or valence − 1 sectors of 180°/(valence − 1) (boundary)."""
+    from g1cc.iga import planar_ev_domain
+
+    if isinstance(valence, bool) or not isinstance(valence, int) or valence < (2 if boundary else 3):
+        raise ValueError(f"an {'boundary' if boundary else 'interior'} EV needs an integer valence of at least "
+                         f"{2 if boundary else 3}, not {valence!r}")
+    sectors = valence - 1 if boundary else valence
+    domain, _ = planar_ev_domain(2 * sectors if boundary else valence, rings, ghost_rings=0, sectors=sectors)
+    return domain
+
+
+def subdivision_matrix(valence: int, boundary: bool = False) -> np.ndarray:
+    """The Catmull–Clark subdivision matrix of an EV's one-ring: the EV, its edge neighbours
+    and its face neighbours (2N + 1 vertices inside, 2N on the boundary, N the valence), in
+    that order, each counter-clockwise from the first spoke; row i gives the refined ring's
+    vertex i from the ring before. Read off g1cc's own refinement, one column per ring vertex,
+    so the rules are those g1cc applies (the ring's own refinement depends on nothing else)."""
+    domain = _ev_domain(valence, boundary, 2)
+
+    def ring(mesh: Mesh) -> list[int]:
+        # Ordered by kind, then by angle: the refined ring lies on the same spokes and bisectors
+        # (the fan is symmetric), so the orders match from level to level.
+        r = mesh.one_ring(0)
+        def by_angle(ids):
+            ids = np.asarray(ids)
+            xy = mesh.vertices[ids, :2]
+            angle = np.round(np.arctan2(xy[:, 1], xy[:, 0]) % (2 * np.pi), 9) % round(2 * np.pi, 9)
+            return list(ids[np.argsort(angle)])
+        return [0, *by_angle(r["edge_neighbors"]), *by_angle(r["face_neighbors"])]
+
+    before, after = ring(domain), ring(domain.subdivide())
+    matrix = np.zeros((len(after), len(before)))
+    for column, vertex in enumerate(before):
+        unit = np.zeros_like(domain.vertices)
+        unit[vertex, 0] = 1.0
+        matrix[:, column] = Mesh(unit, domain.faces).subdivide().vertices[after, 0]
+    return matrix
+
+
+def subdivision_eigenvalues(valence: int, boundary: bool = False) -> np.ndarray:
+    """Eigenvalues of `subdivision_matrix`, by decreasing magnitude (real parts: the spectrum is
+    real). Interior: 1, then λ_k = (5 + cos(2πk/N) + cos(πk/N)·√(18 + 2cos(2πk/N)))/16 for
+    k = 1, 2, …, and the k = 0 block's."""
+    values = np.linalg.eigvals(subdivision_matrix(valence, boundary))
+    return np.real(values[np.argsort(-np.abs(values), kind="stable")])
+
+
+def predicted_rates(valence: int, boundary: bool = False) -> dict:
+    """Asymptotic convergence rates next to an EV, from the eigen-expansion of the refined
+    neighbourhood: after the eigenvalue 1 (the limit point), the two leading eigenvalues
+    λ1 ≥ λ2 span the tangent plane (the characteristic map), which a distance measured by
+    projection does not see, and the next one, μ, leads what the patches do not reproduce.
+    Geometry: −log2 μ; unit normal (the height over the tangential scale): log2(λ2/μ); the
+    non-normalised normal ∂u × ∂v in a patch's own parameter, whose size is λ1^ℓ·λ2^ℓ and whose
+    tangential part no polynomial patch reproduces: −log2(λ1·λ2)."""
+    values = subdivision_eigenvalues(valence, boundary)
+    first, second, mu = values[1], values[2], values[3]
+    return {"eigenvalues": values, "tangential": (float(first), float(second)), "mu": float(mu),
+            "geometry": float(-np.log2(mu)), "normal": float(np.log2(second / mu)),
+            "non_normalised_normal": float(-np.log2(first * second))}
+
+
+def _ev_height(points: np.ndarray) -> np.ndarray:
+    """The heights of the study's cages over their planar fans: a generic cubic with a tilt,
+    so that every eigen-component of the refined neighbourhood is present."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.2 * x + 0.5 * x**2 - 0.3 * x * y + 0.35 * y**2 + 0.25 * x**3 - 0.15 * x * y * y + 0.1 * y**3
+
+
+def single_ev_cage(valence: int, boundary: bool = False, rings: int = 4) -> Mesh:
+    """A cage with one EV, vertex 0: the planar fan of `rings` rings (`_ev_domain`) lifted by
+    `_ev_height`. Interior EVs of valence N have N sectors; boundary ones valence − 1."""
+    domain = _ev_domain(valence, boundary, rings)
+    points = domain.vertices.copy()
+    points[:, 2] = _ev_height(points)
+    return Mesh(points, domain.faces)
+
+
+def ev_rings(mesh: Mesh, vertex: int, rings: int) -> tuple[Mesh, int]:
+    """The faces of `mesh` within `rings` rings of `vertex` (ring 1: the faces at the vertex;
+    ring k + 1: those sharing a vertex with rings ≤ k) as a mesh of their own, and the
+    vertex's index there. The Catmull–Clark refinement of that mesh equals the refinement of
+    `mesh` on rings ≤ 2·rings − 1 of the vertex (only points on its own boundary differ), so
+    cropping after each step follows the neighbourhood at constant cost."""
+    faces = mesh.faces
+    if isinstance(faces, list) or faces.shape[1] != 4:
+        raise ValueError("ev_rings needs a quad mesh: subdivide a polygon mesh once first")
+    near = np.zeros(mesh.vertex_count, dtype=bool)
+    near[vertex] = True
+    keep = np.zeros(len(faces), dtype=bool)
+    for _ in range(rings):
+        keep |= near[faces].any(axis=1)
+        near[faces[keep].ravel()] = True
+    used = np.flatnonzero(near)
+    index = np.full(mesh.vertex_count, -1, dtype=np.int64)
+    index[used] = np.arange(len(used))
+    return Mesh(mesh.vertices[used], index[faces[keep]]), int(index[vertex])
+
+
+def ev_convergence(valence: int, boundary: bool = False, *, levels: int = 7, schemes=SCHEME_NAMES,
+                   samples_level: int = 4, rings: int = 4) -> dict:
+    """Errors next to one EV of the cage `single_ev_cage(valence, boundary)` when it is refined
+    ℓ = 0..levels times, for each scheme, against the exact Catmull–Clark limit.
+
+    At each level only the EV's neighbourhood is kept (`ev_rings`, `rings` rings), so every
+    level costs the same; the surface is built on it (no preparation: a single-EV fan needs
+    none) and compared with the limit on the faces at the EV only, sampled at the limit points
+    of those faces refined `samples_level` more times ((2^samples_level + 1)² a face, dense
+    where the errors lead). Errors per sample as in `limit_distance`: `geometry` (distance to
+    the closest point), `normal` (‖n̂_CC − n̂(P⊥)‖) and `non_normalised_normal`
+    (‖N − N_CC‖ with N = ∂u × ∂v in the patch's parameter at the sample's natural parameter).
+
+    Returns `levels`, `errors[scheme][kind]` (max per level), `slopes[scheme][kind]` (local
+    rates −log2(e_{ℓ+1}/e_ℓ)), `predicted` (`predicted_rates`), `samples` (per level) and
+    `projection_failures[scheme]` (per level)."""
+    unknown = [s for s in schemes if s not in SCHEME_NAMES]
+    if unknown:
+        raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
+    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 1:
+        raise ValueError(f"levels must be an integer of at least 1 (a slope needs two levels), not {levels!r}")
+    if not 1 <= samples_level <= 6 or not 3 <= rings <= 8:
+        raise ValueError(f"samples_level must be 1..6 and rings 3..8, not {samples_level!r} and {rings!r}")
+    kinds = ("geometry", "normal", "non_normalised_normal")
+    errors = {s: {k: [] for k in kinds} for s in schemes}
+    failures = {s: [] for s in schemes}
+    samples = []
+    neighbourhood, ev = ev_rings(single_ev_cage(valence, boundary, rings), 0, rings)
+    for level in range(levels + 1):
+        at_ev = np.flatnonzero((neighbourhood.faces == ev).any(axis=1))
+        for scheme in schemes:
+            surface = _scheme_surface(neighbourhood, scheme)
+            if surface.preparation["steps"]:
+                raise RuntimeError(f"{scheme} refined the EV neighbourhood before building: the study assumes it does not")
+            result = surface._core.limit_errors(samples_level, at_ev, True)
+            for kind in kinds:
+                errors[scheme][kind].append(float(np.nanmax(result[kind])))
+            failures[scheme].append(int((~result["converged"]).sum()))
+        samples.append(len(result["geometry"]))
+        if level < levels:
+            neighbourhood, ev = ev_rings(neighbourhood.subdivide(), ev, rings)
+    slopes = {s: {k: [float(v) for v in -np.diff(np.log2(np.maximum(errors[s][k], 1e-300)))] for k in kinds}
+              for s in schemes}
+    return {"levels": list(range(levels + 1)), "errors": errors, "slopes": slopes,
+            "predicted": predicted_rates(valence, boundary), "samples": samples, "projection_failures": failures}

@@ -961,6 +961,49 @@ impl PySurface {
         })
     }
 
+    /// Per-sample errors against the limit of `mesh` refined `levels` times, at the samples of
+    /// the given patches (all when None): a dict of arrays `patch`, `u`, `v` (where each sample
+    /// starts), `geometry`, `normal`, `non_normalised_normal` (NaN where not defined) and
+    /// `converged` (see g1cc.analysis.ev_convergence).
+    #[pyo3(signature = (levels, patches=None, non_normalised=false))]
+    fn limit_errors<'py>(
+        &self,
+        py: Python<'py>,
+        levels: usize,
+        patches: Option<PyReadonlyArray1<'py, i64>>,
+        non_normalised: bool,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        guarded(|| {
+            let surface = &self.surface;
+            let count = surface.patches().patch_count();
+            let selected = match patches {
+                Some(list) => Some(
+                    list.as_slice()?
+                        .iter()
+                        .map(|&p| {
+                            u32::try_from(p).ok().filter(|&p| (p as usize) < count).ok_or_else(|| {
+                                PyIndexError::new_err(format!("patch {p} is out of range: the surface has {count} patches"))
+                            })
+                        })
+                        .collect::<PyResult<Vec<u32>>>()?,
+                ),
+                None => None,
+            };
+            let errors = py
+                .detach(|| g1cc::analysis::limit_errors(surface, levels, surface.boundary(), selected.as_deref(), non_normalised))
+                .map_err(to_py_error)?;
+            let dict = pyo3::types::PyDict::new(py);
+            dict.set_item("patch", errors.patch.into_pyarray(py))?;
+            dict.set_item("u", errors.u.into_pyarray(py))?;
+            dict.set_item("v", errors.v.into_pyarray(py))?;
+            dict.set_item("geometry", errors.geometry.into_pyarray(py))?;
+            dict.set_item("normal", errors.normal.into_pyarray(py))?;
+            dict.set_item("non_normalised_normal", errors.non_normalised_normal.into_pyarray(py))?;
+            dict.set_item("converged", errors.converged.into_pyarray(py))?;
+            Ok(dict)
+        })
+    }
+
     /// Writes the exact patches as STEP (schema "ap214" or "ap242"; unit "mm", "cm", "m", "in").
     fn save_step(&self, py: Python<'_>, path: PathBuf, schema: &str, unit: &str) -> PyResult<()> {
         guarded(|| {

@@ -34,9 +34,24 @@ pub struct LimitDistance {
 /// Where a sample starts: patch, and (u, v) in it.
 type Start = (u32, f64, f64);
 
-/// Limit samples of the surface's mesh refined `levels` times: positions, normals and starts.
-fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<(Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<Start>)> {
-    let corner_positions = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+/// The limit samples of a surface: per sample its exact limit position and unit normal, where
+/// it starts in the surface (the face of the surface's mesh it descends from, and its natural
+/// Catmull–Clark parameter there), and where it is in the refined mesh: a face of it, the
+/// corner the sample is, and the determinant of the map from that face's (s, t) into the
+/// patch's (u, v) (±4^−levels).
+struct LimitSamples {
+    positions: Vec<[f64; 3]>,
+    normals: Vec<[f64; 3]>,
+    starts: Vec<Start>,
+    fine: Vec<(u32, usize, f64)>,
+    refined: crate::mesh::Mesh,
+}
+
+const CORNER_POSITIONS: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+
+/// Limit samples of the surface's mesh refined `levels` times, of the vertices that descend from
+/// the patches `keep` accepts.
+fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, keep: &dyn Fn(u32) -> bool) -> MeshResult<LimitSamples> {
     // Per face of the current level: its patch, and the affine map of its (s, t) into the patch:
     // origin + s · a + t · b.
     let mut mesh = surface.mesh().clone();
@@ -48,7 +63,7 @@ fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolati
             let size = mesh.polygons().face(f).len();
             for c in 0..size {
                 // Child c: from parent corner c towards the middles of sides c and c − 1.
-                let (p, n, m) = (corner_positions[c], corner_positions[(c + 1) % 4], corner_positions[(c + 3) % 4]);
+                let (p, n, m) = (CORNER_POSITIONS[c], CORNER_POSITIONS[(c + 1) % 4], CORNER_POSITIONS[(c + 3) % 4]);
                 let to_patch = |x: f64, y: f64| [origin[0] + x * a[0] + y * b[0], origin[1] + x * a[1] + y * b[1]];
                 let o = to_patch(p.0, p.1);
                 let along = to_patch(0.5 * (p.0 + n.0), 0.5 * (p.1 + n.1));
@@ -61,9 +76,7 @@ fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolati
     }
     let frames = limit_frames(&mesh, boundary)?;
     let topology = mesh.topology();
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    let mut starts = Vec::new();
+    let mut samples = LimitSamples { positions: Vec::new(), normals: Vec::new(), starts: Vec::new(), fine: Vec::new(), refined: mesh.clone() };
     for v in 0..mesh.vertex_count() as u32 {
         let h = topology.vertex_halfedge(v);
         if h == NONE {
@@ -72,12 +85,16 @@ fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolati
         let f = topology.face(h) as usize;
         let corner = (h - topology.face_halfedges(f as u32).start) as usize;
         let (patch, origin, a, b) = maps[f];
-        let (x, y) = corner_positions[corner];
-        starts.push((patch, origin[0] + x * a[0] + y * b[0], origin[1] + x * a[1] + y * b[1]));
-        positions.push(frames.positions[v as usize]);
-        normals.push(frames.normals[v as usize]);
+        if !keep(patch) {
+            continue;
+        }
+        let (x, y) = CORNER_POSITIONS[corner];
+        samples.starts.push((patch, origin[0] + x * a[0] + y * b[0], origin[1] + x * a[1] + y * b[1]));
+        samples.positions.push(frames.positions[v as usize]);
+        samples.normals.push(frames.normals[v as usize]);
+        samples.fine.push((f as u32, corner, a[0] * b[1] - a[1] * b[0]));
     }
-    Ok((positions, normals, starts))
+    Ok(samples)
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -87,10 +104,43 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Closest point of the surface to `target`, from `start`: (patch, u, v, converged).
+/// Moves (u, v) of `patch` by (du, dv); a step that leaves the patch across a side with a
+/// neighbour continues in that neighbour (by the depth it went out), otherwise it is clamped to
+/// the patch. Returns the new place and whether it changed patch.
+fn step_across(surface: &Surface, patch: u32, u: f64, v: f64, du: f64, dv: f64) -> (u32, f64, f64, bool) {
+    let adjacency = surface.adjacency();
+    let (nu, nv) = (u + du, v + dv);
+    let outside = [(nv < 0.0, 0usize, -nv), (nu > 1.0, 1, nu - 1.0), (nv > 1.0, 2, nv - 1.0), (nu < 0.0, 3, -nu)];
+    if let Some(&(_, side, depth)) = outside.iter().filter(|o| o.0).max_by(|a, b| a.2.total_cmp(&b.2)) {
+        let neighbor = adjacency.neighbor[patch as usize][side];
+        if neighbor != NONE && depth > 1e-12 {
+            let their_side = adjacency.neighbor_side[patch as usize][side] as usize;
+            let along = if side % 2 == 0 { nu } else { nv }.clamp(0.0, 1.0);
+            let t = if adjacency.reversed[patch as usize][side] { 1.0 - along } else { along };
+            let depth = depth.min(1.0);
+            let (u, v) = match their_side {
+                0 => (t, depth),
+                1 => (1.0 - depth, t),
+                2 => (t, 1.0 - depth),
+                _ => (depth, t),
+            };
+            return (neighbor, u, v, true);
+        }
+    }
+    (patch, nu.clamp(0.0, 1.0), nv.clamp(0.0, 1.0), false)
+}
+
+/// Closest point of the surface to `target`, from `start`: (patch, u, v, converged). Damped
+/// Newton on the squared distance: a step is halved until it does not move away from the
+/// target, so the iteration cannot jump to a farther stationary point of another patch.
 pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, f64, bool) {
-    let (patches, adjacency) = (surface.patches(), surface.adjacency());
+    let patches = surface.patches();
     let (mut patch, mut u, mut v) = start;
+    let distance = |patch: u32, u: f64, v: f64| {
+        let r = sub(patches.evaluate(patch as usize, u, v, 0).p, target);
+        dot(r, r)
+    };
+    let mut current = distance(patch, u, v);
     let mut hops = 0;
     for _ in 0..60 {
         let d = patches.evaluate(patch as usize, u, v, 2);
@@ -105,30 +155,26 @@ pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, 
             let scale = 1.0 / (dot(d.pu, d.pu) + dot(d.pv, d.pv)).max(1e-300);
             (-g[0] * scale, -g[1] * scale)
         };
-        let (nu, nv) = (u + du, v + dv);
-        // Leaving the patch across a side with a neighbour: continue there.
-        let outside = [(nv < 0.0, 0usize, -nv), (nu > 1.0, 1, nu - 1.0), (nv > 1.0, 2, nv - 1.0), (nu < 0.0, 3, -nu)];
-        if let Some(&(_, side, depth)) = outside.iter().filter(|o| o.0).max_by(|a, b| a.2.total_cmp(&b.2)) {
-            let neighbor = adjacency.neighbor[patch as usize][side];
-            if neighbor != NONE && depth > 1e-12 && hops < 16 {
-                let their_side = adjacency.neighbor_side[patch as usize][side] as usize;
-                let along = if side % 2 == 0 { nu } else { nv }.clamp(0.0, 1.0);
-                let t = if adjacency.reversed[patch as usize][side] { 1.0 - along } else { along };
-                let depth = depth.min(1.0);
-                (u, v) = match their_side {
-                    0 => (t, depth),
-                    1 => (1.0 - depth, t),
-                    2 => (t, 1.0 - depth),
-                    _ => (depth, t),
-                };
-                patch = neighbor;
-                hops += 1;
-                continue;
+        let mut accepted = None;
+        let mut fraction = 1.0;
+        for _ in 0..40 {
+            let (p, nu, nv, hopped) = step_across(surface, patch, u, v, fraction * du, fraction * dv);
+            if hopped && hops >= 16 {
+                break;
             }
+            let candidate = distance(p, nu, nv);
+            if candidate <= current * (1.0 + 1e-12) {
+                accepted = Some((p, nu, nv, hopped, candidate));
+                break;
+            }
+            fraction *= 0.5;
         }
-        let (cu, cv) = (nu.clamp(0.0, 1.0), nv.clamp(0.0, 1.0));
-        let step = ((cu - u).powi(2) + (cv - v).powi(2)).sqrt();
-        (u, v) = (cu, cv);
+        let Some((p, nu, nv, hopped, candidate)) = accepted else {
+            return (patch, u, v, true);
+        };
+        let step = if hopped { f64::INFINITY } else { ((nu - u).powi(2) + (nv - v).powi(2)).sqrt() };
+        hops += usize::from(hopped);
+        (patch, u, v, current) = (p, nu, nv, candidate);
         if step < 1e-13 {
             return (patch, u, v, true);
         }
@@ -136,26 +182,105 @@ pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, 
     (patch, u, v, false)
 }
 
-/// Geometry and normal errors of the surface against the limit of its mesh refined `levels`
-/// times (about 4^levels samples per face).
-pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
-    let (positions, normals, starts) = limit_samples(surface, levels, boundary)?;
+/// Per-sample errors against the limit (see [`limit_errors`]).
+#[derive(Clone, Debug, Default)]
+pub struct LimitErrors {
+    /// Where each sample starts in the surface: patch and natural parameter (u, v).
+    pub patch: Vec<u32>,
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Distance from the limit point to its closest point on the surface.
+    pub geometry: Vec<f64>,
+    /// `‖n̂_CC − n̂(P_⊥)‖`; NaN where the closest point has no normal (`Pu ∥ Pv`).
+    pub normal: Vec<f64>,
+    /// `‖N_S(u, v) − N_CC(u, v)‖` with `N = ∂u × ∂v` in the patch's parameter, both surfaces at
+    /// the sample's natural parameter (no projection: the comparison the non-normalised normal
+    /// needs). NaN unless asked for, and at samples that are not a regular interior vertex of
+    /// the refined mesh (where the natural parametrisation of the limit has no derivative).
+    pub non_normalised_normal: Vec<f64>,
+    pub converged: Vec<bool>,
+}
+
+/// Errors of the surface against the limit of its mesh refined `levels` times (about 4^levels
+/// samples per face), at the samples descending from `patches` (all when `None`). With
+/// `non_normalised`, also the error of `∂u × ∂v`: the limit's derivatives at a regular vertex of
+/// the refined mesh are those of its bicubic B-spline patch, read from the ACC3 patch of a face
+/// there (ACC3's corner derivatives at a valence-4 vertex are the B-spline's) and carried to the
+/// patch's parameter by the refinement map.
+pub fn limit_errors(
+    surface: &Surface,
+    levels: usize,
+    boundary: BoundaryInterpolation,
+    patches: Option<&[u32]>,
+    non_normalised: bool,
+) -> MeshResult<LimitErrors> {
+    let selected = patches.map(|list| {
+        let mut selected = vec![false; surface.patches().patch_count()];
+        for &p in list {
+            if let Some(slot) = selected.get_mut(p as usize) {
+                *slot = true;
+            }
+        }
+        selected
+    });
+    let keep = |patch: u32| selected.as_ref().is_none_or(|s| s[patch as usize]);
+    let samples = limit_samples(surface, levels, boundary, &keep)?;
+    let exact = if non_normalised {
+        let options = crate::patches::BuildOptions { scheme: crate::patches::Scheme::Acc3, prepare: false, boundary, ..Default::default() };
+        Some(Surface::build(&samples.refined, options)?)
+    } else {
+        None
+    };
+    let topology = samples.refined.topology();
     // The projections evaluate patches many times at scattered points: make every net once.
     surface.patches().points();
-    let results: Vec<(f64, Option<f64>, bool)> = (0..positions.len())
+    let results: Vec<(f64, f64, f64, bool)> = (0..samples.positions.len())
         .into_par_iter()
         .with_min_len(256)
         .map(|k| {
-            let (patch, u, v, converged) = project(surface, positions[k], starts[k]);
+            let (patch, u, v, converged) = project(surface, samples.positions[k], samples.starts[k]);
             let d = surface.patches().evaluate(patch as usize, u, v, 1);
-            let cross = [d.pu[1] * d.pv[2] - d.pu[2] * d.pv[1], d.pu[2] * d.pv[0] - d.pu[0] * d.pv[2], d.pu[0] * d.pv[1] - d.pu[1] * d.pv[0]];
-            let regular = dot(cross, cross).sqrt() > 1e-8 * (dot(d.pu, d.pu) * dot(d.pv, d.pv)).sqrt();
+            let area = cross(d.pu, d.pv);
+            let regular = dot(area, area).sqrt() > 1e-8 * (dot(d.pu, d.pu) * dot(d.pv, d.pv)).sqrt();
             let normal = crate::patches::differential::unit_normal(&d);
-            let normal_error = regular.then(|| dot(sub(normal, normals[k]), sub(normal, normals[k])).sqrt());
-            (dot(sub(d.p, positions[k]), sub(d.p, positions[k])).sqrt(), normal_error, converged)
+            let normal_error = if regular { dot(sub(normal, samples.normals[k]), sub(normal, samples.normals[k])).sqrt() } else { f64::NAN };
+            let non_normalised_error = exact.as_ref().map_or(f64::NAN, |exact| {
+                let (face, corner, determinant) = samples.fine[k];
+                let vertex = samples.refined.polygons().face(face as usize)[corner];
+                if topology.is_boundary_vertex(vertex) || topology.valence(vertex) != 4 {
+                    return f64::NAN;
+                }
+                let (s, t) = CORNER_POSITIONS[corner];
+                let limit = exact.patches().evaluate(face as usize, s, t, 1);
+                let limit_normal = cross(limit.pu, limit.pv).map(|c| c / determinant);
+                let (start_patch, su, sv) = samples.starts[k];
+                let here = surface.patches().evaluate(start_patch as usize, su, sv, 1);
+                let difference = sub(cross(here.pu, here.pv), limit_normal);
+                dot(difference, difference).sqrt()
+            });
+            (dot(sub(d.p, samples.positions[k]), sub(d.p, samples.positions[k])).sqrt(), normal_error, non_normalised_error, converged)
         })
         .collect();
-    let count = results.len().max(1) as f64;
+    Ok(LimitErrors {
+        patch: samples.starts.iter().map(|s| s.0).collect(),
+        u: samples.starts.iter().map(|s| s.1).collect(),
+        v: samples.starts.iter().map(|s| s.2).collect(),
+        geometry: results.iter().map(|r| r.0).collect(),
+        normal: results.iter().map(|r| r.1).collect(),
+        non_normalised_normal: results.iter().map(|r| r.2).collect(),
+        converged: results.iter().map(|r| r.3).collect(),
+    })
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// Geometry and normal errors of the surface against the limit of its mesh refined `levels`
+/// times (about 4^levels samples per face).
+pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
+    let errors = limit_errors(surface, levels, boundary, None, false)?;
+    let count = errors.geometry.len().max(1) as f64;
     let mut bbox = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
     for p in surface.mesh().positions() {
         for c in 0..3 {
@@ -164,20 +289,19 @@ pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterp
         }
     }
     let diagonal = dot(sub(bbox[1], bbox[0]), sub(bbox[1], bbox[0])).sqrt().max(f64::MIN_POSITIVE);
-    let geometry_max = results.iter().map(|r| r.0).fold(0.0, f64::max);
-    let geometry_rms = (results.iter().map(|r| r.0 * r.0).sum::<f64>() / count).sqrt();
+    let geometry_max = errors.geometry.iter().copied().fold(0.0, f64::max);
+    let geometry_rms = (errors.geometry.iter().map(|e| e * e).sum::<f64>() / count).sqrt();
+    let normals: Vec<f64> = errors.normal.iter().copied().filter(|e| !e.is_nan()).collect();
     Ok(LimitDistance {
-        samples: results.len(),
+        samples: errors.geometry.len(),
         geometry_max,
         geometry_rms,
         geometry_max_relative: geometry_max / diagonal,
         geometry_rms_relative: geometry_rms / diagonal,
-        normal_max: results.iter().filter_map(|r| r.1).fold(0.0, f64::max),
-        normal_rms: (results.iter().filter_map(|r| r.1).map(|e| e * e).sum::<f64>()
-            / results.iter().filter(|r| r.1.is_some()).count().max(1) as f64)
-            .sqrt(),
-        projection_failures: results.iter().filter(|r| !r.2).count(),
-        degenerate_normals: results.iter().filter(|r| r.1.is_none()).count(),
+        normal_max: normals.iter().copied().fold(0.0, f64::max),
+        normal_rms: (normals.iter().map(|e| e * e).sum::<f64>() / normals.len().max(1) as f64).sqrt(),
+        projection_failures: errors.converged.iter().filter(|&&c| !c).count(),
+        degenerate_normals: errors.geometry.len() - normals.len(),
         refinement_levels: levels,
     })
 }
