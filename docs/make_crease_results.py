@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Prints the table of docs/results.md, "Creased meshes": every tagged OpenSubdiv mesh of the
-repo (and of `shared/meshes/opensubdiv/` when present, up to 2000 cage faces), built with both
-schemes: what preparation did with the features, the measures across creases and smooth edges,
-and the distance to the creased Catmull–Clark limit; two untagged meshes for comparison.
+"""The table of docs/results.md, "Creased meshes" (docs/make_results.py writes it there; this
+script prints it alone): every tagged OpenSubdiv mesh of the repo (and of
+`shared/meshes/opensubdiv/` when present, up to 2000 cage faces), built with both schemes: what
+preparation did with the features, the measures across creases and smooth edges, and the
+distance to the creased Catmull–Clark limit; two untagged meshes for comparison.
 
     .venv/bin/python docs/make_crease_results.py
 """
@@ -58,18 +59,21 @@ def row(path):
             f"{features['smoothed_corners']} | "
             f"{creases['c0_gap_max'] / size:.0e} | {angle_min} | {smooth:.0e} | "
             f"{distance_acc3['geometry_max_relative']:.1e} | {distance_g1['geometry_max_relative']:.1e} | "
-            f"{distance_g1['geometry_rms_relative']:.1e} |")
+            f"{distance_g1['geometry_rms_relative']:.1e} | {distance_g1['projection_failures']} |")
+
+
+def table() -> list[str]:
+    """The table's lines, one row per mesh (or a comment naming why a mesh is left out)."""
+    lines = [f"<!-- {date.today()}, {platform.machine()}, g1cc docs/make_crease_results.py -->",
+             "| mesh | faces | creases | steps | patches | cut | made sharp | dart edges smoothed | corners | "
+             "corners smoothed | crease C0 gap / diag | crease angle min (°) | smooth-edge angle max (rad) | "
+             "limit dist. ACC3 | limit dist. G1 | G1 rms | G1 projections not converged |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    return lines + [line for line in map(row, paths()) if line]
 
 
 def main():
-    print(f"<!-- {date.today()}, {platform.machine()}, g1cc docs/make_crease_results.py -->")
-    print("| mesh | faces | creases | steps | patches | cut | made sharp | dart edges smoothed | corners | "
-          "crease C0 gap / diag | crease angle min (°) | smooth-edge angle max (rad) | limit dist. ACC3 | limit dist. G1 | G1 rms |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for path in paths():
-        line = row(path)
-        if line:
-            print(line)
+    print("\n".join(table()))
 
 
 if __name__ == "__main__":
