@@ -8,6 +8,7 @@ import json
 import os
 import re
 import shutil
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -93,15 +94,8 @@ def numbers_in_file(path) -> np.ndarray:
                     points.extend([p.X, p.Y, p.Z, p.W])
         return np.array(points)
     if suffix == ".html" and b"window.G1CC_DATA" in data:  # the viewer's payload (viewer_data.rs)
-        payload = base64.b64decode(re.search(rb'window.G1CC_DATA = "([^"]*)"', data).group(1))
-        assert payload[:8] == b"G1CCVIEW"
-        _, v, t, lines, evs = np.frombuffer(payload, "<u4", 5, 8)
-        floats = np.frombuffer(payload, "<f4", 8 * int(v), 28)  # positions, normals, gauss, mean
-        uv_start = 28 + 4 * (8 * int(v) + int(v))  # after the uint32 patch ids
-        uv = np.frombuffer(payload, "<f4", 2 * int(v), uv_start)
-        rest = np.frombuffer(payload, "<f4", 3 * int(lines + evs), uv_start + 4 * (2 * int(v) + 3 * int(t)))
-        assert uv_start + 4 * (2 * int(v) + 3 * int(t) + 3 * int(lines + evs)) == len(payload)
-        return np.concatenate([floats, uv, rest]).astype(float)
+        text = re.search(rb'window.G1CC_DATA = "([^"]*)"; window.G1CC_DATA_LENGTH = (\d+);', data)
+        return viewer_payload_numbers(zlib.decompress(base85_decode(text.group(1).decode(), int(text.group(2)))))
     if suffix == ".html":  # the report: its text, less scripts and embedded images
         data = re.sub(rb"(?s)<script.*?</script>|data:[a-z/+]+;base64,[A-Za-z0-9+/=]*", b"", data)
     if data.startswith(b"ply") and b"format binary_little_endian" in data[:200]:
@@ -232,3 +226,30 @@ def extraordinary_flags(mesh):
     classes = mesh.vertex_classes()
     faces, boundary = classes["faces"], classes["boundary"]
     return classes["used"] & np.where(boundary, faces >= 3, faces != 4)
+
+
+def base85_decode(text: str, length: int) -> bytes:
+    """The inverse of `g1cc.viewer.base85`, written here independently."""
+    alphabet = [c for c in map(chr, range(33, 127)) if c not in "\"'\\<>&`"][:85]
+    digit = {c: i for i, c in enumerate(alphabet)}
+    out = bytearray()
+    for g in range(0, len(text), 5):
+        n = 0
+        for c in text[g:g + 5]:
+            n = 85 * n + digit[c]
+        out += n.to_bytes(4, "big")
+    return bytes(out[:length])
+
+
+def viewer_payload_numbers(payload: bytes) -> np.ndarray:
+    """Every float of the viewer's data (export/viewer_data.rs, version 2): centre, curvature
+    ranges, vertices, nets and EV points; the layout's sizes are checked on the way."""
+    assert payload[:8] == b"G1CCVIEW"
+    version, v, p, b, n3, n5, e = (int(x) for x in np.frombuffer(payload, "<u4", 7, 8))
+    assert version == 2 and b + n3 + n5 == p
+    centre = np.frombuffer(payload, "<f8", 3, 36)
+    ranges = np.frombuffer(payload, "<f4", 2, 60)
+    start = 68 + -(-p // 4) * 4 + 64 * b
+    floats = np.frombuffer(payload, "<f4", 3 * v + 48 * n3 + 108 * n5 + 3 * e, start)
+    assert start + 4 * len(floats) == len(payload)
+    return np.concatenate([centre, ranges, floats]).astype(float)

@@ -2,9 +2,13 @@
 downloaded one) driven by playwright-core from npm (installed into the virtual environment's
 folder on first use). Skipped without chromium, node or npm; failed for want of them under CI."""
 
+import http.server
 import json
+import re
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -31,42 +35,140 @@ def node_modules():
     return prefix / "node_modules"
 
 
-def drive(node_modules, kind, url, folder):
-    run = subprocess.run(["node", str(DRIVER), kind, url, str(folder)], capture_output=True, text=True, timeout=180,
-                         env={"NODE_PATH": str(node_modules), "PATH": "/usr/bin:/bin:/usr/local/bin", "HOME": str(folder)})
+def drive(node_modules, kind, url, folder, **args):
+    run = subprocess.run(["node", str(DRIVER), kind, url, str(folder), json.dumps(args)], capture_output=True, text=True,
+                         timeout=300, env={"NODE_PATH": str(node_modules), "PATH": "/usr/bin:/bin:/usr/local/bin", "HOME": str(folder)})
     assert run.returncode == 0, run.stderr[-2000:]
-    return json.loads(run.stdout)
+    return json.loads((Path(folder) / "summary.json").read_text())
 
 
-def test_viewer_page_draws_switches_modes_and_picks(tmp_path, node_modules):
+def grid_points(surface, k):
+    """Patch ids and (u, v) of the k×k grid per patch the page's `positions(k)` evaluates."""
+    a, b = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
+    u, v = (np.tile(x.ravel() / (k - 1), surface.patch_count) for x in (a, b))
+    return np.repeat(np.arange(surface.patch_count), k * k), u, v
+
+
+def assert_gpu_matches(surface, positions, k):
+    # The GPU's positions equal Surface.evaluate at the same points to 1e-5 of the bounding box
+    # (single precision data and arithmetic on the GPU).
+    expected = surface.evaluate(*grid_points(surface, k))["P"]
+    gpu = np.array(positions).reshape(-1, 3)
+    diagonal = np.linalg.norm(np.ptp(expected, axis=0))
+    assert gpu.shape == expected.shape
+    assert np.abs(gpu - expected).max() <= 1e-5 * diagonal, np.abs(gpu - expected).max() / diagonal
+
+
+def test_viewer_draws_every_mode_picks_and_resamples(tmp_path, node_modules):
     import matplotlib.pyplot as plt
 
+    # The valence-5 carpet under G1: B-spline patches and biquintic ones at the EV. (Software GL
+    # evaluates every vertex on the CPU: a small surface keeps the many redraws quick.)
     surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
     page = tmp_path / "viewer.html"
     g1cc.viewer.write_html(surface, page, samples=6)
-    result = drive(node_modules, "viewer", page.as_uri(), tmp_path)
-    assert result["errors"] == [] and result["failed"] == []
-    isophotes = plt.imread(tmp_path / "isophotes.png")[..., :3]
-    patches = plt.imread(tmp_path / "patches.png")[..., :3]
-    assert isophotes.std() > 0.1  # not blank
-    assert np.abs(isophotes - patches).mean() > 0.02  # switching the mode changed the pixels
-    assert result["pick"].startswith("patch ") and "K = " in result["pick"] and "H = " in result["pick"]
+    result = drive(node_modules, "viewer", page.as_uri(), tmp_path, k=3)
+    assert result["errors"] == [] and result["failed"] == [] and not result["status"].startswith("error"), result["status"]
+    images = {mode: plt.imread(tmp_path / f"{mode}.png")[..., :3] for mode in ("shaded", "isophotes", "zebra", "gauss", "mean", "patches")}
+    for mode, image in images.items():
+        assert image.std() > 0.05, f"{mode} is blank"
+    names = list(images)
+    for i, first in enumerate(names):
+        for second in names[i + 1:]:
+            assert np.abs(images[first] - images[second]).mean() > 0.004, f"{first} and {second} look the same"
+    for mode in ("gauss", "mean"):  # both signs of curvature show: warm and cold pixels
+        red, blue = images[mode][..., 0], images[mode][..., 2]
+        assert ((red - blue) > 0.2).mean() > 0.002 and ((blue - red) > 0.2).mean() > 0.002, mode
+    picked = result["picked"]
+    assert result["pick"] == (f"patch {picked['patch']}  (u, v) = ({picked['u']:.3f}, {picked['v']:.3f})  " + result["pick"].split("  ", 2)[2])
+    assert 0 <= picked["patch"] < surface.patch_count and 0 <= picked["u"] <= 1 and 0 <= picked["v"] <= 1
+    # The picked K and H are the surface's at the picked (u, v), to single precision.
+    expected = surface.curvatures([picked["patch"]], [picked["u"]], [picked["v"]])
+    shown = dict(part.split(" = ") for part in result["pick"].split("  ")[2:])
+    assert float(shown["K"]) == pytest.approx(expected["gauss"][0], rel=1e-3, abs=1e-6)
+    assert float(shown["H"]) == pytest.approx(expected["mean"][0], rel=1e-3, abs=1e-6)
+    assert result["samples"] == [6, 3, 24]
+    coarse, fine = (plt.imread(tmp_path / f"samples{k}.png")[..., :3] for k in (3, 24))
+    assert np.abs(coarse - fine).mean() > 0.002  # the slider changed what is drawn
+    assert_gpu_matches(surface, result["positions"], 3)
 
 
-def test_served_viewer_loads_its_files(tmp_path, node_modules):
-    import functools
-    import http.server
-    import threading
+def test_gpu_positions_equal_surface_evaluate_on_spot(tmp_path, node_modules):
+    # Spot: 2928 patches, B-spline and biquintic, read back from the vertex shader's evaluation
+    # by transform feedback at a 3×3 grid per patch.
+    surface = g1cc.build(g1cc.read_mesh(DATA / "keenan" / "spot_quadrangulated.obj"), "g1")
+    page = tmp_path / "spot.html"
+    g1cc.viewer.write_html(surface, page, samples=2)
+    result = drive(node_modules, "positions", page.as_uri(), tmp_path, k=3)
+    assert result["errors"] == [] and result["failed"] == [] and not result["status"].startswith("error"), result["status"]
+    print(f"Spot, load to first frame at 2×2 samples: {result['firstFrameMs']:.0f} ms (software GL)")
+    assert_gpu_matches(surface, result["positions"], 3)
 
-    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence3_carpet.obj"), "acc3")
-    g1cc.viewer.prepare_site(surface, tmp_path, samples=4)
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(tmp_path))
-    handler.log_message = lambda *args: None
-    with http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler) as server:
+
+def test_served_viewer_follows_a_cage_edit_with_new_nets_only(tmp_path, node_modules):
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    g1cc.viewer.prepare_site(surface, tmp_path, samples=4, editable=True)
+    editor = g1cc.viewer.CageEditor(surface)
+    vertex = 0
+    position = (surface.cage.vertices[vertex] + [0.1, -0.2, 0.3]).tolist()
+    with http.server.ThreadingHTTPServer(("127.0.0.1", 0), g1cc.viewer._handler(tmp_path, editor)) as server:
         threading.Thread(target=server.serve_forever, daemon=True).start()
-        result = drive(node_modules, "viewer", f"http://127.0.0.1:{server.server_address[1]}/index.html", tmp_path)
+        result = drive(node_modules, "edit", f"http://127.0.0.1:{server.server_address[1]}/index.html", tmp_path,
+                       k=4, vertex=vertex, position=position)
         server.shutdown()
-    assert result["errors"] == [] and result["failed"] == []
+    assert result["errors"] == [] and result["failed"] == [], result
+    expected = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    assert_gpu_matches(expected, result["before"], 4)
+    moved = expected.cage.vertices.copy()
+    moved[vertex] = position
+    expected.update(moved)
+    assert_gpu_matches(expected, result["after"], 4)
+    assert not np.allclose(result["before"], result["after"])
+
+
+def test_base85_round_trips_and_needs_no_escaping_in_html_or_javascript():
+    from conftest import base85_decode
+
+    rng = np.random.default_rng(3)
+    for length in (0, 1, 4, 7, 1001):
+        data = rng.integers(0, 256, length, dtype=np.uint8).tobytes()
+        text = g1cc.viewer.base85(data)
+        assert len(text) == 5 * -(-length // 4) and base85_decode(text, length) == data
+        assert not set(text) & set("\"'\\<>&`")
+
+
+def nets_float32_bytes(surface):
+    return 12 * int(((surface.degrees + 1) ** 2).sum())
+
+
+@pytest.mark.parametrize("name", ["spot", "blub"])
+def test_the_page_carries_the_nets_in_at_most_their_float32_size(name, tmp_path):
+    # The page's data is at most 1.3× the float32 size of its nets (B-spline patches are 64 bytes
+    # of indices into shared vertices, the rest deflated, in base 85); with the fixed script
+    # (three.js and the viewer, inlined) the page stays near 2 MB.
+    surface = g1cc.build(g1cc.read_mesh(DATA / "keenan" / f"{name}_quadrangulated.obj"), "g1")
+    page = tmp_path / "page.html"
+    g1cc.viewer.write_html(surface, page)
+    text = page.read_text()
+    data = re.search(r'window.G1CC_DATA = "([^"]*)"', text).group(1)
+    print(f"{name}: page {len(text) / 1e6:.2f} MB, data {len(data) / 1e6:.2f} MB, nets {nets_float32_bytes(surface) / 1e6:.2f} MB")
+    assert len(data) <= 1.3 * nets_float32_bytes(surface)
+    assert len(text) - len(data) < 1.2e6 and len(text) < 2.5e6
+
+
+def test_a_million_quad_page_is_written_in_two_seconds_and_under_100_mb(tmp_path):
+    from conftest import torus_arrays
+
+    surface = g1cc.build(g1cc.Mesh(*torus_arrays(1000, 1000)), "g1")
+    page = tmp_path / "torus.html"
+    times = []
+    for _ in range(2):  # the best of two: the machine's noise is not the page's
+        started = time.perf_counter()
+        g1cc.viewer.write_html(surface, page)
+        times.append(time.perf_counter() - started)
+    size = page.stat().st_size
+    print(f"1M-quad torus: page {size / 1e6:.1f} MB written in {min(times):.2f} s")
+    assert size < 100e6 and min(times) < 2.0
 
 
 def test_report_opens_with_no_missing_resources(tmp_path, node_modules):

@@ -13,6 +13,7 @@ import subprocess
 import sys
 import threading
 import urllib.request
+import zlib
 import warnings
 from pathlib import Path
 
@@ -257,7 +258,9 @@ def test_view_writes_the_page_or_serves_it(tmp_path, capsys):
         index = urllib.request.urlopen(url, timeout=10).read().decode()
         assert "viewer.js" in index
         data = urllib.request.urlopen(url + "surface.bin", timeout=10).read()
-        assert data == surface._core.viewer_bytes(3)
+        assert zlib.decompress(data) == surface._core.viewer_bytes(*g1cc.viewer.curvature_ranges(surface))
+        cage = np.frombuffer(urllib.request.urlopen(url + "cage.bin", timeout=10).read(), "<f4").reshape(-1, 3)
+        assert cage.shape == surface.cage.vertices.shape
     finally:
         run.terminate()
         run.wait(10)

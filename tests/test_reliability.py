@@ -106,7 +106,8 @@ def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
 @pytest.mark.parametrize("suffix", FORMATS + (".html",))
 def test_single_precision_formats_refuse_what_they_cannot_store(tmp_path, suffix):
     # 1e39 is a finite double but beyond the largest float: STL, glTF and the viewer store
-    # floats, and would write infinity. They refuse, naming the sample; the others write it.
+    # floats, and would write infinity. They refuse, naming the sample (the viewer: the mesh
+    # vertex, since it carries the patches); the others write it.
     if suffix == ".3dm":
         require_module("rhino3dm")
     mesh = g1cc.read_mesh(DATA_CARPET)
@@ -115,8 +116,8 @@ def test_single_precision_formats_refuse_what_they_cannot_store(tmp_path, suffix
     save = (lambda: g1cc.viewer.write_html(surface, target, samples=3)) if suffix == ".html" else (
         lambda: surface.save(target, samples=3))
     if suffix in (".stl", ".glb", ".html"):
-        with pytest.raises(g1cc.MeshError, match=r"surface\.(stl|glb|html): (the viewer.s data: )?the position of tessellation sample 0 "
-                                                 r"\(patch 0\) is -?\d\.\d+e3[89], beyond "
+        with pytest.raises(g1cc.MeshError, match=r"surface\.(stl|glb|html): (the viewer.s data: the position of vertex \d+|the position of "
+                                                 r"tessellation sample 0 \(patch 0\)) is -?\d\.\d+e3[89], beyond "
                                                  r"the largest number this format stores \(single precision"):
             save()
         assert os.listdir(tmp_path) == []

@@ -1,10 +1,17 @@
 // Drives Debian's chromium (never a downloaded browser) with playwright-core for g1cc's viewer
-// and report tests. Usage: node drive.js viewer|notebook|report URL OUTPUT_FOLDER; prints a JSON
-// summary. "notebook": a page holding the viewer in an iframe, as a Jupyter cell does.
+// and report tests. Usage: node drive.js viewer|edit|notebook|report URL OUTPUT_FOLDER [ARGS_JSON];
+// prints a JSON summary. "viewer": every mode, a pick, the sample slider, and the GPU's positions
+// at a k×k grid per patch (ARGS_JSON {"k": k}); "edit": a served page, one cage vertex moved
+// through the server (ARGS_JSON {"k", "vertex", "position"}), positions before and after;
+// "positions": the GPU's positions only; "frames": load-to-first-frame and milliseconds a frame at each of ARGS_JSON's {"samples"};
+// "notebook": a page holding the viewer in an iframe, as a Jupyter cell does.
+const fs = require("fs");
 const { chromium } = require("playwright-core");
-const [kind, url, out] = process.argv.slice(2);
+const [kind, url, out, argsJson] = process.argv.slice(2);
+const args = argsJson ? JSON.parse(argsJson) : {};
 const ARGS = ["--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
   "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"];
+const MODES = ["shaded", "isophotes", "zebra", "gauss", "mean", "patches"];
 
 (async () => {
   const browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: ARGS });
@@ -17,23 +24,63 @@ const ARGS = ["--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable
   page.on("response", (r) => { if (r.status() >= 400) failed.push(`${r.status()} ${r.url().slice(0, 80)}`); });
   await page.goto(url, { waitUntil: "load" });
   const summary = { errors, failed };
+  const ready = async (frame) => {
+    await frame.waitForFunction(() => window.G1CC_READY === true || document.getElementById("pick").textContent.startsWith("error"),
+      null, { timeout: 120000 });
+    summary.status = await frame.locator("#pick").textContent();
+    summary.firstFrameMs = await frame.evaluate(() => window.G1CC_FIRST_FRAME_MS);
+  };
   if (kind === "viewer") {
-    await page.waitForFunction(() => window.G1CC_READY === true, null, { timeout: 60000 });
-    await page.locator("#view").screenshot({ path: `${out}/isophotes.png` });
-    await page.selectOption("#mode", "5");
-    await page.locator("#view").screenshot({ path: `${out}/patches.png` });
-    const box = await page.locator("#view").boundingBox();
+    await ready(page);
+    const view = page.locator("#view");
+    for (let m = 0; m < MODES.length; m++) {
+      await page.selectOption("#mode", String(m));
+      await view.screenshot({ path: `${out}/${MODES[m]}.png` });
+    }
+    await page.selectOption("#mode", "1");
+    const box = await view.boundingBox();
     await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
     summary.pick = await page.locator("#pick").textContent();
+    summary.picked = await page.evaluate(([x, y]) => window.G1CC_VIEWER.pick(x, y), [box.x + box.width / 2, box.y + box.height / 2]);
+    summary.samples = [await page.evaluate(() => window.G1CC_VIEWER.samples())];
+    await page.locator("#samples").fill("3");
+    summary.samples.push(await page.evaluate(() => window.G1CC_VIEWER.samples()));
+    await view.screenshot({ path: `${out}/samples3.png` });
+    await page.locator("#samples").fill("24");
+    summary.samples.push(await page.evaluate(() => window.G1CC_VIEWER.samples()));
+    await view.screenshot({ path: `${out}/samples24.png` });
+    summary.positions = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k || 3);
+  } else if (kind === "positions") {
+    await ready(page);
+    summary.positions = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
+  } else if (kind === "frames") {
+    await ready(page);
+    summary.renderer = await page.evaluate(() => {
+      const gl = document.createElement("canvas").getContext("webgl2");
+      const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+      return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : "unknown";
+    });
+    summary.frameMs = {};
+    for (const k of args.samples || [8]) {
+      await page.evaluate((k) => window.G1CC_VIEWER.setSamples(k), k);
+      summary.frameMs[k] = await page.evaluate((n) => window.G1CC_VIEWER.frameTime(n), args.frames || 10);
+    }
+  } else if (kind === "edit") {
+    await ready(page);
+    summary.before = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
+    await page.evaluate(([v, p]) => window.G1CC_VIEWER.move(v, p), [args.vertex, args.position]);
+    summary.after = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
+    await page.locator("#view").screenshot({ path: `${out}/edited.png` });
   } else if (kind === "notebook") {
     const frame = page.frames().find((f) => f !== page.mainFrame());
-    await frame.waitForFunction(() => window.G1CC_READY === true, null, { timeout: 60000 });
+    await ready(frame);
     await page.locator("iframe").screenshot({ path: `${out}/notebook.png` });
     await frame.selectOption("#mode", "5");
     await page.locator("iframe").screenshot({ path: `${out}/notebook_patches.png` });
   } else {
     summary.images = await page.evaluate(() => Array.from(document.images).map((i) => [i.complete, i.naturalWidth]));
   }
-  console.log(JSON.stringify(summary));
+  fs.writeFileSync(`${out}/summary.json`, JSON.stringify(summary));
+  console.log(JSON.stringify({ errors, failed, status: summary.status }));
   await browser.close();
 })().catch((error) => { console.error(String(error)); process.exit(1); });

@@ -1056,25 +1056,33 @@ impl PySurface {
         })
     }
 
-    /// The viewer's binary data (tessellation with `samples` per side, boundaries, EV points).
-    fn viewer_bytes<'py>(&self, py: Python<'py>, samples: usize) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+    /// The viewer's data (export/viewer_data.rs: the patches, for the GPU to evaluate), with the
+    /// colour ranges of the Gauss and mean curvature maps.
+    fn viewer_bytes<'py>(&self, py: Python<'py>, gauss_range: f32, mean_range: f32) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
         guarded(|| {
-            if samples < 2 {
-                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-            }
             let surface = &self.surface;
-            let bytes = py.detach(|| -> Result<Vec<u8>, MeshError> {
-                let mesh = surface.mesh();
-                let limit = g1cc::subdivision::limit_points(mesh, surface.boundary())?;
-                let flags = mesh.extraordinary_flags();
-                let evs: Vec<[f64; 3]> = limit.iter().zip(flags).filter(|(_, &e)| e).map(|(p, _)| *p).collect();
-                let t = tessellate(surface.patches(), samples).map_err(to_mesh_error)?;
-                g1cc::export::ensure_finite_tessellation(&t, std::path::Path::new("the viewer's data"), g1cc::export::Precision::Single)?;
-                Ok(g1cc::export::viewer_data::viewer_bytes(&t, samples, &evs))
-            })
-            .map_err(to_py_error)?;
+            let bytes = py
+                .detach(|| g1cc::export::viewer_data::viewer_bytes_for(surface, [gauss_range, mean_range], std::path::Path::new("the viewer's data")))
+                .map_err(to_py_error)?;
             Ok(pyo3::types::PyBytes::new(py, &bytes))
         })
+    }
+
+    /// The part of the viewer's data an update re-sends (vertices, explicit nets, EV points),
+    /// relative to `centre` (that of the first data: `viewer_centre`).
+    fn viewer_nets<'py>(&self, py: Python<'py>, centre: [f64; 3]) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        guarded(|| {
+            let surface = &self.surface;
+            let bytes = py
+                .detach(|| g1cc::export::viewer_data::viewer_nets(surface, centre, &g1cc::export::viewer_data::ev_points(surface)))
+                .map_err(to_py_error)?;
+            Ok(pyo3::types::PyBytes::new(py, &bytes))
+        })
+    }
+
+    /// The centre the viewer's positions are relative to.
+    fn viewer_centre(&self) -> [f64; 3] {
+        g1cc::export::viewer_data::centre(&self.surface)
     }
 
     /// Writes the exact patches as BezierView (`.bv`).

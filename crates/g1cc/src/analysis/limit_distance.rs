@@ -223,7 +223,7 @@ pub fn limit_errors(
         }
         selected
     });
-    let keep = |patch: u32| selected.as_ref().is_none_or(|s| s[patch as usize]);
+    let keep = |patch: u32| selected.as_ref().map_or(true, |s| s[patch as usize]);
     let samples = limit_samples(surface, levels, boundary, &keep)?;
     let exact = if non_normalised {
         let options = crate::patches::BuildOptions { scheme: crate::patches::Scheme::Acc3, prepare: false, boundary, ..Default::default() };
