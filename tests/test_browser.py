@@ -109,12 +109,12 @@ def test_served_viewer_follows_a_cage_edit_with_new_nets_only(tmp_path, node_mod
     surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
     g1cc.viewer.prepare_site(surface, tmp_path, samples=4, editable=True)
     editor = g1cc.viewer.CageEditor(surface)
-    vertex = 0
+    vertex, dragged = 0, 7
     position = (surface.cage.vertices[vertex] + [0.1, -0.2, 0.3]).tolist()
     with http.server.ThreadingHTTPServer(("127.0.0.1", 0), g1cc.viewer._handler(tmp_path, editor)) as server:
         threading.Thread(target=server.serve_forever, daemon=True).start()
         result = drive(node_modules, "edit", f"http://127.0.0.1:{server.server_address[1]}/index.html", tmp_path,
-                       k=4, vertex=vertex, position=position)
+                       k=4, vertex=vertex, position=position, dragged=dragged)
         server.shutdown()
     assert result["errors"] == [] and result["failed"] == [], result
     expected = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
@@ -124,6 +124,12 @@ def test_served_viewer_follows_a_cage_edit_with_new_nets_only(tmp_path, node_mod
     expected.update(moved)
     assert_gpu_matches(expected, result["after"], 4)
     assert not np.allclose(result["before"], result["after"])
+    # The mouse drag moved the other vertex (visibly), and the surface followed it.
+    start, end = (np.array(result["dragged"][k]) for k in ("from", "to"))
+    assert np.allclose(start, expected.cage.vertices[dragged], atol=1e-6) and np.linalg.norm(end - start) > 1e-3
+    moved[dragged] = end
+    expected.update(moved)
+    assert_gpu_matches(expected, result["afterDrag"], 4)
 
 
 def test_base85_round_trips_and_needs_no_escaping_in_html_or_javascript():

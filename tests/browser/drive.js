@@ -71,6 +71,16 @@ const MODES = ["shaded", "isophotes", "zebra", "gauss", "mean", "patches"];
     await page.evaluate(([v, p]) => window.G1CC_VIEWER.move(v, p), [args.vertex, args.position]);
     summary.after = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
     await page.locator("#view").screenshot({ path: `${out}/edited.png` });
+    // Dragging another cage vertex 40 pixels with the mouse: the page sends it on release.
+    const start = await page.evaluate((v) => window.G1CC_VIEWER.cageVertex(v), args.dragged);
+    await page.mouse.move(start.screen[0], start.screen[1]);
+    await page.mouse.down();
+    await page.mouse.move(start.screen[0] + 20, start.screen[1] - 10, { steps: 4 });
+    await page.mouse.move(start.screen[0] + 40, start.screen[1] - 20, { steps: 4 });
+    await page.mouse.up();
+    await page.evaluate(() => window.G1CC_VIEWER.edited());
+    summary.dragged = { from: start.position, to: (await page.evaluate((v) => window.G1CC_VIEWER.cageVertex(v), args.dragged)).position };
+    summary.afterDrag = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
   } else if (kind === "notebook") {
     const frame = page.frames().find((f) => f !== page.mainFrame());
     await ready(frame);

@@ -498,13 +498,14 @@ async function main() {
     const hit = ray.ray.intersectPlane(dragging.plane, new THREE.Vector3());
     if (hit) { cage.geometry.attributes.position.setXYZ(dragging.vertex, hit.x, hit.y, hit.z); cage.geometry.attributes.position.needsUpdate = true; draw(); }
   });
+  let edits = Promise.resolve();
   canvas.addEventListener("pointerup", () => {
     if (!dragging) return;
     const { vertex } = dragging;
     dragging = null;
     controls.enabled = true;
     const local = new THREE.Vector3().fromBufferAttribute(cage.geometry.attributes.position, vertex);
-    move(vertex, [local.x + data.centre[0], local.y + data.centre[1], local.z + data.centre[2]])
+    edits = move(vertex, [local.x + data.centre[0], local.y + data.centre[1], local.z + data.centre[2]])
       .catch((error) => { panel.textContent = `error: ${error.message}`; });
   });
   canvas.addEventListener("click", (event) => { if (controls.enabled) panel.textContent = describe(pick(event.clientX, event.clientY)); });
@@ -522,6 +523,13 @@ async function main() {
     // Positions (with the centre added back) at each patch's k×k grid, computed by the GPU.
     positions: (k) => Array.from(gpuPositions(renderer, textures, data.counts.patches, k), (x, i) => x + data.centre[i % 3]),
     move: (vertex, position) => move(vertex, position),
+    // A cage vertex: where it is drawn on the screen (client pixels), and where it is.
+    cageVertex: (vertex) => {
+      const local = new THREE.Vector3().fromBufferAttribute(cage.geometry.attributes.position, vertex);
+      return { screen: toScreen(local), position: [local.x + data.centre[0], local.y + data.centre[1], local.z + data.centre[2]] };
+    },
+    // Resolves when the last drag's update has been applied.
+    edited: () => edits,
     // Milliseconds a frame, over `frames` draws, each waited for by reading a pixel back.
     frameTime: (frames) => {
       const gl = renderer.getContext(), pixel = new Uint8Array(4), start = performance.now();
