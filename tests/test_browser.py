@@ -105,16 +105,28 @@ def test_gpu_positions_equal_surface_evaluate_on_spot(tmp_path, node_modules):
     assert_gpu_matches(surface, result["positions"], 3)
 
 
-def test_served_viewer_follows_a_cage_edit_with_new_nets_only(tmp_path, node_modules):
+def test_served_viewer_follows_cage_edits_and_python_updates_with_new_nets_only(tmp_path, node_modules):
     surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
     g1cc.viewer.prepare_site(surface, tmp_path, samples=4, editable=True)
     editor = g1cc.viewer.CageEditor(surface)
     vertex, dragged = 0, 7
     position = (surface.cage.vertices[vertex] + [0.1, -0.2, 0.3]).tolist()
-    with http.server.ThreadingHTTPServer(("127.0.0.1", 0), g1cc.viewer._handler(tmp_path, editor)) as server:
+    lifted = []
+
+    class Handler(g1cc.viewer._handler(tmp_path, editor)):
+        def do_POST(self):  # /python-move: what a script does while the surface is served
+            if self.path != "/python-move":
+                return super().do_POST()
+            vertices = editor.cage.copy()
+            vertices[:, 2] += 0.25
+            editor.surface.update(vertices)
+            lifted.append(vertices)
+            self._send(200, b"moved", "text/plain")
+
+    with http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler) as server:
         threading.Thread(target=server.serve_forever, daemon=True).start()
         result = drive(node_modules, "edit", f"http://127.0.0.1:{server.server_address[1]}/index.html", tmp_path,
-                       k=4, vertex=vertex, position=position, dragged=dragged)
+                       k=4, vertex=vertex, position=position, dragged=dragged, pythonMove="python-move")
         server.shutdown()
     assert result["errors"] == [] and result["failed"] == [], result
     expected = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
@@ -130,6 +142,10 @@ def test_served_viewer_follows_a_cage_edit_with_new_nets_only(tmp_path, node_mod
     moved[dragged] = end
     expected.update(moved)
     assert_gpu_matches(expected, result["afterDrag"], 4)
+    # Surface.update from Python, then the page's reload: the nets follow.
+    assert np.allclose(lifted[0][:, :2], moved[:, :2], atol=1e-6)
+    expected.update(lifted[0])
+    assert_gpu_matches(expected, result["afterReload"], 4)
 
 
 def test_base85_round_trips_and_needs_no_escaping_in_html_or_javascript():

@@ -7,7 +7,8 @@ patch, whose density is a slider. `write_html` makes one self-contained page (th
 vendored from npm in `viewer_assets/`, and the data inlined, deflated and in base 85: works
 offline); `serve` serves the page on 127.0.0.1 at a free port, where dragging a cage vertex
 sends it to the server, which applies `Surface.update` and sends back the new vertices and
-nets only (S stays on the server: its rows are several times the size of the nets they make).
+nets only (S stays on the server: its rows are several times the size of the nets they make);
+"reload" fetches them after an update made from Python.
 """
 
 from __future__ import annotations
@@ -157,6 +158,12 @@ class CageEditor:
         """The cage's vertices, float32 relative to the viewer's centre (what the page drags)."""
         return (self.cage - self.centre).astype("<f4").tobytes()
 
+    def nets_bytes(self) -> bytes:
+        """The deflated vertices, explicit nets and EV points of the surface as it is now (after
+        edits, or `Surface.update` called from Python while it is served)."""
+        with self._lock:
+            return zlib.compress(self.surface._core.viewer_nets(self.centre.tolist()), 1)
+
     def move(self, vertex: int, position) -> bytes:
         """Moves cage vertex `vertex` to `position` (the mesh's coordinates) and returns the
         deflated part of the data that changed: vertices, explicit nets and EV points."""
@@ -191,6 +198,8 @@ def _handler(folder: Path, editor: CageEditor):
         def do_GET(self):
             if self.path == "/cage.bin":
                 self._send(200, editor.cage_bytes(), "application/octet-stream")
+            elif self.path == "/nets.bin":
+                self._send(200, editor.nets_bytes(), "application/octet-stream")
             else:
                 super().do_GET()
 

@@ -20,7 +20,7 @@ const MODES = ["shaded", "isophotes", "zebra", "gauss", "mean", "patches"];
   const failed = [];
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("pageerror", (e) => errors.push(String(e)));
-  page.on("requestfailed", (r) => failed.push(r.url().slice(0, 80)));
+  page.on("requestfailed", (r) => failed.push(`${r.url().slice(0, 80)} ${r.failure() ? r.failure().errorText : ""}`.trim()));
   page.on("response", (r) => { if (r.status() >= 400) failed.push(`${r.status()} ${r.url().slice(0, 80)}`); });
   await page.goto(url, { waitUntil: "load" });
   const summary = { errors, failed };
@@ -81,6 +81,13 @@ const MODES = ["shaded", "isophotes", "zebra", "gauss", "mean", "patches"];
     await page.evaluate(() => window.G1CC_VIEWER.edited());
     summary.dragged = { from: start.position, to: (await page.evaluate((v) => window.G1CC_VIEWER.cageVertex(v), args.dragged)).position };
     summary.afterDrag = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
+    // The test's server moves a vertex from Python when asked (ARGS_JSON {"pythonMove": path});
+    // the page's "reload" fetches the nets.
+    if (args.pythonMove) {
+      await page.evaluate(async (u) => { const r = await fetch(u, { method: "POST", body: "{}" }); const text = await r.text(); if (!r.ok) throw new Error(text); }, args.pythonMove);
+      await page.evaluate(() => window.G1CC_VIEWER.reload());
+      summary.afterReload = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
+    }
   } else if (kind === "notebook") {
     const frame = page.frames().find((f) => f !== page.mainFrame());
     await ready(frame);

@@ -453,6 +453,11 @@ async function main() {
     evGeometry.setAttribute("position", new THREE.BufferAttribute(nets.evs, 3));
     draw();
   };
+  const reload = async () => {
+    const response = await fetch("nets.bin");
+    if (!response.ok) throw new Error(`nets.bin: ${response.status}`);
+    refresh(parseNets(await inflate(await response.arrayBuffer()), 0, data.counts));
+  };
   const move = async (vertex, position) => {
     const response = await fetch("update", { method: "POST", body: JSON.stringify({ vertex, position }) });
     if (!response.ok) throw new Error(`update: ${response.status} ${await response.text()}`);
@@ -469,6 +474,7 @@ async function main() {
     cage = new THREE.Points(geometry, new THREE.PointsMaterial({ color: 0x1060ff, size: 7, sizeAttenuation: false }));
     scene.add(cage);
     document.getElementById("cageControl").hidden = false;
+    document.getElementById("reload").addEventListener("click", () => reload().catch((error) => { panel.textContent = `error: ${error.message}`; }));
     document.getElementById("cage").addEventListener("change", (e) => { cage.visible = e.target.checked; draw(); });
   }
   // Dragging a cage vertex (served page): within 8 pixels of one, it follows the pointer in the
@@ -523,6 +529,7 @@ async function main() {
     // Positions (with the centre added back) at each patch's k×k grid, computed by the GPU.
     positions: (k) => Array.from(gpuPositions(renderer, textures, data.counts.patches, k), (x, i) => x + data.centre[i % 3]),
     move: (vertex, position) => move(vertex, position),
+    reload: () => reload(),
     // A cage vertex: where it is drawn on the screen (client pixels), and where it is.
     cageVertex: (vertex) => {
       const local = new THREE.Vector3().fromBufferAttribute(cage.geometry.attributes.position, vertex);
