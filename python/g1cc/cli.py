@@ -459,7 +459,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")
     sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
     sub.add_argument("--html", type=Path, help="write one self-contained page instead of serving")
-    sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side (default 8)")
+    sub.add_argument("--samples", type=at_least(2), default=8, help="samples per patch side the GPU starts at, 2..64 (a slider in the page; default 8)")
     sub.add_argument("--no-browser", action="store_true", help="serve without opening a browser")
     sub = add("report", command_report, "write a self-contained HTML report (tables, convergence, renders)",
               "g1cc report spot.obj -o report.html")
