@@ -4,7 +4,7 @@ iframe that carries everything it needs (works offline, in one cell), above a ta
 object's numbers; `_repr_png_` gives a static render (pyvista) where no JavaScript runs.
 
 A mesh is shown through its ACC3 surface (the fastest to build). Very large objects get the
-table only, with a note: an inline page holds every sample in the notebook file.
+table only, with a note: an inline page holds every patch in the notebook file.
 """
 
 from __future__ import annotations
@@ -12,10 +12,11 @@ from __future__ import annotations
 import html
 import math
 
-# Above this many patches the notebook shows the table only (the page would be tens of MB).
+# Above this many patches the notebook shows the table only (the page carries the patches: some
+# 10 bytes a B-spline patch, up to 430 a biquintic one, so 200k patches are a few MB in the file).
 INLINE_PATCH_LIMIT = 200_000
-# Samples per patch side are chosen so that the page holds about this many points (some 5 MB of
-# page: about 100 bytes a point with normals, curvatures and triangles, base64-encoded).
+# The GPU starts at the samples per patch side that make about this many points a frame (the
+# page's slider changes them): quick to draw even where the browser has only software GL.
 INLINE_POINTS = 50_000
 VIEW_HEIGHT = 480
 
