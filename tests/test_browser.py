@@ -42,6 +42,11 @@ def drive(node_modules, kind, url, folder, **args):
     return json.loads((Path(folder) / "summary.json").read_text())
 
 
+def assert_loaded(result):
+    """The page loaded without a console error, a failed request or an error of its own."""
+    assert result["errors"] == [] and result["failed"] == [] and not result["status"].startswith("error"), result
+
+
 def grid_points(surface, k):
     """Patch ids and (u, v) of the k×k grid per patch the page's `positions(k)` evaluates."""
     a, b = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
@@ -68,7 +73,7 @@ def test_viewer_draws_every_mode_picks_and_resamples(tmp_path, node_modules):
     page = tmp_path / "viewer.html"
     g1cc.viewer.write_html(surface, page, samples=6)
     result = drive(node_modules, "viewer", page.as_uri(), tmp_path, k=3)
-    assert result["errors"] == [] and result["failed"] == [] and not result["status"].startswith("error"), result["status"]
+    assert_loaded(result)
     images = {mode: plt.imread(tmp_path / f"{mode}.png")[..., :3] for mode in ("shaded", "isophotes", "zebra", "gauss", "mean", "patches")}
     for mode, image in images.items():
         assert image.std() > 0.05, f"{mode} is blank"
@@ -100,7 +105,7 @@ def test_gpu_positions_equal_surface_evaluate_on_spot(tmp_path, node_modules):
     page = tmp_path / "spot.html"
     g1cc.viewer.write_html(surface, page, samples=2)
     result = drive(node_modules, "positions", page.as_uri(), tmp_path, k=3)
-    assert result["errors"] == [] and result["failed"] == [] and not result["status"].startswith("error"), result["status"]
+    assert_loaded(result)
     print(f"Spot, load to first frame at 2×2 samples: {result['firstFrameMs']:.0f} ms (software GL)")
     assert_gpu_matches(surface, result["positions"], 3)
 
@@ -128,7 +133,7 @@ def test_served_viewer_follows_cage_edits_and_python_updates_with_new_nets_only(
         result = drive(node_modules, "edit", f"http://127.0.0.1:{server.server_address[1]}/index.html", tmp_path,
                        k=4, vertex=vertex, position=position, dragged=dragged, pythonMove="python-move")
         server.shutdown()
-    assert result["errors"] == [] and result["failed"] == [], result
+    assert_loaded(result)
     expected = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
     assert_gpu_matches(expected, result["before"], 4)
     moved = expected.cage.vertices.copy()
