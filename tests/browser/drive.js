@@ -3,7 +3,7 @@
 // prints a JSON summary. "viewer": every mode, a pick, the sample slider, and the GPU's positions
 // at a k×k grid per patch (ARGS_JSON {"k": k}); "edit": a served page, one cage vertex moved
 // through the server (ARGS_JSON {"k", "vertex", "position"}), positions before and after;
-// "positions": the GPU's positions only; "frames": load-to-first-frame and milliseconds a frame at each of ARGS_JSON's {"samples"};
+// "screens": screenshots of ARGS_JSON's {"modes"} only; "positions": the GPU's positions only; "frames": load-to-first-frame and milliseconds a frame at each of ARGS_JSON's {"samples"};
 // "notebook": a page holding the viewer in an iframe, as a Jupyter cell does.
 const fs = require("fs");
 const { chromium } = require("playwright-core");
@@ -50,6 +50,12 @@ const MODES = ["shaded", "isophotes", "zebra", "gauss", "mean", "patches"];
     summary.samples.push(await page.evaluate(() => window.G1CC_VIEWER.samples()));
     await view.screenshot({ path: `${out}/samples24.png` });
     summary.positions = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k || 3);
+  } else if (kind === "screens") {
+    await ready(page);
+    for (const mode of args.modes) {
+      await page.selectOption("#mode", String(MODES.indexOf(mode)));
+      await page.locator("#view").screenshot({ path: `${out}/${mode}.png`, timeout: 300000 });
+    }
   } else if (kind === "positions") {
     await ready(page);
     summary.positions = await page.evaluate((k) => window.G1CC_VIEWER.positions(k), args.k);
