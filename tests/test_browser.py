@@ -98,6 +98,25 @@ def test_viewer_draws_every_mode_picks_and_resamples(tmp_path, node_modules):
     assert_gpu_matches(surface, result["positions"], 3)
 
 
+def orange(image):
+    """Pixels of the viewer's crease colour (1, 0.45, 0)."""
+    return (image[..., 0] > 0.85) & (np.abs(image[..., 1] - 0.45) < 0.15) & (image[..., 2] < 0.2)
+
+
+def test_creases_are_drawn_where_the_surface_is_cut_and_nowhere_else(tmp_path, node_modules):
+    import matplotlib.pyplot as plt
+
+    cube = g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj"), "g1")
+    assert len(cube._core.crease_sides()[0]) > 0
+    g1cc.viewer.write_html(cube, tmp_path / "cube.html", samples=6)
+    assert_loaded(drive(node_modules, "screens", (tmp_path / "cube.html").as_uri(), tmp_path, modes=["shaded"]))
+    assert orange(plt.imread(tmp_path / "shaded.png")[..., :3]).mean() > 5e-4  # one-pixel lines on the 11 sharp edges
+    carpet = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    g1cc.viewer.write_html(carpet, tmp_path / "carpet.html", samples=6)
+    assert_loaded(drive(node_modules, "screens", (tmp_path / "carpet.html").as_uri(), tmp_path, modes=["shaded"]))
+    assert orange(plt.imread(tmp_path / "shaded.png")[..., :3]).mean() == 0
+
+
 def test_gpu_positions_equal_surface_evaluate_on_spot(tmp_path, node_modules):
     # Spot: 2928 patches, B-spline and biquintic, read back from the vertex shader's evaluation
     # by transform feedback at a 3×3 grid per patch.

@@ -781,24 +781,10 @@ impl PySurface {
     /// mesh where the cut mesh has a boundary.
     #[allow(clippy::type_complexity)]
     fn crease_sides<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<i64>>> {
-        let cut = self.surface.adjacency();
-        let whole = g1cc::patches::PatchAdjacency::of_quad_mesh(self.surface.prepared());
-        let face_of_patch = self.surface.face_of_patch();
-        let mut patch_of_face = vec![g1cc::mesh::NONE; self.surface.prepared().face_count()];
-        for (p, &f) in face_of_patch.iter().enumerate() {
-            patch_of_face[f as usize] = p as u32;
-        }
         let mut columns: [Vec<i64>; 5] = Default::default();
-        for (p, &f) in face_of_patch.iter().enumerate() {
-            for s in 0..4 {
-                let g = whole.neighbor[f as usize][s];
-                if g == g1cc::mesh::NONE || patch_of_face[g as usize] == g1cc::mesh::NONE || cut.neighbor[p][s] != g1cc::mesh::NONE {
-                    continue;
-                }
-                let (q, side, reversed) = (patch_of_face[g as usize], whole.neighbor_side[f as usize][s], whole.reversed[f as usize][s]);
-                for (column, value) in columns.iter_mut().zip([p as i64, s as i64, q as i64, side as i64, reversed as i64]) {
-                    column.push(value);
-                }
+        for (p, s, q, side, reversed) in self.surface.crease_sides() {
+            for (column, value) in columns.iter_mut().zip([p as i64, s as i64, q as i64, side as i64, reversed as i64]) {
+                column.push(value);
             }
         }
         columns.into_iter().map(|c| c.into_pyarray(py)).collect()

@@ -2,7 +2,7 @@
 // mesh vertices with the 4×4 grids of the B-spline patches, and the Bézier nets of the others.
 // A WebGL2 vertex shader evaluates every patch over an instanced (u, v) grid whose density is a
 // slider: positions, exact normals, Gauss and mean curvature, for the modes of `g1cc render`.
-// Patch boundaries are evaluated the same way; a click reads patch and (u, v) back from a pick
+// Patch boundaries and creases (orange) are evaluated the same way; a click reads patch and (u, v) back from a pick
 // pass and evaluates K and H there. Served by `g1cc view`, cage vertices can be dragged: the
 // server updates the surface and sends back the vertices and nets only.
 import * as THREE from "three";
@@ -74,13 +74,14 @@ function dataTexture(values, channels, integer) {
   return texture;
 }
 
-// Per patch: kind (0 B-spline, 3 or 5 Bézier) and where its grid (in texels of 4 indices) or
-// net (in points) starts.
+// Per patch: kind (0 B-spline, 3 or 5 Bézier; the high nibble: its crease sides) and where its
+// grid (in texels of 4 indices) or net (in points) starts.
 function patchTable(data) {
   const table = new Uint32Array(2 * data.counts.patches);
   let grid = 0, cubic = 0, quintic = 16 * data.counts.cubic;
-  data.kinds.forEach((kind, p) => {
-    table[2 * p] = kind;
+  data.kinds.forEach((flags, p) => {
+    const kind = flags & 15;
+    table[2 * p] = flags;
     if (kind === 0) { table[2 * p + 1] = 4 * grid; grid++; }
     else if (kind === 3) { table[2 * p + 1] = cubic; cubic += 16; }
     else { table[2 * p + 1] = quintic; quintic += 36; }
@@ -120,10 +121,14 @@ const EVALUATE = `
     ddb = float[6](s, 3.0 * t - 2.0, 3.0 * s - 2.0, t, 0.0, 0.0);
   }
   struct Derivatives { vec3 p; vec3 pu; vec3 pv; vec3 puu; vec3 puv; vec3 pvv; };
-  Derivatives evaluate(int patchId, vec2 uv) {
+  uvec2 patchInfo(int patchId) {
     uvec4 info = texelFetch(patchTex, at(patchId / 2), 0);
-    uint kind = (patchId % 2 == 0) ? info.x : info.z;
-    int start = int((patchId % 2 == 0) ? info.y : info.w);
+    return (patchId % 2 == 0) ? info.xy : info.zw;
+  }
+  Derivatives evaluate(int patchId, vec2 uv) {
+    uvec2 info = patchInfo(patchId);
+    uint kind = info.x & 15u;
+    int start = int(info.y);
     float bu[6], dbu[6], ddbu[6], bv[6], dbv[6], ddbv[6];
     int n = kind == 0u ? 4 : int(kind) + 1;
     if (kind == 0u) { bspline(uv.x, bu, dbu, ddbu); bspline(uv.y, bv, dbv, ddbv); }
@@ -155,9 +160,11 @@ const EVALUATE = `
 // counts the vertices of an unindexed draw (the boundary segments) from that attribute.
 const vertexShader = `${EVALUATE}
   uniform float lift;
-  out vec3 vNormal; out vec3 vView; out float vGauss; out float vMean; out vec2 vUV; flat out int vPatch;
+  out vec3 vNormal; out vec3 vView; out float vGauss; out float vMean; out vec2 vUV; flat out int vPatch; flat out int vCrease;
   void main() {
     vec2 gridUV = position.xy;
+    // Boundary segments carry their side in z: whether it lies on a crease.
+    vCrease = int((patchInfo(gl_InstanceID).x >> (4u + uint(position.z))) & 1u);
     Derivatives e = evaluate(gl_InstanceID, gridUV);
     vec3 n = cross(e.pu, e.pv);
     if (length(n) <= 1e-7 * length(e.pu) * length(e.pv)) {
@@ -180,7 +187,7 @@ const vertexShader = `${EVALUATE}
 const fragmentShader = `
   precision highp float; precision highp int;
   uniform int mode; uniform float stripes; uniform vec3 light; uniform float gaussRange; uniform float meanRange;
-  in vec3 vNormal; in vec3 vView; in float vGauss; in float vMean; in vec2 vUV; flat in int vPatch;
+  in vec3 vNormal; in vec3 vView; in float vGauss; in float vMean; in vec2 vUV; flat in int vPatch; flat in int vCrease;
   out vec4 colour;
   float bands(float s) {
     float x = (s + 1.0) * stripes;
@@ -200,6 +207,7 @@ const fragmentShader = `
   void main() {
     if (mode == 100) { colour = vec4(float(vPatch) + 1.0, vUV, 1.0); return; }  // the pick pass
     if (mode == 101) { colour = vec4(0.0, 0.0, 0.0, 1.0); return; }  // patch boundaries
+    if (mode == 102) { if (vCrease == 0) discard; colour = vec4(1.0, 0.45, 0.0, 1.0); return; }  // creases
     vec3 n = normalize(vNormal);
     if (!gl_FrontFacing) n = -n;
     float diffuse = 0.25 + 0.75 * max(dot(n, normalize(light)), 0.0);
@@ -229,7 +237,8 @@ function gridGeometry(k, count) {
   const sides = [];
   for (let s = 0; s < k - 1; s++) {
     const [t0, t1] = [s / (k - 1), (s + 1) / (k - 1)];
-    sides.push(t0, 0, 0, t1, 0, 0, t0, 1, 0, t1, 1, 0, 0, t0, 0, 0, t1, 0, 1, t0, 0, 1, t1, 0);
+    // (u, v, side): v = 0 is side 0, v = 1 side 2, u = 0 side 3, u = 1 side 1.
+    sides.push(t0, 0, 0, t1, 0, 0, t0, 1, 2, t1, 1, 2, 0, t0, 3, 0, t1, 3, 1, t0, 1, 1, t1, 1);
   }
   const lines = new THREE.InstancedBufferGeometry();
   lines.setAttribute("position", new THREE.BufferAttribute(new Float32Array(sides), 3));
@@ -239,7 +248,7 @@ function gridGeometry(k, count) {
 
 // K and H at (u, v) of a patch, from the same data on the CPU (for the picked point).
 function curvatureAt(data, table, patch, u, v) {
-  const kind = table[2 * patch], start = table[2 * patch + 1];
+  const kind = table[2 * patch] & 15, start = table[2 * patch + 1];
   const basis = (t) => {
     if (kind === 0) {
       const s = 1 - t;
@@ -355,15 +364,19 @@ async function main() {
   const material = new THREE.ShaderMaterial({ uniforms, vertexShader, fragmentShader, side: THREE.DoubleSide, glslVersion: THREE.GLSL3 });
   const lineUniforms = { ...uniforms, mode: { value: 101 }, lift: { value: 2e-4 } };
   const lineMaterial = new THREE.ShaderMaterial({ uniforms: lineUniforms, vertexShader, fragmentShader, glslVersion: THREE.GLSL3 });
+  const creaseMaterial = new THREE.ShaderMaterial({ uniforms: { ...uniforms, mode: { value: 102 }, lift: { value: 4e-4 } },
+    vertexShader, fragmentShader, glslVersion: THREE.GLSL3 });
   const surface = new THREE.Mesh(undefined, material);
   const boundaries = new THREE.LineSegments(undefined, lineMaterial);
-  for (const object of [surface, boundaries]) { object.frustumCulled = false; scene.add(object); }
+  const creases = new THREE.LineSegments(undefined, creaseMaterial);
+  creases.visible = data.kinds.some((flags) => flags >= 16);
+  for (const object of [surface, boundaries, creases]) { object.frustumCulled = false; scene.add(object); }
   let samples = window.G1CC_SAMPLES || 8;
   const setSamples = (k) => {
     samples = Math.max(2, Math.min(64, Math.round(k)));
     const { surface: s, lines } = gridGeometry(samples, data.counts.patches);
     surface.geometry.dispose(); boundaries.geometry.dispose();
-    surface.geometry = s; boundaries.geometry = lines;
+    surface.geometry = s; boundaries.geometry = lines; creases.geometry = lines;
     document.getElementById("samples").value = String(samples);
     document.getElementById("samplesLabel").textContent = `${samples}×${samples}`;
   };
@@ -411,6 +424,10 @@ async function main() {
   document.getElementById("azimuth").addEventListener("input", setLight);
   document.getElementById("elevation").addEventListener("input", setLight);
   document.getElementById("boundaries").addEventListener("change", (e) => { boundaries.visible = e.target.checked; draw(); });
+  const creaseBox = document.getElementById("creases");
+  creaseBox.checked = creases.visible;
+  creaseBox.disabled = !creases.visible;
+  creaseBox.addEventListener("change", (e) => { creases.visible = e.target.checked; draw(); });
   document.getElementById("evs").addEventListener("change", (e) => { evs.visible = e.target.checked; draw(); });
 
   // Picking: a pass that writes patch + 1 and (u, v) into a float target, read at the pixel.
@@ -419,8 +436,8 @@ async function main() {
     const rect = canvas.getBoundingClientRect();
     const [x, y] = [Math.floor((clientX - rect.left) * devicePixelRatio), Math.floor((rect.bottom - clientY) * devicePixelRatio)];
     pickTarget.setSize(canvas.width, canvas.height);
-    const [mode, background, wasVisible] = [uniforms.mode.value, scene.background, [boundaries.visible, evs.visible]];
-    uniforms.mode.value = 100; scene.background = null; boundaries.visible = evs.visible = false;
+    const [mode, background, wasVisible] = [uniforms.mode.value, scene.background, [boundaries.visible, evs.visible, creases.visible]];
+    uniforms.mode.value = 100; scene.background = null; boundaries.visible = evs.visible = creases.visible = false;
     renderer.setRenderTarget(pickTarget);
     renderer.setClearColor(0x000000, 0);
     renderer.clear();
@@ -428,7 +445,7 @@ async function main() {
     const pixel = new Float32Array(4);
     renderer.readRenderTargetPixels(pickTarget, x, y, 1, 1, pixel);
     renderer.setRenderTarget(null);
-    uniforms.mode.value = mode; scene.background = background; [boundaries.visible, evs.visible] = wasVisible;
+    uniforms.mode.value = mode; scene.background = background; [boundaries.visible, evs.visible, creases.visible] = wasVisible;
     draw();
     if (pixel[0] < 0.5) return null;
     return { patch: Math.round(pixel[0]) - 1, u: pixel[1], v: pixel[2] };

@@ -5,9 +5,10 @@
 //!   count B, explicit bicubic nets N3, explicit biquintic nets N5, EV count E; then f64 ×3: the
 //!   centre every position below is relative to (so single precision keeps the mesh's own
 //!   resolution); f32 ×2: the Gauss and mean curvature ranges of the colour maps;
-//! - u8 ×P, padded with zeros to a multiple of 4: each patch's kind in patch order (0: a
-//!   B-spline patch, evaluated from a 4×4 grid of mesh vertices with the uniform cubic B-spline
-//!   basis; 3 or 5: a Bézier net of that degree);
+//! - u8 ×P, padded with zeros to a multiple of 4: each patch's kind in patch order in the low
+//!   four bits (0: a B-spline patch, evaluated from a 4×4 grid of mesh vertices with the uniform
+//!   cubic B-spline basis; 3 or 5: a Bézier net of that degree), and in bit 4 + s whether its
+//!   side s (0: v = 0, 1: u = 1, 2: v = 1, 3: u = 0) lies on a crease;
 //! - u32 ×16B: the grids of the B-spline patches in patch order (`p_ij` at `4i + j`, i along u),
 //!   each as its first vertex and then the other fifteen minus the first (wrapping): on a mesh
 //!   numbered in rows the differences repeat, and deflate makes 64 MB of them 2 MB, 4× faster;
@@ -143,7 +144,12 @@ pub fn viewer_bytes(
     for r in ranges {
         out.extend_from_slice(&r.to_le_bytes());
     }
-    out.extend_from_slice(&kinds);
+    // The high nibble: which sides lie on a crease (bit 4 + side), drawn apart.
+    let mut flags = kinds.clone();
+    for (patch, side, ..) in surface.crease_sides() {
+        flags[patch as usize] |= 16 << side;
+    }
+    out.extend_from_slice(&flags);
     out.resize(out.len().next_multiple_of(4), 0);
     if let Some(operator) = patches.operator() {
         for p in (0..count).filter(|&p| kinds[p] == 0) {

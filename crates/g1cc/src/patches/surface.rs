@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
 use crate::mesh::precondition::{self, PreconditionReport};
-use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
 pub use crate::schemes::Scheme;
 use crate::stencils::{assemble_acc3, assemble_g1, SmoothingOperator};
 use crate::subdivision::{patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport};
@@ -172,6 +172,32 @@ impl Surface {
     /// The corner rule of the preparation steps (and of the limit surface the patches approximate).
     pub fn boundary(&self) -> BoundaryInterpolation {
         self.options.boundary
+    }
+    /// The patch sides the surface is cut along (its creases, not the mesh's boundary or a
+    /// hole's): per side (patch, side, the patch across, its side, whether that side runs the
+    /// other way). Sides: 0 (v = 0), 1 (u = 1), 2 (v = 1), 3 (u = 0). Empty without a cut.
+    pub fn crease_sides(&self) -> Vec<(u32, u8, u32, u8, bool)> {
+        if self.uncut.is_none() {
+            return Vec::new();
+        }
+        let cut = self.adjacency();
+        let whole = PatchAdjacency::of_quad_mesh(self.prepared());
+        let face_of_patch = self.face_of_patch();
+        let mut patch_of_face = vec![NONE; self.prepared().face_count()];
+        for (p, &f) in face_of_patch.iter().enumerate() {
+            patch_of_face[f as usize] = p as u32;
+        }
+        let mut sides = Vec::new();
+        for (p, &f) in face_of_patch.iter().enumerate() {
+            for s in 0..4 {
+                let g = whole.neighbor[f as usize][s];
+                if g == NONE || patch_of_face[g as usize] == NONE || cut.neighbor[p][s] != NONE {
+                    continue;
+                }
+                sides.push((p as u32, s as u8, patch_of_face[g as usize], whole.neighbor_side[f as usize][s], whole.reversed[f as usize][s]));
+            }
+        }
+        sides
     }
     /// The face of [`Surface::prepared`] each patch lies on: patch k is face k of `mesh()`,
     /// and so of the prepared mesh unless that has holes (which make no patches).
