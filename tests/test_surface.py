@@ -150,3 +150,20 @@ def test_bad_calls_raise_clear_errors():
         surface.evaluate([0], [1.5], [0.5])
     with pytest.raises(ValueError, match="same length"):
         surface.evaluate([0, 1], [0.5], [0.5])
+
+
+def test_degenerate_corners_are_the_one_face_corners_of_the_boundary_under_the_edge_only_rule():
+    # Edge-only: the smooth boundary curve runs through both sides of a one-face corner, so
+    # Pu ∥ Pv there; those corners, and no others, are reported. Interpolated corners and a
+    # closed mesh have none.
+    mesh = g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj")
+    for scheme in ("acc3", "g1"):
+        surface = g1cc.build(mesh, scheme)
+        found = surface.degenerate_corners()
+        faces_at = np.bincount(surface.mesh.faces.ravel(), minlength=surface.mesh.vertex_count)
+        vertices = surface.mesh.faces[found["patch"], found["corner"]]
+        expected = np.flatnonzero(faces_at == 1)
+        assert len(expected) > 0 and sorted(vertices.tolist()) == sorted(expected.tolist())
+        assert surface.degenerate_corners()["patch"].size == len(expected)
+        assert g1cc.build(mesh, scheme, boundary="edge-and-corner").degenerate_corners()["patch"].size == 0
+    assert g1cc.build(g1cc.read_mesh(DATA / "gismo" / "polycube.obj"), "g1").degenerate_corners()["patch"].size == 0

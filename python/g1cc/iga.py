@@ -165,14 +165,8 @@ def singular_corners(surface: Surface, domain=None) -> np.ndarray:
     """The patches (of `domain`, default all) with parallel or vanishing tangents at a corner:
     ‖Pu × Pv‖ ≤ 1e-10 ‖Pu‖ ‖Pv‖ there (under the edge-only rule, the one-face corners of a
     mesh's boundary)."""
-    patches = np.arange(surface.patch_count) if domain is None else np.asarray(_domain(surface, domain), dtype=np.int64)
-    ids = np.repeat(patches, 4)
-    u = np.tile([0.0, 1.0, 1.0, 0.0], patches.size)
-    v = np.tile([0.0, 0.0, 1.0, 1.0], patches.size)
-    d = surface.evaluate(ids, u, v, derivatives=1)
-    cross = np.linalg.norm(np.cross(d["Pu"], d["Pv"]), axis=1)
-    singular = cross <= 1e-10 * np.linalg.norm(d["Pu"], axis=1) * np.linalg.norm(d["Pv"], axis=1)
-    return np.unique(ids[singular])
+    singular = np.unique(surface.degenerate_corners()["patch"])
+    return singular if domain is None else singular[np.isin(singular, _domain(surface, domain))]
 
 
 def matrices(surface: Surface, operators=OPERATORS, *, quadrature: int | None = None, domain=None) -> dict:

@@ -48,6 +48,9 @@ def surface_rows(surface) -> list[tuple[str, str]]:
     fallback = surface.valence_two_fallback["vertices"]
     if fallback.size:
         rows.append(("valence 2", f"{fallback.size} vertices with ACC3 patches (C0 there)"))
+    degenerate = surface.degenerate_corners()["patch"]
+    if degenerate.size:
+        rows.append(("degenerate corners", f"{degenerate.size} patch corners without a normal (Pu ∥ Pv)"))
     return rows
 
 

@@ -203,6 +203,19 @@ class Surface:
         """(P,) int64 degree of each patch (3 for bicubic, 5 for biquintic)."""
         return self._core.degrees
 
+    def degenerate_corners(self) -> dict:
+        """The patch corners without a normal: parallel or vanishing tangents there,
+        ‖Pu × Pv‖ ≤ 1e-10 ‖Pu‖ ‖Pv‖ (under the edge-only rule, the one-face corners of a mesh's
+        boundary, where the smooth boundary curve runs through both sides). `patch` and
+        `corner` (0: (0, 0), 1: (1, 0), 2: (1, 1), 3: (0, 1)) arrays, one entry a corner; the
+        normals there are taken just inside the patch (and the calls that return them warn)."""
+        ids = np.repeat(np.arange(self.patch_count), 4)
+        corner = np.tile(np.arange(4), self.patch_count)
+        d = self.evaluate(ids, np.array([0.0, 1.0, 1.0, 0.0])[corner], np.array([0.0, 0.0, 1.0, 1.0])[corner], derivatives=1)
+        area = np.linalg.norm(np.cross(d["Pu"], d["Pv"]), axis=1)
+        singular = area <= 1e-10 * np.linalg.norm(d["Pu"], axis=1) * np.linalg.norm(d["Pv"], axis=1)
+        return {"patch": ids[singular], "corner": corner[singular]}
+
     @property
     def face_of_patch(self) -> np.ndarray:
         """(P,) int64: the face of `prepared` each patch lies on. Patch k is face k of `mesh`, and
