@@ -15,7 +15,7 @@ PY_REQUIREMENTS := 'maturin>=1.7,<2' 'numpy>=1.24' 'scipy>=1.10' 'tqdm>=4.60' 'm
 
 SYSTEM_STAMP := $(VENV)/.system-packages
 
-.PHONY: demo test test-rust test-python bench bench-quick wheel docs clean
+.PHONY: demo test test-rust test-python bench bench-quick fuzz wheel docs clean
 
 # Offscreen renders need Mesa's EGL: pick it when there is no display.
 export VTK_DEFAULT_OPENGL_WINDOW ?= vtkEGLRenderWindow
@@ -54,6 +54,11 @@ bench: $(STAMP)
 # Before a change to a hot path: the OpenSubdiv ratios on three meshes, under a minute.
 bench-quick: $(STAMP)
 	$(BIN)/python bench/bench_vs_opensubdiv.py --quick
+
+# Coverage-guided fuzzing of the readers and the pipeline, FUZZ_SECONDS a target (nightly Rust
+# and cargo-fuzz; docs/reliability.md). Not part of `make test`.
+fuzz:
+	bash scripts/fuzz.sh
 
 # The documentation site (the API from the docstrings, the pages of docs/) into docs/site/_build.
 docs: $(STAMP)

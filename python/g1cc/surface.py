@@ -330,22 +330,12 @@ class Surface:
         `samples` per patch side for the tessellations. See docs/formats.md."""
         suffix = Path(path).suffix.lower()
         samples = _sample_count(samples, 2)
-        if suffix in (".igs", ".iges"):
-            self._core.save_iges(os.fspath(path))
-        elif suffix == ".xml":
-            self._core.save_gismo_xml(os.fspath(path), smoothing_matrix)
-        elif suffix == ".bv":
-            self._core.save_bezierview(os.fspath(path))
-        elif suffix == ".vtu":
-            self._core.save_vtu(os.fspath(path), tessellated, samples)
-        elif suffix == ".3dm":
+        if suffix == ".3dm":
             from g1cc.rhino import write_3dm
 
             write_3dm(self, path)
-        elif suffix in EXACT_FORMATS:
-            self._core.save_step(os.fspath(path), schema, unit)
-        elif suffix in TESSELLATION_FORMATS:
-            self._core.save_tessellation(os.fspath(path), samples)
+        elif suffix in SAVE_FORMATS:
+            self._core.save(os.fspath(path), samples, schema, unit, smoothing_matrix, tessellated)
         else:
             raise MeshError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
                             f"use one of {', '.join(SAVE_FORMATS)}")

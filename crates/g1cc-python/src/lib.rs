@@ -10,13 +10,12 @@ use g1cc::mesh::io::{read_mesh, write_polygons};
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Corner, Crease, Features, Mesh, MeshError, PolygonMesh};
-use g1cc::export::tessellation_files::write_tessellation;
 use g1cc::patches::evaluation::{
     check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
     PointWriter, ShadingWriter,
 };
 use g1cc::patches::tessellation::{tessellation_connectivity, tessellation_size, TessellationError};
-use g1cc::patches::{tessellate, BezierPatches, BuildOptions, NetScratch, Scheme, Surface};
+use g1cc::patches::{BezierPatches, BuildOptions, NetScratch, Scheme, Surface};
 use g1cc::schemes::acc5::{acc3_patch1, acc5_patch1};
 use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
 use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
@@ -81,11 +80,6 @@ fn to_py_error(error: MeshError) -> PyErr {
         MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
         _ => exceptions::MeshError::new_err(message),
     }
-}
-
-/// A tessellation that cannot be made, as the error of the export that asked for it.
-fn to_mesh_error(error: TessellationError) -> MeshError {
-    MeshError::Invalid(error.to_string())
 }
 
 /// The boundary rule named, or, for `None`, the one the mesh asks for (its
@@ -990,55 +984,18 @@ impl PySurface {
         })
     }
 
-    /// Writes the exact patches as STEP (schema "ap214" or "ap242"; unit "mm", "cm", "m", "in").
-    fn save_step(&self, py: Python<'_>, path: PathBuf, schema: &str, unit: &str) -> PyResult<()> {
+    /// Writes the surface in the format of the path's extension (`export::save_surface`):
+    /// `samples` per side for tessellations, STEP `schema` ("ap214", "ap242") and `unit` ("mm",
+    /// "cm", "m", "in"), S in `.xml` with `smoothing_matrix`, a tessellated `.vtu` with
+    /// `tessellated`.
+    #[allow(clippy::too_many_arguments)]
+    fn save(&self, py: Python<'_>, path: PathBuf, samples: usize, schema: &str, unit: &str, smoothing_matrix: bool, tessellated: bool) -> PyResult<()> {
         guarded(|| {
-            use g1cc::export::step::{write_step, LengthUnit, StepOptions, StepSchema};
-            let schema = match schema {
-                "ap214" => StepSchema::Ap214,
-                "ap242" => StepSchema::Ap242,
-                other => return Err(PyValueError::new_err(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
-            };
-            let unit = match unit {
-                "mm" => LengthUnit::Millimetre,
-                "cm" => LengthUnit::Centimetre,
-                "m" => LengthUnit::Metre,
-                "in" => LengthUnit::Inch,
-                other => return Err(PyValueError::new_err(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
-            };
+            use g1cc::export::step::{LengthUnit, StepOptions, StepSchema};
+            let step = StepOptions { schema: StepSchema::named(schema).map_err(to_py_error)?, unit: LengthUnit::named(unit).map_err(to_py_error)? };
+            let options = g1cc::export::SaveOptions { samples, step, smoothing_matrix, tessellated };
             let surface = &self.surface;
-            py.detach(|| write_step(surface, &path, StepOptions { schema, unit })).map_err(to_py_error)
-        })
-    }
-
-    /// Writes the G+Smo XML multipatch, with the smoothing matrix if asked.
-    fn save_gismo_xml(&self, py: Python<'_>, path: PathBuf, smoothing_matrix: bool) -> PyResult<()> {
-        guarded(|| {
-            let surface = &self.surface;
-            py.detach(|| g1cc::export::gismo_xml::write_gismo_xml(surface, &path, smoothing_matrix)).map_err(to_py_error)
-        })
-    }
-
-    /// Writes a `.vtu`: exact Bézier cells, or a tessellation with `samples` per side.
-    fn save_vtu(&self, py: Python<'_>, path: PathBuf, tessellated: bool, samples: usize) -> PyResult<()> {
-        guarded(|| {
-            use g1cc::export::vtk::{bezier_vtu_text, tessellation_vtu_text, write_vtu};
-            if tessellated && samples < 2 {
-                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-            }
-            let patches = self.surface.patches();
-            py.detach(|| {
-                let text = if tessellated {
-                    let t = tessellate(patches, samples).map_err(to_mesh_error)?;
-                    g1cc::export::ensure_finite_tessellation(&t, &path, g1cc::export::Precision::Double)?;
-                    tessellation_vtu_text(&t)
-                } else {
-                    g1cc::export::ensure_finite_nets(patches, &path)?;
-                    bezier_vtu_text(patches)
-                };
-                write_vtu(&text, &path)
-            })
-            .map_err(to_py_error)
+            py.detach(|| g1cc::export::save_surface(surface, &path, &options)).map_err(to_py_error)
         })
     }
 
@@ -1069,38 +1026,6 @@ impl PySurface {
     /// The centre the viewer's positions are relative to.
     fn viewer_centre(&self) -> [f64; 3] {
         g1cc::export::viewer_data::centre(&self.surface)
-    }
-
-    /// Writes the exact patches as BezierView (`.bv`).
-    fn save_bezierview(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(|| {
-            let surface = &self.surface;
-            py.detach(|| g1cc::export::bezierview::write_bezierview(surface, &path)).map_err(to_py_error)
-        })
-    }
-
-    /// Writes the exact patches as IGES 5.3 (entity 128 per patch).
-    fn save_iges(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(|| {
-            let surface = &self.surface;
-            py.detach(|| g1cc::export::iges::write_iges(surface, &path)).map_err(to_py_error)
-        })
-    }
-
-    /// Writes a tessellation with `samples` per side (.obj with normals, .ply with normals,
-    /// curvatures, patch id and (u, v)).
-    fn save_tessellation(&self, py: Python<'_>, path: PathBuf, samples: usize) -> PyResult<()> {
-        guarded(|| {
-            if samples < 2 {
-                return Err(PyValueError::new_err(format!("samples must be at least 2, not {samples}")));
-            }
-            let patches = self.surface.patches();
-            // OBJ and STL store no curvature: none is computed for them.
-            let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-            let curvatures = !matches!(extension.as_deref(), Some("obj" | "stl"));
-            py.detach(|| write_tessellation(&g1cc::patches::tessellate_with(patches, samples, curvatures).map_err(to_mesh_error)?, &path))
-                .map_err(to_py_error)
-        })
     }
 }
 

@@ -14,7 +14,62 @@ pub mod vtk;
 use std::path::Path;
 
 use crate::mesh::{MeshError, MeshResult};
-use crate::patches::{BezierPatches, Tessellation};
+use crate::patches::{tessellate_with, BezierPatches, Surface, Tessellation};
+
+/// What [`save_surface`] may be asked besides the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SaveOptions {
+    /// Samples per patch side of the tessellated formats (at least 2).
+    pub samples: usize,
+    pub step: step::StepOptions,
+    /// `.xml`: add the smoothing matrix S.
+    pub smoothing_matrix: bool,
+    /// `.vtu`: a tessellation with point data instead of exact Bézier cells.
+    pub tessellated: bool,
+}
+
+impl Default for SaveOptions {
+    fn default() -> Self {
+        Self { samples: 8, step: step::StepOptions::default(), smoothing_matrix: false, tessellated: false }
+    }
+}
+
+/// Writes `surface` in the format of the path's extension (lower or upper case), atomically:
+/// `.step`/`.stp`, `.igs`/`.iges`, `.xml` (G+Smo), `.bv` (BezierView), `.vtu` (exact Bézier
+/// cells, or a tessellation), `.obj`, `.ply`, `.stl`, `.glb` (tessellations with
+/// `options.samples` per side; OBJ and STL store no curvature, so none is computed for them).
+/// Every writer refuses non-finite numbers (and STL and glTF numbers beyond single precision)
+/// before writing anything. Errors name the path.
+pub fn save_surface(surface: &Surface, path: &Path, options: &SaveOptions) -> MeshResult<()> {
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+    let patches = surface.patches();
+    let tessellation = |curvatures: bool| -> MeshResult<Tessellation> {
+        tessellate_with(patches, options.samples, curvatures).map_err(|e| refused(path, MeshError::Invalid(e.to_string())))
+    };
+    match extension.as_str() {
+        "step" | "stp" => step::write_step(surface, path, options.step),
+        "igs" | "iges" => iges::write_iges(surface, path),
+        "xml" => gismo_xml::write_gismo_xml(surface, path, options.smoothing_matrix),
+        "bv" => bezierview::write_bezierview(surface, path),
+        "vtu" if options.tessellated => {
+            let t = tessellation(true)?;
+            ensure_finite_tessellation(&t, path, Precision::Double)?;
+            vtk::write_vtu(&vtk::tessellation_vtu_text(&t), path)
+        }
+        "vtu" => {
+            ensure_finite_nets(patches, path)?;
+            vtk::write_vtu(&vtk::bezier_vtu_text(patches), path)
+        }
+        "obj" | "ply" | "stl" | "glb" => tessellation_files::write_tessellation(&tessellation(!matches!(extension.as_str(), "obj" | "stl"))?, path),
+        _ => Err(refused(
+            path,
+            MeshError::Invalid(format!(
+                "cannot save a surface as {}; use one of .step, .stp, .igs, .iges, .xml, .bv, .vtu, .obj, .ply, .stl, .glb",
+                if extension.is_empty() { "a file without extension".to_string() } else { format!(".{extension}") }
+            )),
+        )),
+    }
+}
 
 /// The error of a write refused before anything was written, located at `path`.
 fn refused(path: &Path, error: MeshError) -> MeshError {

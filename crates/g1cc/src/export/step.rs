@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::mesh::io::write_atomically;
-use crate::mesh::{MeshResult, NONE};
+use crate::mesh::{MeshError, MeshResult, NONE};
 use crate::patches::Surface;
 
 /// Which application protocol the header names.
@@ -26,6 +26,30 @@ pub enum LengthUnit {
     Centimetre,
     Metre,
     Inch,
+}
+
+impl StepSchema {
+    /// "ap214" or "ap242".
+    pub fn named(name: &str) -> MeshResult<Self> {
+        match name {
+            "ap214" => Ok(StepSchema::Ap214),
+            "ap242" => Ok(StepSchema::Ap242),
+            other => Err(MeshError::Invalid(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
+        }
+    }
+}
+
+impl LengthUnit {
+    /// "mm", "cm", "m" or "in".
+    pub fn named(name: &str) -> MeshResult<Self> {
+        match name {
+            "mm" => Ok(LengthUnit::Millimetre),
+            "cm" => Ok(LengthUnit::Centimetre),
+            "m" => Ok(LengthUnit::Metre),
+            "in" => Ok(LengthUnit::Inch),
+            other => Err(MeshError::Invalid(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

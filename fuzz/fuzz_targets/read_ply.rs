@@ -1,0 +1,8 @@
+//! The ply reader and mesh validation, on any bytes.
+#![no_main]
+
+mod common;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = common::read(data, g1cc::mesh::io::MeshFormat::Ply);
+});
