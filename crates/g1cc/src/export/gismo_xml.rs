@@ -4,7 +4,6 @@
 //! (rows: control points patch after patch in that same u-fastest order; columns: mesh
 //! vertices) — the G1 spline basis for isogeometric analysis. Conventions: `docs/formats.md`.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
@@ -27,30 +26,31 @@ fn real(x: f64) -> String {
     format!("{x:?}")
 }
 
-pub fn gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool) -> String {
+/// Writes the G+Smo XML text of a surface to `out`, patch by patch (S row by row).
+pub fn write_gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool, out: &mut dyn std::fmt::Write) -> std::fmt::Result {
     let patches = surface.patches();
     let adjacency = surface.adjacency();
-    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<xml>\n");
+    out.write_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<xml>\n")?;
     let count = patches.patch_count();
     for p in 0..count {
         let d = patches.degree(p);
         let knots = [vec!["0"; d + 1], vec!["1"; d + 1]].concat().join(" ");
-        let _ = writeln!(out, "<Geometry type=\"TensorBSpline2\" id=\"{p}\">\n<Basis type=\"TensorBSplineBasis2\">");
+        writeln!(out, "<Geometry type=\"TensorBSpline2\" id=\"{p}\">\n<Basis type=\"TensorBSplineBasis2\">")?;
         for direction in 0..2 {
-            let _ = writeln!(out, "<Basis type=\"BSplineBasis\" index=\"{direction}\"><KnotVector degree=\"{d}\">{knots}</KnotVector></Basis>");
+            writeln!(out, "<Basis type=\"BSplineBasis\" index=\"{direction}\"><KnotVector degree=\"{d}\">{knots}</KnotVector></Basis>")?;
         }
-        out.push_str("</Basis>\n<coefs geoDim=\"3\">\n");
+        out.write_str("</Basis>\n<coefs geoDim=\"3\">\n")?;
         let net = patches.net(p);
         for j in 0..=d {
             for i in 0..=d {
                 let b = net[i * (d + 1) + j];
-                let _ = writeln!(out, "{} {} {}", real(b[0]), real(b[1]), real(b[2]));
+                writeln!(out, "{} {} {}", real(b[0]), real(b[1]), real(b[2]))?;
             }
         }
-        out.push_str("</coefs>\n</Geometry>\n");
+        out.write_str("</coefs>\n</Geometry>\n")?;
     }
-    let _ = writeln!(out, "<MultiPatch parDim=\"2\" id=\"{count}\">\n<patches type=\"id_range\">0 {}</patches>", count.saturating_sub(1));
-    out.push_str("<interfaces>\n");
+    writeln!(out, "<MultiPatch parDim=\"2\" id=\"{count}\">\n<patches type=\"id_range\">0 {}</patches>", count.saturating_sub(1))?;
+    out.write_str("<interfaces>\n")?;
     for p in 0..count {
         for s in 0..4 {
             let q = adjacency.neighbor[p][s];
@@ -70,7 +70,7 @@ pub fn gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool) -> String 
             orientation[pa] = !adjacency.reversed[p][s];
             let high = |side: usize| side == 1 || side == 2;
             orientation[1 - pa] = high(s) != high(qs);
-            let _ = writeln!(
+            writeln!(
                 out,
                 "{p} {} {q} {} {} {} {} {}",
                 gismo_side(s),
@@ -79,23 +79,23 @@ pub fn gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool) -> String 
                 map[1],
                 u8::from(orientation[0]),
                 u8::from(orientation[1])
-            );
+            )?;
         }
     }
-    out.push_str("</interfaces>\n<boundary>\n");
+    out.write_str("</interfaces>\n<boundary>\n")?;
     for p in 0..count {
         for s in 0..4 {
             if adjacency.neighbor[p][s] == NONE {
-                let _ = writeln!(out, "{p} {}", gismo_side(s));
+                writeln!(out, "{p} {}", gismo_side(s))?;
             }
         }
     }
-    out.push_str("</boundary>\n</MultiPatch>\n");
+    out.write_str("</boundary>\n</MultiPatch>\n")?;
     if with_smoothing_matrix {
         let operator = surface.operator();
         let (indptr, indices, data) = operator.to_csr();
         // Rows of S follow our nets (b_ij at i (d+1) + j); G+Smo's coefs run u fastest.
-        let _ = writeln!(out, "<SparseMatrix rows=\"{}\" cols=\"{}\" id=\"{}\">", operator.control_point_count(), operator.vertex_count(), count + 1);
+        writeln!(out, "<SparseMatrix rows=\"{}\" cols=\"{}\" id=\"{}\">", operator.control_point_count(), operator.vertex_count(), count + 1)?;
         for p in 0..count {
             let d = patches.degree(p);
             let base = patches.offsets()[p] as usize;
@@ -103,21 +103,19 @@ pub fn gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool) -> String 
                 for j in 0..=d {
                     let (ours, theirs) = (base + i * (d + 1) + j, base + i + (d + 1) * j);
                     for k in indptr[ours] as usize..indptr[ours + 1] as usize {
-                        let _ = writeln!(out, "{theirs} {} {}", indices[k], real(data[k]));
+                        writeln!(out, "{theirs} {} {}", indices[k], real(data[k]))?;
                     }
                 }
             }
         }
-        out.push_str("</SparseMatrix>\n");
+        out.write_str("</SparseMatrix>\n")?;
     }
-    out.push_str("</xml>\n");
-    out
+    out.write_str("</xml>\n")
 }
 
 /// Writes the G+Smo XML multipatch (with S if asked), atomically.
 pub fn write_gismo_xml(surface: &Surface, path: &Path, with_smoothing_matrix: bool) -> MeshResult<()> {
     super::ensure_finite_nets(surface.patches(), path)?;
 
-    let text = gismo_xml_text(surface, with_smoothing_matrix);
-    write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
+    write_atomically(path, |out: &mut dyn Write| super::stream_text(out, |text| write_gismo_xml_text(surface, with_smoothing_matrix, text)))
 }

@@ -10,12 +10,24 @@ use crate::mesh::io::write_atomically;
 use crate::mesh::MeshResult;
 use crate::patches::Tessellation;
 
-fn push_f32(buffer: &mut Vec<u8>, x: f64) {
-    buffer.extend_from_slice(&(x as f32).to_le_bytes());
+/// Unit normals in single precision, vertex by vertex: the exact normal, or where there is none
+/// (`fallback` given, see [`fallback_normals`]) the mean of the adjacent triangles' normals.
+fn vertex_normal(exact: [f64; 3], fallback: Option<&[f64; 3]>) -> [f32; 3] {
+    let use_exact = exact.iter().map(|x| x * x).sum::<f64>() > 0.25;
+    let n = match fallback {
+        Some(fallback) if !use_exact => *fallback,
+        _ => exact,
+    };
+    let length = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if length > 0.0 { n.map(|x| (x / length) as f32) } else { [0.0, 0.0, 1.0] }
 }
 
-/// Unit normals for every vertex, in single precision.
-fn vertex_normals(t: &Tessellation) -> Vec<[f32; 3]> {
+/// The sums of the adjacent triangles' normals at every vertex, made only when some exact normal
+/// is missing (24 bytes a sample that the usual tessellation does not need).
+fn fallback_normals(t: &Tessellation) -> Option<Vec<[f64; 3]>> {
+    if t.normals.iter().all(|n| n.iter().map(|x| x * x).sum::<f64>() > 0.25) {
+        return None;
+    }
     let mut fallback = vec![[0.0f64; 3]; t.positions.len()];
     for tri in &t.triangles {
         let [a, b, c] = tri.map(|i| t.positions[i as usize]);
@@ -27,21 +39,13 @@ fn vertex_normals(t: &Tessellation) -> Vec<[f32; 3]> {
             }
         }
     }
-    t.normals
-        .iter()
-        .zip(&fallback)
-        .map(|(exact, fallback)| {
-            let use_exact = exact.iter().map(|x| x * x).sum::<f64>() > 0.25;
-            let n = if use_exact { *exact } else { *fallback };
-            let length = n.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if length > 0.0 { n.map(|x| (x / length) as f32) } else { [0.0, 0.0, 1.0] }
-        })
-        .collect()
+    Some(fallback)
 }
 
-pub fn glb_bytes(t: &Tessellation) -> Vec<u8> {
+/// Writes the GLB of a tessellation to `out` as it goes: the layout follows from the counts,
+/// so the JSON chunk is written first and the arrays are then converted sample by sample.
+pub fn write_glb_to(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()> {
     let count = t.positions.len();
-    let mut binary = Vec::with_capacity(count * 36 + t.triangles.len() * 12);
     let mut min = [f64::INFINITY; 3];
     let mut max = [f64::NEG_INFINITY; 3];
     for p in &t.positions {
@@ -49,35 +53,15 @@ pub fn glb_bytes(t: &Tessellation) -> Vec<u8> {
             let x = p[k] as f32 as f64;
             min[k] = min[k].min(x);
             max[k] = max[k].max(x);
-            push_f32(&mut binary, p[k]);
         }
     }
-    let normals_at = binary.len();
-    for n in vertex_normals(t) {
-        for x in n {
-            binary.extend_from_slice(&x.to_le_bytes());
-        }
-    }
-    let scalars_at = binary.len();
-    for values in [&t.gauss, &t.mean] {
-        for &x in values.iter() {
-            push_f32(&mut binary, if x.is_finite() { x } else { 0.0 });
-        }
-    }
-    for &p in &t.patch_ids {
-        push_f32(&mut binary, p as f64);
-    }
-    let indices_at = binary.len();
-    for tri in &t.triangles {
-        for &i in tri {
-            binary.extend_from_slice(&i.to_le_bytes());
-        }
-    }
-    let total = binary.len();
+    let (normals_at, scalars_at) = (12 * count, 24 * count);
+    let scalar_bytes = 4 * count;
+    let indices_at = scalars_at + 3 * scalar_bytes;
+    let total = indices_at + 12 * t.triangles.len();
     let view = |offset: usize, length: usize, target: u32| {
         format!("{{\"buffer\":0,\"byteOffset\":{offset},\"byteLength\":{length},\"target\":{target}}}")
     };
-    let scalar_bytes = 4 * count;
     let views = [
         view(0, 12 * count, 34962),
         view(normals_at, 12 * count, 34962),
@@ -110,26 +94,45 @@ pub fn glb_bytes(t: &Tessellation) -> Vec<u8> {
     while json.len() % 4 != 0 {
         json.push(b' ');
     }
-    while binary.len() % 4 != 0 {
-        binary.push(0);
+    let binary_length = total.next_multiple_of(4); // already a multiple: every item is 4 bytes
+    let length = 12 + 8 + json.len() + 8 + binary_length;
+    out.write_all(b"glTF")?;
+    out.write_all(&2u32.to_le_bytes())?;
+    out.write_all(&(length as u32).to_le_bytes())?;
+    out.write_all(&(json.len() as u32).to_le_bytes())?;
+    out.write_all(b"JSON")?;
+    out.write_all(&json)?;
+    out.write_all(&(binary_length as u32).to_le_bytes())?;
+    out.write_all(b"BIN\0")?;
+    let f32_bytes = |x: f64| (x as f32).to_le_bytes();
+    for p in &t.positions {
+        for x in p {
+            out.write_all(&f32_bytes(*x))?;
+        }
     }
-    let length = 12 + 8 + json.len() + 8 + binary.len();
-    let mut out = Vec::with_capacity(length);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(length as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(binary.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&binary);
-    out
+    let fallback = fallback_normals(t);
+    for (k, &exact) in t.normals.iter().enumerate() {
+        for x in vertex_normal(exact, fallback.as_ref().map(|f| &f[k])) {
+            out.write_all(&x.to_le_bytes())?;
+        }
+    }
+    for values in [&t.gauss, &t.mean] {
+        for &x in values.iter() {
+            out.write_all(&f32_bytes(if x.is_finite() { x } else { 0.0 }))?;
+        }
+    }
+    for &p in &t.patch_ids {
+        out.write_all(&f32_bytes(p as f64))?;
+    }
+    for tri in &t.triangles {
+        for &i in tri {
+            out.write_all(&i.to_le_bytes())?;
+        }
+    }
+    Ok(())
 }
 
 pub fn write_glb(t: &Tessellation, path: &Path) -> MeshResult<()> {
     super::ensure_finite_tessellation(t, path, super::Precision::Single)?;
-
-    let bytes = glb_bytes(t);
-    write_atomically(path, |out: &mut dyn Write| out.write_all(&bytes))
+    write_atomically(path, |out: &mut dyn Write| write_glb_to(t, out))
 }

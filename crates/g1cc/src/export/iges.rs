@@ -7,8 +7,10 @@ use std::path::Path;
 
 use super::step::{step_real, utc_now};
 use crate::mesh::io::write_atomically;
+use rayon::prelude::*;
+
 use crate::mesh::MeshResult;
-use crate::patches::Surface;
+use crate::patches::{BezierPatches, Surface};
 
 /// An IGES string: Hollerith form `nHtext`.
 fn hollerith(text: &str) -> String {
@@ -36,12 +38,36 @@ fn section_lines(text: &str, width: usize) -> Vec<String> {
     text.as_bytes().chunks(width).map(|c| String::from_utf8_lossy(c).into_owned()).collect()
 }
 
-pub fn iges_text(surface: &Surface, name: &str) -> String {
+/// The parameter data of patch `p`'s entity 128, fields joined by commas, ending with `;`.
+fn patch_parameters(patches: &BezierPatches, p: usize) -> String {
+    let d = patches.degree(p);
+    let net = patches.net(p);
+    let mut fields: Vec<String> = vec!["128".into(), d.to_string(), d.to_string(), d.to_string(), d.to_string()];
+    fields.extend(["0", "0", "1", "0", "0"].map(String::from));
+    for _ in 0..2 {
+        fields.extend((0..=d).map(|_| step_real(0.0)));
+        fields.extend((0..=d).map(|_| step_real(1.0)));
+    }
+    fields.extend((0..(d + 1) * (d + 1)).map(|_| step_real(1.0)));
+    // Control points with the first (u) index fastest: b_ij for j, then i.
+    for j in 0..=d {
+        for i in 0..=d {
+            fields.extend(net[i * (d + 1) + j].iter().map(|&x| step_real(x)));
+        }
+    }
+    fields.extend([0.0, 1.0, 0.0, 1.0].map(step_real));
+    fields.join(",") + ";"
+}
+
+/// Writes the IGES text of a surface to `out`, section by section. The directory section comes
+/// before the parameter data and gives each entity's first parameter line and line count, so
+/// the parameters are formatted twice (first to count their lines, in parallel): the memory
+/// held is one count per patch, not the text.
+pub fn write_iges_text(surface: &Surface, name: &str, out: &mut dyn std::fmt::Write) -> std::fmt::Result {
     let patches = surface.patches();
-    let mut out = String::new();
     let start = ["g1cc: Bezier patches of a G1 approximation of a Catmull-Clark surface"];
     for (k, line) in start.iter().enumerate() {
-        out.push_str(&format!("{line:<72}S{:>7}\n", k + 1));
+        writeln!(out, "{line:<72}S{:>7}", k + 1)?;
     }
     let [year, month, day, hour, minute, second] = utc_now();
     let date = format!("{year:04}{month:02}{day:02}.{hour:02}{minute:02}{second:02}");
@@ -78,62 +104,33 @@ pub fn iges_text(surface: &Surface, name: &str) -> String {
         + ";";
     let global_lines = section_lines(&global, 72);
     for (k, line) in global_lines.iter().enumerate() {
-        out.push_str(&format!("{line:<72}G{:>7}\n", k + 1));
+        writeln!(out, "{line:<72}G{:>7}", k + 1)?;
     }
 
-    let mut directory = String::new();
-    let mut parameters = String::new();
+    let line_counts: Vec<usize> =
+        (0..patches.patch_count()).into_par_iter().map(|p| parameter_lines(&patch_parameters(patches, p)).len()).collect();
+    let mut first_line = 1;
+    for (p, &lines) in line_counts.iter().enumerate() {
+        let entry = 2 * p + 1;
+        writeln!(out, "{:>8}{first_line:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}D{:>7}", 128, 0, 0, 0, 0, 0, 0, "00000000", entry)?;
+        let label: String = format!("PATCH{p}").chars().take(8).collect();
+        writeln!(out, "{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}D{:>7}", 128, 0, 0, lines, 0, "", "", label, 0, entry + 1)?;
+        first_line += lines;
+    }
     let mut parameter_line = 1;
     for p in 0..patches.patch_count() {
-        let d = patches.degree(p);
-        let net = patches.net(p);
-        let mut fields: Vec<String> = vec!["128".into(), d.to_string(), d.to_string(), d.to_string(), d.to_string()];
-        fields.extend(["0", "0", "1", "0", "0"].map(String::from));
-        for _ in 0..2 {
-            fields.extend((0..=d).map(|_| step_real(0.0)));
-            fields.extend((0..=d).map(|_| step_real(1.0)));
-        }
-        fields.extend((0..(d + 1) * (d + 1)).map(|_| step_real(1.0)));
-        // Control points with the first (u) index fastest: b_ij for j, then i.
-        for j in 0..=d {
-            for i in 0..=d {
-                fields.extend(net[i * (d + 1) + j].iter().map(|&x| step_real(x)));
-            }
-        }
-        fields.extend([0.0, 1.0, 0.0, 1.0].map(step_real));
-        let lines = parameter_lines(&(fields.join(",") + ";"));
         let entry = 2 * p + 1;
-        for line in &lines {
-            parameters.push_str(&format!("{line:<64}{entry:>8}P{parameter_line:>7}\n"));
+        for line in parameter_lines(&patch_parameters(patches, p)) {
+            writeln!(out, "{line:<64}{entry:>8}P{parameter_line:>7}")?;
             parameter_line += 1;
         }
-        let first_line = parameter_line - lines.len();
-        directory.push_str(&format!(
-            "{:>8}{first_line:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}D{:>7}\n",
-            128, 0, 0, 0, 0, 0, 0, "00000000", entry
-        ));
-        directory.push_str(&format!(
-            "{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}{:>8}D{:>7}\n",
-            128,
-            0,
-            0,
-            lines.len(),
-            0,
-            "",
-            "",
-            format!("PATCH{p}").chars().take(8).collect::<String>(),
-            0,
-            entry + 1
-        ));
     }
-    out.push_str(&directory);
-    out.push_str(&parameters);
-    out.push_str(&format!(
-        "{:<72}T{:>7}\n",
+    writeln!(
+        out,
+        "{:<72}T{:>7}",
         format!("S{:>7}G{:>7}D{:>7}P{:>7}", start.len(), global_lines.len(), 2 * patches.patch_count(), parameter_line - 1),
         1
-    ));
-    out
+    )
 }
 
 /// Writes the IGES file of a surface, atomically.
@@ -141,6 +138,6 @@ pub fn write_iges(surface: &Surface, path: &Path) -> MeshResult<()> {
     super::ensure_finite_nets(surface.patches(), path)?;
 
     let name: String = path.file_stem().and_then(|s| s.to_str()).unwrap_or("g1cc").chars().filter(|c| c.is_ascii_alphanumeric()).collect();
-    let text = iges_text(surface, if name.is_empty() { "g1cc" } else { &name });
-    write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
+    let name = if name.is_empty() { "g1cc" } else { &name };
+    write_atomically(path, |out: &mut dyn Write| super::stream_text(out, |text| write_iges_text(surface, name, text)))
 }

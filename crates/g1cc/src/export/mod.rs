@@ -54,11 +54,11 @@ pub fn save_surface(surface: &Surface, path: &Path, options: &SaveOptions) -> Me
         "vtu" if options.tessellated => {
             let t = tessellation(true)?;
             ensure_finite_tessellation(&t, path, Precision::Double)?;
-            vtk::write_vtu(&vtk::tessellation_vtu_text(&t), path)
+            vtk::write_vtu(path, |out| vtk::write_tessellation_vtu_text(&t, out))
         }
         "vtu" => {
             ensure_finite_nets(patches, path)?;
-            vtk::write_vtu(&vtk::bezier_vtu_text(patches), path)
+            vtk::write_vtu(path, |out| vtk::write_bezier_vtu_text(patches, out))
         }
         "obj" | "ply" | "stl" | "glb" => tessellation_files::write_tessellation(&tessellation(!matches!(extension.as_str(), "obj" | "stl"))?, path),
         _ => Err(refused(
@@ -68,6 +68,35 @@ pub fn save_surface(surface: &Surface, path: &Path, options: &SaveOptions) -> Me
                 if extension.is_empty() { "a file without extension".to_string() } else { format!(".{extension}") }
             )),
         )),
+    }
+}
+
+/// `fmt::Write` onto an `io::Write`: the text formats are written as they are formatted, never
+/// held whole in memory. The first I/O error is kept (formatting then stops at the next write)
+/// and is what [`stream_text`] returns.
+struct TextSink<'a> {
+    out: &'a mut dyn std::io::Write,
+    error: Option<std::io::Error>,
+}
+
+impl std::fmt::Write for TextSink<'_> {
+    fn write_str(&mut self, text: &str) -> std::fmt::Result {
+        if self.error.is_some() {
+            return Err(std::fmt::Error);
+        }
+        self.out.write_all(text.as_bytes()).map_err(|e| {
+            self.error = Some(e);
+            std::fmt::Error
+        })
+    }
+}
+
+/// Runs a text writer on `out` (what `mesh::io::write_atomically` hands over: buffered).
+pub(crate) fn stream_text(out: &mut dyn std::io::Write, write: impl FnOnce(&mut dyn std::fmt::Write) -> std::fmt::Result) -> std::io::Result<()> {
+    let mut sink = TextSink { out, error: None };
+    match write(&mut sink) {
+        Ok(()) => Ok(()),
+        Err(_) => Err(sink.error.unwrap_or_else(|| std::io::Error::other("a text writer failed to format its output"))),
     }
 }
 
@@ -118,4 +147,53 @@ pub fn ensure_finite_tessellation(t: &Tessellation, path: &Path, precision: Prec
     let what = format!("the {name} of tessellation sample {sample} (patch {patch})");
     let error = if value.is_finite() { MeshError::OutOfSinglePrecision { what, value } } else { MeshError::NonFiniteResult { what, value } };
     Err(refused(path, error))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::patches::BuildOptions;
+
+    /// An `io::Write` that takes `room` bytes, then fails as a full disk does; it counts the
+    /// writes tried after that.
+    struct FullDisk {
+        room: usize,
+        refused: usize,
+    }
+
+    impl std::io::Write for FullDisk {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            if self.room == 0 {
+                self.refused += 1;
+                return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+            }
+            let taken = bytes.len().min(self.room);
+            self.room -= taken;
+            Ok(taken)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_failing_disk_stops_every_text_writer_with_its_own_error() {
+        let mesh = crate::mesh::Mesh::new(crate::mesh::primitives::torus(12, 10, 3.0, 1.0)).unwrap();
+        let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+        let writers: [(&str, &dyn Fn(&mut dyn std::fmt::Write) -> std::fmt::Result); 4] = [
+            ("step", &|out| step::write_step_text(&surface, "torus", step::StepOptions::default(), out)),
+            ("iges", &|out| iges::write_iges_text(&surface, "torus", out)),
+            ("xml", &|out| gismo_xml::write_gismo_xml_text(&surface, true, out)),
+            ("vtu", &|out| vtk::write_bezier_vtu_text(surface.patches(), out)),
+        ];
+        for (name, writer) in writers {
+            let mut whole = Vec::new();
+            stream_text(&mut whole, writer).unwrap();
+            assert!(whole.len() > 20_000, "{name}: {} bytes", whole.len());
+            let mut disk = FullDisk { room: 10_000, refused: 0 };
+            let error = stream_text(&mut disk, writer).expect_err(name);
+            assert_eq!(error.raw_os_error(), Some(28), "{name}: {error}");
+            assert_eq!(disk.refused, 1, "{name}: went on writing after the disk was full");
+        }
+    }
 }

@@ -4,7 +4,6 @@
 //! both sides. A closed mesh gives a `CLOSED_SHELL` in a `MANIFOLD_SOLID_BREP`; an open one an
 //! `OPEN_SHELL` in a `SHELL_BASED_SURFACE_MODEL`. Conventions: `docs/formats.md`.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
@@ -107,17 +106,21 @@ pub(crate) fn utc_now() -> [i64; 6] {
     [year, month, day, rest / 3600, rest / 60 % 60, rest % 60]
 }
 
-/// Entity numbering and text.
-struct Writer {
-    text: String,
+/// Entity numbering, each entity written to `out` as it is added.
+struct Writer<'a> {
+    out: &'a mut dyn std::fmt::Write,
     next: usize,
+    /// The first formatting (that is, I/O) failure, returned at the end.
+    result: std::fmt::Result,
 }
 
-impl Writer {
+impl Writer<'_> {
     fn add(&mut self, entity: &str) -> usize {
         let id = self.next;
         self.next += 1;
-        let _ = writeln!(self.text, "#{id}={entity};");
+        if self.result.is_ok() {
+            self.result = writeln!(self.out, "#{id}={entity};");
+        }
         id
     }
 
@@ -131,12 +134,24 @@ impl Writer {
     }
 }
 
-/// The whole Part 21 text of a surface.
-pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String {
+/// Writes the Part 21 text of a surface to `out`, entity by entity: the memory it holds is a
+/// few ids per vertex, edge and face, not the text.
+pub fn write_step_text(surface: &Surface, name: &str, options: StepOptions, out: &mut dyn std::fmt::Write) -> std::fmt::Result {
     let mesh = surface.mesh();
     let topology = mesh.topology();
     let patches = surface.patches();
-    let mut w = Writer { text: String::new(), next: 1 };
+    let schema = match options.schema {
+        StepSchema::Ap214 => "AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }",
+        StepSchema::Ap242 => "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING_MIM_LF { 1 0 10303 442 1 1 4 }",
+    };
+    write!(
+        out,
+        "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('g1cc surface: {} Bezier patches'),'2;1');\n\
+         FILE_NAME('{name}','{}',(''),(''),'g1cc','g1cc','');\nFILE_SCHEMA(('{schema}'));\nENDSEC;\nDATA;\n",
+        patches.patch_count(),
+        timestamp(),
+    )?;
+    let mut w = Writer { out, next: 1, result: Ok(()) };
 
     // Product and representation contexts.
     let application = w.add("APPLICATION_CONTEXT('core data for automotive mechanical design processes')");
@@ -262,33 +277,23 @@ pub fn step_text(surface: &Surface, name: &str, options: StepOptions) -> String 
             .collect();
         let lp = w.add(&format!("EDGE_LOOP('',({}))", oriented.join(",")));
         let bound = w.add(&format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
-        faces.push(format!("#{}", w.add(&format!("ADVANCED_FACE('',(#{bound}),#{surface_id},.T.)"))));
+        faces.push(w.add(&format!("ADVANCED_FACE('',(#{bound}),#{surface_id},.T.)")));
     }
     // Closed when every edge has two faces (a crease's two sides sharing one).
     let closed = crease_edges.values().all(|&(_, _, uses)| uses == 2);
+    let face_list = faces.iter().map(|f| format!("#{f}")).collect::<Vec<_>>().join(",");
     let representation = if closed {
-        let shell = w.add(&format!("CLOSED_SHELL('',({}))", faces.join(",")));
+        let shell = w.add(&format!("CLOSED_SHELL('',({face_list}))"));
         let solid = w.add(&format!("MANIFOLD_SOLID_BREP('{name}',#{shell})"));
         w.add(&format!("ADVANCED_BREP_SHAPE_REPRESENTATION('{name}',(#{placement},#{solid}),#{context})"))
     } else {
-        let shell = w.add(&format!("OPEN_SHELL('',({}))", faces.join(",")));
+        let shell = w.add(&format!("OPEN_SHELL('',({face_list}))"));
         let model = w.add(&format!("SHELL_BASED_SURFACE_MODEL('{name}',(#{shell}))"));
         w.add(&format!("MANIFOLD_SURFACE_SHAPE_REPRESENTATION('{name}',(#{placement},#{model}),#{context})"))
     };
     w.add(&format!("SHAPE_DEFINITION_REPRESENTATION(#{definition_shape},#{representation})"));
-
-    let schema = match options.schema {
-        StepSchema::Ap214 => "AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }",
-        StepSchema::Ap242 => "AP242_MANAGED_MODEL_BASED_3D_ENGINEERING_MIM_LF { 1 0 10303 442 1 1 4 }",
-    };
-    format!(
-        "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('g1cc surface: {} Bezier patches'),'2;1');\n\
-         FILE_NAME('{name}','{}',(''),(''),'g1cc','g1cc','');\nFILE_SCHEMA(('{schema}'));\nENDSEC;\n\
-         DATA;\n{}ENDSEC;\nEND-ISO-10303-21;\n",
-        patches.patch_count(),
-        timestamp(),
-        w.text
-    )
+    w.result?;
+    w.out.write_str("ENDSEC;\nEND-ISO-10303-21;\n")
 }
 
 /// Writes the STEP file of a surface, atomically.
@@ -302,6 +307,5 @@ pub fn write_step(surface: &Surface, path: &Path, options: StepOptions) -> MeshR
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' })
         .collect();
-    let text = step_text(surface, &name, options);
-    write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
+    write_atomically(path, |out: &mut dyn Write| super::stream_text(out, |text| write_step_text(surface, &name, options, text)))
 }

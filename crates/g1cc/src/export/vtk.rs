@@ -5,7 +5,6 @@
 //! (d,d), (0,d); the edges (i, 0), (d, j), (i, d), (0, j) each with i or j rising from 1 to
 //! d − 1; then the interior with i fastest. Conventions: `docs/formats.md`.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
@@ -28,68 +27,90 @@ pub fn vtk_bezier_order(d: usize) -> Vec<(usize, usize)> {
     order
 }
 
-fn array(out: &mut String, kind: &str, name: &str, components: usize, values: impl Iterator<Item = String>) {
+/// One `DataArray` of `values`, twelve to a line.
+fn array<T: std::fmt::Display>(
+    out: &mut dyn std::fmt::Write,
+    kind: &str,
+    name: &str,
+    components: usize,
+    values: impl Iterator<Item = T>,
+) -> std::fmt::Result {
     let name = if name.is_empty() { String::new() } else { format!(" Name=\"{name}\"") };
-    let _ = write!(out, "<DataArray type=\"{kind}\"{name} NumberOfComponents=\"{components}\" format=\"ascii\">\n");
+    writeln!(out, "<DataArray type=\"{kind}\"{name} NumberOfComponents=\"{components}\" format=\"ascii\">")?;
     for (k, value) in values.enumerate() {
-        out.push_str(&value);
-        out.push(if k % 12 == 11 { '\n' } else { ' ' });
+        write!(out, "{value}{}", if k % 12 == 11 { '\n' } else { ' ' })?;
     }
-    out.push_str("\n</DataArray>\n");
+    out.write_str("\n</DataArray>\n")
 }
 
-fn grid(points: usize, cells: usize, body: &str) -> String {
-    format!(
+/// A double as Rust's shortest round-trip form (`1.0`, `0.1`, `1e-7`).
+struct Real(f64);
+
+impl std::fmt::Display for Real {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
+/// The grid around `body`, which writes the piece's arrays.
+fn grid(
+    out: &mut dyn std::fmt::Write,
+    points: usize,
+    cells: usize,
+    body: impl FnOnce(&mut dyn std::fmt::Write) -> std::fmt::Result,
+) -> std::fmt::Result {
+    write!(
+        out,
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
-         <UnstructuredGrid>\n<Piece NumberOfPoints=\"{points}\" NumberOfCells=\"{cells}\">\n{body}</Piece>\n</UnstructuredGrid>\n</VTKFile>\n"
-    )
+         <UnstructuredGrid>\n<Piece NumberOfPoints=\"{points}\" NumberOfCells=\"{cells}\">\n"
+    )?;
+    body(out)?;
+    out.write_str("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")
 }
 
-fn real(x: f64) -> String {
-    format!("{x:?}")
-}
-
-/// The patches as Bézier cells.
-pub fn bezier_vtu_text(patches: &BezierPatches) -> String {
-    let mut points = Vec::new();
-    let mut offsets = Vec::new();
-    for p in 0..patches.patch_count() {
+/// Writes the patches as Bézier cells to `out`, patch by patch.
+pub fn write_bezier_vtu_text(patches: &BezierPatches, out: &mut dyn std::fmt::Write) -> std::fmt::Result {
+    let count = patches.patch_count();
+    let point_count = patches.points().len();
+    let cell_points = |p: usize| {
         let d = patches.degree(p);
         let net = patches.net(p);
-        points.extend(vtk_bezier_order(d).into_iter().map(|(i, j)| net[i * (d + 1) + j]));
-        offsets.push(points.len());
-    }
-    let mut body = String::from("<CellData HigherOrderDegrees=\"HigherOrderDegrees\">\n");
-    array(&mut body, "Float64", "HigherOrderDegrees", 3, patches.degrees().iter().flat_map(|&d| [d.to_string(), d.to_string(), "0".into()]));
-    array(&mut body, "Int32", "patch", 1, (0..patches.patch_count()).map(|p| p.to_string()));
-    body.push_str("</CellData>\n<Points>\n");
-    array(&mut body, "Float64", "", 3, points.iter().flat_map(|p| p.map(real)));
-    body.push_str("</Points>\n<Cells>\n");
-    array(&mut body, "Int64", "connectivity", 1, (0..points.len()).map(|k| k.to_string()));
-    array(&mut body, "Int64", "offsets", 1, offsets.iter().map(|o| o.to_string()));
-    array(&mut body, "UInt8", "types", 1, (0..patches.patch_count()).map(|_| "77".to_string()));
-    body.push_str("</Cells>\n");
-    grid(points.len(), patches.patch_count(), &body)
+        vtk_bezier_order(d).into_iter().map(move |(i, j)| net[i * (d + 1) + j])
+    };
+    grid(out, point_count, count, |out| {
+        out.write_str("<CellData HigherOrderDegrees=\"HigherOrderDegrees\">\n")?;
+        array(out, "Float64", "HigherOrderDegrees", 3, patches.degrees().iter().flat_map(|&d| [d, d, 0]))?;
+        array(out, "Int32", "patch", 1, 0..count)?;
+        out.write_str("</CellData>\n<Points>\n")?;
+        array(out, "Float64", "", 3, (0..count).flat_map(cell_points).flat_map(|p| p.map(Real)))?;
+        out.write_str("</Points>\n<Cells>\n")?;
+        array(out, "Int64", "connectivity", 1, 0..point_count)?;
+        array(out, "Int64", "offsets", 1, (1..=count).map(|p| patches.offsets()[p]))?;
+        array(out, "UInt8", "types", 1, (0..count).map(|_| 77))?;
+        out.write_str("</Cells>\n")
+    })
 }
 
-/// A tessellation as triangles with point data.
-pub fn tessellation_vtu_text(t: &Tessellation) -> String {
-    let mut body = String::from("<PointData Normals=\"Normals\" Scalars=\"mean\">\n");
-    array(&mut body, "Float64", "Normals", 3, t.normals.iter().flat_map(|n| n.map(real)));
-    array(&mut body, "Float64", "gauss", 1, t.gauss.iter().map(|&x| real(x)));
-    array(&mut body, "Float64", "mean", 1, t.mean.iter().map(|&x| real(x)));
-    array(&mut body, "Int32", "patch", 1, t.patch_ids.iter().map(|p| p.to_string()));
-    array(&mut body, "Float64", "uv", 2, t.uv.iter().flat_map(|uv| uv.map(real)));
-    body.push_str("</PointData>\n<Points>\n");
-    array(&mut body, "Float64", "", 3, t.positions.iter().flat_map(|p| p.map(real)));
-    body.push_str("</Points>\n<Cells>\n");
-    array(&mut body, "Int64", "connectivity", 1, t.triangles.iter().flatten().map(|i| i.to_string()));
-    array(&mut body, "Int64", "offsets", 1, (1..=t.triangles.len()).map(|k| (3 * k).to_string()));
-    array(&mut body, "UInt8", "types", 1, t.triangles.iter().map(|_| "5".to_string()));
-    body.push_str("</Cells>\n");
-    grid(t.positions.len(), t.triangles.len(), &body)
+/// Writes a tessellation as triangles with point data to `out`.
+pub fn write_tessellation_vtu_text(t: &Tessellation, out: &mut dyn std::fmt::Write) -> std::fmt::Result {
+    grid(out, t.positions.len(), t.triangles.len(), |out| {
+        out.write_str("<PointData Normals=\"Normals\" Scalars=\"mean\">\n")?;
+        array(out, "Float64", "Normals", 3, t.normals.iter().flat_map(|n| n.map(Real)))?;
+        array(out, "Float64", "gauss", 1, t.gauss.iter().map(|&x| Real(x)))?;
+        array(out, "Float64", "mean", 1, t.mean.iter().map(|&x| Real(x)))?;
+        array(out, "Int32", "patch", 1, t.patch_ids.iter())?;
+        array(out, "Float64", "uv", 2, t.uv.iter().flat_map(|uv| uv.map(Real)))?;
+        out.write_str("</PointData>\n<Points>\n")?;
+        array(out, "Float64", "", 3, t.positions.iter().flat_map(|p| p.map(Real)))?;
+        out.write_str("</Points>\n<Cells>\n")?;
+        array(out, "Int64", "connectivity", 1, t.triangles.iter().flatten())?;
+        array(out, "Int64", "offsets", 1, (1..=t.triangles.len()).map(|k| 3 * k))?;
+        array(out, "UInt8", "types", 1, t.triangles.iter().map(|_| 5))?;
+        out.write_str("</Cells>\n")
+    })
 }
 
-pub fn write_vtu(text: &str, path: &Path) -> MeshResult<()> {
-    write_atomically(path, |out: &mut dyn Write| out.write_all(text.as_bytes()))
+/// Writes a `.vtu` atomically, streaming the text `write_text` makes.
+pub fn write_vtu(path: &Path, write_text: impl FnOnce(&mut dyn std::fmt::Write) -> std::fmt::Result) -> MeshResult<()> {
+    write_atomically(path, |out: &mut dyn Write| super::stream_text(out, write_text))
 }
