@@ -47,11 +47,22 @@ struct LimitSamples {
     refined: crate::mesh::Mesh,
 }
 
+/// Bytes a face of the refined mesh costs while the limit is sampled (see [`limit_samples`]).
+const LIMIT_SAMPLE_BYTES_PER_FACE: u128 = 360;
+
 const CORNER_POSITIONS: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
 
 /// Limit samples of the surface's mesh refined `levels` times, of the vertices that descend from
 /// the patches `keep` accepts.
 fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, keep: &dyn Fn(u32) -> bool) -> MeshResult<LimitSamples> {
+    // The whole mesh is refined: one face of the mesh refined `levels` times, with its limit
+    // frame, sample and map, held about 360 bytes (measured: Spot refined 5 times, 3.0M faces,
+    // 1.03 GB at the peak). Refuse what the machine cannot hold before refining.
+    let corners = surface.mesh().polygons().face_vertices.len() as u128;
+    let refined_faces = if levels == 0 { surface.mesh().face_count() as u128 } else { corners.saturating_mul(4u128.saturating_pow(levels as u32 - 1)) };
+    crate::mesh::limits::ensure_memory(refined_faces.saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
+        format!("sampling the limit of {} faces refined {levels} times ({refined_faces} faces)", surface.mesh().face_count())
+    })?;
     // Per face of the current level: its patch, and the affine map of its (s, t) into the patch:
     // origin + s · a + t · b.
     let mut mesh = surface.mesh().clone();
