@@ -281,3 +281,25 @@ def test_zero_normals_are_never_silent():
         warnings.simplefilter("error")
         healthy = g1cc.build(mesh, "acc3")
         healthy.normals(ids, np.full(ids.size, 0.5), np.full(ids.size, 0.5))
+
+
+def test_an_address_space_limit_is_a_memory_error_that_names_it():
+    # Under `ulimit -v` an allocation beyond the limit fails, and Rust aborts the process on a
+    # failed allocation: the size check must see the limit (less what the process holds).
+    import subprocess
+    import sys
+
+    child = (
+        "import resource, g1cc\n"
+        "surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), 'g1')\n"
+        "used = int(open('/proc/self/status').read().split('VmSize:')[1].split()[0]) * 1024\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (used + 2**30, resource.RLIM_INFINITY))\n"
+        "try:\n"
+        "    surface.tessellate(300)\n"
+        "except MemoryError as error:\n"
+        "    print(error)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=120,
+                            env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "under its address-space limit (ulimit -v)" in result.stdout, result.stdout
