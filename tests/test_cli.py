@@ -212,3 +212,16 @@ def test_demo_without_pyvista_writes_everything_and_the_report_shows_the_viewer(
     report = (out / "spot_report.html").read_text()
     assert report.count("<iframe srcdoc=") == 1 and "G1CC_DATA" in report and "data:image/png" in report  # the plot
     assert "Isophotes, whole object" not in report
+
+
+def test_pinch_vertices_are_split_and_reported_or_with_keep_pinches_refused(tmp_path):
+    # Two quads meeting only at vertex 0 (a bowtie): two fans, so two vertices after the split.
+    path = tmp_path / "bowtie.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0 0\nv -1 -1 0\nv 0 -1 0\nf 1 2 3 4\nf 1 5 6 7\n")
+    info = json.loads(run("info", path, "--json").stdout)
+    assert (info["pinch_vertices_split"], info["pinch_copies"], info["vertices"], info["components"]) == (1, 1, 8, 2)
+    assert "pinches       1 vertices where fans of faces meet, split into 2 (one per fan)" in run("info", path).stdout
+    refused = run("info", path, "--keep-pinches", check=False)
+    assert refused.returncode == 1
+    assert refused.stderr.strip().splitlines() == [f"g1cc: error: {path}:1: non-manifold vertex 0: two or more separate fans "
+                                                   "of faces meet there"]

@@ -43,8 +43,9 @@ def test_mixed_face_sizes_come_back_as_lists():
     ],
 )
 def test_bad_meshes_raise_clear_errors(vertices, faces, error, words):
+    # (The pinch vertex is an error only when asked: by default it is split, one vertex per fan.)
     with pytest.raises(error, match=None) as raised:
-        g1cc.Mesh(vertices, faces)
+        g1cc.Mesh(vertices, faces, split_pinches=False)
     assert words in str(raised.value)
     assert isinstance(raised.value, ValueError)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import SHARED_MESHES, extraordinary_flags, shared_manifest
+from conftest import SHARED_MESHES, edge_continuity, extraordinary_flags, shared_manifest
 
 ENTRIES = shared_manifest()
 COMPARED_KEYS = [
@@ -31,6 +31,9 @@ EXPECTED_ERRORS = {
     # OpenSubdiv's VTX_BOUNDARY_NONE (boundary faces left out of the surface) is refused.
     "catmark_edgenone.obj": (g1cc.MeshReadError, "interpolateboundary 0"),
 }
+# Pinch vertices (fans of faces meeting at one vertex) are split into one vertex per fan unless
+# `split_pinches=False`, which gives the error above: the number of vertices split.
+PINCHED = {"catmark_gregory_test4.obj": 1, "catmark_nonman_verts.obj": 4}
 pytestmark = pytest.mark.skipif(not ENTRIES, reason=f"no shared meshes at {SHARED_MESHES}")
 
 
@@ -68,10 +71,31 @@ def test_info_matches_the_manifest(entry):
 def test_nonmanifold_meshes_give_clear_errors(entry):
     error, words = EXPECTED_ERRORS[entry["name"]]
     with pytest.raises(error) as raised:
-        g1cc.read_mesh(SHARED_MESHES / entry["file"])
+        g1cc.read_mesh(SHARED_MESHES / entry["file"], split_pinches=entry["name"] not in PINCHED)
     message = str(raised.value)
     assert words in message and entry["name"] in message
     assert f"{entry['name']}:" in message  # names the line
+
+
+@pytest.mark.parametrize("name", sorted(PINCHED))
+def test_pinch_vertices_are_split_into_one_vertex_per_fan_and_each_sheet_is_g1(name):
+    entry = next(e for e in ENTRIES if e["name"] == name)
+    mesh = g1cc.read_mesh(SHARED_MESHES / entry["file"])
+    info = mesh.info()
+    copies = mesh.pinch_copies
+    assert info["pinch_vertices_split"] == PINCHED[name] == len(set(copies.tolist()))
+    assert mesh.vertex_count == entry["stats"]["vertices"] + copies.size == info["vertices"]
+    np.testing.assert_array_equal(mesh.vertices[entry["stats"]["vertices"]:], mesh.vertices[copies])
+    # Nothing else moves: the faces are the file's, with some corners renumbered to copies.
+    original = np.concatenate([np.arange(entry["stats"]["vertices"]), copies])
+    assert info["edges"] == entry["stats"]["edges"] and info["faces"] == entry["stats"]["faces"]
+    assert mesh.info()["nonmanifold_vertices"] == 0 and original[mesh.face_indices].max() < entry["stats"]["vertices"]
+    for scheme, bound in (("acc3", None), ("g1", 1e-10)):
+        surface = g1cc.build(mesh, scheme)
+        quality = edge_continuity(surface, samples=7)
+        assert quality["gap"] < 1e-12 * np.ptp(mesh.vertices, axis=0).max()
+        if bound is not None:
+            assert quality["angle"] < bound, (scheme, quality)
 
 
 def test_every_nonmanifold_mesh_is_covered():

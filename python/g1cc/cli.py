@@ -68,6 +68,9 @@ def describe(info: dict) -> str:
                                  f"{info['sharp_vertices']} sharp vertices, {info['holes']} holes"))
     if info["interpolate_boundary"]:
         lines.append(("boundary rule", info["interpolate_boundary"]))
+    if info["pinch_vertices_split"]:
+        lines.append(("pinches", f"{info['pinch_vertices_split']} vertices where fans of faces meet, split into "
+                                 f"{info['pinch_vertices_split'] + info['pinch_copies']} (one per fan)"))
     if info["valence_two_vertices"]:
         lines.append(("valence 2", f"{info['valence_two_vertices']} interior vertices (G1 gives them ACC3 patches, C0)"))
     if info["tags"]:
@@ -80,7 +83,7 @@ def _show_progress(args) -> bool:
 
 
 def _read(args) -> Mesh:
-    mesh = read_mesh(args.mesh, reorient=args.reorient)
+    mesh = read_mesh(args.mesh, reorient=args.reorient, split_pinches=not args.keep_pinches)
     return mesh.without_features() if args.ignore_creases else mesh
 
 
@@ -409,6 +412,9 @@ def build_parser() -> argparse.ArgumentParser:
                              help="flip inconsistently oriented faces instead of failing")
             sub.add_argument("--ignore-creases", action="store_true",
                              help="drop the mesh's creases, corners and holes (smooth everywhere, on purpose)")
+            sub.add_argument("--keep-pinches", action="store_true",
+                             help="refuse a vertex where separate fans of faces meet, instead of splitting it "
+                                  "into one vertex per fan")
         sub.add_argument("--json", action="store_true", help="machine-readable output")
         sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         sub.set_defaults(function=function)

@@ -68,7 +68,8 @@ class Mesh:
     __slots__ = ("_core",)
 
     def __init__(self, vertices, faces, *, reorient: bool = False, creases=None, crease_sharpness=None,
-                 corners=None, corner_sharpness=None, holes=None, boundary: str | None = None):
+                 corners=None, corner_sharpness=None, holes=None, boundary: str | None = None,
+                 split_pinches: bool = True):
         positions = real_positions(vertices)
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise MeshError(f"vertices must have shape (V, 3), not {positions.shape}")
@@ -86,7 +87,7 @@ class Mesh:
         self._core = _core.Mesh(np.ascontiguousarray(positions), offsets, indices, reorient,
                                 _ids(creases, "creases", (-1, 2)), _sharpness(crease_sharpness, "crease_sharpness"),
                                 _ids(corners, "corners", (-1,)), _sharpness(corner_sharpness, "corner_sharpness"),
-                                _ids(holes, "holes", (-1,)), boundary)
+                                _ids(holes, "holes", (-1,)), boundary, bool(split_pinches))
 
     @classmethod
     def _wrap(cls, core: _core.Mesh) -> "Mesh":
@@ -98,6 +99,13 @@ class Mesh:
     def vertices(self) -> np.ndarray:
         """(V, 3) float64 positions (a copy)."""
         return self._core.vertices
+
+    @property
+    def pinch_copies(self) -> np.ndarray:
+        """(K,) int64: the vertex each vertex after the input's copies, where pinch vertices were
+        split when the mesh was made (vertex V_input + k copies `pinch_copies[k]`); empty when
+        none was."""
+        return self._core.pinch_copies
 
     @property
     def face_offsets(self) -> np.ndarray:
@@ -278,13 +286,16 @@ def _sharpness(values, name: str) -> np.ndarray | None:
     return np.ascontiguousarray(array)
 
 
-def read_mesh(path: str | os.PathLike, *, reorient: bool = False) -> Mesh:
+def read_mesh(path: str | os.PathLike, *, reorient: bool = False, split_pinches: bool = True) -> Mesh:
     """Reads an .obj, .off or .ply mesh (ASCII or binary PLY) and validates it.
 
     Raises a `MeshError` subclass naming the file and line for unreadable or malformed input.
-    With reorient=True, faces of orientable components are flipped into agreement.
+    With reorient=True, faces of orientable components are flipped into agreement. A pinch
+    vertex (two or more fans of faces meeting at one vertex) gets one copy per fan, appended
+    after the file's vertices (`Mesh.pinch_copies`; `info()["pinch_vertices_split"]`);
+    split_pinches=False makes it a `NonManifoldError` instead.
     """
-    core, _flipped = _core.read_mesh_file(os.fspath(path), reorient)
+    core, _flipped = _core.read_mesh_file(os.fspath(path), reorient, bool(split_pinches))
     return Mesh._wrap(core)
 
 

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 mod iga;
 
-use g1cc::mesh::io::{read_mesh, write_polygons};
+use g1cc::mesh::io::write_polygons;
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{precondition, Corner, Crease, Features, Mesh, MeshError, PolygonMesh};
@@ -113,9 +113,10 @@ impl PyMesh {
     /// vertices: (V, 3) float64; face_offsets: (F+1,) with face f at
     /// face_indices[face_offsets[f]:face_offsets[f+1]]; reorient flips faces into agreement.
     /// creases: (E, 2) vertex pairs with crease_sharpness (E,); corners: (C,) vertices with
-    /// corner_sharpness (C,); holes: (H,) faces; boundary: the mesh's own boundary rule.
+    /// corner_sharpness (C,); holes: (H,) faces; boundary: the mesh's own boundary rule;
+    /// split_pinches gives a vertex one copy per fan of its faces (else a NonManifoldError).
     #[new]
-    #[pyo3(signature = (vertices, face_offsets, face_indices, reorient=false, creases=None, crease_sharpness=None, corners=None, corner_sharpness=None, holes=None, boundary=None))]
+    #[pyo3(signature = (vertices, face_offsets, face_indices, reorient=false, creases=None, crease_sharpness=None, corners=None, corner_sharpness=None, holes=None, boundary=None, split_pinches=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         vertices: PyReadonlyArray2<f64>,
@@ -128,6 +129,7 @@ impl PyMesh {
         corner_sharpness: Option<PyReadonlyArray1<f64>>,
         holes: Option<PyReadonlyArray1<i64>>,
         boundary: Option<&str>,
+        split_pinches: bool,
     ) -> PyResult<Self> {
         guarded(|| {
             let vertices = vertices.as_array();
@@ -148,8 +150,8 @@ impl PyMesh {
             let indices = to_u32(face_indices, "face index")?;
             let mut polygons = PolygonMesh::new(positions, offsets, indices).map_err(to_py_error)?;
             polygons.features = features_from_arrays(creases, crease_sharpness, corners, corner_sharpness, holes, boundary)?;
-            let mesh = if reorient { Mesh::new_reoriented(polygons).map(|(m, _)| m) } else { Mesh::new(polygons) };
-            Ok(Self { mesh: mesh.map_err(to_py_error)? })
+            let (mesh, _) = Mesh::new_repaired(polygons, reorient, split_pinches).map_err(to_py_error)?;
+            Ok(Self { mesh })
         })
     }
 
@@ -166,6 +168,13 @@ impl PyMesh {
     #[getter]
     fn face_indices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
         self.mesh.polygons().face_vertices.iter().map(|&o| o as i64).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    /// (K,) int64: the vertex each vertex after the input's copies, where pinch vertices were
+    /// split (vertex V + k copies pinch_copies[k]).
+    #[getter]
+    fn pinch_copies<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.mesh.polygons().pinch_copies.iter().map(|&v| v as i64).collect::<Vec<_>>().into_pyarray(py)
     }
 
     #[getter]
@@ -1110,10 +1119,11 @@ fn build_surface(
 
 /// Reads a mesh file (.obj, .off, .ply); returns (mesh, number of faces flipped by reorient).
 #[pyfunction]
-#[pyo3(signature = (path, reorient=false))]
-fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool) -> PyResult<(PyMesh, usize)> {
+#[pyo3(signature = (path, reorient=false, split_pinches=true))]
+fn read_mesh_file(py: Python<'_>, path: PathBuf, reorient: bool, split_pinches: bool) -> PyResult<(PyMesh, usize)> {
     guarded(|| {
-        let (mesh, flipped) = py.detach(|| read_mesh(&path, reorient)).map_err(to_py_error)?;
+        let read = || g1cc::mesh::io::build_mesh_repaired(g1cc::mesh::io::read_polygons(&path)?, &path, reorient, split_pinches);
+        let (mesh, flipped) = py.detach(read).map_err(to_py_error)?;
         Ok((PyMesh { mesh }, flipped))
     })
 }

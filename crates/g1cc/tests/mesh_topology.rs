@@ -316,3 +316,51 @@ fn large_meshes_get_the_same_topology_and_errors_with_one_thread_and_with_severa
         }
     }
 }
+
+#[test]
+fn pinch_vertices_are_split_into_one_vertex_per_fan() {
+    use g1cc::mesh::{Corner, Crease};
+    // Two closed fans around vertex 0 (cones of 5 triangles, the second turned over), a crease on
+    // a spoke of each and the apex sharp; and two open fans (a bowtie).
+    let n = 5u32;
+    let mut faces = cone(0, 1, n);
+    faces.extend(cone(0, 1 + n, n).into_iter().map(|mut f| {
+        f.swap(1, 2);
+        f
+    }));
+    let positions: Vec<[f64; 3]> = std::iter::once([0.0, 0.0, 0.0])
+        .chain((0..2 * n).map(|k| {
+            let angle = std::f64::consts::TAU * (k % n) as f64 / n as f64;
+            [angle.cos(), angle.sin(), if k < n { 1.0 } else { -1.0 }]
+        }))
+        .collect();
+    let mut polygons = PolygonMesh::from_faces(positions, &faces);
+    polygons.features.creases = vec![Crease { vertices: [0, 1], sharpness: 2.0 }, Crease { vertices: [1 + n, 0], sharpness: 10.0 }];
+    polygons.features.corners = vec![Corner { vertex: 0, sharpness: 10.0 }];
+    assert!(matches!(Mesh::new_repaired(polygons.clone(), false, false), Err(MeshError::NonManifoldVertex { vertex: 0 })));
+    let (split, flipped) = Mesh::new_repaired(polygons, false, true).unwrap();
+    assert_eq!(flipped, 0);
+    let copy = 1 + 2 * n;
+    assert_eq!(split.vertex_count(), copy as usize + 1);
+    assert_eq!(split.polygons().pinch_copies, vec![0]);
+    assert_eq!(split.positions()[copy as usize], split.positions()[0]);
+    // The first fan keeps vertex 0, the second has the copy; the other corners are unchanged.
+    for (f, face) in faces.iter().enumerate() {
+        let expected: Vec<u32> = face.iter().map(|&v| if v == 0 && f >= n as usize { copy } else { v }).collect();
+        assert_eq!(split.polygons().face(f), &expected[..], "face {f}");
+    }
+    let topology = split.topology();
+    assert_eq!((topology.face_valence(0), topology.face_valence(copy)), (n as usize, n as usize));
+    assert_eq!(split.features().creases[0].vertices, [0, 1]);
+    assert_eq!(split.features().creases[1].vertices, [1 + n, copy]);
+    assert_eq!(split.features().corners.iter().map(|c| c.vertex).collect::<Vec<_>>(), vec![0, copy]);
+    let stats = statistics(&split);
+    assert_eq!((stats.pinch_vertices_split, stats.pinch_copies, stats.components), (1, 1, 2));
+
+    // Two open fans of three triangles: each gets its own vertex, a boundary vertex of its sheet.
+    let faces: Vec<Vec<u32>> = (0..3).map(|k| vec![0, 1 + k, 2 + k]).chain((0..3).map(|k| vec![0, 5 + k, 6 + k])).collect();
+    let positions = (0..9).map(|i| [(i as f64).cos(), (i as f64).sin(), (i / 5) as f64]).collect();
+    let (bowtie, _) = Mesh::new_repaired(PolygonMesh::from_faces(positions, &faces), false, true).unwrap();
+    assert_eq!(bowtie.polygons().pinch_copies, vec![0]);
+    assert!(bowtie.topology().is_boundary_vertex(0) && bowtie.topology().is_boundary_vertex(9));
+}

@@ -11,6 +11,7 @@ pub mod polygon_mesh;
 pub mod precondition;
 pub mod primitives;
 pub mod rings;
+pub mod pinches;
 pub mod sheets;
 pub mod statistics;
 pub mod topology;
@@ -54,16 +55,30 @@ impl Mesh {
 
     /// Like [`Mesh::new`], but flips faces of orientable components into agreement first.
     /// Returns the mesh and the number of faces flipped.
-    pub fn new_reoriented(mut polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
+    pub fn new_reoriented(polygons: PolygonMesh) -> MeshResult<(Self, usize)> {
+        Self::new_repaired(polygons, true, false)
+    }
+
+    /// Like [`Mesh::new`] with repairs: with `reorient` as [`Mesh::new_reoriented`], and with
+    /// `split_pinches` a vertex whose faces form several fans gets one vertex per fan
+    /// ([`pinches::split_pinch_vertices`]; `polygons().pinch_copies` says which) instead of
+    /// being a `NonManifoldVertex` error. Returns the mesh and the number of faces flipped.
+    pub fn new_repaired(mut polygons: PolygonMesh, reorient: bool, split_pinches: bool) -> MeshResult<(Self, usize)> {
         polygons.validate_arrays()?;
-        match HalfEdges::build(&polygons) {
-            Ok(half_edges) => Ok((Self::with_features(polygons, half_edges)?, 0)),
-            Err(MeshError::InconsistentOrientation { orientable: true, .. }) => {
-                let flipped = orientation::orient_consistently(&mut polygons)?;
-                let half_edges = HalfEdges::build(&polygons)?;
-                Ok((Self::with_features(polygons, half_edges)?, flipped))
+        let (mut flipped, mut reoriented, mut split) = (0, false, false);
+        loop {
+            match HalfEdges::build(&polygons) {
+                Ok(half_edges) => return Ok((Self::with_features(polygons, half_edges)?, flipped)),
+                Err(MeshError::InconsistentOrientation { orientable: true, .. }) if reorient && !reoriented => {
+                    flipped = orientation::orient_consistently(&mut polygons)?;
+                    reoriented = true;
+                }
+                Err(MeshError::NonManifoldVertex { .. }) if split_pinches && !split => {
+                    pinches::split_pinch_vertices(&mut polygons);
+                    split = true;
+                }
+                Err(other) => return Err(other),
             }
-            Err(other) => Err(other),
         }
     }
 
@@ -98,6 +113,7 @@ impl Mesh {
                     face_vertices: shared.face_vertices.clone(),
                     features: shared.features.clone(),
                     tags: shared.tags.clone(),
+                    pinch_copies: shared.pinch_copies.clone(),
                 })
             }
         }

@@ -25,6 +25,9 @@ pub struct PolygonMesh {
     pub face_vertices: Vec<u32>,
     pub features: Features,
     pub tags: Vec<Tag>,
+    /// The vertex each vertex after the input's copies, where pinch vertices were split
+    /// ([`super::pinches::split_pinch_vertices`]); empty otherwise.
+    pub pinch_copies: Vec<u32>,
 }
 
 impl PolygonMesh {

@@ -41,6 +41,10 @@ pub struct MeshStatistics {
     pub max_valence: usize,
     /// Interior vertices with two faces (no G1 construction: ACC3 patches around them).
     pub valence_two_vertices: usize,
+    /// Pinch vertices split into one vertex per fan when the mesh was made, and the copies
+    /// that added (`PolygonMesh::pinch_copies`).
+    pub pinch_vertices_split: usize,
+    pub pinch_copies: usize,
     /// Tag lines g1cc does not apply, by name.
     pub tags: BTreeMap<String, usize>,
     /// Creased edges (sharpness > 0), and those of them infinitely sharp.
@@ -182,6 +186,13 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         valence_two_vertices: (0..vertex_count as u32)
             .filter(|&v| topology.is_used(v) && !topology.is_boundary_vertex(v) && topology.face_valence(v) == 2)
             .count(),
+        pinch_vertices_split: {
+            let mut split = mesh.polygons().pinch_copies.clone();
+            split.sort_unstable();
+            split.dedup();
+            split.len()
+        },
+        pinch_copies: mesh.polygons().pinch_copies.len(),
         tags,
         crease_edges: edge_sharpness.iter().filter(|&&s| s > 0.0).count(),
         infinitely_sharp_edges: edge_sharpness.iter().filter(|&&s| s >= super::INFINITELY_SHARP).count(),

@@ -108,10 +108,15 @@ fn check_not_empty(parsed: ParsedMesh, path: &Path) -> MeshResult<ParsedMesh> {
 /// Builds and validates the mesh of parsed data, locating errors in the file.
 /// With `reorient`, faces of orientable components are flipped into agreement; the number
 /// flipped is returned.
-pub fn build_mesh(mut parsed: ParsedMesh, path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
+pub fn build_mesh(parsed: ParsedMesh, path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
+    build_mesh_repaired(parsed, path, reorient, false)
+}
+
+/// [`build_mesh`], and with `split_pinches` one vertex per fan at pinch vertices
+/// ([`Mesh::new_repaired`]).
+pub fn build_mesh_repaired(mut parsed: ParsedMesh, path: &Path, reorient: bool, split_pinches: bool) -> MeshResult<(Mesh, usize)> {
     let polygons = std::mem::take(&mut parsed.polygons);
-    let result = if reorient { Mesh::new_reoriented(polygons) } else { Mesh::new(polygons).map(|m| (m, 0)) };
-    result.map_err(|e| locate(e, path, &parsed))
+    Mesh::new_repaired(polygons, reorient, split_pinches).map_err(|e| locate(e, path, &parsed))
 }
 
 /// Reads, validates and builds a mesh file.
