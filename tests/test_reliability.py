@@ -149,8 +149,8 @@ def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
     (lambda s, m: m.subdivide(12), MemoryError, "would need 12280922112 ids, but ids are 32-bit"),
     (lambda s, m: g1cc.masks(2**40), ValueError, "valence must be between 3 and 4096"),
     (lambda s, m: g1cc.analysis.convergence(m, levels=-1), ValueError, "levels must be an integer of at least 1"),
-    (lambda s, m: g1cc.analysis.convergence(m, levels=8), MemoryError,
-     r"sampling the limit of \d+ faces refined \d+ times \(\d+ faces\) would need \d+\.\d GiB"),
+    (lambda s, m: g1cc.analysis.convergence(m, levels=10), MemoryError,
+     r"sampling the limit of faces 0\.\.1 \(of \d+\) with their neighbours refined \d+ times would need \d+\.\d GiB"),
 ])
 def test_sizes_beyond_the_machine_are_refused_before_anything_is_allocated(call, error, match, tmp_path, monkeypatch):
     # Each of these aborted the process ("memory allocation of ... bytes failed") or printed NaN.

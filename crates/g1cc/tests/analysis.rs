@@ -126,3 +126,35 @@ fn limit_distance_near_evs_moves_with_the_mesh_as_a_distance_must() {
     assert!((moved.normal_max - base.normal_max).abs() <= 1e-10, "{moved:?} {base:?}");
     assert_eq!(moved.samples, base.samples);
 }
+
+#[test]
+fn the_limit_distance_sampled_in_chunks_equals_the_whole_sampling() {
+    // Chunks refine each face's one-ring on its own (the limit over a face depends on no other
+    // face): the same samples, so the same count and the same errors, to round-off of the
+    // projection (a sample on a patch edge may start on the other side).
+    use g1cc::analysis::limit_distance_in_chunks;
+    let read = |name: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/opensubdiv").join(name);
+        g1cc::mesh::io::read_mesh(&path, false).unwrap().0
+    };
+    let meshes = [
+        ("torus with EVs", Mesh::new(g1cc::mesh::primitives::torus_with_evs(8, 6, 3.0, 1.0, 2)).unwrap()),
+        ("creased cube", read("catmark_cube_creases2.obj")),
+        ("hole", read("catmark_hole_test2.obj")),
+    ];
+    for (name, mesh) in meshes {
+        for scheme in [Scheme::Acc3, Scheme::G1(Strategy::CS_S)] {
+            let surface = Surface::build(&mesh, BuildOptions { scheme, ..Default::default() }).unwrap();
+            let boundary = surface.boundary();
+            let whole = limit_distance(&surface, 2, boundary).unwrap();
+            let chunked = limit_distance_in_chunks(&surface, 2, boundary, 64).unwrap();
+            let case = format!("{name}, {scheme:?}");
+            assert_eq!((chunked.samples, chunked.degenerate_normals, chunked.projection_failures),
+                       (whole.samples, whole.degenerate_normals, whole.projection_failures), "{case}");
+            assert!(whole.samples > 16 * mesh.face_count() / 2, "{case}");
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs() + 1e-13; // errors at round-off (1e-16) differ by their round-off
+            assert!(close(chunked.geometry_max, whole.geometry_max) && close(chunked.geometry_rms, whole.geometry_rms), "{case}: {chunked:?} {whole:?}");
+            assert!(close(chunked.normal_max, whole.normal_max) && close(chunked.normal_rms, whole.normal_rms), "{case}: {chunked:?} {whole:?}");
+        }
+    }
+}

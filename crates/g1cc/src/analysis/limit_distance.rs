@@ -52,22 +52,12 @@ const LIMIT_SAMPLE_BYTES_PER_FACE: u128 = 360;
 
 const CORNER_POSITIONS: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
 
-/// Limit samples of the surface's mesh refined `levels` times, of the vertices that descend from
-/// the patches `keep` accepts.
-fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, keep: &dyn Fn(u32) -> bool) -> MeshResult<LimitSamples> {
-    // The whole mesh is refined: one face of the mesh refined `levels` times, with its limit
-    // frame, sample and map, held about 360 bytes (measured: Spot refined 5 times, 3.0M faces,
-    // 1.03 GB at the peak). Refuse what the machine cannot hold before refining.
-    let corners = surface.mesh().polygons().face_vertices.len() as u128;
-    let refined_faces = if levels == 0 { surface.mesh().face_count() as u128 } else { corners.saturating_mul(4u128.saturating_pow(levels as u32 - 1)) };
-    crate::mesh::limits::ensure_memory(refined_faces.saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
-        format!("sampling the limit of {} faces refined {levels} times ({refined_faces} faces)", surface.mesh().face_count())
-    })?;
-    // Per face of the current level: its patch, and the affine map of its (s, t) into the patch:
-    // origin + s · a + t · b.
-    let mut mesh = surface.mesh().clone();
-    let mut maps: Vec<(u32, [f64; 2], [f64; 2], [f64; 2])> =
-        (0..mesh.face_count() as u32).map(|f| (f, [0.0, 0.0], [1.0, 0.0], [0.0, 1.0])).collect();
+/// Per face: its patch, and the affine map of its (s, t) into the patch: origin + s · a + t · b.
+type FaceMap = (u32, [f64; 2], [f64; 2], [f64; 2]);
+
+/// `mesh` refined `levels` times, with the map of every face of the result into the patch its
+/// ancestor's map gives (the children of a face corner fill that corner's quarter).
+fn refine_with_maps(mut mesh: crate::mesh::Mesh, mut maps: Vec<FaceMap>, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<(crate::mesh::Mesh, Vec<FaceMap>)> {
     for _ in 0..levels {
         let mut next = Vec::with_capacity(4 * maps.len());
         for (f, &(patch, origin, a, b)) in maps.iter().enumerate() {
@@ -85,6 +75,28 @@ fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolati
         mesh = refine(&mesh, boundary)?;
         maps = next;
     }
+    Ok((mesh, maps))
+}
+
+/// Limit samples of a surface's mesh refined `levels` times, of the vertices that descend from
+/// the patches `keep` accepts.
+fn limit_samples(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, keep: &dyn Fn(u32) -> bool) -> MeshResult<LimitSamples> {
+    // The whole mesh is refined: one face of the mesh refined `levels` times, with its limit
+    // frame, sample and map, held about 360 bytes (measured: Spot refined 5 times, 3.0M faces,
+    // 1.03 GB at the peak). Refuse what the machine cannot hold before refining.
+    let refined_faces = refined_face_count(surface.mesh(), levels);
+    crate::mesh::limits::ensure_memory(refined_faces.saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
+        format!("sampling the limit of {} faces refined {levels} times ({refined_faces} faces)", surface.mesh().face_count())
+    })?;
+    let maps = (0..surface.mesh().face_count() as u32).map(|f| (f, [0.0, 0.0], [1.0, 0.0], [0.0, 1.0])).collect();
+    let (mesh, maps) = refine_with_maps(surface.mesh().clone(), maps, levels, boundary)?;
+    collect_samples(mesh, &maps, boundary, keep)
+}
+
+/// The samples of a refined mesh (with the maps of its faces): one per vertex, starting in the
+/// face of the vertex's first half-edge (the topology's choice, which depends only on the order
+/// of the half-edges around it), kept when `keep` accepts that face's patch.
+fn collect_samples(mesh: crate::mesh::Mesh, maps: &[FaceMap], boundary: BoundaryInterpolation, keep: &dyn Fn(u32) -> bool) -> MeshResult<LimitSamples> {
     let frames = limit_frames(&mesh, boundary)?;
     let topology = mesh.topology();
     let mut samples = LimitSamples { positions: Vec::new(), normals: Vec::new(), starts: Vec::new(), fine: Vec::new(), refined: mesh.clone() };
@@ -212,6 +224,42 @@ pub struct LimitErrors {
     pub converged: Vec<bool>,
 }
 
+/// Per sample of `samples`: the geometry error, the unit-normal error (NaN where the closest
+/// point has no normal), the non-normalised-normal error (NaN unless `exact`, the ACC3 surface
+/// of the refined mesh, is given) and whether the projection converged.
+fn sample_errors(surface: &Surface, samples: &LimitSamples, exact: Option<&Surface>) -> Vec<(f64, f64, f64, bool)> {
+    let topology = samples.refined.topology();
+    // The projections evaluate patches many times at scattered points: make every net once.
+    surface.patches().points();
+    (0..samples.positions.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|k| {
+            let (patch, u, v, converged) = project(surface, samples.positions[k], samples.starts[k]);
+            let d = surface.patches().evaluate(patch as usize, u, v, 1);
+            let area = cross(d.pu, d.pv);
+            let regular = dot(area, area).sqrt() > 1e-8 * (dot(d.pu, d.pu) * dot(d.pv, d.pv)).sqrt();
+            let normal = crate::patches::differential::unit_normal(&d);
+            let normal_error = if regular { dot(sub(normal, samples.normals[k]), sub(normal, samples.normals[k])).sqrt() } else { f64::NAN };
+            let non_normalised_error = exact.map_or(f64::NAN, |exact| {
+                let (face, corner, determinant) = samples.fine[k];
+                let vertex = samples.refined.polygons().face(face as usize)[corner];
+                if topology.is_boundary_vertex(vertex) || topology.valence(vertex) != 4 {
+                    return f64::NAN;
+                }
+                let (s, t) = CORNER_POSITIONS[corner];
+                let limit = exact.patches().evaluate(face as usize, s, t, 1);
+                let limit_normal = cross(limit.pu, limit.pv).map(|c| c / determinant);
+                let (start_patch, su, sv) = samples.starts[k];
+                let here = surface.patches().evaluate(start_patch as usize, su, sv, 1);
+                let difference = sub(cross(here.pu, here.pv), limit_normal);
+                dot(difference, difference).sqrt()
+            });
+            (dot(sub(d.p, samples.positions[k]), sub(d.p, samples.positions[k])).sqrt(), normal_error, non_normalised_error, converged)
+        })
+        .collect()
+}
+
 /// Errors of the surface against the limit of its mesh refined `levels` times (about 4^levels
 /// samples per face), at the samples descending from `patches` (all when `None`). With
 /// `non_normalised`, also the error of `∂u × ∂v`: the limit's derivatives at a regular vertex of
@@ -242,36 +290,7 @@ pub fn limit_errors(
     } else {
         None
     };
-    let topology = samples.refined.topology();
-    // The projections evaluate patches many times at scattered points: make every net once.
-    surface.patches().points();
-    let results: Vec<(f64, f64, f64, bool)> = (0..samples.positions.len())
-        .into_par_iter()
-        .with_min_len(256)
-        .map(|k| {
-            let (patch, u, v, converged) = project(surface, samples.positions[k], samples.starts[k]);
-            let d = surface.patches().evaluate(patch as usize, u, v, 1);
-            let area = cross(d.pu, d.pv);
-            let regular = dot(area, area).sqrt() > 1e-8 * (dot(d.pu, d.pu) * dot(d.pv, d.pv)).sqrt();
-            let normal = crate::patches::differential::unit_normal(&d);
-            let normal_error = if regular { dot(sub(normal, samples.normals[k]), sub(normal, samples.normals[k])).sqrt() } else { f64::NAN };
-            let non_normalised_error = exact.as_ref().map_or(f64::NAN, |exact| {
-                let (face, corner, determinant) = samples.fine[k];
-                let vertex = samples.refined.polygons().face(face as usize)[corner];
-                if topology.is_boundary_vertex(vertex) || topology.valence(vertex) != 4 {
-                    return f64::NAN;
-                }
-                let (s, t) = CORNER_POSITIONS[corner];
-                let limit = exact.patches().evaluate(face as usize, s, t, 1);
-                let limit_normal = cross(limit.pu, limit.pv).map(|c| c / determinant);
-                let (start_patch, su, sv) = samples.starts[k];
-                let here = surface.patches().evaluate(start_patch as usize, su, sv, 1);
-                let difference = sub(cross(here.pu, here.pv), limit_normal);
-                dot(difference, difference).sqrt()
-            });
-            (dot(sub(d.p, samples.positions[k]), sub(d.p, samples.positions[k])).sqrt(), normal_error, non_normalised_error, converged)
-        })
-        .collect();
+    let results = sample_errors(surface, &samples, exact.as_ref());
     Ok(LimitErrors {
         patch: samples.starts.iter().map(|s| s.0).collect(),
         u: samples.starts.iter().map(|s| s.1).collect(),
@@ -287,32 +306,159 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
+/// Refined faces the limit sampling of [`limit_distance`] holds at a time (about
+/// [`LIMIT_SAMPLE_BYTES_PER_FACE`] each: 1.5 GB). A larger study samples the faces of the
+/// surface's mesh in chunks, each refined with its one-ring only.
+const REFINED_FACES_AT_A_TIME: u128 = 1 << 22;
+
+/// Faces of `mesh` refined `levels` times (the first step makes a quad per corner).
+fn refined_face_count(mesh: &crate::mesh::Mesh, levels: usize) -> u128 {
+    let corners = mesh.polygons().face_vertices.len() as u128;
+    if levels == 0 { mesh.face_count() as u128 } else { corners.saturating_mul(4u128.saturating_pow(levels as u32 - 1)) }
+}
+
+/// The limit samples of the faces `chunk` of the surface's mesh, from the faces around them
+/// (every face sharing a vertex with one of them: the limit over a face depends on no other)
+/// refined `levels` times on their own. The faces keep their order, so a refined vertex of a
+/// chunk face has the half-edges around it in the same order as in the whole refined mesh and
+/// starts in the same face: each vertex is sampled once over all chunks, as by the whole.
+fn limit_samples_near(
+    surface: &Surface,
+    levels: usize,
+    boundary: BoundaryInterpolation,
+    chunk: std::ops::Range<u32>,
+    faces_of_vertex: &[Vec<u32>],
+) -> MeshResult<LimitSamples> {
+    let mesh = surface.mesh();
+    let polygons = mesh.polygons();
+    let mut ring: Vec<u32> = chunk.clone().flat_map(|f| polygons.face(f as usize).iter().flat_map(|&v| faces_of_vertex[v as usize].iter().copied())).collect();
+    ring.sort_unstable();
+    ring.dedup();
+    let mut local = std::collections::HashMap::new();
+    let mut positions = Vec::new();
+    let faces: Vec<Vec<u32>> = ring
+        .iter()
+        .map(|&f| {
+            polygons.face(f as usize).iter().map(|&v| *local.entry(v).or_insert_with(|| {
+                positions.push(polygons.positions[v as usize]);
+                (positions.len() - 1) as u32
+            })).collect()
+        })
+        .collect();
+    let mut sub = crate::mesh::PolygonMesh::from_faces(positions, &faces);
+    let edges: std::collections::HashSet<(u32, u32)> =
+        faces.iter().flat_map(|f| (0..f.len()).map(move |k| (f[k].min(f[(k + 1) % f.len()]), f[k].max(f[(k + 1) % f.len()])))).collect();
+    let features = &polygons.features;
+    sub.features.creases = features
+        .creases
+        .iter()
+        .filter_map(|c| {
+            let [a, b] = [local.get(&c.vertices[0])?, local.get(&c.vertices[1])?];
+            edges.contains(&(*a.min(b), *a.max(b))).then_some(crate::mesh::Crease { vertices: [*a, *b], sharpness: c.sharpness })
+        })
+        .collect();
+    sub.features.corners =
+        features.corners.iter().filter_map(|c| Some(crate::mesh::Corner { vertex: *local.get(&c.vertex)?, sharpness: c.sharpness })).collect();
+    sub.features.holes = features.holes.iter().filter_map(|h| ring.binary_search(h).ok().map(|k| k as u32)).collect();
+    sub.features.boundary = features.boundary;
+    // Faces of the ring that touch only at an outer vertex make a pinch there: split it (the
+    // outer vertices do not reach the chunk's limit).
+    let (sub, _) = crate::mesh::Mesh::new_repaired(sub, false, true)?;
+    let maps = ring.iter().map(|&f| (f, [0.0, 0.0], [1.0, 0.0], [0.0, 1.0])).collect();
+    let (refined, maps) = refine_with_maps(sub, maps, levels, boundary)?;
+    collect_samples(refined, &maps, boundary, &|patch| chunk.contains(&patch))
+}
+
 /// Geometry and normal errors of the surface against the limit of its mesh refined `levels`
-/// times (about 4^levels samples per face).
+/// times (about 4^levels samples per face). Beyond [`REFINED_FACES_AT_A_TIME`] refined faces the
+/// faces are sampled chunk by chunk, so that the memory held stays bounded whatever `levels`.
 pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
-    let errors = limit_errors(surface, levels, boundary, None, false)?;
-    let count = errors.geometry.len().max(1) as f64;
-    let mut bbox = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
-    for p in surface.mesh().positions() {
-        for c in 0..3 {
-            bbox[0][c] = bbox[0][c].min(p[c]);
-            bbox[1][c] = bbox[1][c].max(p[c]);
+    limit_distance_in_chunks(surface, levels, boundary, REFINED_FACES_AT_A_TIME)
+}
+
+/// [`limit_distance`] with chunks of at most `refined_faces` refined faces (one face's ring
+/// at the least); one chunk of everything when the whole fits.
+pub fn limit_distance_in_chunks(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, refined_faces: u128) -> MeshResult<LimitDistance> {
+    let mesh = surface.mesh();
+    let mut totals = Totals::default();
+    if refined_face_count(mesh, levels) <= refined_faces {
+        let errors = limit_errors(surface, levels, boundary, None, false)?;
+        for k in 0..errors.geometry.len() {
+            totals.add(errors.geometry[k], errors.normal[k], errors.converged[k]);
+        }
+    } else {
+        let mut faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
+        for f in 0..mesh.face_count() {
+            for &v in mesh.polygons().face(f) {
+                faces_of_vertex[v as usize].push(f as u32);
+            }
+        }
+        let per_face = refined_face_count(mesh, levels) / mesh.face_count().max(1) as u128;
+        // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
+        let chunk_faces = (refined_faces / 4 / per_face.max(1)).max(1) as u32;
+        surface.patches().points(); // the projections evaluate every net many times: make them once
+        let face_count = mesh.face_count() as u32;
+        for start in (0..face_count).step_by(chunk_faces as usize) {
+            let chunk = start..(start + chunk_faces).min(face_count);
+            let ring_faces: u128 = chunk.clone().map(|f| mesh.polygons().face(f as usize).len() as u128).sum::<u128>() * 9;
+            crate::mesh::limits::ensure_memory(ring_faces.saturating_mul(per_face).saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
+                format!("sampling the limit of faces {}..{} (of {}) with their neighbours refined {levels} times", chunk.start, chunk.end, mesh.face_count())
+            })?;
+            let samples = limit_samples_near(surface, levels, boundary, chunk, &faces_of_vertex)?;
+            for (geometry, normal, _, converged) in sample_errors(surface, &samples, None) {
+                totals.add(geometry, normal, converged);
+            }
         }
     }
-    let diagonal = dot(sub(bbox[1], bbox[0]), sub(bbox[1], bbox[0])).sqrt().max(f64::MIN_POSITIVE);
-    let geometry_max = errors.geometry.iter().copied().fold(0.0, f64::max);
-    let geometry_rms = (errors.geometry.iter().map(|e| e * e).sum::<f64>() / count).sqrt();
-    let normals: Vec<f64> = errors.normal.iter().copied().filter(|e| !e.is_nan()).collect();
-    Ok(LimitDistance {
-        samples: errors.geometry.len(),
-        geometry_max,
-        geometry_rms,
-        geometry_max_relative: geometry_max / diagonal,
-        geometry_rms_relative: geometry_rms / diagonal,
-        normal_max: normals.iter().copied().fold(0.0, f64::max),
-        normal_rms: (normals.iter().map(|e| e * e).sum::<f64>() / normals.len().max(1) as f64).sqrt(),
-        projection_failures: errors.converged.iter().filter(|&&c| !c).count(),
-        degenerate_normals: errors.geometry.len() - normals.len(),
-        refinement_levels: levels,
-    })
+    Ok(totals.finish(surface, levels))
+}
+
+/// The sums [`LimitDistance`] is made of, sample by sample.
+#[derive(Default)]
+struct Totals {
+    samples: usize,
+    geometry_max: f64,
+    geometry_squares: f64,
+    normals: usize,
+    normal_max: f64,
+    normal_squares: f64,
+    failures: usize,
+}
+
+impl Totals {
+    fn add(&mut self, geometry: f64, normal: f64, converged: bool) {
+        self.samples += 1;
+        self.geometry_max = self.geometry_max.max(geometry);
+        self.geometry_squares += geometry * geometry;
+        if !normal.is_nan() {
+            self.normals += 1;
+            self.normal_max = self.normal_max.max(normal);
+            self.normal_squares += normal * normal;
+        }
+        self.failures += usize::from(!converged);
+    }
+
+    fn finish(&self, surface: &Surface, levels: usize) -> LimitDistance {
+        let mut bbox = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
+        for p in surface.mesh().positions() {
+            for c in 0..3 {
+                bbox[0][c] = bbox[0][c].min(p[c]);
+                bbox[1][c] = bbox[1][c].max(p[c]);
+            }
+        }
+        let diagonal = dot(sub(bbox[1], bbox[0]), sub(bbox[1], bbox[0])).sqrt().max(f64::MIN_POSITIVE);
+        let geometry_rms = (self.geometry_squares / self.samples.max(1) as f64).sqrt();
+        LimitDistance {
+            samples: self.samples,
+            geometry_max: self.geometry_max,
+            geometry_rms,
+            geometry_max_relative: self.geometry_max / diagonal,
+            geometry_rms_relative: geometry_rms / diagonal,
+            normal_max: self.normal_max,
+            normal_rms: (self.normal_squares / self.normals.max(1) as f64).sqrt(),
+            projection_failures: self.failures,
+            degenerate_normals: self.samples - self.normals,
+            refinement_levels: levels,
+        }
+    }
 }
