@@ -303,3 +303,36 @@ def test_an_address_space_limit_is_a_memory_error_that_names_it():
                             env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert result.returncode == 0, result.stderr[-2000:]
     assert "under its address-space limit (ulimit -v)" in result.stdout, result.stdout
+
+
+LIMIT_CTRL_C_CHILD = """
+import os, signal, threading, time
+import g1cc
+surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "acc3")
+sent = []
+def interrupt():
+    time.sleep(2.0)
+    sent.append(time.perf_counter())
+    os.kill(os.getpid(), signal.SIGINT)
+threading.Thread(target=interrupt).start()
+start = time.perf_counter()
+try:
+    result = surface._core.limit_distance(8)  # 4^8 samples a face, in chunks: minutes of work
+    print("finished", result["samples"], time.perf_counter() - start)
+except KeyboardInterrupt:
+    print("interrupted", time.perf_counter() - sent[0])
+"""
+
+
+def test_ctrl_c_interrupts_a_long_limit_sampling_between_its_chunks():
+    # A limit distance too large to sample at once is sampled chunk by chunk (a second or so
+    # each here), with the signals checked between chunks.
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", LIMIT_CTRL_C_CHILD], capture_output=True, text=True, timeout=300,
+                            env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert result.returncode == 0, result.stderr[-2000:]
+    outcome, latency, *_ = result.stdout.split()
+    assert outcome == "interrupted", f"the sampling ran to its end: {result.stdout}"
+    assert float(latency) < 20, f"{latency} s from SIGINT to KeyboardInterrupt"

@@ -944,9 +944,14 @@ impl PySurface {
     /// Distance to the Catmull–Clark limit of `mesh` refined `levels` times.
     fn limit_distance<'py>(&self, py: Python<'py>, levels: usize) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
+            // Part by part (chunks of faces on a large study), answering Ctrl-C between parts.
             let surface = &self.surface;
-            let distance = py.detach(|| g1cc::analysis::limit_distance(surface, levels, surface.boundary())).map_err(to_py_error)?;
-            json_to_python(py, &distance)
+            let mut study = g1cc::analysis::LimitDistanceStudy::new(surface, levels, surface.boundary());
+            for part in 0..study.part_count() {
+                py.detach(|| study.sample_part(part)).map_err(to_py_error)?;
+                py.check_signals()?;
+            }
+            json_to_python(py, &study.finish())
         })
     }
 

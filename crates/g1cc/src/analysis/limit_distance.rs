@@ -379,38 +379,85 @@ pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterp
 /// [`limit_distance`] with chunks of at most `refined_faces` refined faces (one face's ring
 /// at the least); one chunk of everything when the whole fits.
 pub fn limit_distance_in_chunks(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, refined_faces: u128) -> MeshResult<LimitDistance> {
-    let mesh = surface.mesh();
-    let mut totals = Totals::default();
-    if refined_face_count(mesh, levels) <= refined_faces {
-        let errors = limit_errors(surface, levels, boundary, None, false)?;
-        for k in 0..errors.geometry.len() {
-            totals.add(errors.geometry[k], errors.normal[k], errors.converged[k]);
-        }
-    } else {
-        let mut faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
-        for f in 0..mesh.face_count() {
-            for &v in mesh.polygons().face(f) {
-                faces_of_vertex[v as usize].push(f as u32);
-            }
-        }
-        let per_face = refined_face_count(mesh, levels) / mesh.face_count().max(1) as u128;
-        // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
-        let chunk_faces = (refined_faces / 4 / per_face.max(1)).max(1) as u32;
-        surface.patches().points(); // the projections evaluate every net many times: make them once
-        let face_count = mesh.face_count() as u32;
-        for start in (0..face_count).step_by(chunk_faces as usize) {
-            let chunk = start..(start + chunk_faces).min(face_count);
-            let ring_faces: u128 = chunk.clone().map(|f| mesh.polygons().face(f as usize).len() as u128).sum::<u128>() * 9;
-            crate::mesh::limits::ensure_memory(ring_faces.saturating_mul(per_face).saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
-                format!("sampling the limit of faces {}..{} (of {}) with their neighbours refined {levels} times", chunk.start, chunk.end, mesh.face_count())
-            })?;
-            let samples = limit_samples_near(surface, levels, boundary, chunk, &faces_of_vertex)?;
-            for (geometry, normal, _, converged) in sample_errors(surface, &samples, None) {
-                totals.add(geometry, normal, converged);
-            }
-        }
+    let mut study = LimitDistanceStudy::with_budget(surface, levels, boundary, refined_faces);
+    for part in 0..study.part_count() {
+        study.sample_part(part)?;
     }
-    Ok(totals.finish(surface, levels))
+    Ok(study.finish())
+}
+
+/// [`limit_distance`] one part at a time, so that a caller can stop between parts (the Python
+/// bindings answer Ctrl-C there): one part when the whole refined mesh fits the budget, else
+/// one per chunk of faces. Parts may be sampled in any order; the totals are sums and maxima.
+pub struct LimitDistanceStudy<'a> {
+    surface: &'a Surface,
+    levels: usize,
+    boundary: BoundaryInterpolation,
+    /// The chunks of faces; empty when the whole is sampled at once.
+    chunks: Vec<std::ops::Range<u32>>,
+    faces_of_vertex: Vec<Vec<u32>>,
+    /// Refined faces per face of the surface's mesh.
+    per_face: u128,
+    totals: Totals,
+}
+
+impl<'a> LimitDistanceStudy<'a> {
+    /// A study that holds at most [`REFINED_FACES_AT_A_TIME`] refined faces at a time.
+    pub fn new(surface: &'a Surface, levels: usize, boundary: BoundaryInterpolation) -> Self {
+        Self::with_budget(surface, levels, boundary, REFINED_FACES_AT_A_TIME)
+    }
+
+    /// A study that holds at most `refined_faces` refined faces at a time (one face's ring at
+    /// the least).
+    pub fn with_budget(surface: &'a Surface, levels: usize, boundary: BoundaryInterpolation, refined_faces: u128) -> Self {
+        let mesh = surface.mesh();
+        let per_face = refined_face_count(mesh, levels) / mesh.face_count().max(1) as u128;
+        let mut study = Self { surface, levels, boundary, chunks: Vec::new(), faces_of_vertex: Vec::new(), per_face, totals: Totals::default() };
+        if refined_face_count(mesh, levels) > refined_faces {
+            study.faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
+            for f in 0..mesh.face_count() {
+                for &v in mesh.polygons().face(f) {
+                    study.faces_of_vertex[v as usize].push(f as u32);
+                }
+            }
+            // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
+            let chunk_faces = (refined_faces / 4 / per_face.max(1)).clamp(1, u32::MAX as u128) as u32;
+            let face_count = mesh.face_count() as u32;
+            study.chunks = (0..face_count).step_by(chunk_faces as usize).map(|start| start..start.saturating_add(chunk_faces).min(face_count)).collect();
+        }
+        study
+    }
+
+    pub fn part_count(&self) -> usize {
+        self.chunks.len().max(1)
+    }
+
+    /// Samples part `part` (below [`Self::part_count`]) and adds its errors to the totals.
+    pub fn sample_part(&mut self, part: usize) -> MeshResult<()> {
+        let (surface, levels, boundary) = (self.surface, self.levels, self.boundary);
+        let Some(chunk) = self.chunks.get(part).cloned() else {
+            let errors = limit_errors(surface, levels, boundary, None, false)?;
+            for k in 0..errors.geometry.len() {
+                self.totals.add(errors.geometry[k], errors.normal[k], errors.converged[k]);
+            }
+            return Ok(());
+        };
+        let mesh = surface.mesh();
+        let ring_faces: u128 = chunk.clone().map(|f| mesh.polygons().face(f as usize).len() as u128).sum::<u128>() * 9;
+        crate::mesh::limits::ensure_memory(ring_faces.saturating_mul(self.per_face).saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
+            format!("sampling the limit of faces {}..{} (of {}) with their neighbours refined {levels} times", chunk.start, chunk.end, mesh.face_count())
+        })?;
+        surface.patches().points(); // the projections evaluate every net many times: make them once
+        let samples = limit_samples_near(surface, levels, boundary, chunk, &self.faces_of_vertex)?;
+        for (geometry, normal, _, converged) in sample_errors(surface, &samples, None) {
+            self.totals.add(geometry, normal, converged);
+        }
+        Ok(())
+    }
+
+    pub fn finish(self) -> LimitDistance {
+        self.totals.finish(self.surface, self.levels)
+    }
 }
 
 /// The sums [`LimitDistance`] is made of, sample by sample.
