@@ -86,10 +86,14 @@ def test_pinch_vertices_are_split_into_one_vertex_per_fan_and_each_sheet_is_g1(n
     assert info["pinch_vertices_split"] == PINCHED[name] == len(set(copies.tolist()))
     assert mesh.vertex_count == entry["stats"]["vertices"] + copies.size == info["vertices"]
     np.testing.assert_array_equal(mesh.vertices[entry["stats"]["vertices"]:], mesh.vertices[copies])
-    # Nothing else moves: the faces are the file's, with some corners renumbered to copies.
+    # Nothing else moves: mapped back through the copies, the faces are the file's.
     original = np.concatenate([np.arange(entry["stats"]["vertices"]), copies])
+    text = (SHARED_MESHES / entry["file"]).read_text()
+    file_faces = [[int(token.split("/")[0]) - 1 for token in line.split()[1:]] for line in text.splitlines()
+                  if line.startswith("f ")]
+    assert [original[face].tolist() for face in mesh.faces] == file_faces
     assert info["edges"] == entry["stats"]["edges"] and info["faces"] == entry["stats"]["faces"]
-    assert mesh.info()["nonmanifold_vertices"] == 0 and original[mesh.face_indices].max() < entry["stats"]["vertices"]
+    assert info["nonmanifold_vertices"] == 0
     for scheme, bound in (("acc3", None), ("g1", 1e-10)):
         surface = g1cc.build(mesh, scheme)
         quality = edge_continuity(surface, samples=7)

@@ -132,7 +132,7 @@ fn the_limit_distance_sampled_in_chunks_equals_the_whole_sampling() {
     // Chunks refine each face's one-ring on its own (the limit over a face depends on no other
     // face): the same samples, so the same count and the same errors, to round-off of the
     // projection (a sample on a patch edge may start on the other side).
-    use g1cc::analysis::limit_distance_in_chunks;
+    use g1cc::analysis::LimitDistanceStudy;
     let read = |name: &str| {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/opensubdiv").join(name);
         g1cc::mesh::io::read_mesh(&path, false).unwrap().0
@@ -147,7 +147,7 @@ fn the_limit_distance_sampled_in_chunks_equals_the_whole_sampling() {
             let surface = Surface::build(&mesh, BuildOptions { scheme, ..Default::default() }).unwrap();
             let boundary = surface.boundary();
             let whole = limit_distance(&surface, 2, boundary).unwrap();
-            let chunked = limit_distance_in_chunks(&surface, 2, boundary, 64).unwrap();
+            let chunked = LimitDistanceStudy::with_budget(&surface, 2, boundary, 64).run().unwrap();
             let case = format!("{name}, {scheme:?}");
             assert_eq!((chunked.samples, chunked.degenerate_normals, chunked.projection_failures),
                        (whole.samples, whole.degenerate_normals, whole.projection_failures), "{case}");

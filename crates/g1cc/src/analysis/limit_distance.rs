@@ -373,17 +373,7 @@ fn limit_samples_near(
 /// times (about 4^levels samples per face). Beyond [`REFINED_FACES_AT_A_TIME`] refined faces the
 /// faces are sampled chunk by chunk, so that the memory held stays bounded whatever `levels`.
 pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterpolation) -> MeshResult<LimitDistance> {
-    limit_distance_in_chunks(surface, levels, boundary, REFINED_FACES_AT_A_TIME)
-}
-
-/// [`limit_distance`] with chunks of at most `refined_faces` refined faces (one face's ring
-/// at the least); one chunk of everything when the whole fits.
-pub fn limit_distance_in_chunks(surface: &Surface, levels: usize, boundary: BoundaryInterpolation, refined_faces: u128) -> MeshResult<LimitDistance> {
-    let mut study = LimitDistanceStudy::with_budget(surface, levels, boundary, refined_faces);
-    for part in 0..study.part_count() {
-        study.sample_part(part)?;
-    }
-    Ok(study.finish())
+    LimitDistanceStudy::new(surface, levels, boundary).run()
 }
 
 /// [`limit_distance`] one part at a time, so that a caller can stop between parts (the Python
@@ -457,6 +447,14 @@ impl<'a> LimitDistanceStudy<'a> {
 
     pub fn finish(self) -> LimitDistance {
         self.totals.finish(self.surface, self.levels)
+    }
+
+    /// Every part, then the totals.
+    pub fn run(mut self) -> MeshResult<LimitDistance> {
+        for part in 0..self.part_count() {
+            self.sample_part(part)?;
+        }
+        Ok(self.finish())
     }
 }
 

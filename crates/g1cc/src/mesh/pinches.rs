@@ -7,6 +7,15 @@
 use super::features::{Corner, Crease};
 use super::PolygonMesh;
 
+/// The root of `i` in a union-find forest, halving the path on the way.
+fn root(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        parent[i as usize] = parent[parent[i as usize] as usize];
+        i = parent[i as usize];
+    }
+    i
+}
+
 /// Splits every vertex whose faces form more than one fan (corners linked through the edges
 /// they share at the vertex) into one vertex per fan. The fan holding the vertex's first corner
 /// keeps the vertex; each other fan gets a new vertex at the same position, appended after the
@@ -62,13 +71,6 @@ pub fn split_pinch_vertices(polygons: &mut PolygonMesh) -> Vec<u32> {
         links.sort_unstable();
         parent.clear();
         parent.extend(0..own.len() as u32);
-        fn root(parent: &mut [u32], mut i: u32) -> u32 {
-            while parent[i as usize] != i {
-                parent[i as usize] = parent[parent[i as usize] as usize];
-                i = parent[i as usize];
-            }
-            i
-        }
         for pair in links.windows(2) {
             if pair[0].0 == pair[1].0 {
                 let (a, b) = (root(&mut parent, pair[0].1), root(&mut parent, pair[1].1));
