@@ -150,7 +150,7 @@ def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
     (lambda s, m: g1cc.masks(2**40), ValueError, "valence must be between 3 and 4096"),
     (lambda s, m: g1cc.analysis.convergence(m, levels=-1), ValueError, "levels must be an integer of at least 1"),
     (lambda s, m: g1cc.analysis.convergence(m, levels=10), MemoryError,
-     r"sampling the limit of faces 0\.\.1 \(of \d+\) with their neighbours refined \d+ times would need \d+\.\d GiB"),
+     r"sampling the limit of face 0 \(of \d+\) with its neighbours refined \d+ times would need \d+\.\d GiB"),
 ])
 def test_sizes_beyond_the_machine_are_refused_before_anything_is_allocated(call, error, match, tmp_path, monkeypatch):
     # Each of these aborted the process ("memory allocation of ... bytes failed") or printed NaN.
@@ -336,3 +336,33 @@ def test_ctrl_c_interrupts_a_long_limit_sampling_between_its_chunks():
     outcome, latency, *_ = result.stdout.split()
     assert outcome == "interrupted", f"the sampling ran to its end: {result.stdout}"
     assert float(latency) < 20, f"{latency} s from SIGINT to KeyboardInterrupt"
+
+
+def _disk(n):
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return g1cc.Mesh(np.c_[np.cos(t), np.sin(t), 0.1 * np.sin(3 * t)], [list(range(n))])
+
+
+_BIG_FACE_CHILD = """
+import resource, numpy as np, g1cc
+n = 20_000
+t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+surface = g1cc.build(g1cc.Mesh(np.c_[np.cos(t), np.sin(t), 0.1 * np.sin(3 * t)], [list(range(n))]), scheme="acc3")
+assert surface.patch_count == n
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+"""
+
+
+def test_a_face_of_many_vertices_builds_in_linear_memory_or_is_refused_naming_it():
+    # 20 000 vertices in one face: once refined, 20 000 patches around one vertex, each over its
+    # 40 001-vertex ring. A stencil of its own each would be 3.2 GB; shared, the whole process
+    # (numpy and g1cc imported) stays under 400 MiB. Run alone, so the peak is this build's.
+    import subprocess
+    import sys
+
+    child = subprocess.run([sys.executable, "-c", _BIG_FACE_CHILD], capture_output=True, text=True, timeout=120)
+    assert child.returncode == 0, child.stderr
+    assert int(child.stdout) < 400, f"peak {child.stdout.strip()} MiB"
+    # Beyond the G1 scheme's limit: a clear error naming the face.
+    with pytest.raises(g1cc.MeshError, match=r"face 0: 16385 vertices, .*at most 16384 faces at a vertex.*scheme 'acc3'"):
+        g1cc.build(_disk(16_385), scheme="g1")

@@ -983,9 +983,13 @@ impl PySurface {
                 ),
                 None => None,
             };
-            let errors = py
-                .detach(|| g1cc::analysis::limit_errors(surface, levels, surface.boundary(), selected.as_deref(), non_normalised))
-                .map_err(to_py_error)?;
+            // Part by part (chunks of faces on a large study), answering Ctrl-C between parts.
+            let mut study = g1cc::analysis::LimitErrorsStudy::new(surface, levels, surface.boundary(), selected.as_deref(), non_normalised);
+            for part in 0..study.part_count() {
+                py.detach(|| study.sample_part(part)).map_err(to_py_error)?;
+                py.check_signals()?;
+            }
+            let errors = study.finish();
             let dict = pyo3::types::PyDict::new(py);
             dict.set_item("patch", errors.patch.into_pyarray(py))?;
             dict.set_item("u", errors.u.into_pyarray(py))?;

@@ -128,6 +128,44 @@ fn limit_distance_near_evs_moves_with_the_mesh_as_a_distance_must() {
 }
 
 #[test]
+fn the_limit_errors_sampled_in_chunks_equal_the_whole_sampling() {
+    // Per-sample errors, of all patches and of a selection, with the non-normalised normal: the
+    // chunks give the same samples (the same starts, to the bit) with the same errors, in another
+    // order.
+    use g1cc::analysis::{limit_errors, LimitErrorsStudy};
+    let mesh = Mesh::new(g1cc::mesh::primitives::torus_with_evs(8, 6, 3.0, 1.0, 2)).unwrap();
+    for scheme in [Scheme::Acc3, Scheme::G1(Strategy::CS_S)] {
+        let surface = Surface::build(&mesh, BuildOptions { scheme, ..Default::default() }).unwrap();
+        let boundary = surface.boundary();
+        let some: Vec<u32> = (0..surface.patches().patch_count() as u32).filter(|p| p % 3 == 1).collect();
+        for patches in [None, Some(&some[..])] {
+            let whole = limit_errors(&surface, 2, boundary, patches, true).unwrap();
+            let study = LimitErrorsStudy::with_budget(&surface, 2, boundary, patches, true, 64);
+            assert!(study.part_count() > 4, "{scheme:?}: {} parts", study.part_count());
+            let chunked = study.run().unwrap();
+            let case = format!("{scheme:?}, {} patches", patches.map_or(surface.patches().patch_count(), <[u32]>::len));
+            let sorted = |e: &g1cc::analysis::LimitErrors| {
+                let mut order: Vec<usize> = (0..e.patch.len()).collect();
+                order.sort_by(|&a, &b| (e.patch[a], e.u[a], e.v[a]).partial_cmp(&(e.patch[b], e.u[b], e.v[b])).unwrap());
+                order
+            };
+            let (a, b) = (sorted(&whole), sorted(&chunked));
+            assert_eq!(a.len(), b.len(), "{case}");
+            assert!(a.len() > 16 * patches.map_or(mesh.face_count(), <[u32]>::len) / 2, "{case}");
+            let close = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-9 * y.abs() + 1e-13;
+            for (&i, &j) in a.iter().zip(&b) {
+                assert_eq!((whole.patch[i], whole.u[i], whole.v[i]), (chunked.patch[j], chunked.u[j], chunked.v[j]), "{case}");
+                assert!(patches.map_or(true, |list| list.contains(&whole.patch[i])), "{case}");
+                for (x, y) in [(whole.geometry[i], chunked.geometry[j]), (whole.normal[i], chunked.normal[j]), (whole.non_normalised_normal[i], chunked.non_normalised_normal[j])] {
+                    assert!(close(x, y), "{case}: sample {i}: {x} against {y}");
+                }
+            }
+            assert!(whole.non_normalised_normal.iter().any(|x| x.is_finite()), "{case}");
+        }
+    }
+}
+
+#[test]
 fn the_limit_distance_sampled_in_chunks_equals_the_whole_sampling() {
     // Chunks refine each face's one-ring on its own (the limit over a face depends on no other
     // face): the same samples, so the same count and the same errors, to round-off of the

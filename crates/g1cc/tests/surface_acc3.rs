@@ -5,14 +5,15 @@ mod common;
 
 use common::{continuity, distance, jittered};
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
-use g1cc::mesh::rings::{append_ring_stencil, regular_grid, RingPosition};
-use g1cc::mesh::{Mesh, PolygonMesh};
+use g1cc::mesh::rings::{append_ring_stencil, ev_patch_stencil, regular_grid, RingPosition};
+use g1cc::mesh::{Mesh, MeshError, PolygonMesh};
 use g1cc::schemes::acc3::{bspline_patch_net, bspline_patch_rows};
 use g1cc::schemes::frames::corner_to_patch;
 use g1cc::stencils::acc3_assembly::acc3_patch_mask;
 use g1cc::patches::bezier::PointDerivatives;
 use g1cc::patches::differential::curvature;
-use g1cc::patches::{tessellate, BuildOptions, Surface};
+use g1cc::patches::{tessellate, BuildOptions, Scheme, Surface};
+use g1cc::schemes::g1::Strategy;
 use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation};
 
 
@@ -326,4 +327,115 @@ fn nets_computed_patch_by_patch_equal_s_applied_to_the_vertices() {
     for (p, d) in before.iter().enumerate() {
         assert_eq!(*d, surface.patches().evaluate(p, 0.3, 0.8, 2), "patch {p}: the same numbers either way");
     }
+}
+
+/// One planar-ish face of `n` vertices (a disk): once refined, a vertex of valence n at its
+/// centre, which every patch touches.
+fn disk(n: usize) -> PolygonMesh {
+    let positions = (0..n)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / n as f64;
+            [t.cos(), t.sin(), 0.1 * (3.0 * t).sin()]
+        })
+        .collect();
+    PolygonMesh::new(positions, vec![0, n as u32], (0..n as u32).collect()).unwrap()
+}
+
+#[test]
+fn around_a_vertex_of_many_faces_the_stencils_share_its_ring_and_stay_linear() {
+    // 300 faces around the centre: the 300 patches would hold 300 rings of 601 vertices (180 300
+    // indices); shared, the ring is kept once and each patch stores its other corners' rings.
+    let n = 300;
+    for scheme in [Scheme::Acc3, Scheme::G1(Strategy::CS_S)] {
+        let surface = Surface::build(&Mesh::new(disk(n)).unwrap(), BuildOptions { scheme, ..Default::default() }).unwrap();
+        let (mesh, operator) = (surface.mesh(), surface.operator());
+        let words = operator.stored_stencil_words();
+        assert!(words < 32 * operator.patch_count(), "{scheme:?}: {words} stencil indices for {} patches", operator.patch_count());
+        // Each spelled-out stencil is the stencil gathered vertex by vertex.
+        let topology = mesh.topology();
+        let centre = (0..mesh.vertex_count() as u32).find(|&v| topology.face_valence(v) == n).unwrap();
+        let mut checked = 0;
+        for p in 0..operator.patch_count() {
+            let corners: Vec<u32> = topology.face_halfedges(p as u32).collect();
+            let Some(c) = corners.iter().position(|&h| topology.origin(h) == centre) else { continue };
+            let expected = match scheme {
+                Scheme::Acc3 => {
+                    let mut rings = Vec::new();
+                    for &h in &corners {
+                        append_ring_stencil(topology, h, &mut rings).unwrap();
+                    }
+                    rings
+                }
+                _ => ev_patch_stencil(topology, corners[c]).unwrap(),
+            };
+            assert_eq!(&*operator.stencil(p), &expected[..], "{scheme:?}, patch {p}");
+            checked += 1;
+        }
+        assert_eq!(checked, n, "{scheme:?}: the patches at the centre");
+        // The patches at the centre meet at its limit point.
+        let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre as usize];
+        for p in 0..operator.patch_count() {
+            for corner in topology.face_halfedges(p as u32).filter(|&h| topology.origin(h) == centre) {
+                let c = (corner - topology.face_halfedges(p as u32).start) as usize;
+                let at = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)][c];
+                let point = surface.patches().evaluate(p, at.0, at.1, 0).p;
+                assert!(distance(point, limit) < 1e-13, "{scheme:?}, patch {p}: {point:?} against {limit:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_face_whose_ring_has_more_than_65536_vertices_keeps_every_weight() {
+    // 2N + 1 = 66 001 slots around the centre: beyond 16-bit slot numbers.
+    let n = 33_000;
+    let surface = Surface::build(&Mesh::new(disk(n)).unwrap(), BuildOptions::default()).unwrap();
+    let mesh = surface.mesh();
+    let topology = mesh.topology();
+    let centre = (0..mesh.vertex_count() as u32).find(|&v| topology.face_valence(v) == n).unwrap();
+    let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre as usize];
+    for p in [0, n / 3, n - 1] {
+        let corner = topology.face_halfedges(p as u32).position(|h| topology.origin(h) == centre).unwrap();
+        let at = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)][corner];
+        let point = surface.patches().evaluate(p, at.0, at.1, 0).p;
+        assert!(distance(point, limit) < 1e-13, "patch {p}: {point:?} against {limit:?}");
+    }
+}
+
+#[test]
+fn a_face_beyond_the_schemes_ring_size_is_refused_naming_it() {
+    let g1 = BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() };
+    let limit = g1.scheme.max_faces_around_a_vertex();
+    let error = Surface::build(&Mesh::new(disk(limit + 1)).unwrap(), g1).unwrap_err();
+    assert!(
+        matches!(error, MeshError::UnsupportedFace { face: 0, .. }) && error.to_string().contains(&format!("{} vertices", limit + 1)),
+        "{error}"
+    );
+    // ACC3 takes it.
+    assert!(Surface::build(&Mesh::new(disk(limit + 1)).unwrap(), BuildOptions::default()).is_ok());
+    // A vertex of too many faces (a fan of triangles around the centre of a disk).
+    let n = Scheme::Acc3.max_faces_around_a_vertex() + 1;
+    let mut positions = vec![[0.0, 0.0, 0.0]];
+    positions.extend(disk(n).positions.iter().copied());
+    let faces: Vec<[u32; 3]> = (0..n as u32).map(|k| [0, 1 + k, 1 + (k + 1) % n as u32]).collect();
+    let fan = Mesh::new(PolygonMesh::from_faces(positions, &faces)).unwrap();
+    let error = Surface::build(&fan, BuildOptions::default()).unwrap_err();
+    assert!(matches!(error, MeshError::UnsupportedVertex { vertex: 0, .. }) && error.to_string().contains(&format!("{n} faces around it")), "{error}");
+    // A boundary vertex of too many faces (half a fan): refused by G1 beyond its lower limit,
+    // built by ACC3.
+    let n = Scheme::G1(Strategy::CS_S).max_faces_around_a_boundary_vertex() + 1;
+    let mut positions = vec![[0.0, 0.0, 0.0]];
+    positions.extend((0..=n).map(|k| {
+        let t = std::f64::consts::PI * k as f64 / n as f64;
+        [t.cos(), t.sin(), 0.1 * (3.0 * t).sin()]
+    }));
+    let faces: Vec<[u32; 3]> = (0..n as u32).map(|k| [0, 1 + k, 2 + k]).collect();
+    let half_fan = Mesh::new(PolygonMesh::from_faces(positions, &faces)).unwrap();
+    let error = Surface::build(&half_fan, g1).unwrap_err();
+    assert!(
+        matches!(error, MeshError::UnsupportedVertex { vertex: 0, .. })
+            && error.to_string().contains(&format!("{n} faces around it: the g1 scheme builds patches around at most {} faces at a vertex on the boundary", n - 1)),
+        "{error}"
+    );
+    assert!(Surface::build(&half_fan, BuildOptions::default()).is_ok());
 }

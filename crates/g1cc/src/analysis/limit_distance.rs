@@ -265,7 +265,9 @@ fn sample_errors(surface: &Surface, samples: &LimitSamples, exact: Option<&Surfa
 /// `non_normalised`, also the error of `∂u × ∂v`: the limit's derivatives at a regular vertex of
 /// the refined mesh are those of its bicubic B-spline patch, read from the ACC3 patch of a face
 /// there (ACC3's corner derivatives at a valence-4 vertex are the B-spline's) and carried to the
-/// patch's parameter by the refinement map.
+/// patch's parameter by the refinement map. Beyond [`REFINED_FACES_AT_A_TIME`] refined faces the
+/// faces are sampled chunk by chunk ([`LimitErrorsStudy`]): the memory is then the returned
+/// arrays and one chunk's refinement.
 pub fn limit_errors(
     surface: &Surface,
     levels: usize,
@@ -273,33 +275,7 @@ pub fn limit_errors(
     patches: Option<&[u32]>,
     non_normalised: bool,
 ) -> MeshResult<LimitErrors> {
-    let selected = patches.map(|list| {
-        let mut selected = vec![false; surface.patches().patch_count()];
-        for &p in list {
-            if let Some(slot) = selected.get_mut(p as usize) {
-                *slot = true;
-            }
-        }
-        selected
-    });
-    let keep = |patch: u32| selected.as_ref().map_or(true, |s| s[patch as usize]);
-    let samples = limit_samples(surface, levels, boundary, &keep)?;
-    let exact = if non_normalised {
-        let options = crate::patches::BuildOptions { scheme: crate::patches::Scheme::Acc3, prepare: false, boundary, ..Default::default() };
-        Some(Surface::build(&samples.refined, options)?)
-    } else {
-        None
-    };
-    let results = sample_errors(surface, &samples, exact.as_ref());
-    Ok(LimitErrors {
-        patch: samples.starts.iter().map(|s| s.0).collect(),
-        u: samples.starts.iter().map(|s| s.1).collect(),
-        v: samples.starts.iter().map(|s| s.2).collect(),
-        geometry: results.iter().map(|r| r.0).collect(),
-        normal: results.iter().map(|r| r.1).collect(),
-        non_normalised_normal: results.iter().map(|r| r.2).collect(),
-        converged: results.iter().map(|r| r.3).collect(),
-    })
+    LimitErrorsStudy::new(surface, levels, boundary, patches, non_normalised).run()
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -317,7 +293,7 @@ fn refined_face_count(mesh: &crate::mesh::Mesh, levels: usize) -> u128 {
     if levels == 0 { mesh.face_count() as u128 } else { corners.saturating_mul(4u128.saturating_pow(levels as u32 - 1)) }
 }
 
-/// The limit samples of the faces `chunk` of the surface's mesh, from the faces around them
+/// The limit samples of the faces `chunk` (in increasing order) of the surface's mesh, from the faces around them
 /// (every face sharing a vertex with one of them: the limit over a face depends on no other)
 /// refined `levels` times on their own. The faces keep their order, so a refined vertex of a
 /// chunk face has the half-edges around it in the same order as in the whole refined mesh and
@@ -326,12 +302,12 @@ fn limit_samples_near(
     surface: &Surface,
     levels: usize,
     boundary: BoundaryInterpolation,
-    chunk: std::ops::Range<u32>,
+    chunk: &[u32],
     faces_of_vertex: &[Vec<u32>],
 ) -> MeshResult<LimitSamples> {
     let mesh = surface.mesh();
     let polygons = mesh.polygons();
-    let mut ring: Vec<u32> = chunk.clone().flat_map(|f| polygons.face(f as usize).iter().flat_map(|&v| faces_of_vertex[v as usize].iter().copied())).collect();
+    let mut ring: Vec<u32> = chunk.iter().flat_map(|&f| polygons.face(f as usize).iter().flat_map(|&v| faces_of_vertex[v as usize].iter().copied())).collect();
     ring.sort_unstable();
     ring.dedup();
     let mut local = std::collections::HashMap::new();
@@ -366,7 +342,7 @@ fn limit_samples_near(
     let (sub, _) = crate::mesh::Mesh::new_repaired(sub, false, true)?;
     let maps = ring.iter().map(|&f| (f, [0.0, 0.0], [1.0, 0.0], [0.0, 1.0])).collect();
     let (refined, maps) = refine_with_maps(sub, maps, levels, boundary)?;
-    collect_samples(refined, &maps, boundary, &|patch| chunk.contains(&patch))
+    collect_samples(refined, &maps, boundary, &|patch| chunk.binary_search(&patch).is_ok())
 }
 
 /// Geometry and normal errors of the surface against the limit of its mesh refined `levels`
@@ -376,18 +352,97 @@ pub fn limit_distance(surface: &Surface, levels: usize, boundary: BoundaryInterp
     LimitDistanceStudy::new(surface, levels, boundary).run()
 }
 
+/// The limit samples of a surface taken part by part: the whole refined mesh at once when it
+/// fits the budget of refined faces, else chunks of the sampled faces, each refined with its
+/// one-ring only ([`limit_samples_near`]).
+struct LimitSampling<'a> {
+    surface: &'a Surface,
+    levels: usize,
+    boundary: BoundaryInterpolation,
+    /// Per patch, whether its samples are taken (all when `None`).
+    selected: Option<Vec<bool>>,
+    /// The chunks of sampled faces, each in increasing order; empty when the whole is sampled
+    /// at once.
+    chunks: Vec<Vec<u32>>,
+    faces_of_vertex: Vec<Vec<u32>>,
+    /// Refined faces per face of the surface's mesh.
+    per_face: u128,
+}
+
+impl<'a> LimitSampling<'a> {
+    /// A sampling of the faces `patches` (all when `None`; ids beyond the surface are ignored)
+    /// that holds at most `refined_faces` refined faces at a time (one face's ring at the least).
+    fn new(surface: &'a Surface, levels: usize, boundary: BoundaryInterpolation, patches: Option<&[u32]>, refined_faces: u128) -> Self {
+        let mesh = surface.mesh();
+        let per_face = refined_face_count(mesh, levels) / mesh.face_count().max(1) as u128;
+        let selected = patches.map(|list| {
+            let mut selected = vec![false; mesh.face_count()];
+            for &p in list {
+                if let Some(slot) = selected.get_mut(p as usize) {
+                    *slot = true;
+                }
+            }
+            selected
+        });
+        let mut sampling = Self { surface, levels, boundary, selected, chunks: Vec::new(), faces_of_vertex: Vec::new(), per_face };
+        if refined_face_count(mesh, levels) > refined_faces {
+            sampling.faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
+            for f in 0..mesh.face_count() {
+                for &v in mesh.polygons().face(f) {
+                    sampling.faces_of_vertex[v as usize].push(f as u32);
+                }
+            }
+            // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
+            let chunk_faces = (refined_faces / 4 / per_face.max(1)).clamp(1, u32::MAX as u128) as usize;
+            let sampled: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| sampling.keeps(f)).collect();
+            sampling.chunks = sampled.chunks(chunk_faces).map(<[u32]>::to_vec).collect();
+        }
+        sampling
+    }
+
+    fn keeps(&self, patch: u32) -> bool {
+        self.selected.as_ref().map_or(true, |s| s[patch as usize])
+    }
+
+    fn part_count(&self) -> usize {
+        self.chunks.len().max(1)
+    }
+
+    /// The samples of part `part` (below [`Self::part_count`]) and their errors (see
+    /// [`sample_errors`]; `non_normalised` asks for the third).
+    fn sample_part(&self, part: usize, non_normalised: bool) -> MeshResult<(LimitSamples, Vec<(f64, f64, f64, bool)>)> {
+        let (surface, levels, boundary) = (self.surface, self.levels, self.boundary);
+        let samples = match self.chunks.get(part) {
+            None => limit_samples(surface, levels, boundary, &|patch| self.keeps(patch))?,
+            Some(chunk) => {
+                let mesh = surface.mesh();
+                let ring_faces: u128 = chunk.iter().map(|&f| mesh.polygons().face(f as usize).len() as u128).sum::<u128>() * 9;
+                crate::mesh::limits::ensure_memory(ring_faces.saturating_mul(self.per_face).saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
+                    let (first, last, all) = (chunk[0], chunk[chunk.len() - 1], mesh.face_count());
+                    match chunk.len() {
+                        1 => format!("sampling the limit of face {first} (of {all}) with its neighbours refined {levels} times"),
+                        n => format!("sampling the limit of {n} faces ({first} to {last}, of {all}) with their neighbours refined {levels} times"),
+                    }
+                })?;
+                limit_samples_near(surface, levels, boundary, chunk, &self.faces_of_vertex)?
+            }
+        };
+        let exact = if non_normalised {
+            let options = crate::patches::BuildOptions { scheme: crate::patches::Scheme::Acc3, prepare: false, boundary, ..Default::default() };
+            Some(Surface::build(&samples.refined, options)?)
+        } else {
+            None
+        };
+        let errors = sample_errors(surface, &samples, exact.as_ref());
+        Ok((samples, errors))
+    }
+}
+
 /// [`limit_distance`] one part at a time, so that a caller can stop between parts (the Python
 /// bindings answer Ctrl-C there): one part when the whole refined mesh fits the budget, else
 /// one per chunk of faces. Parts may be sampled in any order; the totals are sums and maxima.
 pub struct LimitDistanceStudy<'a> {
-    surface: &'a Surface,
-    levels: usize,
-    boundary: BoundaryInterpolation,
-    /// The chunks of faces; empty when the whole is sampled at once.
-    chunks: Vec<std::ops::Range<u32>>,
-    faces_of_vertex: Vec<Vec<u32>>,
-    /// Refined faces per face of the surface's mesh.
-    per_face: u128,
+    sampling: LimitSampling<'a>,
     totals: Totals,
 }
 
@@ -400,57 +455,87 @@ impl<'a> LimitDistanceStudy<'a> {
     /// A study that holds at most `refined_faces` refined faces at a time (one face's ring at
     /// the least).
     pub fn with_budget(surface: &'a Surface, levels: usize, boundary: BoundaryInterpolation, refined_faces: u128) -> Self {
-        let mesh = surface.mesh();
-        let per_face = refined_face_count(mesh, levels) / mesh.face_count().max(1) as u128;
-        let mut study = Self { surface, levels, boundary, chunks: Vec::new(), faces_of_vertex: Vec::new(), per_face, totals: Totals::default() };
-        if refined_face_count(mesh, levels) > refined_faces {
-            study.faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
-            for f in 0..mesh.face_count() {
-                for &v in mesh.polygons().face(f) {
-                    study.faces_of_vertex[v as usize].push(f as u32);
-                }
-            }
-            // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
-            let chunk_faces = (refined_faces / 4 / per_face.max(1)).clamp(1, u32::MAX as u128) as u32;
-            let face_count = mesh.face_count() as u32;
-            study.chunks = (0..face_count).step_by(chunk_faces as usize).map(|start| start..start.saturating_add(chunk_faces).min(face_count)).collect();
-        }
-        study
+        Self { sampling: LimitSampling::new(surface, levels, boundary, None, refined_faces), totals: Totals::default() }
     }
 
     pub fn part_count(&self) -> usize {
-        self.chunks.len().max(1)
+        self.sampling.part_count()
     }
 
     /// Samples part `part` (below [`Self::part_count`]) and adds its errors to the totals.
     pub fn sample_part(&mut self, part: usize) -> MeshResult<()> {
-        let (surface, levels, boundary) = (self.surface, self.levels, self.boundary);
-        let Some(chunk) = self.chunks.get(part).cloned() else {
-            let errors = limit_errors(surface, levels, boundary, None, false)?;
-            for k in 0..errors.geometry.len() {
-                self.totals.add(errors.geometry[k], errors.normal[k], errors.converged[k]);
-            }
-            return Ok(());
-        };
-        let mesh = surface.mesh();
-        let ring_faces: u128 = chunk.clone().map(|f| mesh.polygons().face(f as usize).len() as u128).sum::<u128>() * 9;
-        crate::mesh::limits::ensure_memory(ring_faces.saturating_mul(self.per_face).saturating_mul(LIMIT_SAMPLE_BYTES_PER_FACE), || {
-            format!("sampling the limit of faces {}..{} (of {}) with their neighbours refined {levels} times", chunk.start, chunk.end, mesh.face_count())
-        })?;
-        surface.patches().points(); // the projections evaluate every net many times: make them once
-        let samples = limit_samples_near(surface, levels, boundary, chunk, &self.faces_of_vertex)?;
-        for (geometry, normal, _, converged) in sample_errors(surface, &samples, None) {
+        for (geometry, normal, _, converged) in self.sampling.sample_part(part, false)?.1 {
             self.totals.add(geometry, normal, converged);
         }
         Ok(())
     }
 
     pub fn finish(self) -> LimitDistance {
-        self.totals.finish(self.surface, self.levels)
+        self.totals.finish(self.sampling.surface, self.sampling.levels)
     }
 
     /// Every part, then the totals.
     pub fn run(mut self) -> MeshResult<LimitDistance> {
+        for part in 0..self.part_count() {
+            self.sample_part(part)?;
+        }
+        Ok(self.finish())
+    }
+}
+
+/// [`limit_errors`] one part at a time, as [`LimitDistanceStudy`]: the samples of each part are
+/// appended to the arrays in the order of the parts (the whole sampling's order when there is
+/// one part; chunk after chunk otherwise, each in its own order).
+pub struct LimitErrorsStudy<'a> {
+    sampling: LimitSampling<'a>,
+    non_normalised: bool,
+    errors: LimitErrors,
+}
+
+impl<'a> LimitErrorsStudy<'a> {
+    /// A study that holds at most [`REFINED_FACES_AT_A_TIME`] refined faces at a time.
+    pub fn new(surface: &'a Surface, levels: usize, boundary: BoundaryInterpolation, patches: Option<&[u32]>, non_normalised: bool) -> Self {
+        Self::with_budget(surface, levels, boundary, patches, non_normalised, REFINED_FACES_AT_A_TIME)
+    }
+
+    /// A study that holds at most `refined_faces` refined faces at a time.
+    pub fn with_budget(
+        surface: &'a Surface,
+        levels: usize,
+        boundary: BoundaryInterpolation,
+        patches: Option<&[u32]>,
+        non_normalised: bool,
+        refined_faces: u128,
+    ) -> Self {
+        Self { sampling: LimitSampling::new(surface, levels, boundary, patches, refined_faces), non_normalised, errors: LimitErrors::default() }
+    }
+
+    pub fn part_count(&self) -> usize {
+        self.sampling.part_count()
+    }
+
+    /// Samples part `part` and appends its samples' errors.
+    pub fn sample_part(&mut self, part: usize) -> MeshResult<()> {
+        let (samples, results) = self.sampling.sample_part(part, self.non_normalised)?;
+        let errors = &mut self.errors;
+        for (&(patch, u, v), (geometry, normal, non_normalised, converged)) in samples.starts.iter().zip(results) {
+            errors.patch.push(patch);
+            errors.u.push(u);
+            errors.v.push(v);
+            errors.geometry.push(geometry);
+            errors.normal.push(normal);
+            errors.non_normalised_normal.push(non_normalised);
+            errors.converged.push(converged);
+        }
+        Ok(())
+    }
+
+    pub fn finish(self) -> LimitErrors {
+        self.errors
+    }
+
+    /// Every part, then the arrays.
+    pub fn run(mut self) -> MeshResult<LimitErrors> {
         for part in 0..self.part_count() {
             self.sample_part(part)?;
         }

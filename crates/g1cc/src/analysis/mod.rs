@@ -6,4 +6,4 @@ pub mod edges;
 pub mod limit_distance;
 
 pub use edges::{edge_quality, edge_quality_of, EdgeQuality, SurfaceQuality, VertexQuality};
-pub use limit_distance::{limit_distance, limit_errors, project, LimitDistance, LimitDistanceStudy, LimitErrors};
+pub use limit_distance::{limit_distance, limit_errors, project, LimitDistance, LimitDistanceStudy, LimitErrors, LimitErrorsStudy};

@@ -21,7 +21,7 @@ pub struct PatchFunctions<'a> {
     kind: PatchBasis,
     stencil: Stencil<'a>,
     /// (control point, slot, weight) of S_p; empty for a B-spline patch (ψ_s = B_s).
-    entries: &'a [(u16, u16, f64)],
+    entries: &'a [(u16, u32, f64)],
     /// The number of basis polynomials along one direction: d + 1, or 4 for the B-splines.
     width: usize,
 }

@@ -73,6 +73,10 @@ pub enum MeshError {
     #[error("vertex {vertex}: {reason}")]
     UnsupportedVertex { vertex: usize, reason: String },
 
+    /// A face the chosen scheme has no construction for (the mesh itself is valid).
+    #[error("face {face}: {reason}")]
+    UnsupportedFace { face: usize, reason: String },
+
     /// A crease, corner or hole that does not fit the mesh; `index` counts from 0 among the
     /// features of its kind, in the order given.
     #[error("{kind} {index}: {message}")]
@@ -92,7 +96,9 @@ impl MeshError {
     /// The first face an error names, used to point at the line that defines it.
     pub(crate) fn face(&self) -> Option<usize> {
         match self {
-            MeshError::IndexOutOfRange { face, .. } | MeshError::DegenerateFace { face, .. } => Some(*face),
+            MeshError::IndexOutOfRange { face, .. } | MeshError::DegenerateFace { face, .. } | MeshError::UnsupportedFace { face, .. } => {
+                Some(*face)
+            }
             MeshError::NonManifoldEdge { faces, .. } => faces.first().copied(),
             MeshError::InconsistentOrientation { face_b, .. } => Some(*face_b),
             _ => None,

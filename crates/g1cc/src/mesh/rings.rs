@@ -191,18 +191,22 @@ fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
 /// `e_1` at (2,1), `e_2` at (1,2); i along `v → e_1`). `v` must be interior and `e_1`, `f_1`,
 /// `e_2` regular interior vertices.
 pub fn append_ev_patch_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
+    let base = out.len();
+    append_ring_stencil(topology, h, out)?;
+    append_ev_patch_extras(topology, h, out).inspect_err(|_| out.truncate(base))
+}
+
+/// Appends the last 7 vertices of [`append_ev_patch_stencil`] (those beyond the patch's three
+/// regular corners) to `out`, after checking that `v` is interior and `e_1`, `f_1`, `e_2` are
+/// regular interior vertices; nothing is appended on an error.
+pub fn append_ev_patch_extras(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
     let v = topology.origin(h);
     if topology.is_boundary_vertex(v) {
         return Err(MeshError::Invalid(format!("vertex {v} is on the boundary: no 2N+8 stencil")));
     }
-    let base = out.len();
-    append_ring_stencil(topology, h, out)?;
     let (e1, f1, e2) = (topology.twin(h), topology.next(topology.next(h)), topology.prev(h));
     for corner in [e1, f1, e2] {
-        if let Err(error) = require_regular(topology, corner) {
-            out.truncate(base);
-            return Err(error);
-        }
+        require_regular(topology, corner)?;
     }
     // Around a regular vertex, from outgoing half-edge s: the k-th edge neighbour is
     // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))).

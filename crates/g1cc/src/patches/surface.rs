@@ -52,8 +52,56 @@ pub struct Surface {
     adjacency: OnceLock<PatchAdjacency>,
 }
 
+/// Refuses a face of more vertices, or a vertex of more faces, than `scheme` builds patches
+/// for ([`Scheme::max_faces_around_a_vertex`], [`Scheme::max_faces_around_a_boundary_vertex`]
+/// for a vertex on the boundary, on a sharp edge or next to a hole), naming the first.
+/// Refinement keeps a vertex's faces and turns a face of N vertices into a vertex of N faces,
+/// so the cage tells. Only the irregular vertices and, in a mesh with other faces than quads,
+/// the faces are looked at.
+fn check_ring_sizes(cage: &Mesh, scheme: Scheme) -> MeshResult<()> {
+    // (how many, where, the scheme's limit there, ACC3's limit there)
+    let reason = |what: String, at: &str, limit: usize, acc3_limit: usize| {
+        let other = if scheme == Scheme::Acc3 { String::new() } else { format!("; scheme 'acc3' takes up to {acc3_limit}") };
+        format!(
+            "{what}: the {} scheme builds patches around at most {limit} faces at {at} (every patch there depends on the \
+             whole ring, so the time of their nets grows with the square){other}; split it in the modeller",
+            scheme.name()
+        )
+    };
+    let (limit, acc3_limit) = (scheme.max_faces_around_a_vertex(), Scheme::Acc3.max_faces_around_a_vertex());
+    if !cage.is_all_quads() {
+        let polygons = cage.polygons();
+        if let Some(face) = (0..cage.face_count()).find(|&f| polygons.face(f).len() > limit) {
+            let what = format!("{} vertices, once refined a vertex of as many faces", polygons.face(face).len());
+            return Err(MeshError::UnsupportedFace { face, reason: reason(what, "a vertex", limit, acc3_limit) });
+        }
+    }
+    let (topology, sharpness) = (cage.topology(), cage.sharpness());
+    let (fan_limit, acc3_fan_limit) = (scheme.max_faces_around_a_boundary_vertex(), Scheme::Acc3.max_faces_around_a_boundary_vertex());
+    for (v, _) in cage.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
+        let v = v as u32;
+        let faces = if topology.is_used(v) { topology.face_valence(v) } else { 0 };
+        if faces <= fan_limit {
+            continue;
+        }
+        let fan = topology.is_boundary_vertex(v)
+            || topology.outgoing(v).any(|h| sharpness.halfedge(h) > 0.0 || sharpness.is_hole(topology.face(h)));
+        let what = format!("{faces} faces around it");
+        let reason = if fan {
+            reason(what, "a vertex on the boundary, a crease or a hole", fan_limit, acc3_fan_limit)
+        } else if faces > limit {
+            reason(what, "a vertex", limit, acc3_limit)
+        } else {
+            continue;
+        };
+        return Err(MeshError::UnsupportedVertex { vertex: v as usize, reason });
+    }
+    Ok(())
+}
+
 impl Surface {
     pub fn build(cage: &Mesh, options: BuildOptions) -> MeshResult<Self> {
+        check_ring_sizes(cage, options.scheme)?;
         let mut prepared = cage.clone();
         let mut preparation = PrepareReport::default();
         if options.prepare {

@@ -24,6 +24,32 @@ impl Scheme {
     /// The scheme names every front end accepts, in this order.
     pub const NAMES: [&'static str; 2] = ["acc3", "g1"];
 
+    /// The most faces around one vertex the scheme builds patches for (refinement turns a face
+    /// of N vertices into a vertex of N faces). Each patch at a vertex of N faces depends on
+    /// its whole ring, so the N nets there take time N² (their memory is linear,
+    /// `stencils::shared_rings`): at these limits a tessellation of one such face takes 30–40 s
+    /// on one core (ACC3: three ring-wide rows a patch; G1: 36, and its masks themselves take
+    /// time N²; `docs/reliability.md`).
+    pub fn max_faces_around_a_vertex(self) -> usize {
+        match self {
+            Self::Acc3 => 1 << 16,
+            Self::G1(_) => 1 << 14,
+        }
+    }
+
+    /// The most faces around one boundary vertex (or a vertex on a crease or next to a hole,
+    /// which become boundary vertices of the patches) the scheme builds patches for. The fan's
+    /// corner masks depend on its position in the fan and span the fan, and G1 makes the whole
+    /// fan's patches together over the union of their stencils: a fan of K faces takes memory
+    /// K² and time K³ (G1 at K = 1000: 3.5 GB, 11 s; ACC3 at K = 8000: 10 s). At these limits
+    /// the build takes about a second and G1 a quarter of a gigabyte.
+    pub fn max_faces_around_a_boundary_vertex(self) -> usize {
+        match self {
+            Self::Acc3 => 1 << 12,
+            Self::G1(_) => 1 << 8,
+        }
+    }
+
     /// "acc3" or "g1" (the strategy is named apart: [`Strategy::name`]).
     pub fn name(self) -> &'static str {
         match self {

@@ -6,7 +6,8 @@
 //! B-spline mask.
 
 use super::operator::{Candidates, PatchMask, SmoothingOperator};
-use crate::mesh::rings::{append_ring_stencil, RingPosition};
+use super::shared_rings::StencilBuilder;
+use crate::mesh::rings::RingPosition;
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
 use crate::schemes::frames::corner_to_patch;
@@ -61,11 +62,11 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
 
 /// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions
 /// (a sharp boundary vertex of the mesh is a corner).
-pub(crate) fn append_corner_rings(mesh: &Mesh, f: u32, stencil: &mut Vec<u32>) -> MeshResult<[RingPosition; 4]> {
+pub(crate) fn append_corner_rings(mesh: &Mesh, f: u32, stencil: &mut StencilBuilder) -> MeshResult<[RingPosition; 4]> {
     let topology = mesh.topology();
     let mut corners = [RingPosition::Interior { faces: 0 }; 4];
     for (c, h) in topology.face_halfedges(f).enumerate() {
-        corners[c] = match append_ring_stencil(topology, h, stencil)? {
+        corners[c] = match stencil.push_ring(mesh, h)? {
             RingPosition::Boundary { faces, position, .. } => {
                 RingPosition::Boundary { faces, position, corner: mesh.sharpness().vertex(topology.origin(h)) > 0.0 }
             }

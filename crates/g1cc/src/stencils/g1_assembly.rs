@@ -9,8 +9,9 @@ use std::collections::HashMap;
 
 use super::acc3_assembly::{acc3_patch_mask, append_corner_rings};
 use super::operator::{Candidates, PatchMask, SmoothingOperator};
+use super::shared_rings::{SharedRings, StencilBuilder};
 use crate::mesh::precondition;
-use crate::mesh::rings::{append_ev_patch_stencil, RingPosition};
+use crate::mesh::rings::{append_ev_patch_extras, RingPosition};
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc5::{elevate_masks, MaskNet};
 use crate::schemes::frames::corner_to_patch;
@@ -49,13 +50,14 @@ fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy) -> MeshResult<V
     let fan: Vec<u32> = topology.outgoing(v).collect();
     let mut union: Vec<u32> = Vec::new();
     let mut per_face = Vec::new();
-    let mut stencil = Vec::new();
+    let no_shared_rings = SharedRings::default();
+    let mut builder = StencilBuilder::new(&no_shared_rings);
     for &h in &fan {
         let f = topology.face(h);
-        stencil.clear();
-        let positions = append_corner_rings(mesh, f, &mut stencil)?;
+        let positions = append_corner_rings(mesh, f, &mut builder)?;
+        let stencil = builder.take_vertices();
         union.extend_from_slice(&stencil);
-        per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil.clone(), acc3_patch_mask(&positions)));
+        per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil, acc3_patch_mask(&positions)));
     }
     union.sort_unstable();
     union.dedup();
@@ -114,12 +116,12 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
             }
         }
     }
-    let gather = |f: u32, stencil: &mut Vec<u32>| -> MeshResult<G1Patch> {
+    let gather = |f: u32, stencil: &mut StencilBuilder| -> MeshResult<G1Patch> {
         let corners = topology.face_halfedges(f);
         if let Some(c) = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]) {
             let h = corners.start + c as u32;
             if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
-                stencil.extend_from_slice(fan_stencil);
+                stencil.extend(fan_stencil);
                 return Ok(G1Patch::BoundaryFan(f));
             }
             if is_corner(topology.origin(h)) {
@@ -141,7 +143,10 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
                     ),
                 });
             }
-            append_ev_patch_stencil(topology, h, stencil)?;
+            // The 2N+8 stencil: the EV's ring labelled from this face, then the 7 vertices
+            // beyond its regular corners (`mesh::rings::append_ev_patch_stencil`).
+            stencil.push_ring(mesh, h)?;
+            append_ev_patch_extras(topology, h, stencil.own_vertices())?;
             return Ok(G1Patch::Extraordinary { valence, corner: c });
         }
         Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?))

@@ -4,6 +4,7 @@
 pub mod acc3_assembly;
 pub mod g1_assembly;
 pub mod operator;
+pub mod shared_rings;
 
 pub use acc3_assembly::assemble_acc3;
 pub use g1_assembly::{assemble_g1, valence_two_vertices};

@@ -17,6 +17,7 @@ use crate::mesh::rings::regular_grid;
 use crate::mesh::{Mesh, MeshResult};
 use crate::schemes::acc3::bspline_patch_rows;
 use crate::schemes::frames::corner_to_patch;
+use super::shared_rings::{SharedRings, StencilBuilder};
 
 /// The most control points of a mask applied dense (a biquintic net).
 const MAX_DENSE_ROWS: usize = 36;
@@ -26,7 +27,8 @@ const MAX_DENSE_ROWS: usize = 36;
 pub struct PatchMask {
     pub degree: usize,
     /// (control point, stencil slot, weight), sorted by control point; zero weights left out.
-    pub entries: Vec<(u16, u16, f64)>,
+    /// Slots are 32-bit: a stencil has 2N + 8 slots or more around a vertex of valence N.
+    pub entries: Vec<(u16, u32, f64)>,
     /// For a mostly dense mask (the G1 masks of an EV patch), the same weights dense, stencil
     /// slot after stencil slot (`columns[slot · rows + r]`, `rows` = control points): applying
     /// it is then one multiply-add per weight in loops the compiler vectorises, with no index
@@ -44,7 +46,7 @@ impl PatchMask {
         for (r, row) in rows.iter().enumerate() {
             for (slot, &w) in row.iter().enumerate() {
                 if w != 0.0 {
-                    entries.push((r as u16, slot as u16, w));
+                    entries.push((r as u16, slot as u32, w));
                 }
             }
         }
@@ -79,6 +81,8 @@ pub struct SmoothingOperator {
     /// Their stencils, in blocks as the parallel assembly gathered them (joining them would
     /// copy a quarter of a gigabyte on a 4M-face mesh of quintic patches for nothing).
     stencil_blocks: Vec<Vec<u32>>,
+    /// The rings of high-valence vertices that stencils refer to instead of copying them.
+    shared_rings: SharedRings,
     pub(crate) masks: Vec<PatchMask>,
     /// Per patch: the first control point (P + 1 entries), made when first asked for.
     control_offsets: OnceLock<Vec<u32>>,
@@ -99,6 +103,9 @@ struct StoredPatch {
     /// before it ends, or at 0 if that one is in another block).
     block: u32,
     stencil_end: u32,
+    /// Whether the stencil refers to shared rings (its words are then records that
+    /// `SharedRings::spell_out` reads).
+    refers_to_rings: bool,
 }
 
 /// The id of the mask of B-spline patches in every operator: a regular face's ACC3 patch, over
@@ -106,10 +113,13 @@ struct StoredPatch {
 pub const BSPLINE_MASK: u32 = 0;
 
 /// The stencil of one patch: stored, or the 4×4 grid of a B-spline patch's face, found in the
-/// mesh when asked (sixteen indices a patch that a million-face surface need not keep).
+/// mesh when asked (sixteen indices a patch that a million-face surface need not keep), or
+/// spelled out from the shared ring of a high-valence vertex (as long as the patch's mask is
+/// wide, so no more work than using it).
 pub enum Stencil<'a> {
     Stored(&'a [u32]),
     Grid([u32; 16]),
+    SpelledOut(Vec<u32>),
 }
 
 impl std::ops::Deref for Stencil<'_> {
@@ -118,6 +128,7 @@ impl std::ops::Deref for Stencil<'_> {
         match self {
             Stencil::Stored(vertices) => vertices,
             Stencil::Grid(grid) => grid,
+            Stencil::SpelledOut(vertices) => vertices,
         }
     }
 }
@@ -131,10 +142,10 @@ const PATCHES_PER_TASK: usize = 2048;
 const SEQUENTIAL_BELOW_PATCHES: usize = 4 * PATCHES_PER_TASK;
 
 /// What one task of [`SmoothingOperator::assemble`] gathered: the patches with a stencil of
-/// their own, where each stencil ends, and its mask key.
+/// their own, where each stencil ends, whether it refers to shared rings, and its mask key.
 struct GatheredPatches<K> {
-    stencil_vertices: Vec<u32>,
-    keyed: Vec<(u32, u32, K)>,
+    stencil_words: Vec<u32>,
+    keyed: Vec<(u32, u32, bool, K)>,
 }
 
 /// Which patches [`SmoothingOperator::assemble`] asks about.
@@ -149,8 +160,9 @@ pub enum Candidates {
 
 impl SmoothingOperator {
     /// Assembles S over the faces of an all-quad `mesh` (patch p on face p) in parallel.
-    /// `gather(p, stencil)` is called on the `candidates`, in patch order: it appends patch p's
-    /// stencil and returns the key of its mask; every other face is a B-spline patch (four
+    /// `gather(p, stencil)` is called on the `candidates`, in patch order: it writes patch p's
+    /// stencil (the rings of high-valence vertices shared, see `shared_rings`) and returns the
+    /// key of its mask; every other face is a B-spline patch (four
     /// regular corners: its stencil is its grid, its mask `BSPLINE_MASK`). `mask_of` makes the
     /// mask of each distinct key once.
     /// Keys are numbered in patch order and the first error in patch order is returned, so the
@@ -158,7 +170,7 @@ impl SmoothingOperator {
     pub fn assemble<K, G, M>(mesh: &Mesh, candidates: Candidates, gather: G, mut mask_of: M) -> MeshResult<Self>
     where
         K: Hash + Eq + Send + Sync,
-        G: Fn(u32, &mut Vec<u32>) -> MeshResult<K> + Sync,
+        G: Fn(u32, &mut StencilBuilder) -> MeshResult<K> + Sync,
         M: FnMut(&K) -> MeshResult<PatchMask>,
     {
         let patch_count = mesh.face_count();
@@ -166,11 +178,14 @@ impl SmoothingOperator {
             Candidates::All => (0..patch_count as u32).collect(),
             Candidates::NearIrregularVertices => faces_near_irregular_vertices(mesh),
         };
+        let shared_rings = SharedRings::of(mesh);
         let gather_task = |patches: &[u32]| {
-            let mut gathered = GatheredPatches { stencil_vertices: Vec::new(), keyed: Vec::new() };
+            let mut gathered = GatheredPatches { stencil_words: Vec::new(), keyed: Vec::new() };
+            let mut builder = StencilBuilder::new(&shared_rings);
             for &p in patches {
-                let key = gather(p, &mut gathered.stencil_vertices)?;
-                gathered.keyed.push((p, gathered.stencil_vertices.len() as u32, key));
+                let key = gather(p, &mut builder)?;
+                let refers_to_rings = builder.finish(&mut gathered.stencil_words);
+                gathered.keyed.push((p, gathered.stencil_words.len() as u32, refers_to_rings, key));
             }
             Ok(gathered)
         };
@@ -189,7 +204,7 @@ impl SmoothingOperator {
         let mut stored = Vec::with_capacity(tasks.iter().map(|t| t.keyed.len()).sum());
         let mut ids: HashMap<&K, u32> = HashMap::new();
         for (block, task) in tasks.iter().enumerate() {
-            for (p, stencil_end, key) in &task.keyed {
+            for (p, stencil_end, refers_to_rings, key) in &task.keyed {
                 let mask = match ids.get(key) {
                     Some(&id) => id,
                     None => {
@@ -199,17 +214,18 @@ impl SmoothingOperator {
                         id
                     }
                 };
-                stored.push(StoredPatch { mask, block: block as u32, stencil_end: *stencil_end });
+                stored.push(StoredPatch { mask, block: block as u32, stencil_end: *stencil_end, refers_to_rings: *refers_to_rings });
                 patch_slots[*p as usize] = stored.len() as u32;
             }
         }
         drop(ids);
-        let stencil_blocks = tasks.into_iter().map(|t| t.stencil_vertices).collect();
+        let stencil_blocks = tasks.into_iter().map(|t| t.stencil_words).collect();
         Ok(Self {
             mesh: mesh.clone(),
             patch_slots,
             stored,
             stencil_blocks,
+            shared_rings,
             masks,
             control_offsets: OnceLock::new(),
             degrees: OnceLock::new(),
@@ -268,7 +284,16 @@ impl SmoothingOperator {
             Some(before) if before.block == patch.block => before.stencil_end as usize,
             _ => 0,
         };
-        Stencil::Stored(&self.stencil_blocks[patch.block as usize][start..patch.stencil_end as usize])
+        let words = &self.stencil_blocks[patch.block as usize][start..patch.stencil_end as usize];
+        if patch.refers_to_rings {
+            return Stencil::SpelledOut(self.shared_rings.spell_out(words));
+        }
+        Stencil::Stored(words)
+    }
+    /// How many indices the stored stencils take (shared rings included): linear in the mesh,
+    /// even around a vertex of many faces (`stencils::shared_rings`).
+    pub fn stored_stencil_words(&self) -> usize {
+        self.stencil_blocks.iter().map(Vec::len).sum::<usize>() + self.shared_rings.word_count()
     }
     /// Finds and keeps the grid of every B-spline patch (64 bytes a patch, in parallel), so
     /// that [`SmoothingOperator::stencil`] reads them from then on; the stencils are the same.
