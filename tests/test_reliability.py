@@ -344,12 +344,13 @@ def _disk(n):
 
 
 _BIG_FACE_CHILD = """
-import resource, numpy as np, g1cc
+import numpy as np, g1cc
 n = 20_000
 t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
 surface = g1cc.build(g1cc.Mesh(np.c_[np.cos(t), np.sin(t), 0.1 * np.sin(3 * t)], [list(range(n))]), scheme="acc3")
 assert surface.patch_count == n
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+# VmHWM is this program's own peak (ru_maxrss would keep the forking parent's across exec).
+print(next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM")) // 1024)
 """
 
 
