@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import g1cc
-from conftest import DATA
+from conftest import DATA, SHARED_MESHES
 
 TAGGED = ["catmark_cube_creases2.obj", "catmark_tent_creases0.obj", "catmark_tent_creases1.obj",
           "catmark_pyramid_creases0.obj", "catmark_inf_crease0.obj", "catmark_cube_creases1.obj"]
@@ -31,11 +31,46 @@ def test_creases_are_one_shared_curve_with_an_angle_and_g1_elsewhere(name):
     assert creases["c0_gap_max"] <= 1e-14 * size
     if len(creases["patch"]):
         assert creases["normal_angle_max_deg"].min() > 1.0  # each crease edge really is one
-    # G1 across the smooth edges, away from corners of crease sectors (C0 there: ACC3 patches).
+    # G1 across every smooth edge, the inner edges of corner fans (a quarter turn) included.
     edges = quality["edges"]
-    at_corner = np.isin(edges["vertices"], surface.mesh.corners[0]).any(axis=1)
-    assert edges["normal_angle_max_deg"][~at_corner].max() <= 1e-8
+    assert np.radians(edges["normal_angle_max_deg"].max()) <= 1e-10
     assert quality["c0_gap_max"] <= 1e-14 * size
+
+
+@pytest.mark.parametrize("name, fan, before", [("catmark_inf_crease0.obj", 2, 6.12), ("catmark_cubes_infsharp.obj", 3, 8.15)])
+def test_corner_fans_are_g1_across_their_inner_edges(name, fan, before):
+    # A corner of two faces (no EV: one inner edge) or of three (an EV): the fan spans a quarter
+    # turn, and gets the boundary construction over it (`before`: the largest normal jump in
+    # degrees when these fans kept ACC3 patches).
+    surface = build(name)
+    mesh = surface.mesh
+    corners = mesh.corners[0]
+    fan_sizes = np.bincount(mesh.faces.ravel(), minlength=mesh.vertex_count)[corners]
+    assert (fan_sizes == fan).any(), fan_sizes
+    edges = g1cc.analysis.edge_quality(surface)["edges"]
+    inner = np.isin(edges["vertices"], corners[fan_sizes == fan]).any(axis=1)
+    assert inner.sum() >= fan - 1
+    assert np.radians(edges["normal_angle_max_deg"][inner].max()) <= 1e-10
+
+
+SHARED_TAGGED = sorted((SHARED_MESHES / "opensubdiv").glob("catmark_*.obj")) if SHARED_MESHES.is_dir() else []
+SHARED_CREASED = [path for path in SHARED_TAGGED if "\nt corner" in path.read_text(errors="replace")
+                  or "\nt crease" in path.read_text(errors="replace")]
+
+
+@pytest.mark.skipif(not SHARED_CREASED, reason="no shared meshes")
+@pytest.mark.parametrize("path", SHARED_CREASED, ids=[p.name for p in SHARED_CREASED])
+def test_every_creased_mesh_of_the_shared_corpus_is_g1_across_its_smooth_edges(path):
+    # Measured worst: 1.9e-10 rad on catmark_rook (a corner fan; 180 degrees, flipped normals,
+    # before corner fans got the construction), 7e-11 on catmark_bishop, below 4e-13 elsewhere.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            surface = g1cc.build(g1cc.read_mesh(path), "g1")
+        except g1cc.MeshError:
+            pytest.skip("refused with a clear error (test_shared_meshes covers which)")
+    quality = g1cc.analysis.edge_quality(surface)
+    assert np.radians(quality["edges"]["normal_angle_max_deg"].max(initial=0.0)) <= 5e-10
 
 
 def test_semi_sharp_creases_are_refined_away_and_counted():
@@ -121,3 +156,14 @@ def test_rebuild_compares_schemes_on_one_mesh_warning_once():
         acc3 = g1cc.surface.rebuild(g1, "acc3")
     assert acc3.patch_count == g1.patch_count and acc3.preparation["steps"] == 0
     np.testing.assert_array_equal(acc3.mesh.vertices, g1.mesh.vertices)
+
+
+def test_a_two_face_corner_whose_fan_is_taken_keeps_acc3_patches_counted_and_warned():
+    # Two faces side by side, their two shared boundary vertices made corners: both fans are the
+    # same two faces, so the first corner gets the construction and the second is counted.
+    vertices = [[0, 0, 0], [1, 0, 0.2], [2, 0, 0], [0, 1, 0], [1, 1, 0.3], [2, 1, 0]]
+    mesh = g1cc.Mesh(vertices, [[0, 1, 4, 3], [1, 2, 5, 4]], corners={1: 10.0, 4: 10.0})
+    with pytest.warns(g1cc.FeatureApproximationWarning, match="1 corners of two faces sharing a face with another fan"):
+        surface = g1cc.build(mesh, "g1")
+    assert surface.preparation["steps"] == 0 and surface.preparation["features"]["c0_corner_fans"] == 1
+    assert g1cc.build(mesh, "acc3").preparation["features"]["c0_corner_fans"] == 0

@@ -382,6 +382,9 @@ def _warn_of_approximated_features(surface: "Surface") -> None:
                      "are smooth in the patches")
     if features["smoothed_corners"]:
         parts.append(f"{features['smoothed_corners']} sharp vertices on no crease are smooth in the patches")
+    if features.get("c0_corner_fans"):
+        parts.append(f"{features['c0_corner_fans']} corners of two faces sharing a face with another fan keep ACC3 "
+                     "patches (C0 across their inner edge)")
     if parts:
         warnings.warn(FeatureApproximationWarning("; ".join(parts) + " (docs/conventions.md, \"Creases, corners and "
                                                   "holes\")"), stacklevel=3)

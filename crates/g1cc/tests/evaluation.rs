@@ -138,28 +138,31 @@ fn points_equal_de_casteljau_on_the_nets_and_derivatives_equal_finite_difference
 
 #[test]
 fn writers_store_what_their_quantity_is_at_each_index() {
+    // Every layout: runs of nine points on a patch go through the four-point kernels (two sets
+    // of lanes and one point alone), where the curvature writer computes four points at once.
     let surface = spot();
     let patches = surface.patches();
-    let (_, ids, u, v) = layouts(patches.patch_count(), 2).swap_remove(1);
-    let n = ids.len();
-    let alone: Vec<PointDerivatives> = (0..n).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
-    let mut columns: Vec<Vec<[f64; 3]>> = (0..6).map(|_| vec![[f64::NAN; 3]; n]).collect();
-    let outputs: Vec<&mut [[f64; 3]]> = columns.iter_mut().map(|c| c.as_mut_slice()).collect();
-    evaluate_points(patches, &ids, &u, &v, &DerivativeWriter::<2>::new(outputs, n).unwrap()).unwrap();
-    for i in 0..n {
-        let d = &alone[i];
-        assert_eq!([columns[0][i], columns[1][i], columns[2][i], columns[3][i], columns[4][i], columns[5][i]], [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv]);
-    }
-    let mut normals = vec![[f64::NAN; 3]; n];
-    evaluate_points(patches, &ids, &u, &v, &NormalWriter::new(&mut normals, n).unwrap()).unwrap();
-    let (mut g, mut h, mut k1, mut k2) = (vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]);
-    let (mut d1, mut d2) = (vec![[f64::NAN; 3]; n], vec![[f64::NAN; 3]; n]);
-    let outputs = CurvatureOutputs { gauss: &mut g, mean: &mut h, k1: &mut k1, k2: &mut k2, direction1: &mut d1, direction2: &mut d2 };
-    evaluate_points(patches, &ids, &u, &v, &CurvatureWriter::new(outputs, n).unwrap()).unwrap();
-    for i in 0..n {
-        assert_eq!(normals[i], unit_normal(&alone[i]));
-        let c = curvature(&alone[i]);
-        assert_eq!((g[i], h[i], k1[i], k2[i], d1[i], d2[i]), (c.gauss, c.mean, c.k1, c.k2, c.direction1, c.direction2));
+    for (layout, ids, u, v) in layouts(patches.patch_count(), 3) {
+        let n = ids.len();
+        let alone: Vec<PointDerivatives> = (0..n).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
+        let mut columns: Vec<Vec<[f64; 3]>> = (0..6).map(|_| vec![[f64::NAN; 3]; n]).collect();
+        let outputs: Vec<&mut [[f64; 3]]> = columns.iter_mut().map(|c| c.as_mut_slice()).collect();
+        evaluate_points(patches, &ids, &u, &v, &DerivativeWriter::<2>::new(outputs, n).unwrap()).unwrap();
+        for i in 0..n {
+            let d = &alone[i];
+            assert_eq!([columns[0][i], columns[1][i], columns[2][i], columns[3][i], columns[4][i], columns[5][i]], [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv], "{layout}");
+        }
+        let mut normals = vec![[f64::NAN; 3]; n];
+        evaluate_points(patches, &ids, &u, &v, &NormalWriter::new(&mut normals, n).unwrap()).unwrap();
+        let (mut g, mut h, mut k1, mut k2) = (vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]);
+        let (mut d1, mut d2) = (vec![[f64::NAN; 3]; n], vec![[f64::NAN; 3]; n]);
+        let outputs = CurvatureOutputs { gauss: &mut g, mean: &mut h, k1: &mut k1, k2: &mut k2, direction1: &mut d1, direction2: &mut d2 };
+        evaluate_points(patches, &ids, &u, &v, &CurvatureWriter::new(outputs, n).unwrap()).unwrap();
+        for i in 0..n {
+            assert_eq!(normals[i], unit_normal(&alone[i]), "{layout}");
+            let c = curvature(&alone[i]);
+            assert_eq!((g[i], h[i], k1[i], k2[i], d1[i], d2[i]), (c.gauss, c.mean, c.k1, c.k2, c.direction1, c.direction2), "{layout}, point {i}");
+        }
     }
 }
 

@@ -10,7 +10,7 @@ use super::bezier::BezierPatches;
 use crate::mesh::precondition::{self, PreconditionReport};
 use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
 pub use crate::schemes::Scheme;
-use crate::stencils::{assemble_acc3, assemble_g1, SmoothingOperator};
+use crate::stencils::{assemble_acc3, assemble_g1, two_face_corner_fans, SmoothingOperator};
 use crate::subdivision::{patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport};
 
 
@@ -131,7 +131,10 @@ impl Surface {
         preparation.features.semi_sharp_made_sharp = made_sharp;
         let operator = match options.scheme {
             Scheme::Acc3 => assemble_acc3(&mesh)?,
-            Scheme::G1(strategy) => assemble_g1(&mesh, strategy, options.uniform_quintic, options.strict)?,
+            Scheme::G1(strategy) => {
+                preparation.features.c0_corner_fans = two_face_corner_fans(&mesh).1.len();
+                assemble_g1(&mesh, strategy, options.uniform_quintic, options.strict)?
+            }
         };
         let patches = BezierPatches::factored(Arc::new(operator));
         Ok(Self { cage: cage.clone(), options, preparation, uncut, patches, adjacency: OnceLock::new() })

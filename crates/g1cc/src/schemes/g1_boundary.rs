@@ -6,7 +6,9 @@
 //! boundary masks stay ACC5 (so the boundary curve is the cubic B-spline of the boundary
 //! polygon) and relations (5)–(11) are imposed across the κ − 1 inner edges `v e_1 … v e_{κ−1}`,
 //! with `a0 = 2 cos(π/κ)` (the sector angle π/κ of Loop & Schaefer's pseudo-valence 2κ; 0 for
-//! the regular κ = 2). Masks are dense vectors over any common set of vertices.
+//! the regular κ = 2). A corner's fan (two boundary curves meeting at an angle) spans a quarter
+//! turn instead, `a0 = 2 cos(π/(2κ))` ([`sector_angle`]). Masks are dense vectors over any
+//! common set of vertices.
 //!
 //! - Order 1: (5) is the recurrence `E_{j−1} − a0 E_j + E_{j+1} = (2 − a0) V` for the edge masks,
 //!   whose solutions are `E_j = V + cos(jπ/κ) A + sin(jπ/κ) B`. `E_0 = V + A` and
@@ -32,9 +34,12 @@ fn combine(terms: &[(f64, &[f64])]) -> Vec<f64> {
     out
 }
 
-/// `a0` of the gluing data across the inner edges of a boundary EV with κ faces.
-pub fn boundary_a0(faces: usize) -> f64 {
-    2.0 * (PI / faces as f64).cos()
+/// The angle a fan spans in the parameter plane of its vertex: π for a vertex on a smooth
+/// boundary curve (or crease), a quarter turn at a corner, where two boundary curves meet at an
+/// angle (as a regular quad corner does), which is how the ACC3 corner block spreads the inner
+/// edges (`acc3::boundary_corner`).
+pub fn sector_angle(corner: bool) -> f64 {
+    if corner { PI / 2.0 } else { PI }
 }
 
 /// Solves the tridiagonal system with 2 on the diagonal and 1 beside it, for vector right-hand
@@ -64,12 +69,16 @@ fn solve_two_one_tridiagonal(rhs: &[Vec<f64>]) -> Vec<Vec<f64>> {
     solution
 }
 
-/// The G1 nets of the κ patches of a boundary EV from their ACC5 nets (EV frames).
-pub fn g1_boundary_fan(acc5: &[MaskNet], strategy: Strategy) -> Vec<MaskNet> {
+/// The G1 nets of the κ patches of a boundary EV from their ACC5 nets (EV frames); `angle` is
+/// the fan's [`sector_angle`]. At a corner (a quarter turn) the two boundary curves fix both
+/// directions of order 1 (`E_κ = V + B`), and the ACC5 inner edges already lie on the
+/// recurrence's solution, so the projection keeps them; the higher orders are the same
+/// relations across each inner edge with that fan's `a0`.
+pub fn g1_boundary_fan(acc5: &[MaskNet], strategy: Strategy, angle: f64) -> Vec<MaskNet> {
     let kappa = acc5.len();
-    assert!(kappa >= 3, "a boundary EV has 3 or more faces");
-    let theta = PI / kappa as f64;
-    let a0 = boundary_a0(kappa);
+    assert!(kappa >= 2, "a fan with an inner edge has 2 or more faces");
+    let theta = angle / kappa as f64;
+    let a0 = 2.0 * theta.cos();
     let acc = |i: usize, a: usize, b: usize| acc5[i][a][b].as_slice();
     let vertex = acc5[0][0][0].clone();
 

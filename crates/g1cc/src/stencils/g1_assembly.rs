@@ -16,7 +16,7 @@ use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc5::{elevate_masks, MaskNet};
 use crate::schemes::frames::corner_to_patch;
 use crate::schemes::g1::{g1_stencil_masks, Strategy};
-use crate::schemes::g1_boundary::g1_boundary_fan;
+use crate::schemes::g1_boundary::{g1_boundary_fan, sector_angle};
 
 /// The 36-point mask of the EV patch whose EV is face corner `corner`: the patch-1 masks, given
 /// in the EV's frame, placed in the face's frame.
@@ -45,7 +45,7 @@ fn elevated(mask: &PatchMask) -> PatchMask {
 
 /// The κ biquintic patches around boundary EV `v`: ACC5 of the fan's ACC3 patches, made G1
 /// across the inner edges (schemes::g1_boundary). Each gets the union of the fan's stencils.
-fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
+fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy, corner: bool) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
     let topology = mesh.topology();
     let fan: Vec<u32> = topology.outgoing(v).collect();
     let mut union: Vec<u32> = Vec::new();
@@ -74,7 +74,7 @@ fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy) -> MeshResult<V
             elevate_masks(&ev_frame)
         })
         .collect();
-    let nets = g1_boundary_fan(&acc5, strategy);
+    let nets = g1_boundary_fan(&acc5, strategy, sector_angle(corner));
     Ok(per_face
         .iter()
         .zip(nets)
@@ -106,14 +106,19 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
-    // A sharp boundary EV (a corner of a crease) has no G1 construction: its boundary curves
-    // meet at an angle, where §5.4 needs one smooth curve. Its fan keeps ACC3 patches.
+    // A sharp boundary EV (a corner of a crease) gets the same construction over a quarter turn
+    // (its two boundary curves meet at an angle; `schemes::g1_boundary::sector_angle`).
     let is_corner = |v: u32| mesh.sharpness().vertex(v) > 0.0;
     for v in 0..mesh.vertex_count() as u32 {
-        if extraordinary[v as usize] && topology.is_boundary_vertex(v) && !is_corner(v) {
-            for (f, stencil, mask) in boundary_fan_patches(mesh, v, strategy)? {
+        if extraordinary[v as usize] && topology.is_boundary_vertex(v) {
+            for (f, stencil, mask) in boundary_fan_patches(mesh, v, strategy, is_corner(v))? {
                 boundary_patches.insert(f, (stencil, mask));
             }
+        }
+    }
+    for v in two_face_corner_fans(mesh).0 {
+        for (f, stencil, mask) in boundary_fan_patches(mesh, v, strategy, true)? {
+            boundary_patches.insert(f, (stencil, mask));
         }
     }
     let gather = |f: u32, stencil: &mut StencilBuilder| -> MeshResult<G1Patch> {
@@ -123,9 +128,6 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
             if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
                 stencil.extend(fan_stencil);
                 return Ok(G1Patch::BoundaryFan(f));
-            }
-            if is_corner(topology.origin(h)) {
-                return Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?));
             }
             let (ev, valence) = (topology.origin(h), topology.face_valence(topology.origin(h)));
             if valence < 3 && !refuse_valence_two {
@@ -149,6 +151,10 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
             append_ev_patch_extras(topology, h, stencil.own_vertices())?;
             return Ok(G1Patch::Extraordinary { valence, corner: c });
         }
+        if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
+            stencil.extend(fan_stencil);
+            return Ok(G1Patch::BoundaryFan(f));
+        }
         Ok(G1Patch::Acc3(append_corner_rings(mesh, f, stencil)?))
     };
     // Quintic everywhere, even the B-spline patches get masks of their own (elevated).
@@ -163,6 +169,34 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
             }
         })
     })
+}
+
+/// The corners of two faces (on a cut or the boundary) whose fans the G1 operator gives the
+/// corner construction, and those whose fans keep ACC3 patches (C0 across their inner edge).
+/// Such a corner is no EV, but its fan spans a quarter turn, not a half, so its inner edge needs
+/// the construction too. Its faces must have no EV (whose fan or 2N+8 patches they are) and
+/// belong to no other two-face corner's fan: where two share a face, the first in vertex order
+/// gets it.
+pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
+    let topology = mesh.topology();
+    let extraordinary = mesh.extraordinary_flags();
+    let (mut given, mut left) = (Vec::new(), Vec::new());
+    let mut taken = std::collections::HashSet::new();
+    for v in 0..mesh.vertex_count() as u32 {
+        let corner = mesh.sharpness().vertex(v) > 0.0 && topology.is_boundary_vertex(v);
+        if !(corner && !extraordinary[v as usize] && topology.face_valence(v) == 2) {
+            continue;
+        }
+        let faces: Vec<u32> = topology.outgoing(v).map(|h| topology.face(h)).collect();
+        let free = faces.iter().all(|&f| !taken.contains(&f) && topology.face_halfedges(f).all(|g| !extraordinary[topology.origin(g) as usize]));
+        if free {
+            taken.extend(faces);
+            given.push(v);
+        } else {
+            left.push(v);
+        }
+    }
+    (given, left)
 }
 
 /// The interior vertices of valence 2, whose faces the G1 operator gives ACC3 patches.

@@ -7,5 +7,5 @@ pub mod operator;
 pub mod shared_rings;
 
 pub use acc3_assembly::assemble_acc3;
-pub use g1_assembly::{assemble_g1, valence_two_vertices};
+pub use g1_assembly::{assemble_g1, two_face_corner_fans, valence_two_vertices};
 pub use operator::{PatchMask, SmoothingOperator};

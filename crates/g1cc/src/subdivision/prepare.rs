@@ -38,6 +38,10 @@ pub struct FeatureReport {
     pub smoothed_corners: usize,
     /// Vertices the patches interpolate as corners.
     pub corners: usize,
+    /// Corners of two faces whose fans keep ACC3 patches in the G1 surface (C0 across their
+    /// inner edge), because a face is shared with another fan (`stencils::two_face_corner_fans`;
+    /// filled in by the G1 build).
+    pub c0_corner_fans: usize,
     /// Hole faces, which make no patches.
     pub hole_faces: usize,
 }
