@@ -162,6 +162,10 @@ fn the_limit_errors_sampled_in_chunks_equal_the_whole_sampling() {
             }
             assert!(whole.non_normalised_normal.iter().any(|x| x.is_finite()), "{case}");
         }
+        // No patch selected: no part to sample, nothing refined.
+        let none = LimitErrorsStudy::with_budget(&surface, 2, boundary, Some(&[]), true, 64);
+        assert_eq!(none.part_count(), 0);
+        assert!(none.run().unwrap().patch.is_empty());
     }
 }
 

@@ -361,9 +361,9 @@ struct LimitSampling<'a> {
     boundary: BoundaryInterpolation,
     /// Per patch, whether its samples are taken (all when `None`).
     selected: Option<Vec<bool>>,
-    /// The chunks of sampled faces, each in increasing order; empty when the whole is sampled
-    /// at once.
-    chunks: Vec<Vec<u32>>,
+    /// The chunks of sampled faces, each in increasing order (none when none is sampled);
+    /// `None` when the whole is sampled at once.
+    chunks: Option<Vec<Vec<u32>>>,
     faces_of_vertex: Vec<Vec<u32>>,
     /// Refined faces per face of the surface's mesh.
     per_face: u128,
@@ -384,7 +384,7 @@ impl<'a> LimitSampling<'a> {
             }
             selected
         });
-        let mut sampling = Self { surface, levels, boundary, selected, chunks: Vec::new(), faces_of_vertex: Vec::new(), per_face };
+        let mut sampling = Self { surface, levels, boundary, selected, chunks: None, faces_of_vertex: Vec::new(), per_face };
         if refined_face_count(mesh, levels) > refined_faces {
             sampling.faces_of_vertex = vec![Vec::new(); mesh.vertex_count()];
             for f in 0..mesh.face_count() {
@@ -395,7 +395,7 @@ impl<'a> LimitSampling<'a> {
             // A chunk's ring is a few times the chunk: a quarter of the budget for the chunk itself.
             let chunk_faces = (refined_faces / 4 / per_face.max(1)).clamp(1, u32::MAX as u128) as usize;
             let sampled: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| sampling.keeps(f)).collect();
-            sampling.chunks = sampled.chunks(chunk_faces).map(<[u32]>::to_vec).collect();
+            sampling.chunks = Some(sampled.chunks(chunk_faces).map(<[u32]>::to_vec).collect());
         }
         sampling
     }
@@ -405,14 +405,14 @@ impl<'a> LimitSampling<'a> {
     }
 
     fn part_count(&self) -> usize {
-        self.chunks.len().max(1)
+        self.chunks.as_ref().map_or(1, Vec::len)
     }
 
     /// The samples of part `part` (below [`Self::part_count`]) and their errors (see
     /// [`sample_errors`]; `non_normalised` asks for the third).
     fn sample_part(&self, part: usize, non_normalised: bool) -> MeshResult<(LimitSamples, Vec<(f64, f64, f64, bool)>)> {
         let (surface, levels, boundary) = (self.surface, self.levels, self.boundary);
-        let samples = match self.chunks.get(part) {
+        let samples = match self.chunks.as_ref().map(|chunks| &chunks[part]) {
             None => limit_samples(surface, levels, boundary, &|patch| self.keeps(patch))?,
             Some(chunk) => {
                 let mesh = surface.mesh();
