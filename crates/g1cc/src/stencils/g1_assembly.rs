@@ -181,6 +181,9 @@ pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let (mut given, mut left) = (Vec::new(), Vec::new());
+    if mesh.sharpness().vertex.is_empty() {
+        return (given, left); // no corner at all: no pass over the vertices of a large mesh
+    }
     let mut taken = std::collections::HashSet::new();
     for v in 0..mesh.vertex_count() as u32 {
         let corner = mesh.sharpness().vertex(v) > 0.0 && topology.is_boundary_vertex(v);
