@@ -45,14 +45,13 @@ def row(path):
         g1, acc3 = g1cc.build(mesh, "g1"), g1cc.build(mesh, "acc3")
     quality = analysis.edge_quality(g1, quadrature=4)
     creases, edges = quality["creases"], quality["edges"]
-    at_corner = np.isin(edges["vertices"], g1.mesh.corners[0]).any(axis=1)
     size = np.linalg.norm(np.ptp(mesh.vertices, axis=0))
     samples = 16 if g1.patch_count < 20000 else 4
     distance_g1 = analysis.limit_distance(g1, samples)
     distance_acc3 = analysis.limit_distance(acc3, samples)
     features = g1.preparation["features"]
     angle_min = f"{creases['normal_angle_min_deg'].min():.1f}" if len(creases["patch"]) else "-"
-    smooth = edges["normal_angle_max_deg"][~at_corner].max(initial=0) * np.pi / 180
+    smooth = edges["normal_angle_max_deg"].max(initial=0) * np.pi / 180
     return (f"| {path.stem.removeprefix('catmark_')} | {info['faces']} | {info['crease_edges']} "
             f"({info['infinitely_sharp_edges']} inf) | {g1.preparation['steps']} | {g1.patch_count} | {features['cut_edges']} | "
             f"{features['semi_sharp_made_sharp']} | {features['smoothed_dart_edges']} | {features['corners']} | "

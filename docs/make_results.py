@@ -201,6 +201,39 @@ def paper_figures():
     return lines
 
 
+CREASE_RENDERS = [  # (mesh, mode, size of each view, caption)
+    ("tent_creases0", "isophotes", (420, 320),
+     "semi-sharp creases (sharpness 2): two refinement steps, after which they are smooth (nothing is cut) and "
+     "have shaped the refined control points"),
+    ("cube_creases2", "shaded", (420, 320), "infinitely sharp creases and corners: one curve per crease, corners "
+     "interpolated, the corner fans G1 across their inner edges"),
+    ("inf_crease0", "isophotes", (420, 320), "darts: crease chains that end inside the surface, smooth in the patches"),
+    ("car", "isophotes", (640, 420), "OpenSubdiv's car, 1575 faces, creases of sharpness 6 (made infinitely sharp "
+     "after 3 steps; `crease_steps=6` refines them away)"),
+]
+
+
+def crease_renders() -> list[str]:
+    """Tagged OpenSubdiv meshes, ACC3 next to G1 CS-S, with the creases the surface is cut
+    along drawn as orange lines, into docs/images/creases_*.png; the markdown."""
+    import warnings
+
+    from g1cc.render import render
+
+    lines = ["Renders (`g1cc render MESH --mode isophotes --compare acc3,cs-s --creases`), ACC3 left, G1 CS-S right, "
+             "creases in orange: isophotes break along the creases and stay continuous elsewhere (on ACC3 they "
+             "bend at the patch edges around the EVs).", ""]
+    for name, mode, size, caption in CREASE_RENDERS:
+        mesh = g1cc.read_mesh(DATA / "opensubdiv" / f"catmark_{name}.obj")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the approximations are counted in the table above
+            pair = [g1cc.build(mesh, "acc3"), g1cc.build(mesh, "g1")]
+        render(pair, IMAGES / f"creases_{name}.png", mode=mode, size=size, titles=["ACC3", "G1 CS-S"],
+               samples=8 if pair[1].patch_count > 4000 else 20, stripes=16, markers=False, creases=True)
+        lines += [f"`catmark_{name}` ({mode}): {caption}.", "", f"![{name}](images/creases_{name}.png)", ""]
+    return lines
+
+
 def remark_table():
     """The paper's Remark (Section 6.3): the singular values of D = [T_u, T_v, ∂_u, ∂_v] for
     N = 3..16, the principal angle between the two mask planes, and, on a cage with random
@@ -416,24 +449,21 @@ def results_page(m):
               "Every tagged OpenSubdiv mesh of the repo and of `shared/meshes/opensubdiv/` (up to 2000 cage faces), "
               "built with both schemes (`docs/make_crease_results.py`; the rules are in docs/conventions.md, "
               "\"Creases, corners and holes\"). *steps*: Catmull–Clark steps of preparation (semi-sharp creases, at "
-              "most 3, then the precondition); *cut*: crease edges the patches are cut along; *made sharp*: crease "
+              "most 3, the default `crease_steps`, then the precondition); *cut*: crease edges the patches are cut along; *made sharp*: crease "
               "edges still semi-sharp after those steps, made infinitely sharp; *dart edges smoothed* and *corners "
               "smoothed*: features the patches pass by (`preparation[\"features\"]`); *crease C0 gap*: largest gap "
               "across a crease at 4 Gauss points per edge over the bounding-box diagonal; *crease angle min*: "
               "smallest normal angle across a crease; *smooth-edge angle*: largest normal angle across the other "
-              "edges of the G1 surface, away from crease corners; *limit dist.*: `limit_distance` (16 samples per "
+              "edges of the G1 surface (corners included); *limit dist.*: `limit_distance` (16 samples per "
               "patch, 4 beyond 20k patches), largest and rms, over the diagonal, against the creased limit of "
-              "`Surface.mesh`.", "",
+              "`Surface.mesh` (whose creases made sharp are infinitely sharp).", "",
               f"Creases are one curve (gaps ≤ {max(gaps):.0e} of the diagonal), the G1 surface is G1 elsewhere to "
               f"{max(smooth):.0e} rad, and {failures} projections did not converge. The distance to the creased limit is "
               "of the order of the untagged meshes' except where the patches pass a feature by: darts, sharp vertices "
               "on no crease, and Chaikin creasing (not applied, warned).", ""]
     lines += m["creases"]
-    lines += ["", "Renders (`g1cc render MESH --mode isophotes --compare acc3,cs-s`): isophotes break along the creases "
-              "and stay continuous elsewhere.", "",
-              "| `catmark_tent_creases1` | `catmark_inf_crease0` (darts) |", "|---|---|",
-              "| ![tent](images/creases_tent_creases1.png) | ![inf_crease0](images/creases_inf_crease0.png) |", "",
-              "## Independent limit check", "",
+    lines += [""] + m["crease_renders"]
+    lines += ["## Independent limit check", "",
               "`tests/test_opensubdiv.py` compares our refined vertices, limit points and normals with OpenSubdiv's "
               "`Far::PrimvarRefinerReal<double>::Limit` on the shared meshes and the repo's; the documented "
               "differences (valence-2 vertices, boundary-EV normals, darts) are in docs/conventions.md.", ""]
@@ -519,6 +549,7 @@ def main():
     out += lines
     out += paper_figures()
     measured["creases"] = make_crease_results.table()
+    measured["crease_renders"] = crease_renders()
     out.append(f"(generated in {time.time() - started:.0f} s)")
     (ROOT / "docs" / "results_tables.md").write_text("\n".join(out) + "\n")
     (ROOT / "docs" / "results.md").write_text(results_page(measured))

@@ -147,6 +147,25 @@ def test_boundary_rule_of_subdivide_prepare_and_build(tmp_path, capsys, rule):
     assert (nearest.max() == 0) == (rule == "edge-and-corner")
 
 
+def test_crease_steps_of_prepare_and_build(tmp_path, capsys):
+    # Sharpness 5: 1 crease step leaves it semi-sharp (made sharp), 5 refine it away.
+    path = DATA / "opensubdiv" / "catmark_cube_creases1.obj"
+    mesh = g1cc.read_mesh(path)
+    summary = json.loads(ok(capsys, "prepare", path, "--crease-steps", "1", "-o", tmp_path / "ready.obj", "--json"))
+    assert summary["steps"] == 1 and summary["faces"] == 24
+    np.testing.assert_array_equal(g1cc.read_mesh(tmp_path / "ready.obj").vertices, mesh.prepare(crease_steps=1).vertices)
+    ok(capsys, "build", path, "--scheme", "g1", "--crease-steps", "5", "-o", tmp_path / "s.bv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        surface, fewer = g1cc.build(mesh, "g1", crease_steps=5), g1cc.build(mesh, "g1")
+    assert surface.patch_count == 6 * 4 ** 5
+    assert (tmp_path / "s.bv").read_bytes() == save_bytes(surface, tmp_path / "api.bv")
+    assert save_bytes(fewer, tmp_path / "fewer.bv") != (tmp_path / "s.bv").read_bytes()
+    with pytest.raises(SystemExit) as usage:
+        g1cc_main(capsys, "build", path, "--crease-steps", "11", "-o", tmp_path / "x.bv")
+    assert usage.value.code == 2 and "argument --crease-steps: invalid choice: 11" in capsys.readouterr().err
+
+
 def save_bytes(surface, path, **options):
     surface.save(path, **options)
     return Path(path).read_bytes()
@@ -237,6 +256,13 @@ def test_render_flags(tmp_path, capsys):
     assert not np.array_equal(image, plt.imread(tmp_path / "twelve.png"))
     status, _, err = g1cc_main(capsys, "render", CARPET, "--size", "9x9", "-o", path)
     assert status == 1 and "between 16 and 8192" in err
+    # --creases draws the cut sides in orange, as render(creases=True) does.
+    plain, drawn = tmp_path / "plain.png", tmp_path / "creases.png"
+    ok(capsys, "render", CUBE, "--size", "120x90", "--samples", "4", "-o", plain)
+    ok(capsys, "render", CUBE, "--size", "120x90", "--samples", "4", "--creases", "-o", drawn)
+    render(g1cc.build(g1cc.read_mesh(CUBE), "g1"), tmp_path / "api_creases.png", size=(120, 90), samples=4, creases=True)
+    np.testing.assert_array_equal(plt.imread(drawn), plt.imread(tmp_path / "api_creases.png"))
+    assert not np.array_equal(plt.imread(plain), plt.imread(drawn))
 
 
 def test_view_writes_the_page_or_serves_it(tmp_path, capsys):

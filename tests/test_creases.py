@@ -87,6 +87,42 @@ def test_semi_sharp_creases_are_refined_away_and_counted():
         g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj"), "g1")
 
 
+def test_crease_steps_refine_semi_sharp_creases_away_up_to_the_asked_number():
+    # Sharpness 5 (cube_creases1): 5 crease steps leave nothing semi-sharp, so nothing is made
+    # sharp, no warning, and the surface is closer to the creased limit than with 3 steps,
+    # whose crease (still of sharpness 2) was made infinitely sharp. 0 steps: all made sharp.
+    mesh = g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases1.obj")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", g1cc.FeatureApproximationWarning)
+        exact = g1cc.build(mesh, "g1", crease_steps=5)
+    assert exact.preparation["steps"] == 5 and exact.patch_count == 6 * 4 ** 5
+    assert exact.preparation["features"]["semi_sharp_made_sharp"] == 0
+    assert exact.preparation["features"]["cut_edges"] == 0  # sharpness 5 has fallen to 0: smooth
+    default, none = build("catmark_cube_creases1.obj"), None
+    with pytest.warns(g1cc.FeatureApproximationWarning, match="after 0 steps"):
+        none = g1cc.build(mesh, "g1", crease_steps=0)
+    assert none.preparation["steps"] == 0 and none.preparation["features"]["semi_sharp_made_sharp"] == 12
+    # Against the cage's true creased limit: refined 5 times nothing is semi-sharp, so its limit
+    # points are exact, and vertex points keep their index, so vertex w of a mesh prepared in
+    # k <= 5 steps has its exact limit at vertex w of the 5-times refined cage. Each patch's
+    # corner (0, 0) is the limit point of its face's first vertex as the patches see it.
+    truth = mesh.subdivide(5).limit_points()
+    error = {}
+    for name, surface in (("exact", exact), ("default", default), ("none", none)):
+        ids = np.arange(surface.patch_count)
+        corners = surface.evaluate(ids, np.zeros(ids.size), np.zeros(ids.size))["P"]
+        first = surface.vertex_origin[surface.mesh.face_indices[surface.mesh.face_offsets[:-1]]]
+        error[name] = np.sqrt((np.linalg.norm(corners - truth[first], axis=1) ** 2).mean())
+    # rms: the exact limit (the cube's size is 2); made sharp after 3 steps, 0.011; after 0, 0.027
+    # (the largest error, 0.027, stays at the cube's corners, interpolated once made sharp).
+    assert error["exact"] <= 1e-13
+    assert 1e-3 < error["default"] < 0.5 * error["none"]
+    assert mesh.prepare(crease_steps=5).face_count == 6 * 4 ** 5
+    for bad in (-1, 11, 2.5, True):
+        with pytest.raises(ValueError, match="crease_steps must be an integer from 0 to 10"):
+            g1cc.build(mesh, "g1", crease_steps=bad)
+
+
 @pytest.mark.parametrize("scheme", ["acc3", "g1"])
 def test_distance_to_the_creased_limit_is_of_the_order_of_untagged_meshes(scheme):
     creased = g1cc.analysis.limit_distance(build("catmark_cube_creases2.obj", scheme), 16)

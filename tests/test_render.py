@@ -66,3 +66,38 @@ def test_golden_image_of_a_small_mesh(tmp_path):
     ours, golden = plt.imread(path)[..., :3], plt.imread(DATA / "golden" / "carpet3_isophotes.png")[..., :3]
     assert ours.shape == golden.shape
     assert np.abs(ours - golden).mean() < 0.01
+
+
+def test_crease_lines_follow_the_creases_and_are_drawn_when_asked(tmp_path):
+    from g1cc.render import CREASE_COLOUR, _crease_lines
+
+    surface = g1cc.build(g1cc.read_mesh(DATA / "opensubdiv" / "catmark_cube_creases2.obj"), "g1")
+    samples = 6
+    tessellation = surface.tessellate(samples, curvatures=False)
+    lines = _crease_lines(surface, tessellation, samples)
+    patch, side = surface._core.crease_sides()[:2]
+    assert len(lines) == len(patch) * (samples - 1) > 0
+    # Each segment is on a crease side, both sides' lines are one curve (C0 across a crease, to
+    # the order of a sum: 1e-12 of the cube's size), and no segment lies on a smooth edge.
+    ends = lines.reshape(-1, 3)
+    nearest = np.linalg.norm(ends[:, None, :] - ends[None, :, :], axis=-1)
+    np.fill_diagonal(nearest, np.inf)
+    segment_of = np.arange(len(ends)) // 2 // (samples - 1)
+    other_side = segment_of[None, :] != segment_of[:, None]
+    assert np.where(other_side, nearest, np.inf).min(axis=1).max() < 1e-12
+    evaluated = surface.evaluate(patch.repeat(samples), *_side_parameters(side, samples))["P"]
+    assert np.abs(evaluated.reshape(len(patch), samples, 3)[:, :-1] - lines[:, 0].reshape(len(patch), samples - 1, 3)).max() < 1e-12
+
+    plain, drawn = tmp_path / "plain.png", tmp_path / "creases.png"
+    render(surface, plain, mode="shaded", size=(240, 180), markers=False)
+    render(surface, drawn, mode="shaded", size=(240, 180), markers=False, creases=True)
+    orange = lambda image: (np.abs(image - np.array(CREASE_COLOUR)).max(axis=-1) < 0.15).mean()  # noqa: E731
+    assert orange(picture(plain)[0]) == 0 and orange(picture(drawn)[0]) > 0.002
+
+
+def _side_parameters(side, samples):
+    """(u, v) of `samples` points along each side, in the order the tessellation lists them."""
+    t = np.linspace(0.0, 1.0, samples)
+    u = np.where(side[:, None] == 1, 1.0, np.where(side[:, None] == 3, 0.0, t[None, :]))
+    v = np.where(side[:, None] == 0, 0.0, np.where(side[:, None] == 2, 1.0, t[None, :]))
+    return u.ravel(), v.ravel()

@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from g1cc import __version__
 from g1cc.errors import InternalError, MeshError
-from g1cc.mesh import BOUNDARY_RULES, Mesh, read_mesh
+from g1cc.mesh import BOUNDARY_RULES, DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
 from g1cc.surface import EXACT_FORMATS, SAVE_FORMATS, SCHEMES, build, rebuild
@@ -113,7 +113,7 @@ def command_subdivide(args) -> None:
 
 
 def command_prepare(args) -> None:
-    mesh, report = _read(args).prepare(boundary=args.boundary, report=True)
+    mesh, report = _read(args).prepare(boundary=args.boundary, report=True, crease_steps=args.crease_steps)
     mesh.write(args.output)
     summary = {"output": str(args.output), "steps": report["steps"], "reasons": report["reasons"],
                "vertices": mesh.vertex_count, "faces": mesh.face_count}
@@ -130,7 +130,8 @@ def command_prepare(args) -> None:
 def command_build(args) -> None:
     mesh = _read(args)
     surface = build(mesh, args.scheme, args.strategy, args.theta, prepare=not args.no_prepare,
-                    boundary=args.boundary, uniform_quintic=args.uniform_quintic, strict=args.strict)
+                    boundary=args.boundary, uniform_quintic=args.uniform_quintic, strict=args.strict,
+                    crease_steps=args.crease_steps)
     for output in args.output:
         if output.suffix.lower() not in SAVE_FORMATS:
             raise MeshError(f"{output}: unknown output format; use one of {', '.join(SAVE_FORMATS)}")
@@ -305,7 +306,7 @@ def command_render(args) -> None:
         if ev == -1:
             ev = worst_ev(surfaces[0])
         render(surfaces, args.output, mode=args.mode, size=size, ev=ev, samples=args.samples, stripes=args.stripes,
-               titles=[n.upper() for n in names] if len(names) > 1 else None)
+               titles=[n.upper() for n in names] if len(names) > 1 else None, creases=args.creases)
         bar.update()
     summary = {"output": str(args.output), "mode": args.mode, "schemes": names, "ev": ev,
                "size": [size[0] * len(names), size[1]]}
@@ -396,6 +397,13 @@ def command_demo(args) -> None:
     print("\nwrote " + ", ".join(str(w) for w in written))
 
 
+def add_crease_steps(sub) -> None:
+    sub.add_argument("--crease-steps", type=int, choices=range(MAX_CREASE_STEPS + 1), default=DEFAULT_CREASE_STEPS,
+                     metavar="N", help=f"most refinement steps for semi-sharp creases, 0..{MAX_CREASE_STEPS}, each "
+                     f"quadrupling the faces; still semi-sharp after them: made infinitely sharp (default "
+                     f"{DEFAULT_CREASE_STEPS})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="g1cc", description="Catmull-Clark meshes to G1 polynomial Bezier surfaces.",
@@ -430,6 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("-o", "--output", type=Path, required=True, help="output mesh (.obj, .off, .ply)")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
                      help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
+    add_crease_steps(sub)
     sub = add("build", command_build, "build a Bezier surface and write it (tessellated)",
               "g1cc build cage.obj --scheme acc3 -o surface.ply --samples 12")
     sub.add_argument("--scheme", choices=SCHEMES, default="acc3", help="approximation scheme (default acc3)")
@@ -448,6 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--tessellated", action="store_true", help=".vtu: triangles with point data, not Bezier cells")
     sub.add_argument("--boundary", choices=BOUNDARY_RULES, default=None,
                      help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
+    add_crease_steps(sub)
     sub = add("render", command_render, "draw a surface to a PNG (isophotes, zebra, curvature, patches)",
               "g1cc render spot.obj --mode isophotes --compare acc3,cs-s --ev -1 -o spot.png")
     from g1cc.render import MODES
@@ -460,6 +470,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_argument("--size", default="800x600", help="size of each view, WxH (default 800x600)")
     sub.add_argument("--samples", type=at_least(2), default=12, help="samples per patch side (default 12)")
     sub.add_argument("--stripes", type=at_least(1), default=12, help="stripes for isophotes and zebra (default 12)")
+    sub.add_argument("--creases", action="store_true", help="draw the infinitely sharp creases as orange lines")
     sub = add("view", command_view, "interactive viewer in the browser (or one self-contained HTML file)",
               "g1cc view spot.obj --scheme g1 --html spot.html")
     sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="default g1")

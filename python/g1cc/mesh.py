@@ -14,6 +14,19 @@ import numpy as np
 from g1cc import _core
 from g1cc.errors import InvalidFaceError, MeshError
 
+# Preparation steps spent on semi-sharp creases by default, and the most that ever help (no
+# crease is semi-sharp after 10): from the core.
+DEFAULT_CREASE_STEPS = _core.DEFAULT_CREASE_STEPS
+MAX_CREASE_STEPS = _core.MAX_CREASE_STEPS
+
+
+def crease_step_count(crease_steps) -> int:
+    """`crease_steps` checked: an int from 0 to MAX_CREASE_STEPS."""
+    if isinstance(crease_steps, bool) or not isinstance(crease_steps, (int, np.integer)) \
+            or not 0 <= crease_steps <= MAX_CREASE_STEPS:
+        raise ValueError(f"crease_steps must be an integer from 0 to {MAX_CREASE_STEPS}, not {crease_steps!r}")
+    return int(crease_steps)
+
 BOUNDARY_RULES = tuple(_core.BOUNDARY_RULES)  # ("edge-only", "edge-and-corner"), from the core
 VERTEX_RULES = ("smooth", "dart", "crease", "corner")
 
@@ -191,13 +204,14 @@ class Mesh:
             raise ValueError(f"levels must be >= 0, not {levels}")
         return Mesh._wrap(self._core.subdivide(levels, boundary))
 
-    def prepare(self, boundary: str | None = None, *, report: bool = False):
+    def prepare(self, boundary: str | None = None, *, report: bool = False, crease_steps: int = DEFAULT_CREASE_STEPS):
         """Catmull–Clark steps until the paper's precondition holds (0, 1 or 2 steps), after
-        those that make semi-sharp creases smooth or infinitely sharp (at most 3). The
+        those that make semi-sharp creases smooth or infinitely sharp (at most `crease_steps`,
+        0..10; creases still semi-sharp then are made infinitely sharp, and counted). The
         precondition is checked on the mesh the patches see: cut along the creases, without the
         hole faces. Returns the prepared mesh, or (mesh, {"steps": int, "reasons": [[str]],
         "features": {...}}) with report=True."""
-        core, steps = self._core.prepare(boundary)
+        core, steps = self._core.prepare(boundary, crease_step_count(crease_steps))
         prepared = Mesh._wrap(core)
         return (prepared, steps) if report else prepared
 

@@ -1,7 +1,7 @@
 """Viewing layer: headless PNG renders of surfaces with PyVista/VTK (offscreen through Mesa's
 EGL, no GPU or display needed): shaded, isophotes, zebra (reflection lines), Gauss and mean
-curvature maps, patch layouts with boundary lines, EV markers; whole object or zoom on an EV;
-several schemes side by side.
+curvature maps, patch layouts with boundary lines, EV markers, crease lines; whole object or
+zoom on an EV; several schemes side by side.
 
 Normals and curvatures come from the exact derivatives of the patches (the tessellation), not
 from the triangles; stripes are computed per vertex and interpolated before colour mapping.
@@ -15,6 +15,7 @@ import numpy as np
 
 MODES = ("shaded", "isophotes", "zebra", "gauss", "mean", "patches")
 BACKGROUND = (1.0, 1.0, 1.0)
+CREASE_COLOUR = (1.0, 0.45, 0.0)  # the viewer's crease colour
 
 
 def _pyvista():
@@ -46,6 +47,18 @@ def _patch_boundaries(tessellation, samples: int) -> np.ndarray:
     return np.concatenate([np.stack([side[:, :-1], side[:, 1:]], axis=2).reshape(-1, 2, 3) for side in sides])
 
 
+def _crease_lines(surface, tessellation, samples: int) -> np.ndarray:
+    """Line segments (n, 2, 3) along the patch sides the surface is cut along (its creases),
+    each crease edge once per side, from the tessellation's own samples (vertex p k² + a k + b is
+    (u, v) = (a, b)/(k − 1), so side 0 (v = 0) is [p, :, 0], 1 (u = 1) [p, -1, :], 2 (v = 1)
+    [p, :, -1] and 3 (u = 0) [p, 0, :])."""
+    patch, side = surface._core.crease_sides()[:2]
+    positions = tessellation.positions.reshape(-1, samples, samples, 3)
+    sides = np.stack([positions[:, :, 0], positions[:, -1, :], positions[:, :, -1], positions[:, 0, :]], axis=1)
+    curves = sides[patch, side]
+    return np.stack([curves[:, :-1], curves[:, 1:]], axis=2).reshape(-1, 2, 3)
+
+
 def _scalars(mode, tessellation, view_direction, stripes):
     n = tessellation.normals
     if mode == "isophotes":
@@ -62,7 +75,7 @@ def _scalars(mode, tessellation, view_direction, stripes):
     return None, None
 
 
-def _add_surface(plotter, pyvista, surface, mode, samples, stripes, view_direction, ev_points, clip):
+def _add_surface(plotter, pyvista, surface, mode, samples, stripes, view_direction, ev_points, clip, creases):
     tessellation = surface.tessellate(samples)
     faces = np.hstack([np.full((len(tessellation.triangles), 1), 3), tessellation.triangles]).ravel()
     mesh = pyvista.PolyData(tessellation.positions, faces)
@@ -88,6 +101,10 @@ def _add_surface(plotter, pyvista, surface, mode, samples, stripes, view_directi
         plotter.add_mesh(mesh, scalars=title, cmap="coolwarm", clim=(-limit, limit), smooth_shading=True,
                          interpolate_before_map=True, scalar_bar_args={"title": f"{title} (clipped at ±{limit:.3g})",
                                                                        "fmt": "%.2g"})
+    if creases:
+        lines = _crease_lines(surface, tessellation, samples)
+        if len(lines):
+            plotter.add_lines(lines.reshape(-1, 3), color=CREASE_COLOUR, width=3.0)
     if ev_points is not None and len(ev_points):
         plotter.add_points(ev_points, color="red", point_size=9, render_points_as_spheres=True)
 
@@ -108,13 +125,14 @@ def worst_ev(surface) -> int | None:
 
 
 def render(surfaces, path, mode="shaded", size=(800, 600), ev=None, samples=12, stripes=12, markers=True,
-           titles=None, clip=98.0) -> None:
+           titles=None, clip=98.0, creases=False) -> None:
     """Writes a PNG of one surface, or of several side by side with the same camera.
 
     surfaces: a Surface or a list of them; mode: one of MODES; size: (width, height) of each
     view; ev: a vertex id of the surfaces' mesh to zoom on (None: the whole object); samples per
     patch side; stripes for isophotes and zebra; markers: EV points in red; clip: the percentile
-    of |curvature| that bounds the symmetric colour range.
+    of |curvature| that bounds the symmetric colour range; creases: draw the sides the surface
+    is cut along (its infinitely sharp creases) as orange lines.
     """
     if mode not in MODES:
         raise ValueError(f"unknown render mode {mode!r}; use one of {', '.join(MODES)}")
@@ -143,7 +161,7 @@ def render(surfaces, path, mode="shaded", size=(800, 600), ev=None, samples=12, 
     for column, surface in enumerate(surfaces):
         plotter.subplot(0, column)
         points = ev_points(surface) if markers else None
-        _add_surface(plotter, pyvista, surface, mode, samples, stripes, -view_direction, points, clip)
+        _add_surface(plotter, pyvista, surface, mode, samples, stripes, -view_direction, points, clip, creases)
         up = (0, 0, 1) if abs(view_direction[2]) < 0.9 else (0, 1, 0)
         plotter.camera_position = [tuple(position), tuple(focus), up]
         if ev is not None:

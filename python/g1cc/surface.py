@@ -16,7 +16,7 @@ import numpy as np
 
 from g1cc import _core
 from g1cc.errors import FeatureApproximationWarning, IgnoredTagsWarning, MeshError
-from g1cc.mesh import Mesh, real_positions
+from g1cc.mesh import DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS, Mesh, crease_step_count, real_positions
 
 SCHEMES = tuple(_core.SCHEMES)  # ("acc3", "g1"), from the core
 DERIVATIVE_KEYS = ("P", "Pu", "Pv", "Puu", "Puv", "Pvv")
@@ -188,6 +188,12 @@ class Surface:
     @property
     def scheme(self) -> str:
         return self._core.scheme
+
+    @property
+    def boundary(self) -> str:
+        """The corner rule of the preparation steps and the patches ("edge-only" or
+        "edge-and-corner")."""
+        return self._core.boundary
 
     @property
     def preparation(self) -> dict:
@@ -376,7 +382,8 @@ def _warn_of_approximated_features(surface: "Surface") -> None:
     parts = []
     if features["semi_sharp_made_sharp"]:
         parts.append(f"{features['semi_sharp_made_sharp']} semi-sharp crease edges still sharp after "
-                     f"{surface.preparation['steps']} steps were made infinitely sharp")
+                     f"{surface.preparation['steps']} steps were made infinitely sharp (crease_steps, up to "
+                     f"{MAX_CREASE_STEPS}, refines further)")
     if features["smoothed_dart_edges"]:
         parts.append(f"{features['smoothed_dart_edges']} crease edges of chains ending inside the surface (darts) "
                      "are smooth in the patches")
@@ -392,7 +399,7 @@ def _warn_of_approximated_features(surface: "Surface") -> None:
 
 def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
           prepare: bool = True, boundary: str | None = None, uniform_quintic: bool = False,
-          ignore_creases: bool = False, strict: bool = False) -> Surface:
+          ignore_creases: bool = False, strict: bool = False, crease_steps: int = DEFAULT_CREASE_STEPS) -> Surface:
     """Builds the Bézier surface of `mesh`.
 
     scheme: "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices) or "g1"
@@ -405,9 +412,11 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
     boundary: corner rule of those steps and of the patches ("edge-only" or "edge-and-corner");
     None takes the mesh's own (`Mesh.interpolate_boundary`), else edge-only.
     Creases and corners (`Mesh.creases`, `Mesh.corners`) are part of the surface: preparation
-    also refines until semi-sharp creases are smooth or infinitely sharp (at most 3 steps), and
-    the patches are cut along infinitely sharp creases (C0 there, G1 elsewhere; see
-    `preparation["features"]`). ignore_creases=True builds the smooth surface instead, on purpose.
+    also refines until semi-sharp creases are smooth or infinitely sharp (at most `crease_steps`
+    steps, 0..10, each quadrupling the faces; what is still semi-sharp then is made infinitely
+    sharp and counted), and the patches are cut along infinitely sharp creases (C0 there, G1
+    elsewhere; see `preparation["features"]`). ignore_creases=True builds the smooth surface
+    instead, on purpose.
     uniform_quintic (g1): elevate the ACC3 patches so that every patch has degree 5.
     An interior vertex of valence 2 (Blender's Suzanne has some) has no G1 construction: its
     faces get ACC3 patches, C0 there (`Surface.valence_two_fallback` says where, and how large
@@ -420,14 +429,15 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
         mesh = mesh.without_features()
     _warn_of_ignored_tags(mesh)
     surface = Surface(_core.build_surface(mesh._core, scheme, strategy, theta, prepare, boundary, uniform_quintic,
-                                          strict))
+                                          strict, crease_step_count(crease_steps)))
     _warn_of_approximated_features(surface)
     return surface
 
 
 def rebuild(surface: Surface, scheme: str, strategy: str = "cs-s") -> Surface:
-    """`scheme` built on `surface.mesh` (already prepared, so no further step), to compare
-    schemes on one mesh; the warnings `build` gave for `surface` are not given again."""
+    """`scheme` built on `surface.prepared` with its corner rule (already prepared, so no
+    further step; its creases cut the same way), to compare schemes on one mesh; the warnings
+    `build` gave for `surface` are not given again."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", (FeatureApproximationWarning, IgnoredTagsWarning))
-        return build(surface.mesh, scheme, strategy)
+        return build(surface.prepared, scheme, strategy, boundary=surface.boundary)

@@ -19,7 +19,9 @@ use g1cc::patches::{BezierPatches, BuildOptions, NetScratch, Scheme, Surface};
 use g1cc::schemes::acc5::{acc3_patch1, acc5_patch1};
 use g1cc::schemes::ev_neighbourhood::EvNeighbourhood;
 use g1cc::schemes::g1::{g1_stencil_masks, Strategy};
-use g1cc::subdivision::{limit_frames, prepare, refine_levels, vertex_rules, BoundaryInterpolation, VertexRule};
+use g1cc::subdivision::{
+    limit_frames, prepare, refine_levels, vertex_rules, BoundaryInterpolation, VertexRule, DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS,
+};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyValueError};
@@ -254,12 +256,12 @@ impl PyMesh {
     }
 
     /// (prepared mesh, {"steps": int, "reasons": [[str]]})
-    #[pyo3(signature = (boundary=None))]
-    fn prepare<'py>(&self, py: Python<'py>, boundary: Option<&str>) -> PyResult<(Self, Bound<'py, PyAny>)> {
+    #[pyo3(signature = (boundary=None, crease_steps=DEFAULT_CREASE_STEPS))]
+    fn prepare<'py>(&self, py: Python<'py>, boundary: Option<&str>, crease_steps: usize) -> PyResult<(Self, Bound<'py, PyAny>)> {
         guarded(|| {
             let rule = boundary_rule(boundary, &self.mesh)?;
             let mesh = &self.mesh;
-            let (prepared, report) = py.detach(|| prepare(mesh, rule)).map_err(to_py_error)?;
+            let (prepared, report) = py.detach(|| prepare(mesh, rule, crease_steps)).map_err(to_py_error)?;
             Ok((Self { mesh: prepared }, json_to_python(py, &report)?))
         })
     }
@@ -748,6 +750,12 @@ impl PySurface {
         self.surface.scheme().name()
     }
 
+    /// The corner rule the surface was built with ("edge-only" or "edge-and-corner").
+    #[getter]
+    fn boundary(&self) -> &'static str {
+        self.surface.boundary().name()
+    }
+
     #[getter]
     fn preparation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
@@ -1099,7 +1107,7 @@ fn features_from_arrays(
 
 /// Builds a surface on `mesh` with `scheme`.
 #[pyfunction]
-#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false, strict=false))]
+#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false, strict=false, crease_steps=DEFAULT_CREASE_STEPS))]
 #[allow(clippy::too_many_arguments)]
 fn build_surface(
     py: Python<'_>,
@@ -1111,11 +1119,13 @@ fn build_surface(
     boundary: Option<&str>,
     uniform_quintic: bool,
     strict: bool,
+    crease_steps: usize,
 ) -> PyResult<PySurface> {
     guarded(|| {
         let options = BuildOptions {
             scheme: scheme_from_name(scheme, strategy, theta)?,
             prepare,
+            crease_steps,
             boundary: boundary_rule(boundary, &mesh.mesh)?,
             uniform_quintic,
             strict,
@@ -1171,6 +1181,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STRATEGIES", Strategy::NAMES.to_vec())?;
     m.add("BASELINES", g1cc::schemes::BASELINE_NAMES.to_vec())?;
     m.add("BOUNDARY_RULES", BoundaryInterpolation::NAMES.to_vec())?;
+    m.add("DEFAULT_CREASE_STEPS", DEFAULT_CREASE_STEPS)?;
+    m.add("MAX_CREASE_STEPS", MAX_CREASE_STEPS)?;
     m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
     m.add("MeshReadError", py.get_type::<MeshReadError>())?;
     m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;

@@ -17,7 +17,7 @@ use std::time::Instant;
 use g1cc::mesh::io::{read_mesh, write_polygons};
 use g1cc::mesh::primitives::torus;
 use g1cc::mesh::Mesh;
-use g1cc::subdivision::{prepare, refine, BoundaryInterpolation};
+use g1cc::subdivision::{prepare, refine, BoundaryInterpolation, DEFAULT_CREASE_STEPS};
 
 mod bench_support;
 use bench_support::peak_resident_bytes;
@@ -88,7 +88,7 @@ fn main() {
             return;
         }
         "write-prepared" => {
-            write_polygons(prepare(&load(), BoundaryInterpolation::EdgeOnly).unwrap().0.polygons(), Path::new(&args[3])).unwrap();
+            write_polygons(prepare(&load(), BoundaryInterpolation::EdgeOnly, DEFAULT_CREASE_STEPS).unwrap().0.polygons(), Path::new(&args[3])).unwrap();
             return;
         }
         "read" => median_seconds(repeats, load),
@@ -99,7 +99,7 @@ fn main() {
         }
         "prepare" => {
             let mesh = load();
-            median_seconds(repeats, || prepare(&mesh, BoundaryInterpolation::EdgeOnly).unwrap().0)
+            median_seconds(repeats, || prepare(&mesh, BoundaryInterpolation::EdgeOnly, DEFAULT_CREASE_STEPS).unwrap().0)
         }
         other => panic!("unknown step {other}; {usage}"),
     };

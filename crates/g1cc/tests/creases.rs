@@ -145,3 +145,18 @@ fn bad_features_are_errors_naming_them() {
     polygons.features.holes = vec![4];
     assert!(Mesh::new(polygons).unwrap_err().to_string().contains("hole 0: face 4 is out of range"));
 }
+
+#[test]
+fn crease_steps_bound_the_steps_spent_on_semi_sharp_creases() {
+    use g1cc::subdivision::{prepare, MAX_CREASE_STEPS};
+    // Sharpness 4.5 needs 5 steps: with k < 5 the crease is left at 4.5 - k and made infinitely
+    // sharp (4 edges doubling at each step); 5 or more (up to the clamp) take exactly 5.
+    let mesh = creased_grid(4.5);
+    for crease_steps in [0, 2, 5, 7, MAX_CREASE_STEPS, usize::MAX] {
+        let (prepared, report) = prepare(&mesh, BoundaryInterpolation::EdgeOnly, crease_steps).unwrap();
+        assert_eq!(report.steps, crease_steps.min(5), "crease_steps {crease_steps}");
+        let made_sharp = if crease_steps < 5 { 4 << crease_steps } else { 0 };
+        assert_eq!(report.features.semi_sharp_made_sharp, made_sharp, "crease_steps {crease_steps}");
+        assert_eq!(prepared.sharpness().largest_semi_sharpness(), 0.0);
+    }
+}

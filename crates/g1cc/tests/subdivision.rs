@@ -6,7 +6,7 @@ use common::distance;
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
 use g1cc::mesh::statistics::statistics;
 use g1cc::mesh::{Mesh, PolygonMesh};
-use g1cc::subdivision::{limit_frames, limit_points, prepare, refine, refine_levels, BoundaryInterpolation};
+use g1cc::subdivision::{limit_frames, limit_points, prepare, refine, refine_levels, BoundaryInterpolation, DEFAULT_CREASE_STEPS};
 
 const EDGE_ONLY: BoundaryInterpolation = BoundaryInterpolation::EdgeOnly;
 
@@ -161,7 +161,7 @@ fn prepare_takes_the_predicted_number_of_steps() {
     for (polygons, expected) in [(cube(), 1), (torus(4, 4, 2.0, 1.0), 0), (pyramid(), 2)] {
         let mesh = Mesh::new(polygons).unwrap();
         let predicted = statistics(&mesh).prepare_steps;
-        let (prepared, report) = prepare(&mesh, EDGE_ONLY).unwrap();
+        let (prepared, report) = prepare(&mesh, EDGE_ONLY, DEFAULT_CREASE_STEPS).unwrap();
         assert_eq!(report.steps, expected);
         assert_eq!(predicted, expected);
         assert_eq!(report.reasons.len(), expected);

@@ -14,7 +14,7 @@ use g1cc::patches::bezier::PointDerivatives;
 use g1cc::patches::differential::curvature;
 use g1cc::patches::{tessellate, BuildOptions, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
-use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation};
+use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation, DEFAULT_CREASE_STEPS};
 
 
 
@@ -80,7 +80,7 @@ fn acc3_is_c2_across_every_edge_of_a_regular_torus() {
 fn prepared_spot_like() -> Mesh {
     // A jittered cube prepared once: valence-3 EVs, each isolated.
     let mesh = Mesh::new(jittered(cube(), 0.15)).unwrap();
-    prepare(&mesh, BoundaryInterpolation::EdgeOnly).unwrap().0
+    prepare(&mesh, BoundaryInterpolation::EdgeOnly, DEFAULT_CREASE_STEPS).unwrap().0
 }
 
 #[test]

@@ -14,11 +14,16 @@ use serde::Serialize;
 /// Sharpness at and above which a feature never smooths out (OpenSubdiv's `SHARPNESS_INFINITE`).
 pub const INFINITELY_SHARP: f32 = 10.0;
 
-/// The most Catmull–Clark steps `prepare` spends on turning semi-sharp creases smooth or
-/// infinitely sharp: each step quadruples the faces, and a crease of sharpness 3 is within an
-/// eighth of a face of an infinitely sharp one. Creases still semi-sharp after them are made
-/// infinitely sharp in the patches (and counted in the build's report).
-pub const CREASE_STEPS: usize = 3;
+/// The most Catmull–Clark steps `prepare` spends by default on turning semi-sharp creases
+/// smooth or infinitely sharp: each step quadruples the faces, and a crease of sharpness 3 is
+/// within an eighth of a face of an infinitely sharp one. Creases still semi-sharp after them
+/// are made infinitely sharp in the patches (and counted in the build's report); a build may
+/// ask for up to [`MAX_CREASE_STEPS`].
+pub const DEFAULT_CREASE_STEPS: usize = 3;
+
+/// The crease steps after which no crease is semi-sharp (each step takes 1 from every
+/// sharpness below [`INFINITELY_SHARP`]): more would never be taken.
+pub const MAX_CREASE_STEPS: usize = INFINITELY_SHARP as usize;
 
 /// What happens on the boundary, as OpenSubdiv's `VTX_BOUNDARY_EDGE_ONLY` and
 /// `VTX_BOUNDARY_EDGE_AND_CORNER`: boundary edges are infinitely sharp in both.

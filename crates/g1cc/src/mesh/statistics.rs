@@ -54,7 +54,7 @@ pub struct MeshStatistics {
     /// up, until every crease is smooth or infinitely sharp.
     pub largest_semi_sharpness: f64,
     /// The steps `prepare` takes for the semi-sharp creases: the largest semi-sharpness rounded
-    /// up, at most `features::CREASE_STEPS`.
+    /// up, at most `features::DEFAULT_CREASE_STEPS` (a build's default).
     pub crease_steps: usize,
     /// Vertices with a sharpness of their own (`t corner`).
     pub sharp_vertices: usize,
@@ -197,14 +197,14 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         crease_edges: edge_sharpness.iter().filter(|&&s| s > 0.0).count(),
         infinitely_sharp_edges: edge_sharpness.iter().filter(|&&s| s >= super::INFINITELY_SHARP).count(),
         largest_semi_sharpness: mesh.sharpness().largest_semi_sharpness() as f64,
-        crease_steps: (mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::CREASE_STEPS),
+        crease_steps: (mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::DEFAULT_CREASE_STEPS),
         sharp_vertices: features.corners.iter().filter(|c| c.sharpness > 0.0).count(),
         holes: features.holes.len(),
         interpolate_boundary: features.boundary.map(super::BoundaryInterpolation::name),
         bbox,
         precondition_ok: report.holds(),
         prepare_steps: precondition::prepare_steps_needed(mesh, &report)
-            .max((mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::CREASE_STEPS)),
+            .max((mesh.sharpness().largest_semi_sharpness().ceil() as usize).min(super::features::DEFAULT_CREASE_STEPS)),
         precondition: report,
     }
 }

@@ -11,7 +11,9 @@ use crate::mesh::precondition::{self, PreconditionReport};
 use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
 pub use crate::schemes::Scheme;
 use crate::stencils::{assemble_acc3, assemble_g1, two_face_corner_fans, SmoothingOperator};
-use crate::subdivision::{patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport};
+use crate::subdivision::{
+    patch_mesh, prepare_for, refine, refine_positions, BoundaryInterpolation, PrepareReport, DEFAULT_CREASE_STEPS,
+};
 
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,8 +21,12 @@ pub struct BuildOptions {
     pub scheme: Scheme,
     /// Refine the mesh until the scheme can use it (ACC3: one step makes a polygon mesh all
     /// quads; G1: `subdivision::prepare`; both: steps that resolve semi-sharp creases, up to
-    /// `subdivision::CREASE_STEPS`); otherwise such a mesh is an error naming the faces.
+    /// `crease_steps`); otherwise such a mesh is an error naming the faces.
     pub prepare: bool,
+    /// The most preparation steps spent on semi-sharp creases (default
+    /// `subdivision::DEFAULT_CREASE_STEPS`, at most `subdivision::MAX_CREASE_STEPS`, which
+    /// leaves none semi-sharp); creases still semi-sharp after them are made infinitely sharp.
+    pub crease_steps: usize,
     /// Corner rule of the Catmull–Clark steps of preparation and of the patches.
     pub boundary: BoundaryInterpolation,
     /// G1 only: elevate the ACC3 patches so that every patch has degree 5.
@@ -32,7 +38,14 @@ pub struct BuildOptions {
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        Self { scheme: Scheme::Acc3, prepare: true, boundary: BoundaryInterpolation::EdgeOnly, uniform_quintic: false, strict: false }
+        Self {
+            scheme: Scheme::Acc3,
+            prepare: true,
+            crease_steps: DEFAULT_CREASE_STEPS,
+            boundary: BoundaryInterpolation::EdgeOnly,
+            uniform_quintic: false,
+            strict: false,
+        }
     }
 }
 
@@ -106,8 +119,8 @@ impl Surface {
         let mut preparation = PrepareReport::default();
         if options.prepare {
             (prepared, preparation) = match options.scheme {
-                Scheme::G1(_) => prepare_for(cage, options.boundary, precondition::check)?,
-                Scheme::Acc3 => prepare_for(cage, options.boundary, |mesh| PreconditionReport {
+                Scheme::G1(_) => prepare_for(cage, options.boundary, options.crease_steps, precondition::check)?,
+                Scheme::Acc3 => prepare_for(cage, options.boundary, options.crease_steps, |mesh| PreconditionReport {
                     non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
                     ..Default::default()
                 })?,

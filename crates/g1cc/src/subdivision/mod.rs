@@ -8,4 +8,4 @@ pub mod prepare;
 
 pub use catmull_clark::{refine, refine_levels, refine_positions, vertex_rules, BoundaryInterpolation, VertexRule};
 pub use limit::{limit_frames, limit_points, LimitFrames};
-pub use prepare::{patch_mesh, prepare, prepare_for, FeatureReport, PrepareReport, CREASE_STEPS};
+pub use prepare::{patch_mesh, prepare, prepare_for, FeatureReport, PrepareReport, DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS};

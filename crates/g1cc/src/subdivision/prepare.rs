@@ -46,7 +46,7 @@ pub struct FeatureReport {
     pub hole_faces: usize,
 }
 
-pub use crate::mesh::features::CREASE_STEPS;
+pub use crate::mesh::features::{DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS};
 
 /// More steps than this beyond the crease steps would mean the precondition logic is broken,
 /// not the mesh.
@@ -104,23 +104,28 @@ pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Op
     Ok(Some((cut_along(mesh, &cut, &corners)?, report)))
 }
 
-/// Steps until the G1 scheme can use the mesh.
-pub fn prepare(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<(Mesh, PrepareReport)> {
-    prepare_for(mesh, boundary, precondition::check)
+/// Steps until the G1 scheme can use the mesh, with at most `crease_steps` (at most
+/// [`MAX_CREASE_STEPS`]; [`DEFAULT_CREASE_STEPS`] is the builds' default) for semi-sharp creases.
+pub fn prepare(mesh: &Mesh, boundary: BoundaryInterpolation, crease_steps: usize) -> MeshResult<(Mesh, PrepareReport)> {
+    prepare_for(mesh, boundary, crease_steps, precondition::check)
 }
 
 /// Steps until `needs` holds on the mesh the patches see and no semi-sharp crease is left (or
-/// [`CREASE_STEPS`] were taken). Returns the prepared mesh (uncut) and the report.
+/// `crease_steps` were taken: what is semi-sharp then is made infinitely sharp and counted).
+/// Returns the prepared mesh (uncut) and the report. More than [`MAX_CREASE_STEPS`] crease
+/// steps are never taken (no crease is semi-sharp after them).
 pub fn prepare_for(
     mesh: &Mesh,
     boundary: BoundaryInterpolation,
+    crease_steps: usize,
     needs: impl Fn(&Mesh) -> PreconditionReport,
 ) -> MeshResult<(Mesh, PrepareReport)> {
+    let crease_steps = crease_steps.min(MAX_CREASE_STEPS);
     let mut current = mesh.clone();
     let mut report = PrepareReport::default();
     loop {
         let semi_sharpness = current.sharpness().largest_semi_sharpness();
-        let crease_step = semi_sharpness > 0.0 && report.steps < CREASE_STEPS;
+        let crease_step = semi_sharpness > 0.0 && report.steps < crease_steps;
         let cut = patch_mesh(&current, boundary)?;
         let check = needs(cut.as_ref().map_or(&current, |(cut, _)| &cut.mesh));
         if check.holds() && !crease_step {
@@ -134,7 +139,7 @@ pub fn prepare_for(
             }
             return Ok((current, report));
         }
-        if report.steps == CREASE_STEPS + MAX_STEPS {
+        if report.steps == crease_steps + MAX_STEPS {
             return Err(MeshError::Invalid(format!(
                 "the precondition still fails after {} Catmull–Clark steps: {}",
                 report.steps,
