@@ -124,7 +124,7 @@ def test_console_script_is_installed():
 
 def test_build_writes_tessellations(tmp_path):
     ply, obj = tmp_path / "spot.ply", tmp_path / "spot.obj"
-    result = run("build", g1cc.default_mesh_path(), "-o", ply, "-o", obj, "--samples", "3", "--json")
+    result = run("build", g1cc.default_mesh_path(), "--scheme", "acc3", "-o", ply, "-o", obj, "--samples", "3", "--json")
     summary = json.loads(result.stdout)
     assert summary["patches"] == 732 and summary["preparation_steps"] == 1
     assert g1cc.read_mesh(ply).face_count == 732 * 8

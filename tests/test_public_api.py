@@ -58,7 +58,9 @@ def test_surface_keeps_the_cage_it_was_given_and_names_its_scheme():
     np.testing.assert_array_equal(surface.cage.vertices, cage.vertices)
     np.testing.assert_array_equal(surface.cage.face_indices, cage.face_indices)
     assert surface.mesh.face_count == surface.patch_count != cage.face_count  # prepared: refined twice
-    assert surface.scheme == "g1" and g1cc.build(cage).scheme == "acc3"
+    # The default is the paper's G1 scheme (CS-S): the same surface, bit for bit.
+    assert surface.scheme == "g1" and g1cc.build(cage, "acc3").scheme == "acc3"
+    np.testing.assert_array_equal(g1cc.build(cage).control_points()[0], surface.control_points()[0])
     assert repr(surface) == f"Surface(scheme='g1', patches={surface.patch_count})"
     tessellation = surface.tessellate(3)
     assert repr(tessellation) == (f"Tessellation(samples={9 * surface.patch_count}, "
@@ -306,3 +308,30 @@ def test_every_subpackage_is_reachable_from_the_package():
     assert run.stdout.strip() == "[]"  # nothing heavy imported by `import g1cc` itself
     with pytest.raises(AttributeError, match="has no attribute 'nonesuch'"):
         g1cc.nonesuch  # noqa: B018
+
+
+def test_every_error_family_has_its_class_under_g1cc_error(tmp_path):
+    # One call per layer that refuses, and the classes it must raise: the family's own, its
+    # built-in base (what code caught before the families), and g1cc.Error.
+    mesh = g1cc.read_mesh(g1cc.default_mesh_path())  # needs one step to be all quads
+    surface = g1cc.build(mesh, "g1")
+    nan_cage = g1cc.build(g1cc.Mesh(np.full((4, 3), 1e308), [[0, 1, 2, 3]]), "acc3")
+    cases = [
+        (lambda: g1cc.read_mesh(tmp_path / "missing.obj"), g1cc.MeshReadError, ValueError, "missing.obj: cannot read"),
+        (lambda: g1cc.Mesh(np.zeros((3, 3)), [[0, 1, 5]]), g1cc.InvalidFaceError, ValueError, "vertex index 5 is out of range"),
+        (lambda: g1cc.build(mesh, "acc3", prepare=False), g1cc.BuildError, g1cc.MeshError, "ACC3 needs an all-quad mesh"),
+        (lambda: surface.save(tmp_path / "s.dwg"), g1cc.ExportError, ValueError, "cannot save a surface as .dwg"),
+        (lambda: nan_cage.save(tmp_path / "s.stl"), g1cc.ExportError, ValueError, "beyond the largest number"),
+        (lambda: surface.save(tmp_path / "no" / "s.step"), g1cc.WriteError, OSError, "s.step: cannot write"),
+        (lambda: surface.save(tmp_path / "s.step", unit="km"), g1cc.UsageError, ValueError, "unit must be 'mm'"),
+        (lambda: surface.update(np.zeros((3, 3))), g1cc.UsageError, ValueError, "expected 188 cage positions"),
+        (lambda: surface.evaluate_grid(60000), g1cc.UsageError, ValueError, "at most 4294967296 points"),
+    ]
+    for call, family, builtin, message in cases:
+        with pytest.raises(family, match=message) as raised:
+            call()
+        assert isinstance(raised.value, (g1cc.Error, builtin)) and isinstance(raised.value, g1cc.Error), family
+    # Export and usage errors are not mesh errors; build errors are (the mesh is what to change).
+    assert not issubclass(g1cc.ExportError, g1cc.MeshError) and not issubclass(g1cc.UsageError, g1cc.MeshError)
+    assert issubclass(g1cc.TooLargeError, MemoryError) and not issubclass(g1cc.InternalError, g1cc.Error)
+    assert {cls.__module__ for cls in (g1cc.Error, g1cc.BuildError, g1cc.WriteError, g1cc.TooLargeError)} == {"g1cc"}

@@ -98,7 +98,7 @@ def test_no_writer_writes_a_non_finite_number(tmp_path, suffix):
     points, _ = surface.control_points()
     assert not np.isfinite(points).all()
     target = tmp_path / f"surface{suffix}"
-    with pytest.raises(g1cc.MeshError, match=r"surface\.\w+: .*not finite.*Nothing was written"):
+    with pytest.raises(g1cc.ExportError, match=r"surface\.\w+: .*not finite.*Nothing was written"):
         surface.save(target)
     assert os.listdir(tmp_path) == []
 
@@ -116,7 +116,7 @@ def test_single_precision_formats_refuse_what_they_cannot_store(tmp_path, suffix
     save = (lambda: g1cc.viewer.write_html(surface, target, samples=3)) if suffix == ".html" else (
         lambda: surface.save(target, samples=3))
     if suffix in (".stl", ".glb", ".html"):
-        with pytest.raises(g1cc.MeshError, match=r"surface\.(stl|glb|html): (the viewer.s data: the position of vertex \d+|the position of "
+        with pytest.raises(g1cc.ExportError, match=r"surface\.(stl|glb|html): (the viewer.s data: the position of vertex \d+|the position of "
                                                  r"tessellation sample 0 \(patch 0\)) is -?\d\.\d+e3[89], beyond "
                                                  r"the largest number this format stores \(single precision"):
             save()
@@ -142,7 +142,7 @@ def test_a_rust_panic_becomes_an_internal_error_that_except_exception_catches():
 
 @pytest.mark.parametrize("call, error, match", [
     (lambda s, m: s.tessellate(10**6), ValueError, "more than 2\\^32 vertices"),
-    (lambda s, m: s.save("never.ply", samples=10**5), g1cc.MeshError, "more than 2\\^32 vertices"),
+    (lambda s, m: s.save("never.ply", samples=10**5), g1cc.UsageError, "more than 2\\^32 vertices"),
     (lambda s, m: s.save("never.ply", samples=-5), ValueError, "samples must be at least 2, not -5"),
     (lambda s, m: s.evaluate_grid(1000), MemoryError, r"would need 392\.7 GiB, but this machine has"),
     (lambda s, m: m.subdivide(10**9), MemoryError, "Catmull-Clark steps of a mesh of 180 faces would need more than 10\\^38 ids"),

@@ -19,7 +19,7 @@ def bspline_basis(t):
 def test_regular_torus_is_the_uniform_bicubic_bspline():
     m, n = 8, 6
     vertices, faces = torus_arrays(m, n, seed=2)
-    surface = g1cc.build(g1cc.Mesh(vertices, faces))
+    surface = g1cc.build(g1cc.Mesh(vertices, faces), "acc3")
     grid = vertices.reshape(m, n, 3)
     patches = np.repeat(np.arange(m * n), 10)
     u, v = RNG.random(patches.size), RNG.random(patches.size)
@@ -34,7 +34,7 @@ def test_regular_torus_is_the_uniform_bicubic_bspline():
 
 def test_patch_k_is_face_k_starting_at_its_first_vertex():
     mesh = g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj")
-    surface = g1cc.build(mesh)
+    surface = g1cc.build(mesh, "acc3")
     assert surface.preparation["steps"] == 0
     np.testing.assert_array_equal(surface.face_of_patch, np.arange(mesh.face_count))
     limit = mesh.limit_points()
@@ -48,7 +48,7 @@ def test_patch_k_is_face_k_starting_at_its_first_vertex():
 
 
 def test_smoothing_matrix_reproduces_the_control_points_and_rows_sum_to_one():
-    surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()))
+    surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()), "acc3")
     S = surface.smoothing_matrix()
     points, offsets = surface.control_points()
     assert S.shape == (16 * surface.patch_count, surface.mesh.vertex_count)
@@ -59,16 +59,16 @@ def test_smoothing_matrix_reproduces_the_control_points_and_rows_sum_to_one():
 
 def test_update_equals_a_fresh_build_for_cage_and_prepared_positions():
     cage = g1cc.read_mesh(g1cc.default_mesh_path())  # needs one step to be all quads
-    surface = g1cc.build(cage)
+    surface = g1cc.build(cage, "acc3")
     assert surface.preparation["steps"] == 1
     moved = cage.vertices + 0.05 * RNG.normal(size=cage.vertices.shape)
     surface.update(moved)
-    fresh = g1cc.build(g1cc.Mesh(moved, cage.faces))
+    fresh = g1cc.build(g1cc.Mesh(moved, cage.faces), "acc3")
     np.testing.assert_array_equal(surface.control_points()[0], fresh.control_points()[0])
     prepared_moved = fresh.mesh.vertices * 1.5
     surface.update(prepared_moved)
     np.testing.assert_allclose(surface.control_points()[0], 1.5 * fresh.control_points()[0], atol=1e-13)
-    with pytest.raises(g1cc.MeshError, match="expected 188 cage positions"):
+    with pytest.raises(g1cc.UsageError, match="expected 188 cage positions"):
         surface.update(moved[:10])
 
 
@@ -76,14 +76,14 @@ def test_affine_maps_commute_with_building():
     mesh = g1cc.read_mesh(DATA / "gismo" / "bitorus.obj")
     rotation, _ = np.linalg.qr(RNG.normal(size=(3, 3)))
     affine = lambda x: 1.7 * x @ rotation.T + np.array([1.0, -2.0, 0.5])  # noqa: E731
-    a = g1cc.build(mesh).control_points()[0]
-    b = g1cc.build(g1cc.Mesh(affine(mesh.vertices), mesh.faces)).control_points()[0]
+    a = g1cc.build(mesh, "acc3").control_points()[0]
+    b = g1cc.build(g1cc.Mesh(affine(mesh.vertices), mesh.faces), "acc3").control_points()[0]
     np.testing.assert_allclose(affine(a), b, atol=1e-12 * np.abs(b).max())
 
 
 def test_c1_on_regular_edges_and_a_normal_jump_at_evs():
     mesh = g1cc.read_mesh(g1cc.default_mesh_path()).prepare()
-    surface = g1cc.build(mesh)
+    surface = g1cc.build(mesh, "acc3")
     ev, faces = extraordinary_flags(mesh), mesh.faces
 
     def touches_ev(p, s):
@@ -98,7 +98,7 @@ def test_c1_on_regular_edges_and_a_normal_jump_at_evs():
 
 
 def test_derivatives_match_finite_differences():
-    surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()).prepare())
+    surface = g1cc.build(g1cc.read_mesh(g1cc.default_mesh_path()).prepare(), "acc3")
     p = RNG.integers(0, surface.patch_count, 50)
     u, v, h = 0.1 + 0.8 * RNG.random(50), 0.1 + 0.8 * RNG.random(50), 1e-6
     d = surface.evaluate(p, u, v, derivatives=2)
@@ -113,7 +113,7 @@ def test_derivatives_match_finite_differences():
 
 
 def test_tessellation_and_saving(tmp_path):
-    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"))
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "acc3")
     t = surface.tessellate(5)
     assert t.positions.shape == (25 * surface.patch_count, 3)
     assert t.triangles.shape == (2 * 16 * surface.patch_count, 3)
@@ -133,17 +133,17 @@ def test_tessellation_and_saving(tmp_path):
         surface.save(tmp_path / name, samples=4)
         back = g1cc.read_mesh(tmp_path / name)  # vertices repeated along patch edges: unused none
         assert back.face_count == 2 * 9 * surface.patch_count
-    with pytest.raises(g1cc.MeshError, match="cannot save a surface as .dwg"):
+    with pytest.raises(g1cc.ExportError, match="cannot save a surface as .dwg"):
         surface.save(tmp_path / "surface.dwg")
 
 
 def test_bad_calls_raise_clear_errors():
     cage = g1cc.read_mesh(g1cc.default_mesh_path())
     with pytest.raises(g1cc.MeshError, match="20 faces are not quads: 36, 57"):
-        g1cc.build(cage, prepare=False)
+        g1cc.build(cage, "acc3", prepare=False)
     with pytest.raises(ValueError, match="unknown scheme"):
         g1cc.build(cage, scheme="loop")
-    surface = g1cc.build(cage)
+    surface = g1cc.build(cage, "acc3")
     with pytest.raises(IndexError, match="patch id 9999 is out of range"):
         surface.evaluate([9999], [0.5], [0.5])
     with pytest.raises(ValueError, match=r"parameters must lie in \[0, 1\]"):

@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from g1cc.errors import UsageError
 from g1cc.mesh import Mesh
 from g1cc.schemes import STRATEGIES
 from g1cc.surface import Surface, build
@@ -116,9 +117,9 @@ def convergence(mesh: Mesh, levels: int = 3, schemes=SCHEME_NAMES, samples_per_f
     an earlier level's) and `projection_failures[scheme]` (per level)."""
     unknown = [s for s in schemes if s not in SCHEME_NAMES]
     if unknown:
-        raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
+        raise UsageError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
     if isinstance(levels, bool) or not isinstance(levels, int) or levels < 1:
-        raise ValueError(f"levels must be an integer of at least 1 (a rate needs two levels), not {levels!r}")
+        raise UsageError(f"levels must be an integer of at least 1 (a rate needs two levels), not {levels!r}")
     finest = levels + max(0, math.ceil(math.log(max(samples_per_face, 1), 4))) + 2
     errors = {s: {"geometry": [], "normal": []} for s in schemes}
     failures = {s: [] for s in schemes}
@@ -208,7 +209,7 @@ def _ev_domain(valence: int, boundary: bool, rings: int):
     from g1cc.iga import planar_ev_domain
 
     if isinstance(valence, bool) or not isinstance(valence, int) or valence < (2 if boundary else 3):
-        raise ValueError(f"an {'boundary' if boundary else 'interior'} EV needs an integer valence of at least "
+        raise UsageError(f"an {'boundary' if boundary else 'interior'} EV needs an integer valence of at least "
                          f"{2 if boundary else 3}, not {valence!r}")
     sectors = valence - 1 if boundary else valence
     domain, _ = planar_ev_domain(2 * sectors if boundary else valence, rings, ghost_rings=0, sectors=sectors)
@@ -290,7 +291,7 @@ def ev_rings(mesh: Mesh, vertex: int, rings: int) -> tuple[Mesh, int]:
     cropping after each step follows the neighbourhood at constant cost."""
     faces = mesh.faces
     if isinstance(faces, list) or faces.shape[1] != 4:
-        raise ValueError("ev_rings needs a quad mesh: subdivide a polygon mesh once first")
+        raise UsageError("ev_rings needs a quad mesh: subdivide a polygon mesh once first")
     near = np.zeros(mesh.vertex_count, dtype=bool)
     near[vertex] = True
     keep = np.zeros(len(faces), dtype=bool)
@@ -321,11 +322,11 @@ def ev_convergence(valence: int, boundary: bool = False, *, levels: int = 7, sch
     `projection_failures[scheme]` (per level)."""
     unknown = [s for s in schemes if s not in SCHEME_NAMES]
     if unknown:
-        raise ValueError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
+        raise UsageError(f"unknown scheme {unknown[0]!r}; use {', '.join(SCHEME_NAMES)}")
     if isinstance(levels, bool) or not isinstance(levels, int) or levels < 1:
-        raise ValueError(f"levels must be an integer of at least 1 (a slope needs two levels), not {levels!r}")
+        raise UsageError(f"levels must be an integer of at least 1 (a slope needs two levels), not {levels!r}")
     if not 1 <= samples_level <= 6 or not 3 <= rings <= 8:
-        raise ValueError(f"samples_level must be 1..6 and rings 3..8, not {samples_level!r} and {rings!r}")
+        raise UsageError(f"samples_level must be 1..6 and rings 3..8, not {samples_level!r} and {rings!r}")
     kinds = ("geometry", "normal", "non_normalised_normal")
     errors = {s: {k: [] for k in kinds} for s in schemes}
     failures = {s: [] for s in schemes}

@@ -19,6 +19,8 @@ import time
 import warnings
 from pathlib import Path
 
+from g1cc.errors import UsageError
+
 # The summary's columns, in order (also the schema of an empty table).
 COLUMNS = {
     "input": str, "status": str, "error": str,
@@ -62,7 +64,7 @@ def _formats(formats) -> list[str]:
     names = [f.strip().lower().lstrip(".") for f in (formats.split(",") if isinstance(formats, str) else formats)]
     unknown = [f for f in names if "." + f not in SAVE_FORMATS]
     if unknown or not names:
-        raise ValueError(f"unknown output format {', '.join(unknown) or '(none)'}; use some of "
+        raise UsageError(f"unknown output format {', '.join(unknown) or '(none)'}; use some of "
                          f"{', '.join(s.lstrip('.') for s in SAVE_FORMATS)}")
     return names
 
@@ -139,9 +141,9 @@ def convert(paths, out_dir, *, formats=("step",), scheme: str = "g1", strategy: 
     from g1cc.surface import SCHEMES
 
     if scheme not in SCHEMES:
-        raise ValueError(f"unknown scheme {scheme!r}; use one of {', '.join(SCHEMES)}")
+        raise UsageError(f"unknown scheme {scheme!r}; use one of {', '.join(SCHEMES)}")
     if boundary is not None and boundary not in BOUNDARY_RULES:
-        raise ValueError(f"unknown boundary rule {boundary!r}; use one of {', '.join(BOUNDARY_RULES)}")
+        raise UsageError(f"unknown boundary rule {boundary!r}; use one of {', '.join(BOUNDARY_RULES)}")
     names = _formats(formats)
     out_dir = Path(out_dir)
     inputs = _expand(paths)

@@ -18,7 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from g1cc import __version__
-from g1cc.errors import InternalError, MeshError
+from g1cc.errors import Error, ExportError, InternalError, UsageError
 from g1cc.mesh import BOUNDARY_RULES, DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS, Mesh, read_mesh
 from g1cc.sample_data import default_mesh_path
 from g1cc.schemes import BASELINES, STRATEGIES, masks
@@ -99,7 +99,7 @@ def command_info(args) -> None:
 def command_subdivide(args) -> None:
     mesh = _read(args)
     if args.levels < 0:
-        raise MeshError(f"-n must be >= 0, not {args.levels}")
+        raise UsageError(f"-n must be >= 0, not {args.levels}")
     with tqdm(total=args.levels, desc="Catmull-Clark", unit="level", disable=not _show_progress(args),
               file=sys.stderr) as bar:
         for _ in range(args.levels):
@@ -134,7 +134,7 @@ def command_build(args) -> None:
                     crease_steps=args.crease_steps)
     for output in args.output:
         if output.suffix.lower() not in SAVE_FORMATS:
-            raise MeshError(f"{output}: unknown output format; use one of {', '.join(SAVE_FORMATS)}")
+            raise ExportError(f"{output}: unknown output format; use one of {', '.join(SAVE_FORMATS)}")
     with tqdm(total=len(args.output), desc="writing", unit="file", disable=not _show_progress(args),
               file=sys.stderr) as bar:
         for output in args.output:
@@ -273,9 +273,9 @@ def _parse_size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(x) for x in text.lower().split("x"))
     except ValueError:
-        raise MeshError(f"--size must look like 800x600, not {text!r}") from None
+        raise UsageError(f"--size must look like 800x600, not {text!r}") from None
     if not (16 <= width <= 8192 and 16 <= height <= 8192):
-        raise MeshError(f"--size {text}: each side must be between 16 and 8192 pixels")
+        raise UsageError(f"--size {text}: each side must be between 16 and 8192 pixels")
     return width, height
 
 
@@ -289,7 +289,7 @@ def _scheme_surfaces(mesh, names):
         elif name in STRATEGIES:
             surfaces.append(rebuild(prepared, "g1", name))
         else:
-            raise MeshError(f"unknown scheme {name!r}; use acc3 or one of {', '.join(STRATEGIES)}")
+            raise UsageError(f"unknown scheme {name!r}; use acc3 or one of {', '.join(STRATEGIES)}")
     return surfaces
 
 
@@ -440,8 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="corner rule (default: the mesh's interpolateboundary tag, else edge-only)")
     add_crease_steps(sub)
     sub = add("build", command_build, "build a Bezier surface and write it (tessellated)",
-              "g1cc build cage.obj --scheme acc3 -o surface.ply --samples 12")
-    sub.add_argument("--scheme", choices=SCHEMES, default="acc3", help="approximation scheme (default acc3)")
+              "g1cc build cage.obj -o surface.step -o surface.ply --samples 12")
+    sub.add_argument("--scheme", choices=SCHEMES, default="g1", help="approximation scheme (default g1)")
     sub.add_argument("--strategy", choices=STRATEGIES, default="cs-s", help="G1 strategy (default cs-s)")
     sub.add_argument("--theta", type=float, help="override the strategy's split parameter theta of eq. (31)")
     sub.add_argument("--uniform-quintic", action="store_true", help="G1: elevate every patch to degree 5")
@@ -550,7 +550,7 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _one_line_warning
     try:
         status = args.function(args)
-    except (MeshError, OSError, ValueError, MemoryError, ImportError) as error:
+    except (Error, OSError, ValueError, MemoryError, ImportError) as error:
         print(f"g1cc: error: {error or type(error).__name__}", file=sys.stderr)
         return 1
     except InternalError as error:

@@ -1,9 +1,18 @@
-"""The exceptions g1cc raises for bad meshes; all derive from `MeshError`, a `ValueError`.
+"""The exceptions g1cc raises, one family per layer, all under `Error`; messages name the file
+and line, or the face, vertex or option.
 
-`MeshReadError` (unreadable, empty or malformed file), `InvalidFaceError` (index out of range,
-degenerate face, no faces), `NonFiniteVertexError` (NaN/Inf), `NonManifoldError` (edge with 3+
-faces, vertex where fans meet), `OrientationError` (inconsistent neighbours). Messages name the
-file and line, or the face and vertex ids.
+- `MeshError` (a `ValueError`): the mesh. `MeshReadError` (unreadable, empty or malformed
+  file), `InvalidFaceError` (index out of range, degenerate face, no faces),
+  `NonFiniteVertexError` (NaN/Inf), `NonManifoldError` (edge with 3+ faces, vertex where fans
+  meet), `OrientationError` (inconsistent neighbours), and `BuildError`: a valid mesh the
+  scheme cannot build as it is (the paper's precondition with prepare=False, a ring larger than
+  the scheme supports, valence 2 under strict=True).
+- `ExportError` (a `ValueError`): a file not written because of its format, an option or a
+  number the format cannot hold (nothing was written); `WriteError` (also an `OSError`): the
+  system refused the write.
+- `UsageError` (a `ValueError`): a call the API does not accept (a wrong count of positions, an
+  unknown option value, an operation the object does not support).
+- `TooLargeError` (a `MemoryError`): an output refused before it was allocated.
 
 `IgnoredTagsWarning` (a `UserWarning`) says which OpenSubdiv tags of a mesh a build does not
 apply (face-varying and editing tags, holes); `FeatureApproximationWarning` which sharp features
@@ -17,7 +26,10 @@ caught at the boundary; no input should cause one, and its message asks for a re
 """
 
 from g1cc._core import (
+    BuildError,
     DegenerateNormalsWarning,
+    Error,
+    ExportError,
     InternalError,
     InvalidFaceError,
     MeshError,
@@ -25,6 +37,9 @@ from g1cc._core import (
     NonFiniteVertexError,
     NonManifoldError,
     OrientationError,
+    TooLargeError,
+    UsageError,
+    WriteError,
 )
 
 
@@ -45,7 +60,10 @@ class SingularCornerWarning(UserWarning):
 
 
 __all__ = [
+    "BuildError",
     "DegenerateNormalsWarning",
+    "Error",
+    "ExportError",
     "FeatureApproximationWarning",
     "IgnoredTagsWarning",
     "InternalError",
@@ -56,4 +74,7 @@ __all__ = [
     "NonManifoldError",
     "OrientationError",
     "SingularCornerWarning",
+    "TooLargeError",
+    "UsageError",
+    "WriteError",
 ]

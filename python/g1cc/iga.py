@@ -25,7 +25,7 @@ import numpy as np
 import warnings
 
 from g1cc import _core
-from g1cc.errors import SingularCornerWarning
+from g1cc.errors import SingularCornerWarning, UsageError
 from g1cc.surface import Surface
 
 OPERATORS = tuple(_core.OPERATORS)  # ("mass", "stiffness", "bilaplacian")
@@ -119,7 +119,7 @@ def planar_ev_domain(valence: int, cells: int, ghost_rings: int = 1, *, sectors:
 
     sectors = valence if sectors is None else sectors
     if not 1 <= sectors <= valence or valence < 3 or cells < 1 or ghost_rings < 0:
-        raise ValueError(f"a domain needs valence ≥ 3, 1 ≤ sectors ≤ valence, cells ≥ 1 and ghost_rings ≥ 0 "
+        raise UsageError(f"a domain needs valence ≥ 3, 1 ≤ sectors ≤ valence, cells ≥ 1 and ghost_rings ≥ 0 "
                          f"(got {valence}, {sectors}, {cells}, {ghost_rings})")
     n = cells + ghost_rings
     closed = sectors == valence
@@ -271,7 +271,7 @@ def boundary_quadrature(surface: Surface, points: int = 6, *, domain=None) -> Qu
 
 def _finite(values: np.ndarray, what: str) -> np.ndarray:
     if not np.all(np.isfinite(values)):
-        raise ValueError(f"{what} is not finite at {int(np.count_nonzero(~np.isfinite(values)))} quadrature points")
+        raise UsageError(f"{what} is not finite at {int(np.count_nonzero(~np.isfinite(values)))} quadrature points")
     return values
 
 
@@ -381,7 +381,7 @@ def boundary_constraint(surface: Surface, value, normal_derivative=None, *, poin
 
     rule = boundary_quadrature(surface, points, domain=domain)
     if len(rule) == 0:
-        raise ValueError("the surface has no boundary to impose values on")
+        raise UsageError("the surface has no boundary to impose values on")
     blocks = _boundary_rows(surface, rule, normal_derivative is not None)
     targets = [np.sqrt(rule.weights) * _values_at(value, rule.points, "the boundary value")]
     if normal_derivative is not None:

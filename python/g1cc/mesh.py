@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from g1cc import _core
-from g1cc.errors import InvalidFaceError, MeshError
+from g1cc.errors import InvalidFaceError, MeshError, UsageError
 
 # Preparation steps spent on semi-sharp creases by default, and the most that ever help (no
 # crease is semi-sharp after 10): from the core.
@@ -24,7 +24,7 @@ def crease_step_count(crease_steps) -> int:
     """`crease_steps` checked: an int from 0 to MAX_CREASE_STEPS."""
     if isinstance(crease_steps, bool) or not isinstance(crease_steps, (int, np.integer)) \
             or not 0 <= crease_steps <= MAX_CREASE_STEPS:
-        raise ValueError(f"crease_steps must be an integer from 0 to {MAX_CREASE_STEPS}, not {crease_steps!r}")
+        raise UsageError(f"crease_steps must be an integer from 0 to {MAX_CREASE_STEPS}, not {crease_steps!r}")
     return int(crease_steps)
 
 BOUNDARY_RULES = tuple(_core.BOUNDARY_RULES)  # ("edge-only", "edge-and-corner"), from the core
@@ -89,12 +89,12 @@ class Mesh:
         offsets, indices = _faces_to_arrays(faces)
         if isinstance(creases, dict):
             if crease_sharpness is not None:
-                raise ValueError("creases given as a dict carry their sharpness: leave crease_sharpness out")
+                raise UsageError("creases given as a dict carry their sharpness: leave crease_sharpness out")
             crease_sharpness = list(creases.values())
             creases = list(creases.keys())
         if isinstance(corners, dict):
             if corner_sharpness is not None:
-                raise ValueError("corners given as a dict carry their sharpness: leave corner_sharpness out")
+                raise UsageError("corners given as a dict carry their sharpness: leave corner_sharpness out")
             corner_sharpness = list(corners.values())
             corners = list(corners.keys())
         self._core = _core.Mesh(np.ascontiguousarray(positions), offsets, indices, reorient,
@@ -201,7 +201,7 @@ class Mesh:
         (sharpness less 1 per step). boundary: 'edge-only' (smooth corners) or
         'edge-and-corner'; None takes the mesh's own (`interpolate_boundary`), else edge-only."""
         if levels < 0:
-            raise ValueError(f"levels must be >= 0, not {levels}")
+            raise UsageError(f"levels must be >= 0, not {levels}")
         return Mesh._wrap(self._core.subdivide(levels, boundary))
 
     def prepare(self, boundary: str | None = None, *, report: bool = False, crease_steps: int = DEFAULT_CREASE_STEPS):
@@ -286,11 +286,11 @@ def _ids(values, name: str, shape: tuple[int, ...]) -> np.ndarray | None:
     if array.size == 0:
         array = array.reshape(0, *shape[1:])
     if not (np.issubdtype(array.dtype, np.integer) or array.size == 0):
-        raise ValueError(f"{name} must hold integer ids, not {array.dtype}")
+        raise UsageError(f"{name} must hold integer ids, not {array.dtype}")
     try:
         return np.ascontiguousarray(array.astype(np.int64).reshape(shape))
     except ValueError:
-        raise ValueError(f"{name} must have shape {tuple('N' if d == -1 else d for d in shape)}, not {array.shape}") from None
+        raise UsageError(f"{name} must have shape {tuple('N' if d == -1 else d for d in shape)}, not {array.shape}") from None
 
 
 def _sharpness(values, name: str) -> np.ndarray | None:

@@ -71,12 +71,12 @@ def surface_html(surface) -> str:
 
 def _display_surface(mesh):
     """The ACC3 surface a mesh is shown by, or (None, why) when it cannot be built."""
-    from g1cc.errors import MeshError
+    from g1cc.errors import Error
     from g1cc.surface import build
 
     try:
         return build(mesh, "acc3"), None
-    except MeshError as error:
+    except Error as error:
         return None, str(error)
 
 

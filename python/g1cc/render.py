@@ -13,6 +13,8 @@ import os
 
 import numpy as np
 
+from g1cc.errors import UsageError
+
 MODES = ("shaded", "isophotes", "zebra", "gauss", "mean", "patches")
 BACKGROUND = (1.0, 1.0, 1.0)
 CREASE_COLOUR = (1.0, 0.45, 0.0)  # the viewer's crease colour
@@ -24,9 +26,7 @@ def _pyvista():
     try:
         import pyvista
     except ImportError:
-        from g1cc.errors import MeshError
-
-        raise MeshError("rendering needs the pyvista package: pip install 'g1cc[render]' (or pip install pyvista)") from None
+        raise UsageError("rendering needs the pyvista package: pip install 'g1cc[render]' (or pip install pyvista)") from None
     pyvista.OFF_SCREEN = True
     return pyvista
 
@@ -135,7 +135,7 @@ def render(surfaces, path, mode="shaded", size=(800, 600), ev=None, samples=12, 
     is cut along (its infinitely sharp creases) as orange lines.
     """
     if mode not in MODES:
-        raise ValueError(f"unknown render mode {mode!r}; use one of {', '.join(MODES)}")
+        raise UsageError(f"unknown render mode {mode!r}; use one of {', '.join(MODES)}")
     surfaces = list(surfaces) if isinstance(surfaces, (list, tuple)) else [surfaces]
     pyvista = _pyvista()
     width, height = size

@@ -9,7 +9,7 @@ import os
 
 import numpy as np
 
-from g1cc.errors import MeshError
+from g1cc.errors import ExportError
 from g1cc.files import atomic_target
 
 
@@ -18,14 +18,14 @@ def write_3dm(surface, path: str | os.PathLike) -> None:
     try:
         import rhino3dm
     except ImportError:
-        raise MeshError(f"{path}: writing .3dm needs the rhino3dm package: pip install 'g1cc[rhino]' (or pip install rhino3dm)") from None
+        raise ExportError(f"{path}: writing .3dm needs the rhino3dm package: pip install 'g1cc[rhino]' (or pip install rhino3dm)") from None
     model = rhino3dm.File3dm()
     model.Settings.ModelUnitSystem = rhino3dm.UnitSystem.Millimeters
     points, offsets = surface.control_points()
     bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
     if bad.size:
         patch = int(np.searchsorted(offsets, bad[0], side="right") - 1)
-        raise MeshError(f"{path}: control point {int(bad[0] - offsets[patch])} of patch {patch} is not finite: the vertex "
+        raise ExportError(f"{path}: control point {int(bad[0] - offsets[patch])} of patch {patch} is not finite: the vertex "
                         "coordinates are too large (or too small) for double precision once the smoothing weights are "
                         "applied; scale the mesh towards unit size. Nothing was written")
     for k, degree in enumerate(surface.degrees):
@@ -43,4 +43,4 @@ def write_3dm(surface, path: str | os.PathLike) -> None:
         model.Objects.AddSurface(nurbs, attributes)
     with atomic_target(path, ".3dm") as temporary:
         if not model.Write(temporary, 7):
-            raise MeshError(f"{path}: rhino3dm could not write the file")
+            raise ExportError(f"{path}: rhino3dm could not write the file")

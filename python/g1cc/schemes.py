@@ -8,6 +8,7 @@ grid positions (3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3) (`docs/convention
 from __future__ import annotations
 
 from g1cc import _core
+from g1cc.errors import UsageError
 
 # From the core, which parses them: the paper's four G1 strategies, and the two mask families
 # the construction starts from.
@@ -23,9 +24,9 @@ def masks(valence: int, strategy: str = "cs-s", theta: float | None = None) -> d
     eq. (31) (any value but -1; float("inf") keeps M21 from ACC5). valence=4 gives the regular
     (uniform B-spline) masks. `masks(6)["b10"][:13]` is Example 1 of the paper."""
     if strategy not in STRATEGIES + BASELINES:
-        raise ValueError(f"unknown strategy {strategy!r}; use one of {', '.join(STRATEGIES + BASELINES)}")
+        raise UsageError(f"unknown strategy {strategy!r}; use one of {', '.join(STRATEGIES + BASELINES)}")
     if theta is not None and strategy in BASELINES:
-        raise ValueError(f"theta applies to the G1 strategies, not to {strategy}")
+        raise UsageError(f"theta applies to the G1 strategies, not to {strategy}")
     array, labels = _core.patch_masks(valence, strategy, theta)
     size = array.shape[0]
     result = {f"b{i}{j}": array[i, j] for i in range(size) for j in range(size)}

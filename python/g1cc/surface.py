@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from g1cc import _core
-from g1cc.errors import FeatureApproximationWarning, IgnoredTagsWarning, MeshError
+from g1cc.errors import ExportError, FeatureApproximationWarning, IgnoredTagsWarning, UsageError
 from g1cc.mesh import DEFAULT_CREASE_STEPS, MAX_CREASE_STEPS, Mesh, crease_step_count, real_positions
 
 SCHEMES = tuple(_core.SCHEMES)  # ("acc3", "g1"), from the core
@@ -67,14 +67,14 @@ def _patch_index(patch) -> int:
 def _derivative_order(derivatives) -> int:
     order = _integer(derivatives, "derivatives")
     if order not in (0, 1, 2):
-        raise ValueError(f"derivatives must be 0, 1 or 2, not {order}")
+        raise UsageError(f"derivatives must be 0, 1 or 2, not {order}")
     return order
 
 
 def _sample_count(samples, least: int) -> int:
     count = _integer(samples, "samples")
     if count < least:
-        raise ValueError(f"samples must be at least {least}, not {count}")
+        raise UsageError(f"samples must be at least {least}, not {count}")
     return count
 
 
@@ -94,13 +94,13 @@ def _out_arrays(out, order: int):
     keys = DERIVATIVE_KEYS[:[1, 3, 6][order]]
     missing = [key for key in keys if key not in out]
     if missing:
-        raise ValueError(f"out needs the arrays {', '.join(keys)} for derivatives={order}; missing {', '.join(missing)}")
+        raise UsageError(f"out needs the arrays {', '.join(keys)} for derivatives={order}; missing {', '.join(missing)}")
     views = []
     for key in keys:
         array = out[key]
         if not isinstance(array, np.ndarray) or array.dtype != np.float64 or not array.flags.c_contiguous \
                 or not array.flags.writeable or array.shape[-1:] != (3,):
-            raise ValueError(f"out[{key!r}] must be a writeable C-contiguous float64 array of 3-vectors")
+            raise UsageError(f"out[{key!r}] must be a writeable C-contiguous float64 array of 3-vectors")
         views.append(array.reshape(-1, 3))
     return views
 
@@ -319,7 +319,7 @@ class Surface:
         renderers and glTF use); ids and triangles stay int64."""
         single = np.dtype(dtype) == np.float32
         if not single and np.dtype(dtype) != np.float64:
-            raise ValueError(f"dtype must be float64 or float32, not {np.dtype(dtype)}")
+            raise UsageError(f"dtype must be float64 or float32, not {np.dtype(dtype)}")
         return Tessellation(*self._core.tessellate(_sample_count(samples, 2), bool(curvatures), single))
 
     def save(self, path: str | os.PathLike, samples: int = 8, *, schema: str = "ap214", unit: str = "mm",
@@ -343,7 +343,7 @@ class Surface:
         elif suffix in SAVE_FORMATS:
             self._core.save(os.fspath(path), samples, schema, unit, smoothing_matrix, tessellated)
         else:
-            raise MeshError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
+            raise ExportError(f"{path}: cannot save a surface as {suffix or 'a file without extension'}; "
                             f"use one of {', '.join(SAVE_FORMATS)}")
 
     def _repr_html_(self) -> str:
@@ -397,18 +397,18 @@ def _warn_of_approximated_features(surface: "Surface") -> None:
                                                   "holes\")"), stacklevel=3)
 
 
-def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float | None = None, *,
+def build(mesh: Mesh, scheme: str = "g1", strategy: str = "cs-s", theta: float | None = None, *,
           prepare: bool = True, boundary: str | None = None, uniform_quintic: bool = False,
           ignore_creases: bool = False, strict: bool = False, crease_steps: int = DEFAULT_CREASE_STEPS) -> Surface:
     """Builds the Bézier surface of `mesh`.
 
-    scheme: "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices) or "g1"
-    (the paper: G1 biquintic patches on faces with an EV, ACC3 bicubic elsewhere).
+    scheme: "g1" (the default, the paper: G1 biquintic patches on faces with an EV, ACC3 bicubic
+    elsewhere) or "acc3" (Loop & Schaefer's bicubic patches, C0 at extraordinary vertices).
     strategy (g1): "cs-s" (default), "cs-as", "ncs-s", "ncs-as"; theta overrides its split
     parameter θ of eq. (31) (any value but -1, or float("inf")).
     prepare: refine the mesh first when the scheme needs it (ACC3: one Catmull–Clark step makes
     a polygon mesh all quads; G1: steps until the paper's precondition holds); with
-    prepare=False such a mesh raises `MeshError` naming the offending faces.
+    prepare=False such a mesh raises `BuildError` (a `MeshError`) naming the offending faces.
     boundary: corner rule of those steps and of the patches ("edge-only" or "edge-and-corner");
     None takes the mesh's own (`Mesh.interpolate_boundary`), else edge-only.
     Creases and corners (`Mesh.creases`, `Mesh.corners`) are part of the surface: preparation
@@ -420,11 +420,11 @@ def build(mesh: Mesh, scheme: str = "acc3", strategy: str = "cs-s", theta: float
     uniform_quintic (g1): elevate the ACC3 patches so that every patch has degree 5.
     An interior vertex of valence 2 (Blender's Suzanne has some) has no G1 construction: its
     faces get ACC3 patches, C0 there (`Surface.valence_two_fallback` says where, and how large
-    the normal jump is); strict=True (g1) refuses such a mesh instead, with a `MeshError` naming
+    the normal jump is); strict=True (g1) refuses such a mesh instead, with a `BuildError` naming
     the vertex.
     """
     if scheme not in SCHEMES:
-        raise ValueError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
+        raise UsageError(f"unknown scheme {scheme!r}; available: {', '.join(SCHEMES)}")
     if ignore_creases:
         mesh = mesh.without_features()
     _warn_of_ignored_tags(mesh)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from g1cc.errors import MeshError
+from g1cc.errors import Error, UsageError
 from g1cc.files import write_text_atomically
 
 ASSETS = ("three.module.min.js", "OrbitControls.js", "viewer.js")
@@ -85,7 +85,7 @@ def _viewer_bytes(surface, target) -> bytes:
     """The viewer's data (export/viewer_data.rs), deflated; an error names `target`."""
     try:
         return zlib.compress(surface._core.viewer_bytes(*curvature_ranges(surface)), 1)
-    except MeshError as error:
+    except Error as error:
         raise type(error)(f"{os.fspath(target)}: {error}") from None
 
 
@@ -98,7 +98,7 @@ def _page(import_map: dict, data_script: str, viewer_script: str, samples: int, 
 
 def _check_samples(samples) -> int:
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 2 <= samples <= 64:
-        raise ValueError(f"samples must be an integer from 2 to 64 (the page's slider), not {samples!r}")
+        raise UsageError(f"samples must be an integer from 2 to 64 (the page's slider), not {samples!r}")
     return int(samples)
 
 
@@ -169,9 +169,9 @@ class CageEditor:
         deflated part of the data that changed: vertices, explicit nets and EV points."""
         position = np.asarray(position, dtype=float)
         if isinstance(vertex, bool) or not isinstance(vertex, int) or not 0 <= vertex < len(self.cage):
-            raise ValueError(f"vertex {vertex!r} is not a cage vertex (0..{len(self.cage) - 1})")
+            raise UsageError(f"vertex {vertex!r} is not a cage vertex (0..{len(self.cage) - 1})")
         if position.shape != (3,) or not np.isfinite(position).all():
-            raise ValueError(f"a vertex position is three finite numbers, not {position.tolist()!r}")
+            raise UsageError(f"a vertex position is three finite numbers, not {position.tolist()!r}")
         with self._lock:
             moved = self.cage.copy()
             moved[vertex] = position
@@ -210,7 +210,7 @@ def _handler(folder: Path, editor: CageEditor):
             try:
                 request = json.loads(self.rfile.read(int(self.headers.get("Content-Length", 0))))
                 self._send(200, editor.move(request["vertex"], request["position"]), "application/octet-stream")
-            except (ValueError, KeyError, TypeError, MeshError) as error:
+            except (ValueError, KeyError, TypeError, Error) as error:
                 self._send(400, str(error).encode(), "text/plain")
 
     return Handler

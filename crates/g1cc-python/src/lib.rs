@@ -9,7 +9,7 @@ mod iga;
 use g1cc::mesh::io::write_polygons;
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
-use g1cc::mesh::{precondition, Corner, Crease, Features, Mesh, MeshError, PolygonMesh};
+use g1cc::mesh::{precondition, Corner, Crease, ErrorFamily, Features, Mesh, MeshError, PolygonMesh};
 use g1cc::patches::evaluation::{
     check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointError,
     PointWriter, ShadingWriter,
@@ -24,18 +24,95 @@ use g1cc::subdivision::{
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 
 /// The Python exception classes (a module of their own: `MeshError` is also the core's type).
+/// The error families need two bases each (`g1cc.Error` and the built-in class code catches
+/// today: `ValueError`, `OSError`, `MemoryError`), which `create_exception!` cannot give, so they
+/// are defined in Python when the module loads and raised by name.
 mod exceptions {
-    use pyo3::exceptions::PyValueError;
-    pyo3::create_exception!(g1cc, MeshError, PyValueError, "A mesh that could not be read, built or validated.");
-    pyo3::create_exception!(g1cc, MeshReadError, MeshError, "The file is unreadable, empty or not valid syntax.");
-    pyo3::create_exception!(g1cc, InvalidFaceError, MeshError, "A face is out of range, degenerate, or there is none.");
-    pyo3::create_exception!(g1cc, NonFiniteVertexError, MeshError, "A vertex coordinate is NaN or infinite.");
-    pyo3::create_exception!(g1cc, NonManifoldError, MeshError, "An edge with 3+ faces, or a vertex where fans meet.");
-    pyo3::create_exception!(g1cc, OrientationError, MeshError, "Neighbouring faces are oriented inconsistently.");
+    use pyo3::prelude::*;
+    use pyo3::sync::PyOnceLock;
+    use pyo3::types::{PyDict, PyType};
+
+    /// One family per layer of `g1cc::mesh::ErrorFamily`; `MeshError` and its subclasses are
+    /// those of g1cc 0.1, now also `Error`s.
+    const CLASSES: &std::ffi::CStr = c"
+class Error(Exception):
+    'Every error g1cc raises on purpose (its defects are InternalError).'
+class MeshError(Error, ValueError):
+    'A mesh that could not be read or validated, or that the chosen scheme cannot build as it is.'
+class MeshReadError(MeshError):
+    'The file is unreadable, empty or not valid syntax.'
+class InvalidFaceError(MeshError):
+    'A face is out of range, degenerate, or there is none.'
+class NonFiniteVertexError(MeshError):
+    'A vertex coordinate is NaN or infinite.'
+class NonManifoldError(MeshError):
+    'An edge with 3+ faces, or a vertex where fans meet.'
+class OrientationError(MeshError):
+    'Neighbouring faces are oriented inconsistently.'
+class BuildError(MeshError):
+    'A valid mesh the scheme cannot build as it is: the precondition (prepare it), a ring beyond the scheme, valence 2 under strict.'
+class ExportError(Error, ValueError):
+    'A file that was not written: its format, an option, or a number the format cannot hold. Nothing was written.'
+class WriteError(ExportError, OSError):
+    'The system refused to write the file (permissions, space, a missing folder).'
+class UsageError(Error, ValueError):
+    'A call the API does not accept: a wrong count, an unknown option value, an operation the object does not support.'
+class TooLargeError(Error, MemoryError):
+    'An output refused before it was allocated: it would need more memory than there is.'
+for _class in (Error, MeshError, MeshReadError, InvalidFaceError, NonFiniteVertexError, NonManifoldError,
+               OrientationError, BuildError, ExportError, WriteError, UsageError, TooLargeError):
+    _class.__module__ = 'g1cc'
+";
+
+    /// The names `CLASSES` defines, in the order `g1cc.errors` documents them.
+    pub const NAMES: [&str; 12] = [
+        "Error",
+        "MeshError",
+        "MeshReadError",
+        "InvalidFaceError",
+        "NonFiniteVertexError",
+        "NonManifoldError",
+        "OrientationError",
+        "BuildError",
+        "ExportError",
+        "WriteError",
+        "UsageError",
+        "TooLargeError",
+    ];
+
+    static DEFINED: PyOnceLock<Py<PyDict>> = PyOnceLock::new();
+
+    /// Defines the classes and adds them to the module.
+    pub fn define(module: &Bound<'_, PyModule>) -> PyResult<()> {
+        let py = module.py();
+        let namespace = PyDict::new(py);
+        py.run(CLASSES, Some(&namespace), None)?;
+        for name in NAMES {
+            module.add(name, namespace.get_item(name)?)?;
+        }
+        let _ = DEFINED.set(py, namespace.unbind());
+        Ok(())
+    }
+
+    /// An exception of the class `name` (one of [`NAMES`]) with `message`.
+    pub fn new_err(name: &'static str, message: impl Into<String>) -> PyErr {
+        let message = message.into();
+        Python::attach(|py| {
+            let class = DEFINED
+                .get(py)
+                .and_then(|namespace| namespace.bind(py).get_item(name).ok().flatten())
+                .and_then(|class| class.cast_into::<PyType>().ok());
+            match class {
+                Some(class) => PyErr::from_type(class, message),
+                None => InternalError::new_err(format!("exception class {name} is not defined: {message}")),
+            }
+        })
+    }
+
     pyo3::create_exception!(
         g1cc,
         DegenerateNormalsWarning,
@@ -49,7 +126,6 @@ mod exceptions {
         "A defect of g1cc itself (a Rust panic): no input should cause one; please report it with the input."
     );
 }
-use exceptions::{InvalidFaceError, MeshReadError, NonFiniteVertexError, NonManifoldError, OrientationError};
 
 /// The message and place of the last Rust panic, recorded by the hook [`_core`] installs (the
 /// default hook would print a backtrace to stderr; the message travels in the exception).
@@ -70,18 +146,24 @@ fn guarded<T>(body: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 
 fn to_py_error(error: MeshError) -> PyErr {
     let message = error.to_string();
-    match error.root() {
-        MeshError::Io { .. } | MeshError::Empty { .. } | MeshError::Parse { .. } => MeshReadError::new_err(message),
-        MeshError::NoFaces | MeshError::IndexOutOfRange { .. } | MeshError::DegenerateFace { .. } => {
-            InvalidFaceError::new_err(message)
-        }
-        MeshError::NonFiniteVertex { .. } => NonFiniteVertexError::new_err(message),
-        MeshError::NonManifoldEdge { .. } | MeshError::NonManifoldVertex { .. } => NonManifoldError::new_err(message),
-        MeshError::TooLarge { .. } => pyo3::exceptions::PyMemoryError::new_err(message),
-        MeshError::Write { .. } => pyo3::exceptions::PyOSError::new_err(message),
-        MeshError::InconsistentOrientation { .. } => OrientationError::new_err(message),
-        _ => exceptions::MeshError::new_err(message),
-    }
+    let class = match error.root() {
+        MeshError::NoFaces | MeshError::IndexOutOfRange { .. } | MeshError::DegenerateFace { .. } => "InvalidFaceError",
+        MeshError::NonFiniteVertex { .. } => "NonFiniteVertexError",
+        MeshError::NonManifoldEdge { .. } | MeshError::NonManifoldVertex { .. } => "NonManifoldError",
+        MeshError::InconsistentOrientation { .. } => "OrientationError",
+        MeshError::Write { .. } => "WriteError",
+        MeshError::Internal(_) => return exceptions::InternalError::new_err(message),
+        _ => match error.family() {
+            ErrorFamily::Read => "MeshReadError",
+            ErrorFamily::Mesh => "MeshError",
+            ErrorFamily::Build => "BuildError",
+            ErrorFamily::Export => "ExportError",
+            ErrorFamily::Usage => "UsageError",
+            ErrorFamily::Resources => "TooLargeError",
+            ErrorFamily::Internal => return exceptions::InternalError::new_err(message),
+        },
+    };
+    exceptions::new_err(class, message)
 }
 
 /// The boundary rule named, or, for `None`, the one the mesh asks for (its
@@ -91,7 +173,7 @@ fn boundary_rule(name: Option<&str>, mesh: &Mesh) -> PyResult<BoundaryInterpolat
 }
 
 fn boundary_named(name: &str) -> PyResult<BoundaryInterpolation> {
-    BoundaryInterpolation::from_name(name).map_err(PyValueError::new_err)
+    BoundaryInterpolation::from_name(name).map_err(|message| exceptions::new_err("UsageError", message))
 }
 
 fn points_to_numpy<'py>(py: Python<'py>, points: &[[f64; 3]]) -> Bound<'py, PyArray2<f64>> {
@@ -100,7 +182,7 @@ fn points_to_numpy<'py>(py: Python<'py>, points: &[[f64; 3]]) -> Bound<'py, PyAr
 }
 
 fn json_to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let text = serde_json::to_string(value).map_err(|e| exceptions::new_err("UsageError", e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
 }
 
@@ -136,7 +218,7 @@ impl PyMesh {
         guarded(|| {
             let vertices = vertices.as_array();
             if vertices.ncols() != 3 {
-                return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
+                return Err(exceptions::new_err("UsageError", format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
             }
             let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
             let to_u32 = |values: PyReadonlyArray1<i64>, what: &str| -> PyResult<Vec<u32>> {
@@ -144,7 +226,7 @@ impl PyMesh {
                     .as_array()
                     .iter()
                     .map(|&i| {
-                        u32::try_from(i).map_err(|_| InvalidFaceError::new_err(format!("{what} value {i} is negative or too large")))
+                        u32::try_from(i).map_err(|_| exceptions::new_err("InvalidFaceError", format!("{what} value {i} is negative or too large")))
                     })
                     .collect()
             };
@@ -370,7 +452,7 @@ impl PyMesh {
 }
 
 fn scheme_from_name(name: &str, strategy: &str, theta: Option<f64>) -> PyResult<Scheme> {
-    Scheme::from_names(name, strategy, theta).map_err(PyValueError::new_err)
+    Scheme::from_names(name, strategy, theta).map_err(|message| exceptions::new_err("UsageError", message))
 }
 
 /// The largest valence `patch_masks` computes (its arrays grow as 36 × (2N + 8); a mesh's EVs
@@ -389,14 +471,14 @@ fn patch_masks<'py>(
 ) -> PyResult<(Bound<'py, numpy::PyArray3<f64>>, Vec<String>)> {
     guarded(|| {
         if !(3..=MAX_MASK_VALENCE).contains(&valence) {
-            return Err(PyValueError::new_err(format!("valence must be between 3 and {MAX_MASK_VALENCE}, not {valence}")));
+            return Err(exceptions::new_err("UsageError", format!("valence must be between 3 and {MAX_MASK_VALENCE}, not {valence}")));
         }
         let space = EvNeighbourhood::new(valence);
         let [acc3, acc5] = g1cc::schemes::BASELINE_NAMES;
         let net = match strategy {
             name if name == acc3 => space.net_to_patch_stencil(&acc3_patch1(space)),
             name if name == acc5 => space.net_to_patch_stencil(&acc5_patch1(space)),
-            name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(PyValueError::new_err)?).to_vec()),
+            name => Some(g1_stencil_masks(valence, Strategy::from_name(name, theta).map_err(|message| exceptions::new_err("UsageError", message))?).to_vec()),
         }
         .ok_or_else(|| exceptions::InternalError::new_err("patch-1 masks reach beyond the 2N+8 stencil"))?;
         let (size, width) = (net.len(), net.first().and_then(|row| row.first()).map_or(0, Vec::len));
@@ -437,15 +519,15 @@ fn scalars_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray1<T>>) -> &'a 
 fn point_error(error: PointError) -> PyErr {
     match error {
         PointError::PatchOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
-        _ => PyValueError::new_err(error.to_string()),
+        _ => exceptions::new_err("UsageError", error.to_string()),
     }
 }
 
 fn tessellation_error(error: TessellationError) -> PyErr {
     match error {
         TessellationError::Points(e) => point_error(e),
-        TessellationError::Memory(message) => pyo3::exceptions::PyMemoryError::new_err(message),
-        other => PyValueError::new_err(other.to_string()),
+        TessellationError::Memory(error) => to_py_error(*error),
+        other => exceptions::new_err("UsageError", other.to_string()),
     }
 }
 
@@ -535,7 +617,7 @@ impl Evaluation for Grids<'_> {
 }
 
 fn contiguous<'a, T: numpy::Element>(array: &'a PyReadonlyArray1<'_, T>, name: &str) -> PyResult<&'a [T]> {
-    array.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous 1-D array")))
+    array.as_slice().map_err(|_| exceptions::new_err("UsageError", format!("{name} must be a contiguous 1-D array")))
 }
 
 /// [P], [P, Pu, Pv] or [P, Pu, Pv, Puu, Puv, Pvv] by `order`, each a fresh (n, 3) array filled
@@ -550,25 +632,25 @@ fn derivative_arrays<'py>(
     out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
 ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
     if order > 2 {
-        return Err(PyValueError::new_err(format!("derivatives must be 0, 1 or 2, not {order}")));
+        return Err(exceptions::new_err("UsageError", format!("derivatives must be 0, 1 or 2, not {order}")));
     }
     let n = evaluation.len();
     let wanted = [1, 3, 6][order];
     let arrays: Vec<_> = match out {
         None => (0..wanted).map(|_| empty_points(py, n)).collect(),
         Some(given) if given.len() == wanted => given,
-        Some(given) => return Err(PyValueError::new_err(format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len()))),
+        Some(given) => return Err(exceptions::new_err("UsageError", format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len()))),
     };
     let mut borrows = Vec::with_capacity(arrays.len());
     for array in &arrays {
         if array.shape() != [n, 3] {
-            return Err(PyValueError::new_err(format!("out arrays must have shape ({n}, 3), not {:?}", array.shape())));
+            return Err(exceptions::new_err("UsageError", format!("out arrays must have shape ({n}, 3), not {:?}", array.shape())));
         }
-        borrows.push(array.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?);
+        borrows.push(array.try_readwrite().map_err(|e| exceptions::new_err("UsageError", format!("out: {e}")))?);
     }
     let mut outputs: Vec<&mut [[f64; 3]]> = Vec::with_capacity(borrows.len());
     for borrow in borrows.iter_mut() {
-        let flat = borrow.as_slice_mut().map_err(|_| PyValueError::new_err("out arrays must be C-contiguous"))?;
+        let flat = borrow.as_slice_mut().map_err(|_| exceptions::new_err("UsageError", "out arrays must be C-contiguous"))?;
         // SAFETY: n rows of 3 contiguous float64 each, borrowed for writing above.
         outputs.push(unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[f64; 3]>(), n) });
     }
@@ -872,7 +954,7 @@ impl PySurface {
             };
             let selected = selection.as_ref().map_or(count, Vec::len);
             if samples == 0 || selected.checked_mul(samples * samples).is_none_or(|n| n > MAX_POINTS_PER_CALL) {
-                return Err(PyValueError::new_err(format!(
+                return Err(exceptions::new_err("UsageError", format!(
                     "a grid of {samples}x{samples} samples on {selected} patches is {}; at least 1 and at most {MAX_POINTS_PER_CALL} points a call",
                     if samples == 0 { "empty".to_string() } else { format!("{} points", selected as u128 * (samples * samples) as u128) }
                 )));
@@ -886,7 +968,7 @@ impl PySurface {
                 "derivatives" => derivative_arrays(py, order, &grids, out)?.into_pyobject(py)?.into_any(),
                 "normals" => normal_array(py, &grids)?.into_any(),
                 "curvatures" => curvature_arrays(py, &grids)?.into_pyobject(py)?.into_any(),
-                other => return Err(PyValueError::new_err(format!("unknown quantity {other:?}"))),
+                other => return Err(exceptions::new_err("UsageError", format!("unknown quantity {other:?}"))),
             })
         })
     }
@@ -919,7 +1001,7 @@ impl PySurface {
         guarded(|| {
             let vertices = vertices.as_array();
             if vertices.ncols() != 3 {
-                return Err(PyValueError::new_err(format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
+                return Err(exceptions::new_err("UsageError", format!("vertices must have shape (V, 3), not {:?}", vertices.shape())));
             }
             let positions: Vec<[f64; 3]> = vertices.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
             let surface = &mut self.surface;
@@ -1064,30 +1146,30 @@ fn features_from_arrays(
     holes: Option<PyReadonlyArray1<i64>>,
     boundary: Option<&str>,
 ) -> PyResult<Features> {
-    let id = |i: i64, what: &str| u32::try_from(i).map_err(|_| PyValueError::new_err(format!("{what} id {i} is negative or too large")));
+    let id = |i: i64, what: &str| u32::try_from(i).map_err(|_| exceptions::new_err("UsageError", format!("{what} id {i} is negative or too large")));
     let sharpness = |values: Option<PyReadonlyArray1<f64>>, count: usize, what: &str| -> PyResult<Vec<f32>> {
         let values: Vec<f64> = values.map(|v| v.as_array().to_vec()).unwrap_or_else(|| vec![g1cc::mesh::INFINITELY_SHARP as f64; count]);
         if values.len() != count {
-            return Err(PyValueError::new_err(format!("{count} {what}s but {} sharpness values", values.len())));
+            return Err(exceptions::new_err("UsageError", format!("{count} {what}s but {} sharpness values", values.len())));
         }
         values
             .iter()
             .enumerate()
-            .map(|(i, &x)| g1cc::mesh::features::checked_sharpness(x).map_err(|m| PyValueError::new_err(format!("{what} {i}: {m}"))))
+            .map(|(i, &x)| g1cc::mesh::features::checked_sharpness(x).map_err(|m| exceptions::new_err("UsageError", format!("{what} {i}: {m}"))))
             .collect()
     };
     let mut features = Features::default();
     if let Some(creases) = creases {
         let pairs = creases.as_array();
         if pairs.ncols() != 2 {
-            return Err(PyValueError::new_err(format!("creases must have shape (E, 2), not {:?}", pairs.shape())));
+            return Err(exceptions::new_err("UsageError", format!("creases must have shape (E, 2), not {:?}", pairs.shape())));
         }
         let values = sharpness(crease_sharpness, pairs.nrows(), "crease")?;
         for (row, s) in pairs.rows().into_iter().zip(values) {
             features.creases.push(Crease { vertices: [id(row[0], "crease vertex")?, id(row[1], "crease vertex")?], sharpness: s });
         }
     } else if crease_sharpness.is_some() {
-        return Err(PyValueError::new_err("crease_sharpness needs creases"));
+        return Err(exceptions::new_err("UsageError", "crease_sharpness needs creases"));
     }
     if let Some(corners) = corners {
         let vertices = corners.as_array();
@@ -1096,7 +1178,7 @@ fn features_from_arrays(
             features.corners.push(Corner { vertex: id(v, "corner vertex")?, sharpness: s });
         }
     } else if corner_sharpness.is_some() {
-        return Err(PyValueError::new_err("corner_sharpness needs corners"));
+        return Err(exceptions::new_err("UsageError", "corner_sharpness needs corners"));
     }
     if let Some(holes) = holes {
         features.holes = holes.as_array().iter().map(|&f| id(f, "hole face")).collect::<PyResult<_>>()?;
@@ -1107,7 +1189,7 @@ fn features_from_arrays(
 
 /// Builds a surface on `mesh` with `scheme`.
 #[pyfunction]
-#[pyo3(signature = (mesh, scheme="acc3", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false, strict=false, crease_steps=DEFAULT_CREASE_STEPS))]
+#[pyo3(signature = (mesh, scheme="g1", strategy="cs-s", theta=None, prepare=true, boundary=None, uniform_quintic=false, strict=false, crease_steps=DEFAULT_CREASE_STEPS))]
 #[allow(clippy::too_many_arguments)]
 fn build_surface(
     py: Python<'_>,
@@ -1183,12 +1265,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BOUNDARY_RULES", BoundaryInterpolation::NAMES.to_vec())?;
     m.add("DEFAULT_CREASE_STEPS", DEFAULT_CREASE_STEPS)?;
     m.add("MAX_CREASE_STEPS", MAX_CREASE_STEPS)?;
-    m.add("MeshError", py.get_type::<exceptions::MeshError>())?;
-    m.add("MeshReadError", py.get_type::<MeshReadError>())?;
-    m.add("InvalidFaceError", py.get_type::<InvalidFaceError>())?;
-    m.add("NonFiniteVertexError", py.get_type::<NonFiniteVertexError>())?;
-    m.add("NonManifoldError", py.get_type::<NonManifoldError>())?;
-    m.add("OrientationError", py.get_type::<OrientationError>())?;
+    exceptions::define(m)?;
     m.add("InternalError", py.get_type::<exceptions::InternalError>())?;
     m.add("DegenerateNormalsWarning", py.get_type::<exceptions::DegenerateNormalsWarning>())?;
     // Load numpy's C API now: loaded on first use instead, a Ctrl-C pending at that moment made

@@ -53,7 +53,7 @@ fn main() {
         }
     }
     assert!(g1cc::mesh::precondition::check(&mesh).holds());
-    let options = BuildOptions { prepare: false, ..Default::default() };
+    let options = BuildOptions { scheme: Scheme::Acc3, prepare: false, ..Default::default() };
     let g1_options = BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..options };
     let g1_build = median(repeats, || {
         std::hint::black_box(Surface::build(&mesh, g1_options).unwrap());

@@ -78,7 +78,7 @@ fn g1_surfaces_have_no_normal_jump_and_acc3_has_one() {
     let quality = edge_quality(&g1, 8);
     assert!(quality.normal_jump_l2 < 1e-12 && quality.g1_residual_max < 1e-12, "{} {}", quality.normal_jump_l2, quality.g1_residual_max);
     assert_eq!(quality.extraordinary_vertices.len(), 8);
-    let acc3 = edge_quality(&Surface::build(g1.mesh(), BuildOptions::default()).unwrap(), 8);
+    let acc3 = edge_quality(&Surface::build(g1.mesh(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap(), 8);
     assert!(acc3.normal_jump_l2 > 1e-2 && acc3.g1_residual_max > 1e-2);
 }
 
@@ -89,7 +89,7 @@ fn limit_distance_is_zero_where_the_surface_is_the_limit() {
     for (k, p) in polygons.positions.iter_mut().enumerate() {
         p[2] += 0.1 * (k as f64 * 0.7).sin();
     }
-    let surface = Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions::default()).unwrap();
+    let surface = Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let distance = limit_distance(&surface, 3, BoundaryInterpolation::EdgeOnly).unwrap();
     assert_eq!(distance.projection_failures, 0);
     assert!(distance.samples > 48 * 60);

@@ -229,7 +229,7 @@ fn a_checked_query_evaluated_in_parts_gives_the_bits_of_the_whole() {
     }
     assert!(parts == whole);
     assert!(checked.part(0..ids.len() + 1).is_none(), "a part beyond the query");
-    let other = Surface::build(&g1cc::mesh::Mesh::new(g1cc::mesh::primitives::cube()).unwrap(), BuildOptions::default()).unwrap();
+    let other = Surface::build(&g1cc::mesh::Mesh::new(g1cc::mesh::primitives::cube()).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let mut out = vec![PointDerivatives::default(); 1];
     assert!(matches!(
         evaluate_checked_points(other.patches(), checked.part(0..1).unwrap(), &PointsWriter::<0>::new(&mut out)),

@@ -19,7 +19,7 @@ use g1cc::subdivision::{limit_points, prepare, BoundaryInterpolation, DEFAULT_CR
 
 
 fn build(polygons: PolygonMesh) -> Surface {
-    Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions::default()).unwrap()
+    Surface::build(&Mesh::new(polygons).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap()
 }
 
 /// Pseudo-random parameters in [0, 1], deterministic.
@@ -86,7 +86,7 @@ fn prepared_spot_like() -> Mesh {
 #[test]
 fn c1_across_regular_edges_and_only_c0_at_extraordinary_vertices() {
     let mesh = prepared_spot_like();
-    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let t = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let touches_ev = |p: usize, s: usize| {
@@ -104,7 +104,7 @@ fn c1_across_regular_edges_and_only_c0_at_extraordinary_vertices() {
 fn corner_points_are_catmull_clark_limit_points() {
     let boundary_mesh = Mesh::new(jittered(grid(4, 3), 0.2)).unwrap();
     for mesh in [prepared_spot_like(), boundary_mesh] {
-        let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+        let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
         let limit = limit_points(&mesh, BoundaryInterpolation::EdgeOnly).unwrap();
         for f in 0..mesh.face_count() {
             let net = surface.patches().net(f);
@@ -119,7 +119,7 @@ fn corner_points_are_catmull_clark_limit_points() {
 #[test]
 fn boundary_curves_are_the_cubic_bspline_of_the_boundary_polygon() {
     let mesh = Mesh::new(jittered(grid(4, 3), 0.2)).unwrap();
-    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let t = mesh.topology();
     let p = mesh.positions();
     for boundary in t.boundary_loops() {
@@ -148,7 +148,7 @@ fn boundary_curves_are_the_cubic_bspline_of_the_boundary_polygon() {
 #[test]
 fn smoothing_operator_rows_sum_to_one_and_update_equals_a_fresh_build() {
     let mesh = prepared_spot_like();
-    let mut surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let mut surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let (indptr, _, data) = surface.operator().to_csr();
     assert_eq!(indptr.len() - 1, 16 * mesh.face_count());
     for r in 0..indptr.len() - 1 {
@@ -157,7 +157,7 @@ fn smoothing_operator_rows_sum_to_one_and_update_equals_a_fresh_build() {
     }
     let moved: Vec<[f64; 3]> = mesh.positions().iter().enumerate().map(|(k, p)| [p[0] + 0.1 * (k as f64).cos(), p[1], p[2] * 1.1]).collect();
     surface.update(&moved).unwrap();
-    let fresh = Surface::build(&mesh.with_positions(moved).unwrap(), BuildOptions::default()).unwrap();
+    let fresh = Surface::build(&mesh.with_positions(moved).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     assert_eq!(surface.patches(), fresh.patches());
 }
 
@@ -168,24 +168,24 @@ fn update_of_a_polygon_cage_follows_the_preparation() {
         &[vec![0u32, 3, 2, 1], vec![0, 1, 4], vec![1, 2, 4], vec![2, 3, 4], vec![3, 0, 4]],
     );
     let cage = Mesh::new(pyramid).unwrap();
-    let mut surface = Surface::build(&cage, BuildOptions::default()).unwrap();
+    let mut surface = Surface::build(&cage, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     assert_eq!(surface.preparation().steps, 1);
     let moved: Vec<[f64; 3]> = cage.positions().iter().map(|p| [p[0] * 2.0, p[1] + 1.0, p[2]]).collect();
     surface.update(&moved).unwrap();
-    let fresh = Surface::build(&cage.with_positions(moved).unwrap(), BuildOptions::default()).unwrap();
+    let fresh = Surface::build(&cage.with_positions(moved).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     assert_eq!(surface.patches(), fresh.patches());
-    let unprepared = Surface::build(&cage, BuildOptions { prepare: false, ..Default::default() }).unwrap_err();
+    let unprepared = Surface::build(&cage, BuildOptions { scheme: Scheme::Acc3, prepare: false, ..Default::default() }).unwrap_err();
     assert!(unprepared.to_string().contains("4 faces are not quads: 1, 2, 3, 4"), "{unprepared}");
 }
 
 #[test]
 fn surfaces_transform_with_the_mesh() {
     let mesh = prepared_spot_like();
-    let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+    let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let (c, s) = (0.6f64.cos(), 0.6f64.sin());
     let transform = |p: [f64; 3]| [2.5 * (c * p[0] - s * p[1]) + 1.0, 2.5 * (s * p[0] + c * p[1]) - 3.0, 2.5 * p[2] + 0.5];
     let moved = mesh.with_positions(mesh.positions().iter().map(|&p| transform(p)).collect()).unwrap();
-    let other = Surface::build(&moved, BuildOptions::default()).unwrap();
+    let other = Surface::build(&moved, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     for (a, b) in surface.patches().points().iter().zip(other.patches().points()) {
         assert!(distance(transform(*a), *b) < 1e-13);
     }
@@ -205,7 +205,7 @@ fn a_planar_mesh_gives_planar_patches() {
 
 #[test]
 fn derivatives_agree_with_finite_differences_and_elevation_changes_nothing() {
-    let surface = Surface::build(&prepared_spot_like(), BuildOptions::default()).unwrap();
+    let surface = Surface::build(&prepared_spot_like(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let patches = surface.patches();
     let elevated = patches.elevated(5);
     let h = 1e-5;
@@ -256,7 +256,7 @@ fn curvature_of_a_paraboloid_patch() {
 fn grid_evaluation_equals_pointwise_evaluation() {
     // Same sums in the same order: equal to the bit, for the degrees with kernels of their own
     // (3, 5) and any other, at every order, on whichever path (AVX2 or not) this CPU takes.
-    let surface = Surface::build(&prepared_spot_like(), BuildOptions::default()).unwrap();
+    let surface = Surface::build(&prepared_spot_like(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let (us, vs) = ([0.0, 0.3, 1.0], [0.1, 0.5, 0.7, 0.95, 0.99]);
     for patches in [surface.patches().clone(), surface.patches().elevated(4), surface.patches().elevated(5)] {
         for p in [0, 5, 11] {
@@ -308,7 +308,7 @@ fn bspline_patches_equal_the_acc3_corner_masks_of_a_regular_face() {
 #[test]
 fn nets_computed_patch_by_patch_equal_s_applied_to_the_vertices() {
     let mesh = g1cc::subdivision::refine(&prepared_spot_like(), BoundaryInterpolation::EdgeOnly).unwrap();
-    let mut surface = Surface::build(&mesh, BuildOptions { prepare: false, ..Default::default() }).unwrap();
+    let mut surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, prepare: false, ..Default::default() }).unwrap();
     assert!(std::ptr::eq(surface.patches().mesh().unwrap(), surface.mesh()), "the patches' mesh is the surface's");
     let operator = surface.operator();
     let bspline = (0..operator.patch_count()).filter(|&p| operator.is_bspline_patch(p)).count();
@@ -389,7 +389,7 @@ fn around_a_vertex_of_many_faces_the_stencils_share_its_ring_and_stay_linear() {
 fn a_face_whose_ring_has_more_than_65536_vertices_keeps_every_weight() {
     // 2N + 1 = 66 001 slots around the centre: beyond 16-bit slot numbers.
     let n = 33_000;
-    let surface = Surface::build(&Mesh::new(disk(n)).unwrap(), BuildOptions::default()).unwrap();
+    let surface = Surface::build(&Mesh::new(disk(n)).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let mesh = surface.mesh();
     let topology = mesh.topology();
     let centre = (0..mesh.vertex_count() as u32).find(|&v| topology.face_valence(v) == n).unwrap();
@@ -412,14 +412,14 @@ fn a_face_beyond_the_schemes_ring_size_is_refused_naming_it() {
         "{error}"
     );
     // ACC3 takes it.
-    assert!(Surface::build(&Mesh::new(disk(limit + 1)).unwrap(), BuildOptions::default()).is_ok());
+    assert!(Surface::build(&Mesh::new(disk(limit + 1)).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).is_ok());
     // A vertex of too many faces (a fan of triangles around the centre of a disk).
     let n = Scheme::Acc3.max_faces_around_a_vertex() + 1;
     let mut positions = vec![[0.0, 0.0, 0.0]];
     positions.extend(disk(n).positions.iter().copied());
     let faces: Vec<[u32; 3]> = (0..n as u32).map(|k| [0, 1 + k, 1 + (k + 1) % n as u32]).collect();
     let fan = Mesh::new(PolygonMesh::from_faces(positions, &faces)).unwrap();
-    let error = Surface::build(&fan, BuildOptions::default()).unwrap_err();
+    let error = Surface::build(&fan, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap_err();
     assert!(matches!(error, MeshError::UnsupportedVertex { vertex: 0, .. }) && error.to_string().contains(&format!("{n} faces around it")), "{error}");
     // A boundary vertex of too many faces (half a fan): refused by G1 beyond its lower limit,
     // built by ACC3.
@@ -437,5 +437,5 @@ fn a_face_beyond_the_schemes_ring_size_is_refused_naming_it() {
             && error.to_string().contains(&format!("{n} faces around it: the g1 scheme builds patches around at most {} faces at a vertex on the boundary", n - 1)),
         "{error}"
     );
-    assert!(Surface::build(&half_fan, BuildOptions::default()).is_ok());
+    assert!(Surface::build(&half_fan, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).is_ok());
 }

@@ -34,7 +34,7 @@ fn g1_surface_is_g1_across_every_edge_for_every_strategy() {
             let (gap, angle) = gap_and_angle(&surface, 17);
             assert!(gap < 1e-13 && angle < 1e-10, "{strategy:?}: gap {gap}, angle {angle}");
         }
-        let acc3 = Surface::build(&mesh, BuildOptions { prepare: true, ..Default::default() }).unwrap();
+        let acc3 = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, prepare: true, ..Default::default() }).unwrap();
         assert!(gap_and_angle(&acc3, 17).1 > 1e-3, "ACC3 of the same mesh is not G1");
     }
 }
@@ -45,7 +45,7 @@ fn ev_corners_are_limit_points_and_other_faces_are_acc3() {
         let surface = Surface::build(&mesh, g1(Strategy::CS_S)).unwrap();
         let prepared = surface.mesh();
         let limit = limit_points(prepared, BoundaryInterpolation::EdgeOnly).unwrap();
-        let acc3 = Surface::build(prepared, BuildOptions::default()).unwrap();
+        let acc3 = Surface::build(prepared, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
         let extraordinary = prepared.extraordinary_flags();
         for f in 0..prepared.face_count() {
             let face = prepared.polygons().face(f);
@@ -87,7 +87,7 @@ fn surfaces_are_identical_with_one_thread_and_with_several() {
             (surface.patches().points().to_vec(), csr)
         })
     };
-    for options in [BuildOptions::default(), g1(Strategy::CS_S), BuildOptions { uniform_quintic: true, ..g1(Strategy::NCS_AS) }] {
+    for options in [BuildOptions { scheme: Scheme::Acc3, ..Default::default() }, g1(Strategy::CS_S), BuildOptions { uniform_quintic: true, ..g1(Strategy::NCS_AS) }] {
         let one = build(1, options);
         assert!(one.0.len() > 100_000);
         assert_eq!(one, build(4, options), "{options:?}");

@@ -14,6 +14,7 @@ pub mod vtk;
 use std::path::Path;
 
 use crate::mesh::{MeshError, MeshResult};
+use crate::patches::tessellation::TessellationError;
 use crate::patches::{tessellate_with, BezierPatches, Surface, Tessellation};
 
 /// What [`save_surface`] may be asked besides the path.
@@ -44,7 +45,7 @@ pub fn save_surface(surface: &Surface, path: &Path, options: &SaveOptions) -> Me
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
     let patches = surface.patches();
     let tessellation = |curvatures: bool| -> MeshResult<Tessellation> {
-        tessellate_with(patches, options.samples, curvatures).map_err(|e| refused(path, MeshError::Invalid(e.to_string())))
+        tessellate_with(patches, options.samples, curvatures).map_err(|e| refused(path, tessellation_refused(e)))
     };
     match extension.as_str() {
         "step" | "stp" => step::write_step(surface, path, options.step),
@@ -63,10 +64,11 @@ pub fn save_surface(surface: &Surface, path: &Path, options: &SaveOptions) -> Me
         "obj" | "ply" | "stl" | "glb" => tessellation_files::write_tessellation(&tessellation(!matches!(extension.as_str(), "obj" | "stl"))?, path),
         _ => Err(refused(
             path,
-            MeshError::Invalid(format!(
-                "cannot save a surface as {}; use one of .step, .stp, .igs, .iges, .xml, .bv, .vtu, .obj, .ply, .stl, .glb",
-                if extension.is_empty() { "a file without extension".to_string() } else { format!(".{extension}") }
-            )),
+            MeshError::UnknownFormat {
+                what: "a surface",
+                extension,
+                accepted: ".step, .stp, .igs, .iges, .xml, .bv, .vtu, .obj, .ply, .stl, .glb",
+            },
         )),
     }
 }
@@ -101,7 +103,21 @@ pub(crate) fn stream_text(out: &mut dyn std::io::Write, write: impl FnOnce(&mut 
 }
 
 /// The error of a write refused before anything was written, located at `path`.
-fn refused(path: &Path, error: MeshError) -> MeshError {
+/// A tessellation an export asked for and could not have, as the export's error: too few or
+/// too many samples are a bad option, a size beyond the memory is refused as too large.
+fn tessellation_refused(error: TessellationError) -> MeshError {
+    match error {
+        TessellationError::TooFewSamples { samples } => {
+            MeshError::BadOption { option: "samples", value: samples.to_string(), accepted: "2 or more" }
+        }
+        TessellationError::TooLarge { patch_count, samples } => MeshError::TooManySamples { patch_count, samples },
+        TessellationError::Memory(error) => *error,
+        // The tessellation's own points and outputs: a mismatch is a defect, not an input.
+        TessellationError::Points(error) => MeshError::Internal(error.to_string()),
+    }
+}
+
+pub(crate) fn refused(path: &Path, error: MeshError) -> MeshError {
     MeshError::InFile { path: path.to_path_buf(), line: None, source: Box::new(error) }
 }
 
@@ -152,7 +168,7 @@ pub fn ensure_finite_tessellation(t: &Tessellation, path: &Path, precision: Prec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::patches::BuildOptions;
+    use crate::patches::{BuildOptions, Scheme};
 
     /// An `io::Write` that takes `room` bytes, then fails as a full disk does; it counts the
     /// writes tried after that.
@@ -179,7 +195,7 @@ mod tests {
     #[test]
     fn a_failing_disk_stops_every_text_writer_with_its_own_error() {
         let mesh = crate::mesh::Mesh::new(crate::mesh::primitives::torus(12, 10, 3.0, 1.0)).unwrap();
-        let surface = Surface::build(&mesh, BuildOptions::default()).unwrap();
+        let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
         let writers: [(&str, &dyn Fn(&mut dyn std::fmt::Write) -> std::fmt::Result); 4] = [
             ("step", &|out| step::write_step_text(&surface, "torus", step::StepOptions::default(), out)),
             ("iges", &|out| iges::write_iges_text(&surface, "torus", out)),

@@ -33,7 +33,7 @@ impl StepSchema {
         match name {
             "ap214" => Ok(StepSchema::Ap214),
             "ap242" => Ok(StepSchema::Ap242),
-            other => Err(MeshError::Invalid(format!("STEP schema must be 'ap214' or 'ap242', not {other:?}"))),
+            other => Err(MeshError::BadOption { option: "STEP schema", value: other.into(), accepted: "'ap214' or 'ap242'" }),
         }
     }
 }
@@ -46,7 +46,7 @@ impl LengthUnit {
             "cm" => Ok(LengthUnit::Centimetre),
             "m" => Ok(LengthUnit::Metre),
             "in" => Ok(LengthUnit::Inch),
-            other => Err(MeshError::Invalid(format!("unit must be 'mm', 'cm', 'm' or 'in', not {other:?}"))),
+            other => Err(MeshError::BadOption { option: "unit", value: other.into(), accepted: "'mm', 'cm', 'm' or 'in'" }),
         }
     }
 }

@@ -19,10 +19,14 @@ pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResul
         Some("ply") => write_atomically(path, |out| write_ply(tessellation, out)),
         Some("stl") => write_atomically(path, |out| write_stl(tessellation, out)),
         Some("glb") => super::gltf::write_glb(tessellation, path),
-        _ => Err(MeshError::Invalid(format!(
-            "{}: unknown tessellation format: the name must end in .obj, .ply, .stl or .glb",
-            path.display()
-        ))),
+        _ => Err(super::refused(
+            path,
+            MeshError::UnknownFormat {
+                what: "a tessellation",
+                extension: extension.unwrap_or_default(),
+                accepted: ".obj, .ply, .stl, .glb",
+            },
+        )),
     }
 }
 

@@ -133,8 +133,10 @@ pub fn viewer_bytes(
         tally(5),
         ev_points.len(),
     ] {
-        let n = u32::try_from(n).map_err(|_| {
-            MeshError::Invalid(format!("{n} items do not fit the viewer's 32-bit counts"))
+        let n = u32::try_from(n).map_err(|_| MeshError::TooLarge {
+            what: "the viewer's data".into(),
+            needed: format!("{n} items"),
+            limit: "its counts are 32-bit".into(),
         })?;
         out.extend_from_slice(&n.to_le_bytes());
     }

@@ -1,11 +1,37 @@
-//! Errors of the mesh layer: every way an input mesh can be unreadable or unusable, each naming
-//! the file and line, or the face and vertex ids, that a user has to look at.
+//! The errors of g1cc, each naming the file and line, or the face, vertex or option, that a user
+//! has to look at. Every variant belongs to one [`ErrorFamily`], the layer that finds it:
+//! reading a file, validating a mesh, building a surface (preconditions and what a scheme
+//! supports), exporting a file, a call the API does not accept, or a size refused before it is
+//! allocated. The Python bindings raise one exception class per family (`g1cc.Error` and its
+//! subclasses); [`MeshError::family`] says which.
 
 use std::path::PathBuf;
 
 use thiserror::Error;
 
-/// A mesh that could not be read, built or validated.
+/// The layer an error comes from, which is what a caller can do about it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorFamily {
+    /// A file could not be read or parsed (`mesh::io`).
+    Read,
+    /// The mesh itself is invalid: indices, degenerate faces, non-finite or non-manifold
+    /// input, orientation, features that do not fit it.
+    Mesh,
+    /// The mesh is valid but the scheme cannot build it as it is: the paper's precondition
+    /// (prepare it first), rings of quads, rings larger than the scheme supports.
+    Build,
+    /// A file could not be written: the format, a number it cannot hold, or the system.
+    Export,
+    /// A call the API does not accept: a wrong count, an unknown option value, an operation the
+    /// object does not support.
+    Usage,
+    /// An output refused before it was allocated, against the memory there is.
+    Resources,
+    /// A defect of g1cc (no input should cause one).
+    Internal,
+}
+
+/// Every error g1cc reports (of every layer: see [`ErrorFamily`]).
 #[derive(Debug, Error)]
 pub enum MeshError {
     #[error("{}: cannot read: {source}", path.display())]
@@ -82,8 +108,58 @@ pub enum MeshError {
     #[error("{kind} {index}: {message}")]
     BadFeature { kind: &'static str, index: usize, message: String },
 
-    #[error("{0}")]
-    Invalid(String),
+    /// Flat face arrays whose offsets do not describe faces.
+    #[error("face offsets must start at 0, never decrease, and end at the number of face indices")]
+    BadFaceOffsets,
+
+    /// A scheme's precondition does not hold on the mesh given to it unprepared.
+    #[error("{scheme} needs {needs}, but {} (prepare the mesh first)", reasons.join("; "))]
+    PreconditionNotMet { scheme: &'static str, needs: &'static str, reasons: Vec<String> },
+
+    /// Preparation took all its steps and the precondition still fails: a defect of the
+    /// preparation logic, not of the mesh.
+    #[error("the precondition still fails after {steps} Catmull–Clark steps: {}", reasons.join("; "))]
+    PreparationDidNotConverge { steps: usize, reasons: Vec<String> },
+
+    /// A ring asked of a vertex whose faces are not all quads.
+    #[error("the one-ring of vertex {vertex} needs quads, but face {face} has {sides} sides")]
+    RingNotOfQuads { vertex: usize, face: usize, sides: usize },
+
+    /// The 2N+8 stencil asked where its vertices are not what it needs.
+    #[error("{}", match (on_boundary, vertex) {
+        (true, v) => format!("vertex {v} is on the boundary: no 2N+8 stencil"),
+        (false, v) => format!("the 2N+8 stencil needs vertex {v} to be a regular interior vertex (valence 4, quads)"),
+    })]
+    StencilNotAvailable { vertex: usize, on_boundary: bool },
+
+    /// A vertex-based query for a vertex no face uses.
+    #[error("vertex {vertex} is used by no face")]
+    UnusedVertex { vertex: usize },
+
+    /// Positions for a mesh, in a different number than its vertices.
+    #[error("expected {expected} {what}, got {got}")]
+    WrongCount { what: String, expected: usize, got: usize },
+
+    /// An option value outside those accepted (`accepted` lists them).
+    #[error("{option} must be {accepted}, not {value:?}")]
+    BadOption { option: &'static str, value: String, accepted: &'static str },
+
+    /// A file name whose extension names no format that can be written there.
+    #[error("cannot save {what} as {}; use one of {accepted}",
+        if extension.is_empty() { "a file without extension".to_string() } else { format!(".{extension}") })]
+    UnknownFormat { what: &'static str, extension: String, accepted: &'static str },
+
+    /// Samples per patch side whose tessellation would not fit 32-bit vertex ids.
+    #[error("a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples")]
+    TooManySamples { patch_count: usize, samples: usize },
+
+    /// An operation the object cannot do (`reason` says why).
+    #[error("{reason}")]
+    NotSupported { reason: &'static str },
+
+    /// A defect of g1cc itself, found where no input should lead (the message says where).
+    #[error("internal error in g1cc ({0}); this is a bug, please report it with the input that caused it")]
+    Internal(String),
 }
 
 /// The first few ids of a list, for messages.
@@ -112,6 +188,41 @@ impl MeshError {
             | MeshError::NonManifoldVertex { vertex, .. }
             | MeshError::UnsupportedVertex { vertex, .. } => Some(*vertex),
             _ => None,
+        }
+    }
+
+    /// The layer the error comes from (that of its root, for an error located in a file).
+    pub fn family(&self) -> ErrorFamily {
+        match self.root() {
+            MeshError::Io { .. } | MeshError::Empty { .. } | MeshError::Parse { .. } | MeshError::InFile { .. } => {
+                ErrorFamily::Read
+            }
+            MeshError::NoFaces
+            | MeshError::IndexOutOfRange { .. }
+            | MeshError::DegenerateFace { .. }
+            | MeshError::NonFiniteVertex { .. }
+            | MeshError::NonManifoldEdge { .. }
+            | MeshError::NonManifoldVertex { .. }
+            | MeshError::InconsistentOrientation { .. }
+            | MeshError::BadFeature { .. }
+            | MeshError::BadFaceOffsets => ErrorFamily::Mesh,
+            MeshError::UnsupportedVertex { .. }
+            | MeshError::UnsupportedFace { .. }
+            | MeshError::PreconditionNotMet { .. }
+            | MeshError::PreparationDidNotConverge { .. }
+            | MeshError::RingNotOfQuads { .. }
+            | MeshError::StencilNotAvailable { .. } => ErrorFamily::Build,
+            MeshError::Write { .. }
+            | MeshError::NonFiniteResult { .. }
+            | MeshError::OutOfSinglePrecision { .. }
+            | MeshError::UnknownFormat { .. } => ErrorFamily::Export,
+            MeshError::UnusedVertex { .. }
+            | MeshError::WrongCount { .. }
+            | MeshError::BadOption { .. }
+            | MeshError::TooManySamples { .. }
+            | MeshError::NotSupported { .. } => ErrorFamily::Usage,
+            MeshError::TooLarge { .. } => ErrorFamily::Resources,
+            MeshError::Internal(_) => ErrorFamily::Internal,
         }
     }
 

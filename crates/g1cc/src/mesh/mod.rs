@@ -16,7 +16,7 @@ pub mod sheets;
 pub mod statistics;
 pub mod topology;
 
-pub use error::{MeshError, MeshResult};
+pub use error::{ErrorFamily, MeshError, MeshResult};
 pub use features::{BoundaryInterpolation, Corner, Crease, Features, Sharpness, INFINITELY_SHARP};
 pub use polygon_mesh::{PolygonMesh, Tag};
 pub use topology::{HalfEdges, Topology, NONE};
@@ -92,11 +92,7 @@ impl Mesh {
     /// Moves the vertices in place (same count, all finite); the topology stays.
     pub fn set_positions(&mut self, positions: Vec<[f64; 3]>) -> MeshResult<()> {
         if positions.len() != self.vertex_count() {
-            return Err(MeshError::Invalid(format!(
-                "expected {} vertex positions, got {}",
-                self.vertex_count(),
-                positions.len()
-            )));
+            return Err(MeshError::WrongCount { what: "vertex positions".into(), expected: self.vertex_count(), got: positions.len() });
         }
         if let Some((vertex, value)) =
             positions.iter().enumerate().find_map(|(v, p)| p.iter().find(|x| !x.is_finite()).map(|&x| (v, x)))

@@ -37,9 +37,7 @@ impl PolygonMesh {
             || face_offsets.windows(2).any(|w| w[1] < w[0])
             || *face_offsets.last().unwrap() as usize != face_vertices.len()
         {
-            return Err(MeshError::Invalid(
-                "face offsets must start at 0, never decrease, and end at the number of face indices".into(),
-            ));
+            return Err(MeshError::BadFaceOffsets);
         }
         Ok(Self { positions, face_offsets, face_vertices, ..Default::default() })
     }

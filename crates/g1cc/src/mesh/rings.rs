@@ -52,10 +52,7 @@ pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> 
     for h in topology.fan_from(start) {
         let face = topology.face(h);
         if topology.face_size(face) != 4 {
-            return Err(MeshError::Invalid(format!(
-                "the one-ring of vertex {center} needs quads, but face {face} has {} sides",
-                topology.face_size(face)
-            )));
+            return Err(MeshError::RingNotOfQuads { vertex: center as usize, face: face as usize, sides: topology.face_size(face) as usize });
         }
         ring.edge_neighbors.push(topology.dest(h));
         ring.face_neighbors.push(topology.dest(topology.next(h)));
@@ -95,10 +92,7 @@ pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -
         let face = topology.face(g);
         if topology.face_size(face) != 4 {
             out.truncate(base);
-            return Err(MeshError::Invalid(format!(
-                "the one-ring of vertex {center} needs quads, but face {face} has {} sides",
-                topology.face_size(face)
-            )));
+            return Err(MeshError::RingNotOfQuads { vertex: center as usize, face: face as usize, sides: topology.face_size(face) as usize });
         }
         if g == h {
             position = faces;
@@ -167,7 +161,7 @@ pub fn regular_grid(
 pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
     let h = topology.vertex_halfedge(v);
     if h == NONE {
-        return Err(MeshError::Invalid(format!("vertex {v} is used by no face")));
+        return Err(MeshError::UnusedVertex { vertex: v as usize });
     }
     one_ring_from(topology, h)
 }
@@ -177,9 +171,7 @@ fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
     let v = topology.origin(h);
     let quads = topology.outgoing(v).all(|g| topology.face_size(topology.face(g)) == 4);
     if topology.is_boundary_vertex(v) || topology.face_valence(v) != 4 || !quads {
-        return Err(MeshError::Invalid(format!(
-            "the 2N+8 stencil needs vertex {v} to be a regular interior vertex (valence 4, quads)"
-        )));
+        return Err(MeshError::StencilNotAvailable { vertex: v as usize, on_boundary: false });
     }
     Ok(())
 }
@@ -202,7 +194,7 @@ pub fn append_ev_patch_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32
 pub fn append_ev_patch_extras(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
     let v = topology.origin(h);
     if topology.is_boundary_vertex(v) {
-        return Err(MeshError::Invalid(format!("vertex {v} is on the boundary: no 2N+8 stencil")));
+        return Err(MeshError::StencilNotAvailable { vertex: v as usize, on_boundary: true });
     }
     let (e1, f1, e2) = (topology.twin(h), topology.next(topology.next(h)), topology.prev(h));
     for corner in [e1, f1, e2] {

@@ -158,7 +158,7 @@ impl BezierPatches {
                 nets.irregular = OnceLock::new();
                 Ok(())
             }
-            Nets::Stored { .. } => Err(MeshError::Invalid("patches given as nets have no vertices to move".into())),
+            Nets::Stored { .. } => Err(MeshError::NotSupported { reason: "patches given as nets have no vertices to move" }),
         }
     }
 

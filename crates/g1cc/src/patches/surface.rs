@@ -18,6 +18,7 @@ use crate::subdivision::{
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
+    /// Default: the paper's G1 scheme with the CS-S strategy.
     pub scheme: Scheme,
     /// Refine the mesh until the scheme can use it (ACC3: one step makes a polygon mesh all
     /// quads; G1: `subdivision::prepare`; both: steps that resolve semi-sharp creases, up to
@@ -39,7 +40,7 @@ pub struct BuildOptions {
 impl Default for BuildOptions {
     fn default() -> Self {
         Self {
-            scheme: Scheme::Acc3,
+            scheme: Scheme::G1(crate::schemes::g1::Strategy::CS_S),
             prepare: true,
             crease_steps: DEFAULT_CREASE_STEPS,
             boundary: BoundaryInterpolation::EdgeOnly,
@@ -174,12 +175,11 @@ impl Surface {
         } else if positions.len() == self.prepared().vertex_count() || positions.len() == self.mesh().vertex_count() {
             positions.to_vec()
         } else {
-            return Err(MeshError::Invalid(format!(
-                "expected {} cage positions (or {} of the prepared mesh), got {}",
-                self.cage.vertex_count(),
-                self.prepared().vertex_count(),
-                positions.len()
-            )));
+            return Err(MeshError::WrongCount {
+                what: format!("cage positions (or {} of the prepared mesh)", self.prepared().vertex_count()),
+                expected: self.cage.vertex_count(),
+                got: positions.len(),
+            });
         };
         let cut_count = self.mesh().vertex_count();
         let Some((uncut, origin, _)) = &mut self.uncut else { return self.patches.move_vertices(prepared) };

@@ -7,6 +7,7 @@
 
 use rayon::prelude::*;
 
+use crate::mesh::MeshError;
 use super::bezier::BezierPatches;
 use super::evaluation::{evaluate_grids, OutputFloat, PointError, ShadingWriter};
 
@@ -37,11 +38,11 @@ pub fn tessellation_size(patch_count: usize, k: usize) -> Result<(usize, usize),
     crate::mesh::limits::ensure_memory(84 * vertices as u128 + 24 * triangles as u128, || {
         format!("a tessellation of {patch_count} patches with {k}x{k} samples")
     })
-    .map_err(|e| TessellationError::Memory(e.to_string()))?;
+    .map_err(|e| TessellationError::Memory(Box::new(e)))?;
     Ok((vertices, triangles))
 }
 
-#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[derive(Debug, thiserror::Error)]
 pub enum TessellationError {
     #[error("samples must be at least 2, not {samples}")]
     TooFewSamples { samples: usize },
@@ -49,8 +50,9 @@ pub enum TessellationError {
         "a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples"
     )]
     TooLarge { patch_count: usize, samples: usize },
-    #[error("{0}")]
-    Memory(String),
+    /// Refused against the memory there is (a [`MeshError::TooLarge`]).
+    #[error(transparent)]
+    Memory(Box<MeshError>),
     #[error(transparent)]
     Points(#[from] PointError),
 }

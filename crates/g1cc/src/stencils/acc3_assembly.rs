@@ -48,12 +48,8 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
     if !mesh.is_all_quads() {
         let non_quads: Vec<usize> = (0..mesh.face_count()).filter(|&f| mesh.polygons().face(f).len() != 4).collect();
         let shown: Vec<String> = non_quads.iter().take(10).map(usize::to_string).collect();
-        return Err(MeshError::Invalid(format!(
-            "ACC3 needs an all-quad mesh, but {} faces are not quads: {}{} (prepare the mesh first)",
-            non_quads.len(),
-            shown.join(", "),
-            if non_quads.len() > 10 { ", …" } else { "" }
-        )));
+        let reason = format!("{} faces are not quads: {}{}", non_quads.len(), shown.join(", "), if non_quads.len() > 10 { ", …" } else { "" });
+        return Err(MeshError::PreconditionNotMet { scheme: "ACC3", needs: "an all-quad mesh", reasons: vec![reason] });
     }
     SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(mesh, f, stencil), |corners| {
         Ok(acc3_patch_mask(corners))

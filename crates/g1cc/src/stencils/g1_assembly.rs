@@ -98,10 +98,7 @@ fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy, corner: bool) -
 pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refuse_valence_two: bool) -> MeshResult<SmoothingOperator> {
     let report = precondition::check(mesh);
     if !report.holds() {
-        return Err(MeshError::Invalid(format!(
-            "the G1 scheme needs the paper's precondition (prepare the mesh first): {}",
-            report.reasons().join("; ")
-        )));
+        return Err(MeshError::PreconditionNotMet { scheme: "the G1 scheme", needs: "the paper's precondition", reasons: report.reasons() });
     }
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();

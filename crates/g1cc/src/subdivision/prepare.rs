@@ -140,11 +140,7 @@ pub fn prepare_for(
             return Ok((current, report));
         }
         if report.steps == crease_steps + MAX_STEPS {
-            return Err(MeshError::Invalid(format!(
-                "the precondition still fails after {} Catmull–Clark steps: {}",
-                report.steps,
-                check.reasons().join("; ")
-            )));
+            return Err(MeshError::PreparationDidNotConverge { steps: report.steps, reasons: check.reasons() });
         }
         let mut reasons = check.reasons();
         if crease_step {
