@@ -99,7 +99,7 @@ def check_a_surface(surface, folder, rng):
         path = folder / f"surface{suffix}"
         try:
             surface.save(path, samples=2)
-        except g1cc.MeshError as error:
+        except g1cc.ExportError as error:
             assert "Nothing was written" in str(error) or "beyond the largest number" in str(error), error
             assert not path.exists()
             continue
