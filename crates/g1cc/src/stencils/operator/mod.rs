@@ -1,4 +1,4 @@
-//! The smoothing operator S (Definition 3 of the paper): all Bézier control points are
+//! The smoothing operator S (Definition 3 of the paper) as a plain table: all Bézier control points are
 //! `S · V` for the mesh vertices V. It is stored factored, as OpenSubdiv stores stencil tables:
 //! per patch a list of mesh vertices (its stencil) and the id of a mask shared by every patch with
 //! the same local configuration (valences, boundary position, scheme), so the dense
@@ -6,18 +6,25 @@
 //! corners, almost every face of a large mesh) stores not even its stencil: its 4×4 vertex grid
 //! is read off the mesh when asked, so S costs a few bytes per patch plus the stencils of the
 //! patches near extraordinary vertices and the boundary.
+//!
+//! This file is the table and its queries; `factory.rs` fills it from a mesh (the assemblies of
+//! `stencils::acc3_assembly` and `g1_assembly` drive it), `application.rs` applies it to
+//! positions (the one place of its vector kernels).
 
-use std::collections::HashMap;
-use std::hash::Hash;
+mod application;
+mod factory;
+
 use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
+pub(crate) use application::for_each_net;
+pub use factory::Candidates;
+
+use super::shared_rings::SharedRings;
 use crate::mesh::rings::regular_grid;
 use crate::mesh::{Mesh, MeshResult};
-use crate::schemes::acc3::bspline_patch_rows;
 use crate::schemes::frames::corner_to_patch;
-use super::shared_rings::{SharedRings, StencilBuilder};
 
 /// The most control points of a mask applied dense (a biquintic net).
 const MAX_DENSE_ROWS: usize = 36;
@@ -137,102 +144,7 @@ impl std::ops::Deref for Stencil<'_> {
 /// overhead is noise, small enough that two cores share a 10k-patch mesh evenly.
 const PATCHES_PER_TASK: usize = 2048;
 
-/// Below this many patches to gather (about a millisecond), the assembly runs on the calling
-/// thread.
-const SEQUENTIAL_BELOW_PATCHES: usize = 4 * PATCHES_PER_TASK;
-
-/// What one task of [`SmoothingOperator::assemble`] gathered: the patches with a stencil of
-/// their own, where each stencil ends, whether it refers to shared rings, and its mask key.
-struct GatheredPatches<K> {
-    stencil_words: Vec<u32>,
-    keyed: Vec<(u32, u32, bool, K)>,
-}
-
-/// Which patches [`SmoothingOperator::assemble`] asks about.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Candidates {
-    /// The faces with a corner that is not a regular interior vertex: every other face is a
-    /// B-spline patch.
-    NearIrregularVertices,
-    /// Every face (when every patch has a mask of its own, as when all are quintic).
-    All,
-}
-
 impl SmoothingOperator {
-    /// Assembles S over the faces of an all-quad `mesh` (patch p on face p) in parallel.
-    /// `gather(p, stencil)` is called on the `candidates`, in patch order: it writes patch p's
-    /// stencil (the rings of high-valence vertices shared, see `shared_rings`) and returns the
-    /// key of its mask; every other face is a B-spline patch (four
-    /// regular corners: its stencil is its grid, its mask `BSPLINE_MASK`). `mask_of` makes the
-    /// mask of each distinct key once.
-    /// Keys are numbered in patch order and the first error in patch order is returned, so the
-    /// operator and the error are the same with any number of threads.
-    pub fn assemble<K, G, M>(mesh: &Mesh, candidates: Candidates, gather: G, mut mask_of: M) -> MeshResult<Self>
-    where
-        K: Hash + Eq + Send + Sync,
-        G: Fn(u32, &mut StencilBuilder) -> MeshResult<K> + Sync,
-        M: FnMut(&K) -> MeshResult<PatchMask>,
-    {
-        let patch_count = mesh.face_count();
-        let asked: Vec<u32> = match candidates {
-            Candidates::All => (0..patch_count as u32).collect(),
-            Candidates::NearIrregularVertices => faces_near_irregular_vertices(mesh),
-        };
-        let shared_rings = SharedRings::of(mesh);
-        let gather_task = |patches: &[u32]| {
-            let mut gathered = GatheredPatches { stencil_words: Vec::new(), keyed: Vec::new() };
-            let mut builder = StencilBuilder::new(&shared_rings);
-            for &p in patches {
-                let key = gather(p, &mut builder)?;
-                let refers_to_rings = builder.finish(&mut gathered.stencil_words);
-                gathered.keyed.push((p, gathered.stencil_words.len() as u32, refers_to_rings, key));
-            }
-            Ok(gathered)
-        };
-        // A few tasks (a large mesh with few EVs asks about a few hundred faces) run on the
-        // calling thread, as does everything with one rayon thread: handing them over would
-        // cost more than they do.
-        let tasks: Vec<MeshResult<GatheredPatches<K>>> = if asked.len() < SEQUENTIAL_BELOW_PATCHES || rayon::current_num_threads() == 1 {
-            asked.chunks(PATCHES_PER_TASK).map(gather_task).collect()
-        } else {
-            asked.par_chunks(PATCHES_PER_TASK).map(gather_task).collect()
-        };
-        let tasks = tasks.into_iter().collect::<MeshResult<Vec<_>>>()?;
-
-        let mut masks = vec![PatchMask::from_dense(3, &bspline_patch_rows())];
-        let mut patch_slots = vec![0u32; patch_count];
-        let mut stored = Vec::with_capacity(tasks.iter().map(|t| t.keyed.len()).sum());
-        let mut ids: HashMap<&K, u32> = HashMap::new();
-        for (block, task) in tasks.iter().enumerate() {
-            for (p, stencil_end, refers_to_rings, key) in &task.keyed {
-                let mask = match ids.get(key) {
-                    Some(&id) => id,
-                    None => {
-                        masks.push(mask_of(key)?);
-                        let id = (masks.len() - 1) as u32;
-                        ids.insert(key, id);
-                        id
-                    }
-                };
-                stored.push(StoredPatch { mask, block: block as u32, stencil_end: *stencil_end, refers_to_rings: *refers_to_rings });
-                patch_slots[*p as usize] = stored.len() as u32;
-            }
-        }
-        drop(ids);
-        let stencil_blocks = tasks.into_iter().map(|t| t.stencil_words).collect();
-        Ok(Self {
-            mesh: mesh.clone(),
-            patch_slots,
-            stored,
-            stencil_blocks,
-            shared_rings,
-            masks,
-            control_offsets: OnceLock::new(),
-            degrees: OnceLock::new(),
-            bspline_grids: OnceLock::new(),
-        })
-    }
-
     pub fn patch_count(&self) -> usize {
         self.patch_slots.len()
     }
@@ -336,45 +248,6 @@ impl SmoothingOperator {
         (self.patch_slots[patch] as usize).checked_sub(1)
     }
 
-    /// The net of one patch, `S_p · positions`, written over `net`.
-    pub fn patch_net_into(&self, patch: usize, positions: &[[f64; 3]], net: &mut [[f64; 3]]) {
-        let stencil = self.stencil(patch);
-        let mask = self.mask(patch);
-        let rows = mask.control_point_count();
-        if mask.columns.is_empty() {
-            net.fill([0.0; 3]);
-            for &(row, slot, w) in &mask.entries {
-                let q = positions[stencil[slot as usize] as usize];
-                let target = &mut net[row as usize];
-                target[0] += w * q[0];
-                target[1] += w * q[1];
-                target[2] += w * q[2];
-            }
-            return;
-        }
-        let mut sums = [[0.0; MAX_DENSE_ROWS]; 3];
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::use_avx2() {
-            // SAFETY: the CPU has AVX2, checked by use_avx2.
-            unsafe { accumulate_columns_avx2(&mask.columns, rows, &stencil, positions, &mut sums) };
-        } else {
-            accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);
-        for (r, point) in net.iter_mut().enumerate().take(rows) {
-            *point = [sums[0][r], sums[1][r], sums[2][r]];
-        }
-    }
-
-    /// Control points `S · positions`, patch after patch (in parallel over patches).
-    pub fn apply(&self, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        assert_eq!(positions.len(), self.vertex_count(), "one position per mesh vertex");
-        let mut points = vec![[0.0; 3]; self.control_point_count()];
-        for_each_net(self.control_offsets(), &mut points, |p, net| self.patch_net_into(p, positions, net));
-        points
-    }
-
     /// S as compressed sparse rows `(indptr, indices, data)`, rows = control points, columns =
     /// mesh vertices; repeated stencil vertices are summed, columns sorted within a row.
     pub fn to_csr(&self) -> (Vec<i64>, Vec<i32>, Vec<f64>) {
@@ -405,107 +278,4 @@ impl SmoothingOperator {
         }
         (indptr, indices, data)
     }
-}
-
-/// The faces with a corner that is not a regular interior vertex, in increasing order: those
-/// around each such vertex, marked, so that the cost follows those vertices, not the faces.
-fn faces_near_irregular_vertices(mesh: &Mesh) -> Vec<u32> {
-    let topology = mesh.topology();
-    let mut near = vec![false; mesh.face_count()];
-    for (v, _) in mesh.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
-        for h in topology.outgoing(v as u32) {
-            near[topology.face(h) as usize] = true;
-        }
-    }
-    near.iter().enumerate().filter(|(_, &n)| n).map(|(f, _)| f as u32).collect()
-}
-
-/// Calls `fill(p, net)` on every patch's part of `points` (`offsets` as
-/// `SmoothingOperator::control_offsets`), in parallel over blocks of patches.
-pub(crate) fn for_each_net(offsets: &[u32], points: &mut [[f64; 3]], fill: impl Fn(usize, &mut [[f64; 3]]) + Sync) {
-    let patch_count = offsets.len() - 1;
-    let starts: Vec<usize> = (0..patch_count).step_by(PATCHES_PER_TASK).map(|p| offsets[p] as usize).collect();
-    split_at_starts(points, &starts).into_par_iter().enumerate().for_each(|(task, nets)| {
-        let first = task * PATCHES_PER_TASK;
-        let base = offsets[first] as usize;
-        for p in first..patch_count.min(first + PATCHES_PER_TASK) {
-            fill(p, &mut nets[offsets[p] as usize - base..offsets[p + 1] as usize - base]);
-        }
-    });
-}
-
-/// Rows of a dense mask summed together: the three coordinates of 12 rows are nine AVX2
-/// registers, which stay in registers across all the columns (all 36 rows at once would need
-/// 27 and spill to memory at every column).
-const ROW_BLOCK: usize = 12;
-
-/// `sums[c][r] = Σ_slot columns[slot · rows + r] · positions[stencil[slot]][c]`, summed slot
-/// after slot (the order, hence the bits, of the sparse entries), a block of rows at a time.
-#[inline(always)]
-fn accumulate_columns(columns: &[f64], rows: usize, stencil: &[u32], positions: &[[f64; 3]], sums: &mut [[f64; MAX_DENSE_ROWS]; 3]) {
-    let mut first = 0;
-    while rows - first >= ROW_BLOCK {
-        accumulate_row_block::<ROW_BLOCK>(columns, rows, first, stencil, positions, sums);
-        first += ROW_BLOCK;
-    }
-    while rows - first >= 4 {
-        accumulate_row_block::<4>(columns, rows, first, stencil, positions, sums);
-        first += 4;
-    }
-    while first < rows {
-        accumulate_row_block::<1>(columns, rows, first, stencil, positions, sums);
-        first += 1;
-    }
-}
-
-/// Rows `first..first + W` of [`accumulate_columns`].
-#[inline(always)]
-fn accumulate_row_block<const W: usize>(
-    columns: &[f64],
-    rows: usize,
-    first: usize,
-    stencil: &[u32],
-    positions: &[[f64; 3]],
-    sums: &mut [[f64; MAX_DENSE_ROWS]; 3],
-) {
-    let mut block = [[0.0; W]; 3];
-    for (column, &vertex) in columns.chunks_exact(rows).zip(stencil) {
-        let q = positions[vertex as usize];
-        let weights: &[f64; W] = column[first..first + W].try_into().unwrap();
-        for r in 0..W {
-            block[0][r] += weights[r] * q[0];
-            block[1][r] += weights[r] * q[1];
-            block[2][r] += weights[r] * q[2];
-        }
-    }
-    for (sum, part) in sums.iter_mut().zip(&block) {
-        sum[first..first + W].copy_from_slice(part);
-    }
-}
-
-/// [`accumulate_columns`] compiled for AVX2 (four lanes instead of two), chosen at run time so
-/// that the binary still runs on any x86-64. Multiplies and adds stay separate (no FMA), so the
-/// sums are the same bits on either path.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn accumulate_columns_avx2(
-    columns: &[f64],
-    rows: usize,
-    stencil: &[u32],
-    positions: &[[f64; 3]],
-    sums: &mut [[f64; MAX_DENSE_ROWS]; 3],
-) {
-    accumulate_columns(columns, rows, stencil, positions, sums)
-}
-
-/// `values` cut at the given starts (the first must be 0) into consecutive mutable parts.
-fn split_at_starts<'a, T>(mut values: &'a mut [T], starts: &[usize]) -> Vec<&'a mut [T]> {
-    let mut parts = Vec::with_capacity(starts.len());
-    for (k, &start) in starts.iter().enumerate() {
-        let end = starts.get(k + 1).copied().unwrap_or(start + values.len());
-        let (head, tail) = values.split_at_mut(end - start);
-        parts.push(head);
-        values = tail;
-    }
-    parts
 }
