@@ -282,3 +282,17 @@ def test_every_patch_corner_is_the_limit_point_of_its_vertex(scheme):
     assert np.abs(at["P"] - limit).max() <= 1e-12 * scale
     ev = surface.mesh.info()["interior_ev_by_valence"]
     assert ev  # EVs of valence 3, 5 and 6 are among the corners checked
+
+
+def test_edge_quality_gives_every_edge_field_as_one_array():
+    surface = g1cc.build(g1cc.read_mesh(DATA / "gismo" / "ev_valence5_carpet.obj"), "g1")
+    quality = analysis.edge_quality(surface, quadrature=4)
+    edges = quality["edges"]
+    assert set(edges) == {*analysis.EDGE_FIELDS, "vertices"}
+    count = len(edges["patch"])
+    assert count > 0 and edges["vertices"].shape == (count, 2) and edges["vertices"].dtype == np.int64
+    assert all(edges[key].shape == (count,) for key in analysis.EDGE_FIELDS)
+    assert edges["patch"].dtype == np.int64 and edges["c0_gap"].dtype == np.float64
+    # Away from EVs the residual of eq. (2) is not defined: NaN, and the maximum ignores it.
+    assert np.isnan(edges["g1_residual"]).any() and quality["g1_residual_max"] == np.nanmax(edges["g1_residual"])
+    assert quality["normal_angle_max_deg"] == edges["normal_angle_max_deg"].max()

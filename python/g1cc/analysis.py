@@ -37,15 +37,8 @@ def edge_quality(surface: Surface, quadrature: int = 8) -> dict:
     `extraordinary_vertices`: a list of dicts (vertex, valence, is_boundary,
     normal_angle_max_deg, g1_residual_max), worst first.
     """
-    raw = surface._core.edge_quality(quadrature)
-    edges = raw.pop("edges")
-    arrays = {key: np.array([e[key] for e in edges], dtype=float if key not in ("patch", "side", "neighbor", "neighbor_side") else np.int64)
-              for key in EDGE_FIELDS}
-    for key in ("g1_residual",):
-        arrays[key] = np.array([np.nan if e[key] is None else e[key] for e in edges], dtype=float)
-    arrays["vertices"] = np.array([e["vertices"] for e in edges], dtype=np.int64).reshape(-1, 2)
-    raw["edges"] = arrays
-    raw["worst_edges"] = np.argsort(-arrays["normal_angle_max_deg"])[:10]
+    raw = surface._core.edge_quality(quadrature)  # the edges as arrays, from the core
+    raw["worst_edges"] = np.argsort(-raw["edges"]["normal_angle_max_deg"])[:10]
     raw["extraordinary_vertices"] = sorted(raw["extraordinary_vertices"], key=lambda v: -v["normal_angle_max_deg"])
     raw["creases"] = crease_quality(surface, quadrature)
     raw["mean_jump_max_sum"] = 2.0 * raw["mean_jump_max"]

@@ -1022,12 +1022,52 @@ impl PySurface {
         })
     }
 
-    /// The edge measures as JSON-like data (see g1cc.analysis.edge_quality).
-    fn edge_quality<'py>(&self, py: Python<'py>, quadrature: usize) -> PyResult<Bound<'py, PyAny>> {
+    /// The edge measures (see g1cc.analysis.edge_quality): the surface's maxima, `edges` a dict
+    /// of (E,) arrays (`vertices` (E, 2)), `extraordinary_vertices` a list of dicts.
+    fn edge_quality<'py>(&self, py: Python<'py>, quadrature: usize) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         guarded(|| {
             let surface = &self.surface;
             let quality = py.detach(|| g1cc::analysis::edge_quality(surface, quadrature));
-            json_to_python(py, &quality)
+            let dict = pyo3::types::PyDict::new(py);
+            for (key, value) in [
+                ("normal_jump_l2", quality.normal_jump_l2),
+                ("gauss_jump_max", quality.gauss_jump_max),
+                ("mean_jump_max", quality.mean_jump_max),
+                ("c0_gap_max", quality.c0_gap_max),
+                ("normal_angle_max_deg", quality.normal_angle_max_deg),
+                ("g1_residual_max", quality.g1_residual_max),
+            ] {
+                dict.set_item(key, value)?;
+            }
+            let edges = &quality.edges;
+            let ids = |id: fn(&g1cc::analysis::EdgeQuality) -> i64| edges.iter().map(id).collect::<Vec<i64>>().into_pyarray(py);
+            let values = |value: fn(&g1cc::analysis::EdgeQuality) -> f64| edges.iter().map(value).collect::<Vec<f64>>().into_pyarray(py);
+            let columns = pyo3::types::PyDict::new(py);
+            columns.set_item("patch", ids(|e| i64::from(e.patch)))?;
+            columns.set_item("side", ids(|e| i64::from(e.side)))?;
+            columns.set_item("neighbor", ids(|e| i64::from(e.neighbor)))?;
+            columns.set_item("neighbor_side", ids(|e| i64::from(e.neighbor_side)))?;
+            columns.set_item("c0_gap", values(|e| e.c0_gap))?;
+            columns.set_item("normal_angle_max_deg", values(|e| e.normal_angle_max_deg))?;
+            columns.set_item("normal_jump_l2", values(|e| e.normal_jump_l2))?;
+            columns.set_item("gauss_jump_max", values(|e| e.gauss_jump_max))?;
+            columns.set_item("mean_jump_max", values(|e| e.mean_jump_max))?;
+            columns.set_item("g1_residual", values(|e| e.g1_residual))?;
+            let vertices = Array2::from_shape_fn((edges.len(), 2), |(i, j)| i64::from(edges[i].vertices[j]));
+            columns.set_item("vertices", vertices.into_pyarray(py))?;
+            dict.set_item("edges", columns)?;
+            let vertices = pyo3::types::PyList::empty(py);
+            for v in &quality.extraordinary_vertices {
+                let entry = pyo3::types::PyDict::new(py);
+                entry.set_item("vertex", v.vertex)?;
+                entry.set_item("valence", v.valence)?;
+                entry.set_item("is_boundary", v.is_boundary)?;
+                entry.set_item("normal_angle_max_deg", v.normal_angle_max_deg)?;
+                entry.set_item("g1_residual_max", v.g1_residual_max)?;
+                vertices.append(entry)?;
+            }
+            dict.set_item("extraordinary_vertices", vertices)?;
+            Ok(dict)
         })
     }
 
