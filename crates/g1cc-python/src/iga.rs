@@ -8,14 +8,17 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 
-use super::{contiguous, guarded, points_to_numpy, PySurface};
+use crate::errors::{exceptions, guarded};
+use crate::evaluation::contiguous;
+use crate::points_to_numpy;
+use crate::surface::PySurface;
 
 fn iga_error(error: IgaError) -> PyErr {
     match error {
         IgaError::PatchOutOfRange { .. } | IgaError::DomainOutOfRange { .. } => PyIndexError::new_err(error.to_string()),
-        IgaError::DegenerateMetric { .. } => super::exceptions::new_err("BuildError", error.to_string()),
-        IgaError::TooLarge(_) => super::exceptions::new_err("TooLargeError", error.to_string()),
-        _ => super::exceptions::new_err("UsageError", error.to_string()),
+        IgaError::DegenerateMetric { .. } => exceptions::new_err("BuildError", error.to_string()),
+        IgaError::TooLarge(_) => exceptions::new_err("TooLargeError", error.to_string()),
+        _ => exceptions::new_err("UsageError", error.to_string()),
     }
 }
 
@@ -33,7 +36,7 @@ pub fn iga_assemble<'py>(
     domain: Option<Vec<u32>>,
 ) -> PyResult<Csr<'py>> {
     guarded(|| {
-        let operators = operators.iter().map(|name| Operator::from_name(name)).collect::<Result<Vec<_>, _>>().map_err(|message| super::exceptions::new_err("UsageError", message))?;
+        let operators = operators.iter().map(|name| Operator::from_name(name)).collect::<Result<Vec<_>, _>>().map_err(|message| exceptions::new_err("UsageError", message))?;
         let surface = &surface.surface;
         let assembled = py.detach(|| iga::assemble(surface, &operators, points_per_direction, domain.as_deref())).map_err(iga_error)?;
         let values = assembled.values.into_iter().map(|v| v.into_pyarray(py)).collect();
@@ -93,9 +96,9 @@ pub fn iga_evaluate<'py>(
         let values = py.detach(|| iga::evaluate_function(surface, c, ids, u, v)).map_err(iga_error)?;
         let n = values.len();
         let value: Vec<f64> = values.iter().map(|f| f.value).collect();
-        let gradient = Array2::from_shape_vec((n, 3), values.iter().flat_map(|f| f.gradient).collect()).map_err(|e| super::exceptions::new_err("UsageError", e.to_string()))?;
+        let gradient = Array2::from_shape_vec((n, 3), values.iter().flat_map(|f| f.gradient).collect()).map_err(|e| exceptions::new_err("UsageError", e.to_string()))?;
         let hessian = Array3::from_shape_vec((n, 3, 3), values.iter().flat_map(|f| f.hessian.into_iter().flatten()).collect())
-            .map_err(|e| super::exceptions::new_err("UsageError", e.to_string()))?;
+            .map_err(|e| exceptions::new_err("UsageError", e.to_string()))?;
         let laplacian: Vec<f64> = values.iter().map(|f| f.laplacian).collect();
         Ok((value.into_pyarray(py), gradient.into_pyarray(py), hessian.into_pyarray(py), laplacian.into_pyarray(py)))
     })

@@ -1,0 +1,220 @@
+//! Evaluation plumbing: numpy outputs written in place with the GIL released, part by part.
+
+use g1cc::patches::evaluation::{
+    check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PartWriter, PointError,
+    PointWriter,
+};
+use g1cc::patches::BezierPatches;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::{exceptions, point_error};
+
+/// A fresh (n, 3) float64 array, for the caller to fill entirely before it is returned.
+pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray2<f64>> {
+    // SAFETY: every caller writes all n × 3 entries before handing the array to Python (or
+    // drops it on error).
+    unsafe { PyArray2::<f64>::new(py, [n, 3], false) }
+}
+
+/// The entries of a fresh C-contiguous (n, 3) array as points (no other reference to it exists
+/// yet, so the mutable view is unique).
+pub(crate) fn points_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray2<T>>) -> &'a mut [[T; 3]] {
+    // SAFETY: arrays from `empty_points`/`empty_array` are C-contiguous, owned here only, and
+    // laid out as n rows of 3 entries.
+    unsafe {
+        let flat = array.as_slice_mut().expect("a fresh array is contiguous");
+        std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; 3]>(), flat.len() / 3)
+    }
+}
+
+pub(crate) fn scalars_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray1<T>>) -> &'a mut [T] {
+    // SAFETY: as `points_mut`.
+    unsafe { array.as_slice_mut().expect("a fresh array is contiguous") }
+}
+
+/// What one evaluation call computes, for any writer: points or grids.
+/// Points evaluated per part of a call: the GIL is released while a part runs, and Ctrl-C is
+/// looked at between parts (a part takes tens of milliseconds), so a long call answers it
+/// promptly with `KeyboardInterrupt`.
+pub(crate) const POINTS_PER_PART: usize = 1 << 20;
+
+pub(crate) trait Evaluation: Sync {
+    /// Points the outputs hold.
+    fn len(&self) -> usize;
+    /// Evaluates every point into `writer`, part after part.
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()>;
+}
+
+/// Runs `part(range, writer of that range)` over `0..count` in parts of `per_part`, each with
+/// the GIL released, checking for signals between them.
+pub(crate) fn in_parts<W: PointWriter>(
+    py: Python<'_>,
+    count: usize,
+    per_part: usize,
+    points_per_item: usize,
+    writer: &W,
+    part: impl Fn(std::ops::Range<usize>, &PartWriter<'_, W>) -> Result<(), PointError> + Sync,
+) -> PyResult<()> {
+    let mut start = 0;
+    loop {
+        let range = start..count.min(start + per_part.max(1));
+        let Some(piece) = PartWriter::new(writer, range.start * points_per_item, range.len() * points_per_item) else {
+            return Err(point_error(PointError::OutputSize { name: "outputs", got: writer.len(), expected: count * points_per_item }));
+        };
+        py.detach(|| part(range.clone(), &piece)).map_err(point_error)?;
+        py.check_signals()?;
+        start = range.end;
+        if start >= count {
+            return Ok(());
+        }
+    }
+}
+
+/// Scattered points (patch, u, v), read from numpy's arrays in place.
+pub(crate) struct Points<'a> {
+    pub(crate) patches: &'a BezierPatches,
+    pub(crate) ids: &'a [i64],
+    pub(crate) u: &'a [f64],
+    pub(crate) v: &'a [f64],
+}
+
+impl Evaluation for Points<'_> {
+    fn len(&self) -> usize {
+        self.ids.len()
+    }
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()> {
+        // The whole query is checked first, so that a bad point anywhere writes nothing.
+        let (ids, u, v) = (self.ids, self.u, self.v);
+        let checked = py.detach(|| check_points(self.patches.patch_count(), ids, u, v)).map_err(point_error)?;
+        in_parts(py, ids.len(), POINTS_PER_PART, 1, writer, |r, piece| match checked.part(r) {
+            Some(part) => evaluate_checked_points(self.patches, part, piece),
+            None => Err(PointError::LengthMismatch { ids: ids.len(), u: u.len(), v: v.len() }),
+        })
+    }
+}
+
+/// A k×k grid on each patch of a selection (all patches when `None`).
+pub(crate) struct Grids<'a> {
+    pub(crate) patches: &'a BezierPatches,
+    pub(crate) selection: Option<&'a [u32]>,
+    pub(crate) samples: usize,
+}
+
+impl Evaluation for Grids<'_> {
+    fn len(&self) -> usize {
+        self.selection.map_or(self.patches.patch_count(), <[u32]>::len) * self.samples * self.samples
+    }
+    fn run<W: PointWriter>(&self, py: Python<'_>, writer: &W) -> PyResult<()> {
+        let per_patch = self.samples * self.samples;
+        let count = self.selection.map_or(self.patches.patch_count(), <[u32]>::len);
+        in_parts(py, count, POINTS_PER_PART / per_patch.max(1), per_patch, writer, |r, piece| match self.selection {
+            Some(selection) => evaluate_grids(self.patches, Some(&selection[r]), self.samples, piece),
+            None => {
+                let ids: Vec<u32> = (r.start as u32..r.end as u32).collect();
+                evaluate_grids(self.patches, Some(&ids), self.samples, piece)
+            }
+        })
+    }
+}
+
+pub(crate) fn contiguous<'a, T: numpy::Element>(array: &'a PyReadonlyArray1<'_, T>, name: &str) -> PyResult<&'a [T]> {
+    array.as_slice().map_err(|_| exceptions::new_err("UsageError", format!("{name} must be a contiguous 1-D array")))
+}
+
+/// [P], [P, Pu, Pv] or [P, Pu, Pv, Puu, Puv, Pvv] by `order`, each a fresh (n, 3) array filled
+/// with the GIL released.
+/// With `out`, the given (n, 3) float64 C-contiguous arrays are written instead (and
+/// returned): they are borrowed for writing, so an array given twice, or sharing memory with
+/// the inputs, is refused by numpy's borrow checking.
+pub(crate) fn derivative_arrays<'py>(
+    py: Python<'py>,
+    order: usize,
+    evaluation: &impl Evaluation,
+    out: Option<Vec<Bound<'py, PyArray2<f64>>>>,
+) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+    if order > 2 {
+        return Err(exceptions::new_err("UsageError", format!("derivatives must be 0, 1 or 2, not {order}")));
+    }
+    let n = evaluation.len();
+    let wanted = [1, 3, 6][order];
+    let arrays: Vec<_> = match out {
+        None => (0..wanted).map(|_| empty_points(py, n)).collect(),
+        Some(given) if given.len() == wanted => given,
+        Some(given) => return Err(exceptions::new_err("UsageError", format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len()))),
+    };
+    let mut borrows = Vec::with_capacity(arrays.len());
+    for array in &arrays {
+        if array.shape() != [n, 3] {
+            return Err(exceptions::new_err("UsageError", format!("out arrays must have shape ({n}, 3), not {:?}", array.shape())));
+        }
+        borrows.push(array.try_readwrite().map_err(|e| exceptions::new_err("UsageError", format!("out: {e}")))?);
+    }
+    let mut outputs: Vec<&mut [[f64; 3]]> = Vec::with_capacity(borrows.len());
+    for borrow in borrows.iter_mut() {
+        let flat = borrow.as_slice_mut().map_err(|_| exceptions::new_err("UsageError", "out arrays must be C-contiguous"))?;
+        // SAFETY: n rows of 3 contiguous float64 each, borrowed for writing above.
+        outputs.push(unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[f64; 3]>(), n) });
+    }
+    match order {
+        0 => evaluation.run(py, &DerivativeWriter::<0>::new(outputs, n).map_err(point_error)?)?,
+        1 => evaluation.run(py, &DerivativeWriter::<1>::new(outputs, n).map_err(point_error)?)?,
+        _ => evaluation.run(py, &DerivativeWriter::<2>::new(outputs, n).map_err(point_error)?)?,
+    }
+    Ok(arrays)
+}
+
+pub(crate) fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = evaluation.len();
+    let array = empty_points(py, n);
+    let normals = points_mut(&array);
+    let writer = NormalWriter::new(normals, n).map_err(point_error)?;
+    evaluation.run(py, &writer)?;
+    warn_of_vanished_normals(py, writer.vanished(), n)?;
+    Ok(array)
+}
+
+/// One `g1cc.DegenerateNormalsWarning` when some of the `total` normals are zero: never a
+/// silent zero normal.
+pub(crate) fn warn_of_vanished_normals(py: Python<'_>, vanished: usize, total: usize) -> PyResult<()> {
+    if vanished == 0 {
+        return Ok(());
+    }
+    let message = format!(
+        "{vanished} of {total} normals are zero: the tangents Pu, Pv vanish or are parallel there (coincident vertices, \
+         or a corner of the mesh's boundary, where the boundary patches meet with parallel tangents)"
+    );
+    let category = py.get_type::<exceptions::DegenerateNormalsWarning>();
+    PyErr::warn(py, &category, &std::ffi::CString::new(message).unwrap_or_default(), 1)
+}
+
+pub(crate) type CurvatureArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+pub(crate) fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<CurvatureArrays<'py>> {
+    let n = evaluation.len();
+    // SAFETY: every entry is written below before the arrays reach Python.
+    let scalar = || unsafe { PyArray1::<f64>::new(py, [n], false) };
+    let (gauss, mean, k1, k2) = (scalar(), scalar(), scalar(), scalar());
+    let (direction1, direction2) = (empty_points(py, n), empty_points(py, n));
+    let outputs = CurvatureOutputs {
+        gauss: scalars_mut(&gauss),
+        mean: scalars_mut(&mean),
+        k1: scalars_mut(&k1),
+        k2: scalars_mut(&k2),
+        direction1: points_mut(&direction1),
+        direction2: points_mut(&direction2),
+    };
+    evaluation.run(py, &CurvatureWriter::new(outputs, n).map_err(point_error)?)?;
+    Ok((gauss, mean, k1, k2, direction1, direction2))
+}
+
+/// The most points one evaluation call writes (each at least 24 bytes): beyond it the call is
+/// refused before anything is allocated.
+pub(crate) const MAX_POINTS_PER_CALL: usize = 1 << 32;
