@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
-use super::{PatchMask, SmoothingOperator, StoredPatch, PATCHES_PER_TASK};
+use super::{stored_slot, PatchMask, SmoothingOperator, StoredPatch, PATCHES_PER_TASK};
 use crate::mesh::{Mesh, MeshResult};
 use crate::schemes::acc3::bspline_patch_rows;
 use crate::stencils::shared_rings::{SharedRings, StencilBuilder};
@@ -75,7 +75,7 @@ impl SmoothingOperator {
         let tasks = tasks.into_iter().collect::<MeshResult<Vec<_>>>()?;
 
         let mut masks = vec![PatchMask::from_dense(3, &bspline_patch_rows())];
-        let mut patch_slots = vec![0u32; patch_count];
+        let mut patch_slots = vec![None; patch_count];
         let mut stored = Vec::with_capacity(tasks.iter().map(|t| t.keyed.len()).sum());
         let mut ids: HashMap<&K, u32> = HashMap::new();
         for (block, task) in tasks.iter().enumerate() {
@@ -89,8 +89,8 @@ impl SmoothingOperator {
                         id
                     }
                 };
+                patch_slots[*p as usize] = Some(stored_slot(stored.len()));
                 stored.push(StoredPatch { mask, block: block as u32, stencil_end: *stencil_end, refers_to_rings: *refers_to_rings });
-                patch_slots[*p as usize] = stored.len() as u32;
             }
         }
         drop(ids);

@@ -14,6 +14,7 @@
 mod application;
 mod factory;
 
+use std::num::NonZeroU32;
 use std::sync::OnceLock;
 
 use rayon::prelude::*;
@@ -79,10 +80,11 @@ pub struct SmoothingOperator {
     /// The mesh S applies to: its vertices are the columns, and its faces give the grids of
     /// the B-spline patches, which are found when asked instead of stored.
     mesh: Mesh,
-    /// Per patch: 0 for a B-spline patch, else one more than its index in `stored`. Zeroed
-    /// memory comes from the system untouched, and only the patches near extraordinary
-    /// vertices and the boundary are written, so a million B-spline patches cost no pass.
-    patch_slots: Vec<u32>,
+    /// Per patch: `None` for a B-spline patch, else where it is in `stored`
+    /// ([`stored_slot`], [`slot_index`]). `None` is zero, so the vector comes from the system
+    /// as zeroed memory, untouched, and only the patches near extraordinary vertices and the
+    /// boundary are written: a million B-spline patches cost no pass.
+    patch_slots: Vec<Option<NonZeroU32>>,
     /// The patches that are not B-spline patches, in patch order.
     stored: Vec<StoredPatch>,
     /// Their stencils, in blocks as the parallel assembly gathered them (joining them would
@@ -113,6 +115,16 @@ struct StoredPatch {
     /// Whether the stencil refers to shared rings (its words are then records that
     /// `SharedRings::spell_out` reads).
     refers_to_rings: bool,
+}
+
+/// The slot of the patch at `index` in `stored` (slots count from 1, so that no slot is zero).
+fn stored_slot(index: usize) -> NonZeroU32 {
+    NonZeroU32::MIN.saturating_add(index as u32)
+}
+
+/// The index in `stored` of the patch in `slot`.
+fn slot_index(slot: NonZeroU32) -> usize {
+    slot.get() as usize - 1
 }
 
 /// The id of the mask of B-spline patches in every operator: a regular face's ACC3 patch, over
@@ -237,7 +249,7 @@ impl SmoothingOperator {
     /// Whether patch p is a B-spline patch: its stencil is its 4×4 grid and its net
     /// `schemes::acc3::bspline_patch_net` of it.
     pub fn is_bspline_patch(&self, patch: usize) -> bool {
-        self.patch_slots[patch] == 0
+        self.patch_slots[patch].is_none()
     }
     /// Where patch p is among the patches that are not B-spline patches (in patch order), if it
     /// is one of them.
@@ -245,7 +257,7 @@ impl SmoothingOperator {
         self.stored_index(patch)
     }
     fn stored_index(&self, patch: usize) -> Option<usize> {
-        (self.patch_slots[patch] as usize).checked_sub(1)
+        self.patch_slots[patch].map(slot_index)
     }
 
     /// S as compressed sparse rows `(indptr, indices, data)`, rows = control points, columns =
