@@ -271,3 +271,29 @@ fn malformed_ply_and_off_files_name_the_line_and_the_problem() {
         assert!(got.contains(expected), "{text:?}\n  gave {got:?}\n  expected {expected:?}");
     }
 }
+
+#[test]
+fn every_error_names_the_layer_it_comes_from() {
+    use g1cc::export::{save_surface, SaveOptions};
+    use g1cc::mesh::{ErrorFamily, Mesh};
+    // Read: a file that is not there; Mesh: an edge of three faces, located at its line.
+    let missing = g1cc::mesh::io::read_polygons(Path::new("/nonexistent/mesh.obj")).unwrap_err();
+    assert_eq!(missing.family(), ErrorFamily::Read);
+    let parsed = parse(b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", MeshFormat::Obj).unwrap();
+    let three_faces = build_mesh(parsed, Path::new("input"), false).unwrap_err();
+    assert!(matches!(three_faces, MeshError::InFile { .. }), "{three_faces}");
+    assert_eq!(three_faces.family(), ErrorFamily::Mesh);
+    // Build: a precondition unprepared; Usage: a wrong count of positions; Export: a format
+    // there is no writer for, named by the file.
+    let triangle = PolygonMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![0, 3], vec![0, 1, 2]).unwrap();
+    let triangle = Mesh::new(triangle).unwrap();
+    let unprepared = Surface::build(&triangle, BuildOptions { scheme: Scheme::Acc3, prepare: false, ..Default::default() }).unwrap_err();
+    assert_eq!(unprepared.family(), ErrorFamily::Build, "{unprepared}");
+    let mut surface = Surface::build(&Mesh::new(cube()).unwrap(), BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
+    let wrong_count = surface.update(&[[0.0; 3]; 3]).unwrap_err();
+    assert_eq!(wrong_count.family(), ErrorFamily::Usage, "{wrong_count}");
+    let options = SaveOptions { samples: 4, ..Default::default() };
+    let unknown = save_surface(&surface, Path::new("surface.dwg"), &options).unwrap_err();
+    assert_eq!(unknown.family(), ErrorFamily::Export);
+    assert!(unknown.to_string().starts_with("surface.dwg: cannot save a surface as .dwg"), "{unknown}");
+}
