@@ -68,7 +68,7 @@ class EXPORT_SCENE_OT_g1cc(bpy.types.Operator, ExportHelper):
             surface = g1cc.build(mesh, self.scheme, self.strategy)
             options = {"unit": unit} if self.format == "step" else {}
             surface.save(self.filepath, samples=self.samples, **options)
-        except (RuntimeError, ValueError, OSError) as error:
+        except (RuntimeError, ValueError, OSError, MemoryError) as error:  # every g1cc.Error is one of these
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         self.report({"INFO"}, f"g1cc: {surface.patch_count} patches written to {self.filepath}")
@@ -96,7 +96,7 @@ class OBJECT_OT_g1cc_preview(bpy.types.Operator):
             g1cc = _g1cc()
             mesh, _ = cage.g1cc_mesh(g1cc, [source], context.scene, apply_transforms=False, use_creases=True, scale=1.0)
             tessellation = g1cc.build(mesh, self.scheme).tessellate(self.samples, curvatures=False)
-        except (RuntimeError, ValueError) as error:
+        except (RuntimeError, ValueError, MemoryError) as error:  # every g1cc.Error is one of these
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         preview = cage.preview_object(source, tessellation, source.name + PREVIEW_SUFFIX)
