@@ -48,7 +48,17 @@ fn layouts(patch_count: usize, k: usize) -> Vec<(&'static str, Vec<u32>, Vec<f64
     }
     let shuffled = (order.iter().map(|&i| ids[i]).collect(), order.iter().map(|&i| u[i]).collect(), order.iter().map(|&i| v[i]).collect());
     let one = ((0..patch_count as u32).collect(), (0..patch_count).map(|_| random()).collect(), (0..patch_count).map(|_| random()).collect());
-    vec![("grouped", ids, u, v), ("shuffled", shuffled.0, shuffled.1, shuffled.2), ("one per patch", one.0, one.1, one.2)]
+    // A few points on a few patches of a large surface, in no order: each patch is met several
+    // times, so their nets are cached, found among the touched patches by search.
+    let few: Vec<u32> = (0..6 * k * k).map(|_| (random() * 12.0) as u32 * (patch_count as u32 / 12)).collect();
+    let few_u = few.iter().map(|_| random()).collect();
+    let few_v = few.iter().map(|_| random()).collect();
+    vec![
+        ("grouped", ids, u, v),
+        ("shuffled", shuffled.0, shuffled.1, shuffled.2),
+        ("one per patch", one.0, one.1, one.2),
+        ("a few patches, scattered", few, few_u, few_v),
+    ]
 }
 
 fn evaluate_all(patches: &BezierPatches, ids: &[u32], u: &[f64], v: &[f64], order: usize) -> Vec<PointDerivatives> {

@@ -234,7 +234,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                 c.prefetch(ahead.wide() as usize);
             }
         }
-        let cached = cache.and_then(|c| c.slots[patch].map(|slot| (c, slot)));
+        let cached = cache.and_then(|c| c.slots.get(patch).map(|slot| (c, slot)));
         // A few points on a B-spline patch of a surface that keeps its grids: read straight
         // from the mesh through the patch's grid.
         let lone_on_grid = match grids {
@@ -413,11 +413,32 @@ enum CachedNet {
     Bernstein5(u32),
 }
 
+/// Where the touched patches' points are in a [`NetCache`]: per patch of the surface when the
+/// query touches a good part of it, else the touched patches in increasing order, found by
+/// search (a query of a few points on a large surface must not cost a pass over its patches).
+enum Slots {
+    PerPatch(Vec<Option<CachedNet>>),
+    Touched(Vec<(u32, CachedNet)>),
+}
+
+impl Slots {
+    #[inline(always)]
+    fn get(&self, patch: usize) -> Option<CachedNet> {
+        match self {
+            Slots::PerPatch(slots) => slots[patch],
+            Slots::Touched(touched) => touched.binary_search_by_key(&(patch as u32), |&(p, _)| p).ok().map(|i| touched[i].1),
+        }
+    }
+}
+
+/// Below one point per this many patches, [`NetCache`] finds the touched patches by sorting
+/// the query's ids rather than by marking every patch of the surface.
+const PATCHES_PER_POINT_FOR_SORTING: usize = 8;
+
 /// The points of the patches a scattered query touches, gathered once each (bicubic,
 /// B-spline and biquintic patches; other degrees are gathered per run).
 struct NetCache {
-    /// Per patch of the surface.
-    slots: Vec<Option<CachedNet>>,
+    slots: Slots,
     /// Points row by row (`p_ij` at `i N + j`), as [`BezierPatches::evaluation_points`] gives them.
     four: Vec<[[f64; 3]; 16]>,
     six: Vec<[[f64; 3]; 36]>,
@@ -451,43 +472,63 @@ impl NetCache {
             }
             patches.remember_irregular_nets();
         }
-        let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
-        ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(|id| touched[id.wide() as usize].store(true, Ordering::Relaxed));
-        let mut slots = vec![None; patches.patch_count()];
         let (mut four, mut six) = (0u32, 0u32);
-        let next = |count: &mut u32| {
-            *count += 1;
-            *count - 1
-        };
-        for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p].load(Ordering::Relaxed)) {
-            *slot = match patches.evaluation_basis(patch) {
+        // Each touched patch's place among the cached points, numbered in patch order.
+        let mut slot_of = |patch: usize| {
+            let next = |count: &mut u32| {
+                *count += 1;
+                *count - 1
+            };
+            match patches.evaluation_basis(patch) {
                 PatchBasis::CubicBSpline => Some(CachedNet::BSpline(next(&mut four))),
                 PatchBasis::Bernstein(3) => Some(CachedNet::Bernstein3(next(&mut four))),
                 PatchBasis::Bernstein(5) => Some(CachedNet::Bernstein5(next(&mut six))),
                 PatchBasis::Bernstein(_) => None,
-            };
-        }
+            }
+        };
+        let slots = if n * PATCHES_PER_POINT_FOR_SORTING < patches.patch_count() {
+            let mut touched: Vec<u32> = ids.iter().map(|id| id.wide() as u32).collect();
+            touched.par_sort_unstable();
+            touched.dedup();
+            Slots::Touched(touched.into_iter().filter_map(|patch| slot_of(patch as usize).map(|slot| (patch, slot))).collect())
+        } else {
+            let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
+            ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(|id| touched[id.wide() as usize].store(true, Ordering::Relaxed));
+            let mut slots = vec![None; patches.patch_count()];
+            for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p].load(Ordering::Relaxed)) {
+                *slot = slot_of(patch);
+            }
+            Slots::PerPatch(slots)
+        };
         if (four + six) as usize * 2 > runs {
             return None;
         }
         let mut cache = Self { slots, four: vec![[[0.0; 3]; 16]; four as usize], six: vec![[[0.0; 3]; 36]; six as usize] };
         let (four_at, six_at) = (Column::new(&mut cache.four), Column::new(&mut cache.six));
-        cache.slots.par_iter().enumerate().with_min_len(256).for_each_init(
-            || [[0.0; 3]; 36],
-            |scratch: &mut NetScratch, (patch, slot)| {
-                let Some(slot) = slot else { return };
-                let (_, points) = patches.evaluation_points(patch, scratch);
-                // SAFETY: each cache index belongs to one patch, and is below the counts above.
-                // (The slot's basis kind fixes the count of points, 16 or 36, so the
-                // conversions always succeed.)
-                unsafe {
-                    match *slot {
-                        CachedNet::Bernstein3(k) | CachedNet::BSpline(k) => four_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 16])),
-                        CachedNet::Bernstein5(k) => six_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 36])),
-                    }
+        let fill = |scratch: &mut NetScratch, patch: usize, slot: CachedNet| {
+            let (_, points) = patches.evaluation_points(patch, scratch);
+            // SAFETY: each cache index belongs to one patch, and is below the counts above.
+            // (The slot's basis kind fixes the count of points, 16 or 36, so the conversions
+            // always succeed.)
+            unsafe {
+                match slot {
+                    CachedNet::Bernstein3(k) | CachedNet::BSpline(k) => four_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 16])),
+                    CachedNet::Bernstein5(k) => six_at.set(k as usize, points.try_into().unwrap_or([[0.0; 3]; 36])),
                 }
-            },
-        );
+            }
+        };
+        let scratch = || [[0.0; 3]; 36];
+        match &cache.slots {
+            Slots::PerPatch(slots) => slots.par_iter().enumerate().with_min_len(256).for_each_init(scratch, |scratch: &mut NetScratch, (patch, slot)| {
+                if let Some(slot) = *slot {
+                    fill(scratch, patch, slot);
+                }
+            }),
+            Slots::Touched(touched) => touched
+                .par_iter()
+                .with_min_len(64)
+                .for_each_init(scratch, |scratch: &mut NetScratch, &(patch, slot)| fill(scratch, patch as usize, slot)),
+        }
         Some(cache)
     }
 
@@ -497,7 +538,7 @@ impl NetCache {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let (start, bytes) = match self.slots[patch] {
+            let (start, bytes) = match self.slots.get(patch) {
                 Some(CachedNet::Bernstein3(k) | CachedNet::BSpline(k)) => (self.four[k as usize].as_ptr().cast::<u8>(), size_of::<[[f64; 3]; 16]>()),
                 Some(CachedNet::Bernstein5(k)) => (self.six[k as usize].as_ptr().cast::<u8>(), size_of::<[[f64; 3]; 36]>()),
                 None => return,
