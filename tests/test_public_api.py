@@ -5,6 +5,7 @@ derivatives (themselves checked by finite differences), the masks' defining prop
 the BezierView file parsed as its format says."""
 
 import os
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -330,7 +331,10 @@ def test_every_error_family_has_its_class_under_g1cc_error(tmp_path):
     for call, family, builtin, message in cases:
         with pytest.raises(family, match=message) as raised:
             call()
-        assert isinstance(raised.value, (g1cc.Error, builtin)) and isinstance(raised.value, g1cc.Error), family
+        assert isinstance(raised.value, builtin) and isinstance(raised.value, g1cc.Error), family
+        # Dask's workers send errors back pickled: the class and message survive.
+        back = pickle.loads(pickle.dumps(raised.value))
+        assert type(back) is type(raised.value) and str(back) == str(raised.value)
     # Export and usage errors are not mesh errors; build errors are (the mesh is what to change).
     assert not issubclass(g1cc.ExportError, g1cc.MeshError) and not issubclass(g1cc.UsageError, g1cc.MeshError)
     assert issubclass(g1cc.TooLargeError, MemoryError) and not issubclass(g1cc.InternalError, g1cc.Error)
