@@ -332,9 +332,14 @@ def test_every_error_family_has_its_class_under_g1cc_error(tmp_path):
         with pytest.raises(family, match=message) as raised:
             call()
         assert isinstance(raised.value, builtin) and isinstance(raised.value, g1cc.Error), family
-        # Dask's workers send errors back pickled: the class and message survive.
+        # Dask's workers send errors back pickled: the class and message survive, also through
+        # unpicklers that make the instance with `cls.__new__(cls)` and set its attributes
+        # (tblib's, which Dask installs: it failed on a WriteError whose ValueError came first).
         back = pickle.loads(pickle.dumps(raised.value))
         assert type(back) is type(raised.value) and str(back) == str(raised.value)
+        made = type(raised.value).__new__(type(raised.value))
+        made.args = raised.value.args
+        assert str(made) == str(raised.value)
     # Export and usage errors are not mesh errors; build errors are (the mesh is what to change).
     assert not issubclass(g1cc.ExportError, g1cc.MeshError) and not issubclass(g1cc.UsageError, g1cc.MeshError)
     assert issubclass(g1cc.TooLargeError, MemoryError) and not issubclass(g1cc.InternalError, g1cc.Error)

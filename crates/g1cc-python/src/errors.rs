@@ -16,7 +16,9 @@ pub(crate) mod exceptions {
     use pyo3::types::{PyDict, PyType};
 
     /// One family per layer of `g1cc::mesh::ErrorFamily`; `MeshError` and its subclasses are
-    /// those of g1cc 0.1, now also `Error`s.
+    /// those of g1cc 0.1, now also `Error`s. A built-in base with a layout or a `__new__` of its
+    /// own (`OSError`, `MemoryError`) comes first, so that `cls.__new__(cls)` is that base's, as
+    /// unpicklers that skip `__init__` (tblib's, which Dask installs) call it.
     const CLASSES: &std::ffi::CStr = c"
 class Error(Exception):
     'Every error g1cc raises on purpose (its defects are InternalError).'
@@ -36,11 +38,11 @@ class BuildError(MeshError):
     'A valid mesh the scheme cannot build as it is: the precondition (prepare it), a ring beyond the scheme, valence 2 under strict.'
 class ExportError(Error, ValueError):
     'A file that was not written: its format, an option, or a number the format cannot hold. Nothing was written.'
-class WriteError(ExportError, OSError):
+class WriteError(OSError, ExportError):
     'The system refused to write the file (permissions, space, a missing folder).'
 class UsageError(Error, ValueError):
     'A call the API does not accept: a wrong count, an unknown option value, an operation the object does not support.'
-class TooLargeError(Error, MemoryError):
+class TooLargeError(MemoryError, Error):
     'An output refused before it was allocated: it would need more memory than there is.'
 for _class in (Error, MeshError, MeshReadError, InvalidFaceError, NonFiniteVertexError, NonManifoldError,
                OrientationError, BuildError, ExportError, WriteError, UsageError, TooLargeError):
