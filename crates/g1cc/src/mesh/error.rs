@@ -126,9 +126,10 @@ pub enum MeshError {
     RingNotOfQuads { vertex: usize, face: usize, sides: usize },
 
     /// The 2N+8 stencil asked where its vertices are not what it needs.
-    #[error("{}", match (on_boundary, vertex) {
-        (true, v) => format!("vertex {v} is on the boundary: no 2N+8 stencil"),
-        (false, v) => format!("the 2N+8 stencil needs vertex {v} to be a regular interior vertex (valence 4, quads)"),
+    #[error("{}", if *on_boundary {
+        format!("vertex {vertex} is on the boundary: no 2N+8 stencil")
+    } else {
+        format!("the 2N+8 stencil needs vertex {vertex} to be a regular interior vertex (valence 4, quads)")
     })]
     StencilNotAvailable { vertex: usize, on_boundary: bool },
 
@@ -209,7 +210,6 @@ impl MeshError {
             MeshError::UnsupportedVertex { .. }
             | MeshError::UnsupportedFace { .. }
             | MeshError::PreconditionNotMet { .. }
-            | MeshError::PreparationDidNotConverge { .. }
             | MeshError::RingNotOfQuads { .. }
             | MeshError::StencilNotAvailable { .. } => ErrorFamily::Build,
             MeshError::Write { .. }
@@ -222,7 +222,8 @@ impl MeshError {
             | MeshError::TooManySamples { .. }
             | MeshError::NotSupported { .. } => ErrorFamily::Usage,
             MeshError::TooLarge { .. } => ErrorFamily::Resources,
-            MeshError::Internal(_) => ErrorFamily::Internal,
+            // Preparation that does not reach the precondition is a defect of its logic.
+            MeshError::PreparationDidNotConverge { .. } | MeshError::Internal(_) => ErrorFamily::Internal,
         }
     }
 
