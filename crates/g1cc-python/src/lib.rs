@@ -31,9 +31,10 @@ pub(crate) fn points_to_numpy<'py>(py: Python<'py>, points: &[[f64; 3]]) -> Boun
     Array2::from_shape_vec((points.len(), 3), flat).unwrap().into_pyarray(py)
 }
 
-pub(crate) fn json_to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(value).map_err(|e| exceptions::new_err("UsageError", e.to_string()))?;
-    py.import("json")?.call_method1("loads", (text,))
+/// A report of the core as plain Python objects, converted directly (no JSON text on the way):
+/// structs become dicts, sequences lists, fixed-size arrays tuples.
+pub(crate) fn report_to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, value).map_err(|e| exceptions::InternalError::new_err(e.to_string()))
 }
 
 /// The core's work counter: Bézier nets computed by calls made on this thread (see

@@ -15,7 +15,7 @@ use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 
 use crate::errors::{exceptions, guarded, to_py_error};
-use crate::{json_to_python, points_to_numpy};
+use crate::{report_to_python, points_to_numpy};
 
 /// The boundary rule named, or, for `None`, the one the mesh asks for (its
 /// `interpolateboundary` tag), else edge-only.
@@ -151,20 +151,20 @@ impl PyMesh {
     #[getter]
     fn tags<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
-            json_to_python(py, &self.mesh.tags())
+            report_to_python(py, &self.mesh.tags())
         })
     }
 
     /// Table 2 statistics, with the key names of shared/meshes/manifest.json.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
-            json_to_python(py, &statistics(&self.mesh))
+            report_to_python(py, &statistics(&self.mesh))
         })
     }
 
     fn precondition<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
-            json_to_python(py, &precondition::check(&self.mesh))
+            report_to_python(py, &precondition::check(&self.mesh))
         })
     }
 
@@ -185,7 +185,7 @@ impl PyMesh {
             let rule = boundary_rule(boundary, &self.mesh)?;
             let mesh = &self.mesh;
             let (prepared, report) = py.detach(|| prepare(mesh, rule, crease_steps)).map_err(to_py_error)?;
-            Ok((Self { mesh: prepared }, json_to_python(py, &report)?))
+            Ok((Self { mesh: prepared }, report_to_python(py, &report)?))
         })
     }
 

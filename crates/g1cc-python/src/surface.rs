@@ -19,7 +19,7 @@ use crate::evaluation::{
 };
 use crate::mesh::{boundary_rule, PyMesh};
 use crate::schemes::scheme_from_name;
-use crate::{json_to_python, points_to_numpy};
+use crate::{report_to_python, points_to_numpy};
 
 /// A built surface of Bézier patches (patch k on face k of `mesh`).
 #[pyclass(name = "Surface", module = "g1cc._core")]
@@ -151,7 +151,7 @@ impl PySurface {
     #[getter]
     fn preparation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
-            json_to_python(py, self.surface.preparation())
+            report_to_python(py, self.surface.preparation())
         })
     }
 
@@ -391,7 +391,7 @@ impl PySurface {
                 py.detach(|| study.sample_part(part)).map_err(to_py_error)?;
                 py.check_signals()?;
             }
-            json_to_python(py, &study.finish())
+            report_to_python(py, &study.finish())
         })
     }
 

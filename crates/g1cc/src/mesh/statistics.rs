@@ -15,11 +15,14 @@ pub struct MeshStatistics {
     pub unused_vertices: usize,
     pub faces: usize,
     pub edges: usize,
+    #[serde(serialize_with = "histogram_with_string_keys")]
     pub face_sizes: BTreeMap<usize, usize>,
     pub all_quads: bool,
     pub degenerate_faces: usize,
+    #[serde(serialize_with = "histogram_with_string_keys")]
     pub interior_ev_by_valence: BTreeMap<usize, usize>,
     pub interior_evs: usize,
+    #[serde(serialize_with = "histogram_with_string_keys")]
     pub boundary_ev_by_valence: BTreeMap<usize, usize>,
     pub boundary_evs: usize,
     pub corners: usize,
@@ -61,6 +64,8 @@ pub struct MeshStatistics {
     pub holes: usize,
     /// The boundary rule the mesh asks for ("edge-only", "edge-and-corner"), if it says.
     pub interpolate_boundary: Option<&'static str>,
+    /// Lowest and highest corner.
+    #[serde(serialize_with = "corners_as_lists")]
     pub bbox: [[f64; 3]; 2],
     pub precondition_ok: bool,
     pub precondition: PreconditionReport,
@@ -69,6 +74,18 @@ pub struct MeshStatistics {
     /// an extraordinary vertex, fewer when the faces that needed them are holes (the prediction
     /// looks for neither).
     pub prepare_steps: usize,
+}
+
+/// Histograms keyed by text, as the manifest's (and JSON's) are, in whichever format they are
+/// written: a reader of the Python dict and of the JSON file then uses the same keys.
+fn histogram_with_string_keys<S: serde::Serializer>(histogram: &BTreeMap<usize, usize>, serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.collect_map(histogram.iter().map(|(key, count)| (key.to_string(), count)))
+}
+
+/// The box's corners as sequences (a fixed-size array is a tuple to serde), so that the
+/// Python dict holds lists, as the JSON file does.
+fn corners_as_lists<S: serde::Serializer>(corners: &[[f64; 3]; 2], serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.collect_seq(corners.iter().map(|corner| corner.as_slice()))
 }
 
 pub fn statistics(mesh: &Mesh) -> MeshStatistics {
