@@ -27,7 +27,7 @@ from g1cc.surface import EXACT_FORMATS, SAVE_FORMATS, SCHEMES, build, rebuild
 EXAMPLES = """\
 examples:
   g1cc info spot.obj                       statistics of a mesh (Table 2 of the paper)
-  g1cc info spot.obj --json                the same as JSON (keys of shared/meshes/manifest.json)
+  g1cc info spot.obj --json                the same as JSON (keys: docs/conventions.md)
   g1cc subdivide spot.obj -n 2 -o spot2.obj  two Catmull-Clark steps
   g1cc prepare spot.obj -o ready.obj       refine until the paper's precondition holds
   g1cc build spot.obj --scheme g1 -o spot.step -o spot.glb   G1 surface (CS-S): exact STEP, glTF

@@ -184,7 +184,7 @@ class Mesh:
         return self._core.tags
 
     def info(self) -> dict:
-        """Table 2 statistics with the key names of `shared/meshes/manifest.json` (vertices,
+        """Table 2 statistics (keys defined in `docs/conventions.md`, "Statistics": vertices,
         faces, edges, face_sizes, interior_ev_by_valence, boundary_ev_by_valence, boundary_loops,
         components, euler_characteristic, evs_isolated, …), plus genus, precondition_ok,
         precondition (offending faces and vertices) and prepare_steps. Histogram keys are str."""

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use g1cc::mesh::io::write_polygons;
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
-use g1cc::mesh::{precondition, Corner, Crease, Features, Mesh, PolygonMesh};
+use g1cc::mesh::{precondition, Corner, Crease, FaceId, Features, HalfEdgeId, Mesh, PolygonMesh, VertexId};
 use g1cc::subdivision::{
     limit_frames, prepare, refine_levels, vertex_rules, BoundaryInterpolation, VertexRule, DEFAULT_CREASE_STEPS,
 };
@@ -155,7 +155,7 @@ impl PyMesh {
         })
     }
 
-    /// Table 2 statistics, with the key names of shared/meshes/manifest.json.
+    /// Table 2 statistics (`docs/conventions.md`, "Statistics").
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         guarded(|| {
             report_to_python(py, &statistics(&self.mesh))
@@ -217,10 +217,9 @@ impl PyMesh {
         py: Python<'py>,
     ) -> (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<bool>>) {
         let t = self.mesh.topology();
-        let n = self.mesh.vertex_count() as u32;
-        let used: Vec<bool> = (0..n).map(|v| t.is_used(v)).collect();
-        let boundary: Vec<bool> = (0..n).map(|v| t.is_boundary_vertex(v)).collect();
-        let faces: Vec<i64> = (0..n).map(|v| if t.is_used(v) { t.face_valence(v) as i64 } else { 0 }).collect();
+        let used: Vec<bool> = t.vertices().map(|v| t.is_used(v)).collect();
+        let boundary: Vec<bool> = t.vertices().map(|v| t.is_boundary_vertex(v)).collect();
+        let faces: Vec<i64> = t.vertices().map(|v| t.face_valence(v) as i64).collect();
         (used.into_pyarray(py), boundary.into_pyarray(py), faces.into_pyarray(py), self.mesh.extraordinary_flags().to_vec().into_pyarray(py))
     }
 
@@ -248,10 +247,10 @@ impl PyMesh {
             let v = self.vertex_id(vertex)?;
             let ring = one_ring(self.mesh.topology(), v).map_err(to_py_error)?;
             let dict = pyo3::types::PyDict::new(py);
-            dict.set_item("center", ring.center)?;
+            dict.set_item("center", ring.center.0)?;
             dict.set_item("edge_neighbors", ring.edge_neighbors.clone().into_pyarray(py))?;
             dict.set_item("face_neighbors", ring.face_neighbors.clone().into_pyarray(py))?;
-            dict.set_item("faces", ring.faces.clone().into_pyarray(py))?;
+            dict.set_item("faces", ring.faces.iter().map(|f| f.0).collect::<Vec<u32>>().into_pyarray(py))?;
             dict.set_item("is_boundary", ring.is_boundary)?;
             Ok(dict.into_any())
         })
@@ -264,9 +263,9 @@ impl PyMesh {
             let f = usize::try_from(face).ok().filter(|&f| f < self.mesh.face_count()).ok_or_else(|| {
                 PyIndexError::new_err(format!("face {face} is out of range (the mesh has {} faces)", self.mesh.face_count()))
             })? as u32;
-            let corners = topology.face_halfedges(f);
-            let h = u32::try_from(corner).ok().map(|c| corners.start + c).filter(|h| corners.contains(h)).ok_or_else(|| {
-                PyIndexError::new_err(format!("corner {corner} is out of range for face {face} of {} sides", corners.len()))
+            let sides = topology.face_size(FaceId(f));
+            let h = u32::try_from(corner).ok().filter(|&c| c < sides).map(|c| HalfEdgeId(topology.first_halfedge(FaceId(f)).0 + c)).ok_or_else(|| {
+                PyIndexError::new_err(format!("corner {corner} is out of range for face {face} of {sides} sides"))
             })?;
             Ok(ev_patch_stencil(topology, h).map_err(to_py_error)?.into_pyarray(py))
         })
@@ -285,8 +284,8 @@ impl PyMesh {
 }
 
 impl PyMesh {
-    fn vertex_id(&self, vertex: i64) -> PyResult<u32> {
-        usize::try_from(vertex).ok().filter(|&v| v < self.mesh.vertex_count()).map(|v| v as u32).ok_or_else(|| {
+    fn vertex_id(&self, vertex: i64) -> PyResult<VertexId> {
+        usize::try_from(vertex).ok().filter(|&v| v < self.mesh.vertex_count()).map(|v| VertexId(v as u32)).ok_or_else(|| {
             PyIndexError::new_err(format!("vertex {vertex} is out of range (the mesh has {} vertices)", self.mesh.vertex_count()))
         })
     }

@@ -104,7 +104,7 @@ impl PySurface {
     /// Interior vertices of valence 2 of `mesh` whose faces have ACC3 patches (G1 surfaces).
     #[getter]
     fn valence_two_fallback<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        self.surface.valence_two_fallback().into_iter().map(i64::from).collect::<Vec<_>>().into_pyarray(py)
+        self.surface.valence_two_fallback().into_iter().map(|v| i64::from(v.0)).collect::<Vec<_>>().into_pyarray(py)
     }
 
     #[getter]
@@ -169,7 +169,7 @@ impl PySurface {
     fn adjacency<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<bool>>) {
         let a = self.surface.adjacency();
         let count = a.neighbor.len();
-        let neighbor: Vec<i64> = a.neighbor.iter().flatten().map(|&n| if n == g1cc::mesh::NONE { -1 } else { n as i64 }).collect();
+        let neighbor: Vec<i64> = a.neighbor.iter().flatten().map(|&n| n.map_or(-1, i64::from)).collect();
         let side: Vec<i64> = a.neighbor_side.iter().flatten().map(|&s| s as i64).collect();
         let reversed: Vec<bool> = a.reversed.iter().flatten().copied().collect();
         (

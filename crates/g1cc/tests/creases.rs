@@ -82,7 +82,7 @@ fn creased_surfaces_share_the_crease_curve_interpolate_corners_and_are_g1_elsewh
         let (mut crease_sides, mut gap, mut smooth_angle, mut crease_angle) = (0, 0.0f64, 0.0f64, f64::INFINITY);
         for p in 0..patches.patch_count() {
             for side in 0..4 {
-                let q = prepared.neighbor[p][side] as usize;
+                let Some(q) = prepared.neighbor[p][side].map(|q| q as usize) else { continue };
                 for k in 0..=8 {
                     let t = k as f64 / 8.0;
                     let (u, v) = side_point(side, t);

@@ -8,7 +8,7 @@ mod common;
 
 use g1cc::iga::{assemble, evaluate_function, integrate_against_basis, quadrature_points, Operator};
 use g1cc::mesh::io::read_mesh;
-use g1cc::mesh::{Mesh, NONE};
+use g1cc::mesh::Mesh;
 use g1cc::patches::adjacency::side_point;
 use g1cc::patches::{BuildOptions, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
@@ -57,10 +57,7 @@ fn gradient_jump(surface: &Surface, coefficients: &[f64], samples: usize) -> f64
     let (mut ids, mut us, mut vs) = (vec![], vec![], vec![]);
     for p in 0..surface.patches().patch_count() {
         for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
-            if q == NONE {
-                continue;
-            }
+            let Some(q) = adjacency.neighbor[p][s] else { continue };
             let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
             for k in 1..samples - 1 {
                 let t = k as f64 / (samples - 1) as f64;

@@ -4,7 +4,7 @@
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
 use g1cc::mesh::rings::{ev_patch_stencil, one_ring};
 use g1cc::mesh::statistics::statistics;
-use g1cc::mesh::{Mesh, MeshError, PolygonMesh};
+use g1cc::mesh::{FaceId, HalfEdgeId, Mesh, MeshError, PolygonMesh, VertexId};
 
 fn mesh(positions: usize, faces: &[Vec<u32>]) -> Result<Mesh, MeshError> {
     let positions = (0..positions).map(|i| [i as f64, (i * i) as f64 * 0.1, 0.0]).collect();
@@ -33,7 +33,7 @@ fn torus_is_regular_genus_one() {
     assert_eq!(s.interior_evs, 0);
     assert!(s.precondition_ok);
     assert_eq!(s.prepare_steps, 0);
-    for v in 0..48 {
+    for v in VertexId::all(48) {
         assert_eq!(m.topology().valence(v), 4);
     }
 }
@@ -113,7 +113,7 @@ fn one_ring_is_counter_clockwise_on_the_torus() {
     let (m, n) = (6, 5);
     let mesh = Mesh::new(torus(m, n, 3.0, 1.0)).unwrap();
     let v = torus_vertex(2, 3, m, n);
-    let ring = one_ring(mesh.topology(), v).unwrap();
+    let ring = one_ring(mesh.topology(), VertexId(v)).unwrap();
     let expected_edges = [(3, 3), (2, 4), (1, 3), (2, 2)].map(|(i, j)| torus_vertex(i, j, m, n));
     let expected_faces = [(3, 4), (1, 4), (1, 2), (3, 2)].map(|(i, j)| torus_vertex(i, j, m, n));
     let start = ring.edge_neighbors.iter().position(|&e| e == expected_edges[0]).unwrap();
@@ -129,8 +129,8 @@ fn stencil_of_a_regular_face_is_its_4x4_grid() {
     let mesh = Mesh::new(torus(m, n, 3.0, 1.0)).unwrap();
     let t = mesh.topology();
     // Face (2, 2) starts at vertex (2, 2) with u towards (3, 2): grid (1, 1) is vertex (2, 2).
-    let face = (2 * n + 2) as u32;
-    let h = t.face_halfedges(face).start;
+    let face = FaceId((2 * n + 2) as u32);
+    let h = t.first_halfedge(face);
     let stencil = ev_patch_stencil(t, h).unwrap();
     assert_eq!(stencil.len(), 2 * 4 + 8);
     let at = |gi: usize, gj: usize| torus_vertex(1 + gi, 1 + gj, m, n);
@@ -171,14 +171,14 @@ fn a_vertex_with_200000_faces_is_handled() {
     }));
     let faces: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
     let mesh = Mesh::new(PolygonMesh::from_faces(positions, &faces)).unwrap();
-    assert_eq!(mesh.topology().valence(0), n as usize);
+    assert_eq!(mesh.topology().valence(VertexId(0)), n as usize);
     assert_eq!(statistics(&mesh).boundary_loops, 1);
 }
 
 /// Every twin, and every vertex's first outgoing half-edge, of `mesh` as it was built.
-fn half_edge_arrays(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
+fn half_edge_arrays(mesh: &Mesh) -> (Vec<Option<HalfEdgeId>>, Vec<Option<HalfEdgeId>>) {
     let t = mesh.topology();
-    ((0..t.halfedge_count() as u32).map(|h| t.twin(h)).collect(), (0..t.vertex_count() as u32).map(|v| t.vertex_halfedge(v)).collect())
+    (t.halfedges().map(|h| t.twin(h)).collect(), t.vertices().map(|v| t.vertex_halfedge(v)).collect())
 }
 
 #[test]
@@ -196,10 +196,9 @@ fn twins_found_from_the_arrays_match_those_refinement_knows() {
         assert_eq!(searched.extraordinary_flags(), refined.extraordinary_flags());
         assert_eq!(searched.regular_flags(), refined.regular_flags());
         let t = searched.topology();
-        for h in 0..t.halfedge_count() as u32 {
-            let g = t.twin(h);
-            if g != g1cc::mesh::NONE {
-                assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (h, t.dest(h), t.origin(h)));
+        for h in t.halfedges() {
+            if let Some(g) = t.twin(h) {
+                assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (Some(h), t.dest(h), t.origin(h)));
             }
         }
     }
@@ -214,14 +213,13 @@ fn mixed_faces_have_consistent_twins_and_fans() {
     let mesh = Mesh::new(torus_with_triangles_for_tests()).unwrap();
     let t = mesh.topology();
     let mut corners = vec![0usize; t.vertex_count()];
-    for h in 0..t.halfedge_count() as u32 {
-        let g = t.twin(h);
-        assert_ne!(g, g1cc::mesh::NONE, "a closed torus has no boundary");
-        assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (h, t.dest(h), t.origin(h)));
-        corners[t.origin(h) as usize] += 1;
+    for h in t.halfedges() {
+        let g = t.twin(h).expect("a closed torus has no boundary");
+        assert_eq!((t.twin(g), t.origin(g), t.dest(g)), (Some(h), t.dest(h), t.origin(h)));
+        corners[t.origin(h).index()] += 1;
     }
-    for v in 0..t.vertex_count() as u32 {
-        assert_eq!(t.face_valence(v), corners[v as usize]);
+    for v in t.vertices() {
+        assert_eq!(t.face_valence(v), corners[v.index()]);
     }
 }
 
@@ -281,8 +279,8 @@ fn defects_around_vertices_of_high_valence_are_found() {
         }
         // A closed fan alone is fine, and its apex has all n faces.
         let fan = mesh(1 + n as usize, &cone(0, 1, n)).unwrap_or_else(|e| panic!("{case}: {e}"));
-        assert_eq!(fan.topology().valence(0), n as usize, "{case}");
-        assert!(!fan.topology().is_boundary_vertex(0), "{case}");
+        assert_eq!(fan.topology().valence(VertexId(0)), n as usize, "{case}");
+        assert!(!fan.topology().is_boundary_vertex(VertexId(0)), "{case}");
     }
 }
 
@@ -350,7 +348,7 @@ fn pinch_vertices_are_split_into_one_vertex_per_fan() {
         assert_eq!(split.polygons().face(f), &expected[..], "face {f}");
     }
     let topology = split.topology();
-    assert_eq!((topology.face_valence(0), topology.face_valence(copy)), (n as usize, n as usize));
+    assert_eq!((topology.face_valence(VertexId(0)), topology.face_valence(VertexId(copy))), (n as usize, n as usize));
     assert_eq!(split.features().creases[0].vertices, [0, 1]);
     assert_eq!(split.features().creases[1].vertices, [1 + n, copy]);
     assert_eq!(split.features().corners.iter().map(|c| c.vertex).collect::<Vec<_>>(), vec![0, copy]);
@@ -362,5 +360,5 @@ fn pinch_vertices_are_split_into_one_vertex_per_fan() {
     let positions = (0..9).map(|i| [(i as f64).cos(), (i as f64).sin(), (i / 5) as f64]).collect();
     let (bowtie, _) = Mesh::new_repaired(PolygonMesh::from_faces(positions, &faces), false, true).unwrap();
     assert_eq!(bowtie.polygons().pinch_copies, vec![0]);
-    assert!(bowtie.topology().is_boundary_vertex(0) && bowtie.topology().is_boundary_vertex(9));
+    assert!(bowtie.topology().is_boundary_vertex(VertexId(0)) && bowtie.topology().is_boundary_vertex(VertexId(9)));
 }

@@ -145,7 +145,7 @@ fn boundary_limit_is_the_cubic_bspline_of_the_boundary_polygon() {
     let t = mesh.topology();
     let p = mesh.positions();
     for boundary in t.boundary_loops() {
-        let ring: Vec<usize> = boundary.iter().map(|&h| t.origin(h) as usize).collect();
+        let ring: Vec<usize> = boundary.iter().map(|&h| t.origin(h).index()).collect();
         for k in 0..ring.len() {
             let (a, v, b) = (ring[(k + ring.len() - 1) % ring.len()], ring[k], ring[(k + 1) % ring.len()]);
             let expected: [f64; 3] = std::array::from_fn(|c| (p[a][c] + 4.0 * p[v][c] + p[b][c]) / 6.0);
@@ -176,13 +176,13 @@ fn refined_topology_equals_the_topology_built_from_scratch() {
         let rebuilt = Mesh::new(refined.polygons().clone()).unwrap();
         let (fast, slow) = (refined.topology(), rebuilt.topology());
         assert_eq!(fast.edge_count(), slow.edge_count());
-        for h in 0..fast.halfedge_count() as u32 {
+        for h in fast.halfedges() {
             assert_eq!((fast.twin(h), fast.edge(h), fast.face(h)), (slow.twin(h), slow.edge(h), slow.face(h)), "half-edge {h}");
         }
-        for v in 0..refined.vertex_count() as u32 {
+        for v in fast.vertices() {
             assert_eq!(fast.vertex_halfedge(v), slow.vertex_halfedge(v), "vertex {v}");
         }
-        for e in 0..fast.edge_count() as u32 {
+        for e in fast.edges() {
             assert_eq!(fast.edge_halfedge(e), slow.edge_halfedge(e), "edge {e}");
         }
     }

@@ -6,7 +6,7 @@ mod common;
 use common::{continuity, distance, jittered};
 use g1cc::mesh::primitives::{cube, grid, torus, torus_vertex};
 use g1cc::mesh::rings::{append_ring_stencil, ev_patch_stencil, regular_grid, RingPosition};
-use g1cc::mesh::{Mesh, MeshError, PolygonMesh};
+use g1cc::mesh::{FaceId, HalfEdgeId, Mesh, MeshError, PolygonMesh};
 use g1cc::schemes::acc3::{bspline_patch_net, bspline_patch_rows};
 use g1cc::schemes::frames::corner_to_patch;
 use g1cc::stencils::acc3_assembly::acc3_patch_mask;
@@ -90,8 +90,8 @@ fn c1_across_regular_edges_and_only_c0_at_extraordinary_vertices() {
     let t = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let touches_ev = |p: usize, s: usize| {
-        let h = t.face_halfedges(p as u32).start + s as u32;
-        extraordinary[t.origin(h) as usize] || extraordinary[t.dest(h) as usize]
+        let h = t.face_halfedges(FaceId(p as u32)).nth(s).unwrap();
+        extraordinary[t.origin(h).index()] || extraordinary[t.dest(h).index()]
     };
     let (gap, c1, _) = continuity(&surface, 9, |p, s| !touches_ev(p, s));
     assert!(gap < 1e-13 && c1 < 1e-12, "regular edges: gap {gap}, C1 mismatch {c1}");
@@ -123,14 +123,14 @@ fn boundary_curves_are_the_cubic_bspline_of_the_boundary_polygon() {
     let t = mesh.topology();
     let p = mesh.positions();
     for boundary in t.boundary_loops() {
-        let ring: Vec<usize> = boundary.iter().map(|&h| t.origin(h) as usize).collect();
+        let ring: Vec<usize> = boundary.iter().map(|&h| t.origin(h).index()).collect();
         let len = ring.len();
         for (k, &h) in boundary.iter().enumerate() {
             let (a, b, c, d) = (ring[(k + len - 1) % len], ring[k], ring[(k + 1) % len], ring[(k + 2) % len]);
             let mix = |w: [f64; 4]| -> [f64; 3] { std::array::from_fn(|x| w[0] * p[a][x] + w[1] * p[b][x] + w[2] * p[c][x] + w[3] * p[d][x]) };
             let expected = [mix([1.0, 4.0, 1.0, 0.0].map(|w| w / 6.0)), mix([0.0, 2.0, 1.0, 0.0].map(|w| w / 3.0)), mix([0.0, 1.0, 2.0, 0.0].map(|w| w / 3.0)), mix([0.0, 1.0, 4.0, 1.0].map(|w| w / 6.0))];
-            let f = t.face(h) as usize;
-            let side = (h - t.face_halfedges(f as u32).start) as usize;
+            let f = t.face(h).index();
+            let side = t.position_in_face(h);
             let net = surface.patches().net(f);
             let along: [usize; 4] = match side {
                 0 => [0, 4, 8, 12],
@@ -280,7 +280,7 @@ fn bspline_patches_equal_the_acc3_corner_masks_of_a_regular_face() {
     // The centre face of a 3×3 grid has four regular corners and 16 distinct grid vertices.
     let mesh = Mesh::new(jittered(grid(3, 3), 0.2)).unwrap();
     let topology = mesh.topology();
-    let centre = 4;
+    let centre = FaceId(4);
     let grid_stencil =
         regular_grid(topology, centre, |c, a, b| corner_to_patch(c, a, b, 3)).expect("the centre face is regular");
     let mut ring_stencil = Vec::new();
@@ -353,10 +353,10 @@ fn around_a_vertex_of_many_faces_the_stencils_share_its_ring_and_stay_linear() {
         assert!(words < 32 * operator.patch_count(), "{scheme:?}: {words} stencil indices for {} patches", operator.patch_count());
         // Each spelled-out stencil is the stencil gathered vertex by vertex.
         let topology = mesh.topology();
-        let centre = (0..mesh.vertex_count() as u32).find(|&v| topology.face_valence(v) == n).unwrap();
+        let centre = topology.vertices().find(|&v| topology.face_valence(v) == n).unwrap();
         let mut checked = 0;
         for p in 0..operator.patch_count() {
-            let corners: Vec<u32> = topology.face_halfedges(p as u32).collect();
+            let corners: Vec<HalfEdgeId> = topology.face_halfedges(FaceId(p as u32)).collect();
             let Some(c) = corners.iter().position(|&h| topology.origin(h) == centre) else { continue };
             let expected = match scheme {
                 Scheme::Acc3 => {
@@ -373,10 +373,10 @@ fn around_a_vertex_of_many_faces_the_stencils_share_its_ring_and_stay_linear() {
         }
         assert_eq!(checked, n, "{scheme:?}: the patches at the centre");
         // The patches at the centre meet at its limit point.
-        let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre as usize];
+        let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre.index()];
         for p in 0..operator.patch_count() {
-            for corner in topology.face_halfedges(p as u32).filter(|&h| topology.origin(h) == centre) {
-                let c = (corner - topology.face_halfedges(p as u32).start) as usize;
+            for corner in topology.face_halfedges(FaceId(p as u32)).filter(|&h| topology.origin(h) == centre) {
+                let c = topology.position_in_face(corner);
                 let at = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)][c];
                 let point = surface.patches().evaluate(p, at.0, at.1, 0).p;
                 assert!(distance(point, limit) < 1e-13, "{scheme:?}, patch {p}: {point:?} against {limit:?}");
@@ -392,10 +392,10 @@ fn a_face_whose_ring_has_more_than_65536_vertices_keeps_every_weight() {
     let surface = Surface::build(&Mesh::new(disk(n)).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
     let mesh = surface.mesh();
     let topology = mesh.topology();
-    let centre = (0..mesh.vertex_count() as u32).find(|&v| topology.face_valence(v) == n).unwrap();
-    let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre as usize];
+    let centre = topology.vertices().find(|&v| topology.face_valence(v) == n).unwrap();
+    let limit = limit_points(mesh, BoundaryInterpolation::EdgeOnly).unwrap()[centre.index()];
     for p in [0, n / 3, n - 1] {
-        let corner = topology.face_halfedges(p as u32).position(|h| topology.origin(h) == centre).unwrap();
+        let corner = topology.face_halfedges(FaceId(p as u32)).position(|h| topology.origin(h) == centre).unwrap();
         let at = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)][corner];
         let point = surface.patches().evaluate(p, at.0, at.1, 0).p;
         assert!(distance(point, limit) < 1e-13, "patch {p}: {point:?} against {limit:?}");

@@ -8,7 +8,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::mesh::{Mesh, NONE};
+use crate::mesh::{FaceId, HalfEdgeId, Mesh, VertexId};
 use crate::patches::adjacency::{side_point, PatchAdjacency};
 use crate::patches::bezier::{BezierPatches, PointDerivatives};
 use crate::patches::differential::{curvature, unit_normal};
@@ -45,17 +45,25 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
 /// Everything measured along one shared edge.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct EdgeQuality {
+    /// The patch on one side.
     pub patch: u32,
+    /// Its side along the edge (0: v = 0, 1: u = 1, 2: v = 1, 3: u = 0).
     pub side: u8,
+    /// The patch on the other side.
     pub neighbor: u32,
+    /// Its side along the edge.
     pub neighbor_side: u8,
     /// The edge's end vertices in the surface's mesh.
     pub vertices: [u32; 2],
+    /// Largest distance between the two patches along the edge.
     pub c0_gap: f64,
+    /// Largest angle between their unit normals, in degrees.
     pub normal_angle_max_deg: f64,
     /// `sqrt(∫_e ‖n̂_L − n̂_R‖²)` over this edge.
     pub normal_jump_l2: f64,
+    /// Largest jump of Gaussian curvature across the edge.
     pub gauss_jump_max: f64,
+    /// Largest jump of mean curvature across the edge.
     pub mean_jump_max: f64,
     /// Largest residual of eq. (2) along the edge (only for edges at an EV; NaN otherwise).
     pub g1_residual: f64,
@@ -64,22 +72,37 @@ pub struct EdgeQuality {
 /// Per extraordinary vertex: the worst of its edges.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct VertexQuality {
+    /// The vertex, in the surface's mesh.
     pub vertex: u32,
+    /// Its valence.
     pub valence: usize,
+    /// Whether it is on the boundary.
     pub is_boundary: bool,
+    /// Largest normal angle along its edges, in degrees.
     pub normal_angle_max_deg: f64,
+    /// Largest residual of eq. (2) along its edges.
     pub g1_residual_max: f64,
 }
 
+/// The quality measures of a surface over its shared edges: the worst of every edge, each edge,
+/// and each extraordinary vertex.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct SurfaceQuality {
+    /// `sqrt(Σ_e ∫_e ‖n̂_L − n̂_R‖²)` over the shared edges.
     pub normal_jump_l2: f64,
+    /// Largest jump of Gaussian curvature.
     pub gauss_jump_max: f64,
+    /// Largest jump of mean curvature.
     pub mean_jump_max: f64,
+    /// Largest gap between neighbouring patches.
     pub c0_gap_max: f64,
+    /// Largest normal angle, in degrees.
     pub normal_angle_max_deg: f64,
+    /// Largest residual of eq. (2) (edges at an EV).
     pub g1_residual_max: f64,
+    /// Each shared edge.
     pub edges: Vec<EdgeQuality>,
+    /// Each extraordinary vertex.
     pub extraordinary_vertices: Vec<VertexQuality>,
 }
 
@@ -125,18 +148,18 @@ pub fn edge_quality_of(mesh: &Mesh, patches: &BezierPatches, adjacency: &PatchAd
     let mut shared = Vec::new();
     for p in 0..patches.patch_count() {
         for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
-            if q != NONE && (p as u32, s as u8) < (q, adjacency.neighbor_side[p][s]) {
+            if adjacency.neighbor[p][s].is_some_and(|q| (p as u32, s as u8) < (q, adjacency.neighbor_side[p][s])) {
                 shared.push((p, s));
             }
         }
     }
     let edges: Vec<EdgeQuality> = shared
         .par_iter()
-        .map(|&(p, s)| {
-            let (q, qs, reversed) = (adjacency.neighbor[p][s] as usize, adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
-            let h = topology.face_halfedges(p as u32).start + s as u32;
-            let ends = [topology.origin(h), topology.dest(h)];
+        .filter_map(|&(p, s)| Some((p, s, adjacency.neighbor[p][s]? as usize)))
+        .map(|(p, s, q)| {
+            let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
+            let h = HalfEdgeId(topology.first_halfedge(FaceId(p as u32)).0 + s as u32);
+            let ends = [topology.origin(h).0, topology.dest(h).0];
             let mut e = EdgeQuality { patch: p as u32, side: s as u8, neighbor: q as u32, neighbor_side: qs as u8, vertices: ends, g1_residual: f64::NAN, ..Default::default() };
             let at = |t: f64| {
                 let (u, v) = side_point(s, t);
@@ -160,7 +183,7 @@ pub fn edge_quality_of(mesh: &Mesh, patches: &BezierPatches, adjacency: &PatchAd
             }
             // Eq. (2) at the EV end: patch A has the edge as its corner frame's x axis, B as y.
             if let Some(end) = (0..2).find(|&k| extraordinary[ends[k] as usize]) {
-                let v = ends[end];
+                let v = VertexId(ends[end]);
                 let faces = topology.face_valence(v);
                 let a0 = if topology.is_boundary_vertex(v) {
                     2.0 * (std::f64::consts::PI / faces as f64).cos()
@@ -202,8 +225,8 @@ pub fn edge_quality_of(mesh: &Mesh, patches: &BezierPatches, adjacency: &PatchAd
             if extraordinary[v as usize] {
                 let entry = per_vertex.entry(v).or_insert_with(|| VertexQuality {
                     vertex: v,
-                    valence: topology.valence(v),
-                    is_boundary: topology.is_boundary_vertex(v),
+                    valence: topology.valence(VertexId(v)),
+                    is_boundary: topology.is_boundary_vertex(VertexId(v)),
                     ..Default::default()
                 });
                 entry.normal_angle_max_deg = entry.normal_angle_max_deg.max(e.normal_angle_max_deg);

@@ -8,26 +8,36 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::mesh::{MeshResult, NONE};
+use crate::mesh::{MeshResult, VertexId};
 use crate::patches::Surface;
 use crate::subdivision::{limit_frames, refine, BoundaryInterpolation};
 
+/// How far a surface is from the Catmull–Clark limit of its mesh: positions and normals of the
+/// limit at the vertices of the mesh refined `refinement_levels` times, each projected onto the
+/// surface (see `limit_distance`).
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LimitDistance {
+    /// Samples measured.
     pub samples: usize,
+    /// Largest distance from a limit point to the surface.
     pub geometry_max: f64,
+    /// Root mean square of those distances.
     pub geometry_rms: f64,
     /// Geometry errors divided by the bounding-box diagonal of the mesh.
     pub geometry_max_relative: f64,
+    /// `geometry_rms` over the bounding-box diagonal.
     pub geometry_rms_relative: f64,
     /// `‖n̂_CC − n̂(P_⊥)‖`.
     pub normal_max: f64,
+    /// Root mean square of the normal errors.
     pub normal_rms: f64,
+    /// Samples whose projection did not converge (their distance is from where it stopped).
     pub projection_failures: usize,
     /// Samples whose closest point has no surface normal (`Pu ∥ Pv`, as at the corner of a
     /// mesh corner's patch, where the smooth boundary curve runs through both sides): left out
     /// of the normal errors.
     pub degenerate_normals: usize,
+    /// The Catmull–Clark steps of the refined mesh whose vertices are the samples.
     pub refinement_levels: usize,
 }
 
@@ -100,21 +110,18 @@ fn collect_samples(mesh: crate::mesh::Mesh, maps: &[FaceMap], boundary: Boundary
     let frames = limit_frames(&mesh, boundary)?;
     let topology = mesh.topology();
     let mut samples = LimitSamples { positions: Vec::new(), normals: Vec::new(), starts: Vec::new(), fine: Vec::new(), refined: mesh.clone() };
-    for v in 0..mesh.vertex_count() as u32 {
-        let h = topology.vertex_halfedge(v);
-        if h == NONE {
-            continue;
-        }
-        let f = topology.face(h) as usize;
-        let corner = (h - topology.face_halfedges(f as u32).start) as usize;
+    for v in topology.vertices() {
+        let Some(h) = topology.vertex_halfedge(v) else { continue };
+        let f = topology.face(h).index();
+        let corner = topology.position_in_face(h);
         let (patch, origin, a, b) = maps[f];
         if !keep(patch) {
             continue;
         }
         let (x, y) = CORNER_POSITIONS[corner];
         samples.starts.push((patch, origin[0] + x * a[0] + y * b[0], origin[1] + x * a[1] + y * b[1]));
-        samples.positions.push(frames.positions[v as usize]);
-        samples.normals.push(frames.normals[v as usize]);
+        samples.positions.push(frames.positions[v.index()]);
+        samples.normals.push(frames.normals[v.index()]);
         samples.fine.push((f as u32, corner, a[0] * b[1] - a[1] * b[0]));
     }
     Ok(samples)
@@ -135,8 +142,7 @@ fn step_across(surface: &Surface, patch: u32, u: f64, v: f64, du: f64, dv: f64) 
     let (nu, nv) = (u + du, v + dv);
     let outside = [(nv < 0.0, 0usize, -nv), (nu > 1.0, 1, nu - 1.0), (nv > 1.0, 2, nv - 1.0), (nu < 0.0, 3, -nu)];
     if let Some(&(_, side, depth)) = outside.iter().filter(|o| o.0).max_by(|a, b| a.2.total_cmp(&b.2)) {
-        let neighbor = adjacency.neighbor[patch as usize][side];
-        if neighbor != NONE && depth > 1e-12 {
+        if let Some(neighbor) = adjacency.neighbor[patch as usize][side].filter(|_| depth > 1e-12) {
             let their_side = adjacency.neighbor_side[patch as usize][side] as usize;
             let along = if side % 2 == 0 { nu } else { nv }.clamp(0.0, 1.0);
             let t = if adjacency.reversed[patch as usize][side] { 1.0 - along } else { along };
@@ -210,7 +216,9 @@ pub fn project(surface: &Surface, target: [f64; 3], start: Start) -> (u32, f64, 
 pub struct LimitErrors {
     /// Where each sample starts in the surface: patch and natural parameter (u, v).
     pub patch: Vec<u32>,
+    /// The sample's natural u in its patch.
     pub u: Vec<f64>,
+    /// The sample's natural v in its patch.
     pub v: Vec<f64>,
     /// Distance from the limit point to its closest point on the surface.
     pub geometry: Vec<f64>,
@@ -221,6 +229,7 @@ pub struct LimitErrors {
     /// needs). NaN unless asked for, and at samples that are not a regular interior vertex of
     /// the refined mesh (where the natural parametrisation of the limit has no derivative).
     pub non_normalised_normal: Vec<f64>,
+    /// Whether the projection onto the surface converged.
     pub converged: Vec<bool>,
 }
 
@@ -243,7 +252,7 @@ fn sample_errors(surface: &Surface, samples: &LimitSamples, exact: Option<&Surfa
             let normal_error = if regular { dot(sub(normal, samples.normals[k]), sub(normal, samples.normals[k])).sqrt() } else { f64::NAN };
             let non_normalised_error = exact.map_or(f64::NAN, |exact| {
                 let (face, corner, determinant) = samples.fine[k];
-                let vertex = samples.refined.polygons().face(face as usize)[corner];
+                let vertex = VertexId(samples.refined.polygons().face(face as usize)[corner]);
                 if topology.is_boundary_vertex(vertex) || topology.valence(vertex) != 4 {
                     return f64::NAN;
                 }
@@ -458,6 +467,7 @@ impl<'a> LimitDistanceStudy<'a> {
         Self { sampling: LimitSampling::new(surface, levels, boundary, None, refined_faces), totals: Totals::default() }
     }
 
+    /// The parts the samples are taken in (each within the refined-face budget).
     pub fn part_count(&self) -> usize {
         self.sampling.part_count()
     }
@@ -470,6 +480,7 @@ impl<'a> LimitDistanceStudy<'a> {
         Ok(())
     }
 
+    /// The totals over the parts sampled.
     pub fn finish(self) -> LimitDistance {
         self.totals.finish(self.sampling.surface, self.sampling.levels)
     }
@@ -510,6 +521,7 @@ impl<'a> LimitErrorsStudy<'a> {
         Self { sampling: LimitSampling::new(surface, levels, boundary, patches, refined_faces), non_normalised, errors: LimitErrors::default() }
     }
 
+    /// The parts the samples are taken in (each within the refined-face budget).
     pub fn part_count(&self) -> usize {
         self.sampling.part_count()
     }
@@ -530,6 +542,7 @@ impl<'a> LimitErrorsStudy<'a> {
         Ok(())
     }
 
+    /// The per-sample errors of the parts sampled, in the order sampled.
     pub fn finish(self) -> LimitErrors {
         self.errors
     }

@@ -11,6 +11,8 @@ use crate::mesh::io::write_atomically;
 use crate::mesh::{MeshError, MeshResult};
 use crate::patches::{BezierPatches, Surface};
 
+/// Writes every patch's Bézier net to `path` in BezierView's format (the nets checked finite
+/// first; nothing is written otherwise).
 pub fn write_bezierview(surface: &Surface, path: &Path) -> MeshResult<()> {
     super::ensure_finite_nets(surface.patches(), path)?;
 

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::mesh::io::write_atomically;
-use crate::mesh::{MeshResult, NONE};
+use crate::mesh::MeshResult;
 use crate::patches::Surface;
 
 /// G+Smo's box sides: 1 west (u = 0), 2 east (u = 1), 3 south (v = 0), 4 north (v = 1), from our
@@ -53,11 +53,8 @@ pub fn write_gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool, out:
     out.write_str("<interfaces>\n")?;
     for p in 0..count {
         for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
             let qs = adjacency.neighbor_side[p][s] as usize;
-            if q == NONE || (p as u32, s as u8) > (q, qs as u8) {
-                continue;
-            }
+            let Some(q) = adjacency.neighbor[p][s].filter(|&q| (p as u32, s as u8) <= (q, qs as u8)) else { continue };
             // Direction map and orientation of p's (u, v) in q: the along-edge directions map
             // to each other, oriented as `reversed` says; the normal directions map to each
             // other, oriented alike when one side is a u = 0 / v = 0 side and the other a
@@ -85,7 +82,7 @@ pub fn write_gismo_xml_text(surface: &Surface, with_smoothing_matrix: bool, out:
     out.write_str("</interfaces>\n<boundary>\n")?;
     for p in 0..count {
         for s in 0..4 {
-            if adjacency.neighbor[p][s] == NONE {
+            if adjacency.neighbor[p][s].is_none() {
                 writeln!(out, "{p} {}", gismo_side(s))?;
             }
         }

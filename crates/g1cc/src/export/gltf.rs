@@ -132,6 +132,7 @@ pub fn write_glb_to(t: &Tessellation, out: &mut dyn Write) -> std::io::Result<()
     Ok(())
 }
 
+/// Writes a tessellation to `path` as binary glTF (single precision; checked to fit it first).
 pub fn write_glb(t: &Tessellation, path: &Path) -> MeshResult<()> {
     super::ensure_finite_tessellation(t, path, super::Precision::Single)?;
     write_atomically(path, |out: &mut dyn Write| write_glb_to(t, out))

@@ -22,6 +22,7 @@ use crate::patches::{tessellate_with, BezierPatches, Surface, Tessellation};
 pub struct SaveOptions {
     /// Samples per patch side of the tessellated formats (at least 2).
     pub samples: usize,
+    /// The STEP header's schema and unit.
     pub step: step::StepOptions,
     /// `.xml`: add the smoothing matrix S.
     pub smoothing_matrix: bool,

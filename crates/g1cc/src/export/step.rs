@@ -8,22 +8,28 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::mesh::io::write_atomically;
-use crate::mesh::{MeshError, MeshResult, NONE};
+use crate::mesh::{MeshError, MeshResult};
 use crate::patches::Surface;
 
 /// Which application protocol the header names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StepSchema {
+    /// AP214 (automotive design).
     Ap214,
+    /// AP242 (managed model-based 3D engineering).
     Ap242,
 }
 
 /// Length unit of the file (the coordinates are written as they are).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LengthUnit {
+    /// Millimetres (STEP's usual).
     Millimetre,
+    /// Centimetres.
     Centimetre,
+    /// Metres.
     Metre,
+    /// Inches.
     Inch,
 }
 
@@ -51,9 +57,12 @@ impl LengthUnit {
     }
 }
 
+/// What a STEP file names in its header besides the geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct StepOptions {
+    /// The application protocol.
     pub schema: StepSchema,
+    /// The length unit.
     pub unit: LengthUnit,
 }
 
@@ -196,9 +205,9 @@ pub fn write_step_text(surface: &Surface, name: &str, options: StepOptions, out:
     // crease share its edge, so that the shell stays sewn there.
     let origin = |v: u32| surface.vertex_origin().map_or(v, |origin| origin[v as usize]);
     let mut vertex_ids = vec![0usize; surface.prepared().vertex_count()];
-    for f in 0..mesh.face_count() as u32 {
-        let d = patches.degree(f as usize);
-        let net = patches.net(f as usize);
+    for f in topology.faces() {
+        let d = patches.degree(f.index());
+        let net = patches.net(f.index());
         for (c, &v) in topology.face_vertices(f).iter().enumerate() {
             let v = origin(v);
             if vertex_ids[v as usize] == 0 {
@@ -216,28 +225,27 @@ pub fn write_step_text(surface: &Surface, name: &str, options: StepOptions, out:
     let mut edge_starts = vec![0u32; topology.edge_count()];
     // Boundary edges of the cut mesh by their prepared ends: (curve, start, how many use it).
     let mut crease_edges: std::collections::HashMap<(u32, u32), (usize, u32, usize)> = std::collections::HashMap::new();
-    for e in 0..topology.edge_count() as u32 {
+    for e in topology.edges() {
         let h = topology.edge_halfedge(e);
-        let (a, b) = (origin(topology.origin(h)), origin(topology.dest(h)));
-        edge_starts[e as usize] = a;
-        if topology.twin(h) == NONE && surface.vertex_origin().is_some() {
+        let (a, b) = (origin(topology.origin(h).0), origin(topology.dest(h).0));
+        edge_starts[e.index()] = a;
+        if topology.is_boundary_halfedge(h) && surface.vertex_origin().is_some() {
             if let Some((id, start, uses)) = crease_edges.get_mut(&(a.min(b), a.max(b))) {
-                edge_ids[e as usize] = *id;
-                edge_starts[e as usize] = *start;
+                edge_ids[e.index()] = *id;
+                edge_starts[e.index()] = *start;
                 *uses += 1;
                 continue;
             }
         }
-        let face = topology.face(h) as usize;
-        let side = (h - topology.face_halfedges(face as u32).start) as usize;
+        let face = topology.face(h).index();
+        let side = topology.position_in_face(h);
         let mut d = patches.degree(face);
         let mut points = side_points(patches.net(face), d, side);
-        let t = topology.twin(h);
-        if t != NONE {
-            let other = topology.face(t) as usize;
+        if let Some(t) = topology.twin(h) {
+            let other = topology.face(t).index();
             let other_degree = patches.degree(other);
             if other_degree > d {
-                let other_side = (t - topology.face_halfedges(other as u32).start) as usize;
+                let other_side = topology.position_in_face(t);
                 points = side_points(patches.net(other), other_degree, other_side);
                 points.reverse();
                 d = other_degree;
@@ -249,15 +257,15 @@ pub fn write_step_text(surface: &Surface, name: &str, options: StepOptions, out:
             d + 1,
             d + 1
         ));
-        edge_ids[e as usize] = w.add(&format!("EDGE_CURVE('',#{},#{},#{curve},.T.)", vertex_ids[a as usize], vertex_ids[b as usize]));
-        if topology.twin(h) == NONE {
-            crease_edges.insert((a.min(b), a.max(b)), (edge_ids[e as usize], a, 1));
+        edge_ids[e.index()] = w.add(&format!("EDGE_CURVE('',#{},#{},#{curve},.T.)", vertex_ids[a as usize], vertex_ids[b as usize]));
+        if topology.is_boundary_halfedge(h) {
+            crease_edges.insert((a.min(b), a.max(b)), (edge_ids[e.index()], a, 1));
         }
     }
     let mut faces = Vec::with_capacity(mesh.face_count());
-    for f in 0..mesh.face_count() as u32 {
-        let d = patches.degree(f as usize);
-        let net = patches.net(f as usize);
+    for f in topology.faces() {
+        let d = patches.degree(f.index());
+        let net = patches.net(f.index());
         let rows: Vec<String> = (0..=d).map(|i| format!("({})", w.point_list(&net[i * (d + 1)..(i + 1) * (d + 1)]))).collect();
         let surface_id = w.add(&format!(
             "B_SPLINE_SURFACE_WITH_KNOTS('',{d},{d},({}),.UNSPECIFIED.,.F.,.F.,.F.,({},{}),({},{}),(0.E0,1.E0),(0.E0,1.E0),.UNSPECIFIED.)",
@@ -271,8 +279,8 @@ pub fn write_step_text(surface: &Surface, name: &str, options: StepOptions, out:
             .face_halfedges(f)
             .map(|h| {
                 let e = topology.edge(h);
-                let forward = edge_starts[e as usize] == origin(topology.origin(h));
-                format!("#{}", w.add(&format!("ORIENTED_EDGE('',*,*,#{},{})", edge_ids[e as usize], if forward { ".T." } else { ".F." })))
+                let forward = edge_starts[e.index()] == origin(topology.origin(h).0);
+                format!("#{}", w.add(&format!("ORIENTED_EDGE('',*,*,#{},{})", edge_ids[e.index()], if forward { ".T." } else { ".F." })))
             })
             .collect();
         let lp = w.add(&format!("EDGE_LOOP('',({}))", oriented.join(",")));

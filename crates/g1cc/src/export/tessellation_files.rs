@@ -9,6 +9,7 @@ use crate::mesh::io::write_atomically;
 use crate::mesh::{MeshError, MeshResult};
 use crate::patches::Tessellation;
 
+/// Writes a tessellation to `path` in the format its extension names (checked finite first).
 pub fn write_tessellation(tessellation: &Tessellation, path: &Path) -> MeshResult<()> {
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let precision = if matches!(extension.as_deref(), Some("stl") | Some("glb")) { super::Precision::Single } else { super::Precision::Double };

@@ -24,6 +24,7 @@ use std::path::Path;
 use crate::mesh::{MeshError, MeshResult};
 use crate::patches::{NetScratch, Surface};
 
+/// The version of the viewer's data layout; the viewer refuses data of another version.
 pub const VERSION: u32 = 2;
 
 /// What a patch is in the viewer's data.

@@ -24,12 +24,16 @@ pub enum Operator {
 }
 
 impl Operator {
+    /// The names `from_name` accepts, in the order of `ALL`.
     pub const NAMES: [&'static str; 3] = ["mass", "stiffness", "bilaplacian"];
+    /// Every operator.
     pub const ALL: [Operator; 3] = [Operator::Mass, Operator::Stiffness, Operator::Bilaplacian];
 
+    /// The operator's name.
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
     }
+    /// The operator of a name in `NAMES`.
     pub fn from_name(name: &str) -> Result<Self, String> {
         Self::NAMES.iter().position(|&n| n == name).map(|k| Self::ALL[k]).ok_or_else(|| {
             format!("unknown operator {name:?} (expected one of {})", Self::NAMES.join(", "))
@@ -41,18 +45,26 @@ impl Operator {
 /// within each row, one value array per operator asked for (in the order asked).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Assembled {
+    /// Rows and columns: the basis functions.
     pub size: usize,
+    /// Where each row starts in `indices` (size + 1 entries).
     pub indptr: Vec<u64>,
+    /// The column of each stored entry.
     pub indices: Vec<u32>,
+    /// Per operator, the value of each stored entry.
     pub values: Vec<Vec<f64>>,
 }
 
 /// Rows over the basis, one per point, sharing one pattern (columns sorted within each row).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SparseRows {
+    /// Columns: the basis functions.
     pub columns: usize,
+    /// Where each row starts in `indices` (rows + 1 entries).
     pub indptr: Vec<u64>,
+    /// The column of each stored entry.
     pub indices: Vec<u32>,
+    /// Per quantity (the value, then the gradient's x, y, z when asked for), each stored entry's.
     pub values: Vec<Vec<f64>>,
 }
 
@@ -60,10 +72,15 @@ pub struct SparseRows {
 /// element, so that `Σ weights[q] f(positions[q])` approximates `∫_Γ f`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QuadraturePoints {
+    /// The patch of each point.
     pub patches: Vec<u32>,
+    /// Its u.
     pub u: Vec<f64>,
+    /// Its v.
     pub v: Vec<f64>,
+    /// Gauss weight times the area element.
     pub weights: Vec<f64>,
+    /// Its position on the surface.
     pub positions: Vec<[f64; 3]>,
 }
 
@@ -71,9 +88,13 @@ pub struct QuadraturePoints {
 /// (row-major) and Laplace–Beltrami; the derivatives are NaN where the metric is singular.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FunctionValues {
+    /// The function's value.
     pub value: f64,
+    /// Its surface gradient.
     pub gradient: [f64; 3],
+    /// Its tangential Hessian, row-major.
     pub hessian: [[f64; 3]; 3],
+    /// Its Laplace–Beltrami.
     pub laplacian: f64,
 }
 

@@ -27,6 +27,7 @@ pub struct PatchFunctions<'a> {
 }
 
 impl<'a> PatchFunctions<'a> {
+    /// The functions nonzero on patch `patch` of `surface`.
     pub fn new(surface: &'a Surface, patch: usize) -> Self {
         let operator = surface.operator();
         let kind = surface.patches().evaluation_basis(patch);
@@ -42,6 +43,7 @@ impl<'a> PatchFunctions<'a> {
     pub fn len(&self) -> usize {
         self.stencil.len()
     }
+    /// Whether the patch has no function (never for a built surface).
     pub fn is_empty(&self) -> bool {
         self.stencil.is_empty()
     }
@@ -49,6 +51,7 @@ impl<'a> PatchFunctions<'a> {
     pub fn vertex(&self, slot: usize) -> u32 {
         self.stencil[slot]
     }
+    /// The mesh vertex of every slot, in slot order.
     pub fn vertices(&self) -> &[u32] {
         &self.stencil
     }
@@ -116,6 +119,7 @@ pub struct TangentFrame {
     second: [[f64; 3]; 3],
     /// `|x_u × x_v|`: area element of the parametrisation.
     pub area: f64,
+    /// The surface point.
     pub point: [f64; 3],
 }
 
@@ -142,6 +146,7 @@ impl TangentFrame {
         })
     }
 
+    /// The surface gradient of a function with parametric derivatives `jet`.
     pub fn gradient(&self, jet: &Jet) -> [f64; 3] {
         std::array::from_fn(|c| jet[1] * self.dual_u[c] + jet[2] * self.dual_v[c])
     }
@@ -153,6 +158,7 @@ impl TangentFrame {
         (h, gradient)
     }
 
+    /// The Laplace–Beltrami of a function with parametric derivatives `jet`.
     pub fn laplacian(&self, jet: &Jet) -> f64 {
         let (h, _) = self.covariant_hessian(jet);
         let (guu, guv, gvv) = (dot(self.dual_u, self.dual_u), dot(self.dual_u, self.dual_v), dot(self.dual_v, self.dual_v));

@@ -32,32 +32,94 @@ pub enum IgaError {
     /// The tangents of a patch are parallel (or vanish) at a point where an integrand or a
     /// surface derivative needs the metric: no surface gradient exists there.
     #[error("patch {patch} is degenerate at (u, v) = ({u}, {v}): its tangents are parallel there, so the surface metric is singular")]
-    DegenerateMetric { patch: usize, u: f64, v: f64 },
+    DegenerateMetric {
+        /// The patch.
+        patch: usize,
+        /// The u parameter.
+        u: f64,
+        /// The v parameter.
+        v: f64,
+    },
 
+    /// Coefficients (one per basis function) in a different number than the basis functions.
     #[error("{what} has {got} entries, but the surface has {expected} basis functions (one per vertex of the prepared mesh)")]
-    CoefficientCount { what: &'static str, expected: usize, got: usize },
+    CoefficientCount {
+        /// What was being made or checked, in words.
+        what: &'static str,
+        /// The count expected.
+        expected: usize,
+        /// The count given.
+        got: usize,
+    },
 
+    /// A point on a patch the surface does not have.
     #[error("point {index}: patch id {patch} is out of range (the surface has {patch_count} patches)")]
-    PatchOutOfRange { index: usize, patch: i64, patch_count: usize },
+    PatchOutOfRange {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The patch id given.
+        patch: i64,
+        /// The patches of the surface.
+        patch_count: usize,
+    },
 
+    /// A domain that names a patch the surface does not have.
     #[error("domain entry {index}: patch {patch} is out of range (the surface has {patch_count} patches)")]
-    DomainOutOfRange { index: usize, patch: i64, patch_count: usize },
+    DomainOutOfRange {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The patch id given.
+        patch: i64,
+        /// The patches of the surface.
+        patch_count: usize,
+    },
 
+    /// A domain whose patches are not in increasing order, each once.
     #[error("domain entry {index}: patch {patch} does not come after the entry before it (a domain lists patches in increasing order, each once)")]
-    UnsortedDomain { index: usize, patch: i64 },
+    UnsortedDomain {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The patch id given.
+        patch: i64,
+    },
 
+    /// A point outside the unit square of its patch.
     #[error("point {index}: (u, v) = ({u}, {v}) is not in [0, 1]²")]
-    ParameterOutOfRange { index: usize, u: f64, v: f64 },
+    ParameterOutOfRange {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The u parameter.
+        u: f64,
+        /// The v parameter.
+        v: f64,
+    },
 
+    /// Point arrays of different lengths.
     #[error("the point arrays differ in length: {patches} patch ids, {u} u, {v} v, {weights} weights")]
-    LengthMismatch { patches: usize, u: usize, v: usize, weights: usize },
+    LengthMismatch {
+        /// Patch ids given.
+        patches: usize,
+        /// u values given.
+        u: usize,
+        /// v values given.
+        v: usize,
+        /// Weights given.
+        weights: usize,
+    },
 
+    /// A Gauss rule of more points than there are tabulated, or none.
     #[error("a Gauss rule needs 1 to {max} points per direction, not {points}")]
-    QuadratureOrder { points: usize, max: usize },
+    QuadratureOrder {
+        /// Points asked for.
+        points: usize,
+        /// The most points a rule has.
+        max: usize,
+    },
 
     /// A result the machine's memory cannot hold (the message gives what and how much).
     #[error("{0}")]
     TooLarge(String),
 }
 
+/// The result of an analysis that can fail.
 pub type IgaResult<T> = Result<T, IgaError>;

@@ -34,79 +34,190 @@ pub enum ErrorFamily {
 /// Every error g1cc reports (of every layer: see [`ErrorFamily`]).
 #[derive(Debug, Error)]
 pub enum MeshError {
+    /// Reading failed at the system level (missing file, permissions).
     #[error("{}: cannot read: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
 
     /// Writing failed; `path` is the file asked for (never the temporary file beside it).
     #[error("{}: cannot write: {source}", path.display())]
-    Write { path: PathBuf, source: std::io::Error },
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
 
+    /// A file that holds no mesh.
     #[error("{}: {message}", path.display())]
-    Empty { path: PathBuf, message: String },
+    Empty {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
 
+    /// A line of a file that does not parse.
     #[error("{}:{line}: {message}", path.display())]
-    Parse { path: PathBuf, line: usize, message: String },
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line of the file.
+        line: usize,
+        /// What is wrong, in words.
+        message: String,
+    },
 
     /// A topological or geometric error found after parsing, located at the file line that
     /// defines the offending face or vertex.
     #[error("{}{}: {source}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
-    InFile { path: PathBuf, line: Option<usize>, source: Box<MeshError> },
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line that defines the face or vertex, when the reader knows it.
+        line: Option<usize>,
+        /// The underlying error.
+        source: Box<MeshError>,
+    },
 
+    /// A mesh without faces.
     #[error("mesh has no faces")]
     NoFaces,
 
+    /// A face that names a vertex the mesh does not have.
     #[error("face {face}: vertex index {index} is out of range (the mesh has {vertex_count} vertices)")]
-    IndexOutOfRange { face: usize, index: i64, vertex_count: usize },
+    IndexOutOfRange {
+        /// The face (0-based).
+        face: usize,
+        /// The 0-based index among its kind.
+        index: i64,
+        /// The mesh's vertex count.
+        vertex_count: usize,
+    },
 
+    /// A face with fewer than three corners, or one that lists a vertex twice.
     #[error("face {face} is degenerate: {reason}")]
-    DegenerateFace { face: usize, reason: String },
+    DegenerateFace {
+        /// The face (0-based).
+        face: usize,
+        /// Why, in words.
+        reason: String,
+    },
 
+    /// A vertex coordinate that is NaN or infinite.
     #[error("vertex {vertex} has a non-finite coordinate ({value})")]
-    NonFiniteVertex { vertex: usize, value: f64 },
+    NonFiniteVertex {
+        /// The vertex (0-based).
+        vertex: usize,
+        /// The value found.
+        value: f64,
+    },
 
+    /// An edge with more than two faces.
     #[error("non-manifold edge ({a}, {b}): it is used by {} faces {} (at most 2 allowed; 0-based ids)", faces.len(), first_ids(faces))]
-    NonManifoldEdge { a: usize, b: usize, faces: Vec<usize> },
+    NonManifoldEdge {
+        /// One end vertex of the edge (0-based).
+        a: usize,
+        /// The other end vertex (0-based).
+        b: usize,
+        /// The faces using the edge (0-based).
+        faces: Vec<usize>,
+    },
 
+    /// A vertex where separate fans of faces meet.
     #[error("non-manifold vertex {vertex}: two or more separate fans of faces meet there")]
-    NonManifoldVertex { vertex: usize },
+    NonManifoldVertex {
+        /// The vertex (0-based).
+        vertex: usize,
+    },
 
+    /// Two faces that run the same way along their shared edge.
     #[error(
         "faces {face_a} and {face_b} are oriented inconsistently across edge ({a}, {b}); {}",
         if *orientable { "the component is orientable: re-read with reorient=True (CLI: --reorient) to fix it" }
         else { "the component is not orientable (Möbius-like), so it cannot be fixed" }
     )]
-    InconsistentOrientation { face_a: usize, face_b: usize, a: usize, b: usize, orientable: bool },
+    InconsistentOrientation {
+        /// The first face (0-based).
+        face_a: usize,
+        /// The second face (0-based).
+        face_b: usize,
+        /// One end vertex of the edge (0-based).
+        a: usize,
+        /// The other end vertex (0-based).
+        b: usize,
+        /// Whether the component can be oriented consistently (then re-reading with reorientation fixes it).
+        orientable: bool,
+    },
 
     /// A number that would be written to a file is NaN or infinite.
     #[error(
         "{what} is not finite ({value}): the vertex coordinates are too large (or too small) for double precision once \
          the smoothing weights are applied; scale the mesh towards unit size. Nothing was written"
     )]
-    NonFiniteResult { what: String, value: f64 },
+    NonFiniteResult {
+        /// What was being made or checked, in words.
+        what: String,
+        /// The value found.
+        value: f64,
+    },
 
     /// A finite number beyond what a single-precision format (STL, glTF) can store.
     #[error(
         "{what} is {value:e}, beyond the largest number this format stores (single precision, about 3.4e38); \
          scale the mesh towards unit size. Nothing was written"
     )]
-    OutOfSinglePrecision { what: String, value: f64 },
+    OutOfSinglePrecision {
+        /// What was being made or checked, in words.
+        what: String,
+        /// The value found.
+        value: f64,
+    },
 
     /// An output refused before it was allocated (see `mesh::limits`).
     #[error("{what} would need {needed}, but {limit}; ask for less")]
-    TooLarge { what: String, needed: String, limit: String },
+    TooLarge {
+        /// What was being made or checked, in words.
+        what: String,
+        /// How much it would need, in words.
+        needed: String,
+        /// What is available, in words.
+        limit: String,
+    },
 
     /// A vertex the chosen scheme has no construction for (the mesh itself is valid).
     #[error("vertex {vertex}: {reason}")]
-    UnsupportedVertex { vertex: usize, reason: String },
+    UnsupportedVertex {
+        /// The vertex (0-based).
+        vertex: usize,
+        /// Why, in words.
+        reason: String,
+    },
 
     /// A face the chosen scheme has no construction for (the mesh itself is valid).
     #[error("face {face}: {reason}")]
-    UnsupportedFace { face: usize, reason: String },
+    UnsupportedFace {
+        /// The face (0-based).
+        face: usize,
+        /// Why, in words.
+        reason: String,
+    },
 
     /// A crease, corner or hole that does not fit the mesh; `index` counts from 0 among the
     /// features of its kind, in the order given.
     #[error("{kind} {index}: {message}")]
-    BadFeature { kind: &'static str, index: usize, message: String },
+    BadFeature {
+        /// "crease", "corner" or "hole".
+        kind: &'static str,
+        /// The 0-based index among its kind.
+        index: usize,
+        /// What is wrong, in words.
+        message: String,
+    },
 
     /// Flat face arrays whose offsets do not describe faces.
     #[error("face offsets must start at 0, never decrease, and end at the number of face indices")]
@@ -114,16 +225,35 @@ pub enum MeshError {
 
     /// A scheme's precondition does not hold on the mesh given to it unprepared.
     #[error("{scheme} needs {needs}, but {} (prepare the mesh first)", reasons.join("; "))]
-    PreconditionNotMet { scheme: &'static str, needs: &'static str, reasons: Vec<String> },
+    PreconditionNotMet {
+        /// The scheme, in words.
+        scheme: &'static str,
+        /// What the scheme needs, in words.
+        needs: &'static str,
+        /// Each way the precondition fails, in words.
+        reasons: Vec<String>,
+    },
 
     /// Preparation took all its steps and the precondition still fails: a defect of the
     /// preparation logic, not of the mesh.
     #[error("the precondition still fails after {steps} Catmull–Clark steps: {}", reasons.join("; "))]
-    PreparationDidNotConverge { steps: usize, reasons: Vec<String> },
+    PreparationDidNotConverge {
+        /// The Catmull–Clark steps taken.
+        steps: usize,
+        /// Each way the precondition fails, in words.
+        reasons: Vec<String>,
+    },
 
     /// A ring asked of a vertex whose faces are not all quads.
     #[error("the one-ring of vertex {vertex} needs quads, but face {face} has {sides} sides")]
-    RingNotOfQuads { vertex: usize, face: usize, sides: usize },
+    RingNotOfQuads {
+        /// The vertex (0-based).
+        vertex: usize,
+        /// The face (0-based).
+        face: usize,
+        /// The face's number of sides.
+        sides: usize,
+    },
 
     /// The 2N+8 stencil asked where its vertices are not what it needs.
     #[error("{}", if *on_boundary {
@@ -131,32 +261,69 @@ pub enum MeshError {
     } else {
         format!("the 2N+8 stencil needs vertex {vertex} to be a regular interior vertex (valence 4, quads)")
     })]
-    StencilNotAvailable { vertex: usize, on_boundary: bool },
+    StencilNotAvailable {
+        /// The vertex (0-based).
+        vertex: usize,
+        /// Whether the vertex is on the boundary.
+        on_boundary: bool,
+    },
 
     /// A vertex-based query for a vertex no face uses.
     #[error("vertex {vertex} is used by no face")]
-    UnusedVertex { vertex: usize },
+    UnusedVertex {
+        /// The vertex (0-based).
+        vertex: usize,
+    },
 
     /// Positions for a mesh, in a different number than its vertices.
     #[error("expected {expected} {what}, got {got}")]
-    WrongCount { what: String, expected: usize, got: usize },
+    WrongCount {
+        /// What was being made or checked, in words.
+        what: String,
+        /// The count expected.
+        expected: usize,
+        /// The count given.
+        got: usize,
+    },
 
     /// An option value outside those accepted (`accepted` lists them).
     #[error("{option} must be {accepted}, not {value:?}")]
-    BadOption { option: &'static str, value: String, accepted: &'static str },
+    BadOption {
+        /// The option.
+        option: &'static str,
+        /// The value found.
+        value: String,
+        /// The values accepted, in words.
+        accepted: &'static str,
+    },
 
     /// A file name whose extension names no format that can be written there.
     #[error("cannot save {what} as {}; use one of {accepted}",
         if extension.is_empty() { "a file without extension".to_string() } else { format!(".{extension}") })]
-    UnknownFormat { what: &'static str, extension: String, accepted: &'static str },
+    UnknownFormat {
+        /// What was being made or checked, in words.
+        what: &'static str,
+        /// The file name's extension (without the dot).
+        extension: String,
+        /// The values accepted, in words.
+        accepted: &'static str,
+    },
 
     /// Samples per patch side whose tessellation would not fit 32-bit vertex ids.
     #[error("a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples")]
-    TooManySamples { patch_count: usize, samples: usize },
+    TooManySamples {
+        /// The patches of the surface.
+        patch_count: usize,
+        /// Samples per patch side.
+        samples: usize,
+    },
 
     /// An operation the object cannot do (`reason` says why).
     #[error("{reason}")]
-    NotSupported { reason: &'static str },
+    NotSupported {
+        /// Why, in words.
+        reason: &'static str,
+    },
 
     /// A defect of g1cc itself, found where no input should lead (the message says where).
     #[error("internal error in g1cc ({0}); this is a bug, please report it with the input that caused it")]
@@ -236,4 +403,5 @@ impl MeshError {
     }
 }
 
+/// The result of everything in g1cc that can fail.
 pub type MeshResult<T> = Result<T, MeshError>;

@@ -11,6 +11,8 @@
 
 use serde::Serialize;
 
+use super::ids::{FaceId, HalfEdgeId, VertexId};
+
 /// Sharpness at and above which a feature never smooths out (OpenSubdiv's `SHARPNESS_INFINITE`).
 pub const INFINITELY_SHARP: f32 = 10.0;
 
@@ -81,21 +83,27 @@ impl BoundaryInterpolation {
 /// A creased edge, by its two vertices (either order).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Crease {
+    /// Its two vertices (0-based).
     pub vertices: [u32; 2],
+    /// Its sharpness: Catmull–Clark steps it stays sharp for (`INFINITELY_SHARP`: always).
     pub sharpness: f32,
 }
 
 /// A sharp vertex (a corner).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Corner {
+    /// The vertex (0-based).
     pub vertex: u32,
+    /// Its sharpness, as a crease's.
     pub sharpness: f32,
 }
 
 /// The sharp features given with a mesh. Validated against the topology by `Mesh::new`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Features {
+    /// Creased edges.
     pub creases: Vec<Crease>,
+    /// Sharp vertices.
     pub corners: Vec<Corner>,
     /// Faces that are not part of the surface (their vertices still act on their neighbours).
     pub holes: Vec<u32>,
@@ -146,17 +154,20 @@ pub struct Sharpness {
 }
 
 impl Sharpness {
+    /// The sharpness of `h`'s edge (0: smooth).
     #[inline]
-    pub fn halfedge(&self, h: u32) -> f32 {
-        self.halfedge.get(h as usize).copied().unwrap_or(0.0)
+    pub fn halfedge(&self, h: HalfEdgeId) -> f32 {
+        self.halfedge.get(h.index()).copied().unwrap_or(0.0)
     }
+    /// The sharpness of vertex `v` (0: none of its own).
     #[inline]
-    pub fn vertex(&self, v: u32) -> f32 {
-        self.vertex.get(v as usize).copied().unwrap_or(0.0)
+    pub fn vertex(&self, v: VertexId) -> f32 {
+        self.vertex.get(v.index()).copied().unwrap_or(0.0)
     }
+    /// Whether face `f` is a hole.
     #[inline]
-    pub fn is_hole(&self, f: u32) -> bool {
-        self.hole.get(f as usize).copied().unwrap_or(false)
+    pub fn is_hole(&self, f: FaceId) -> bool {
+        self.hole.get(f.index()).copied().unwrap_or(false)
     }
     /// Whether any edge or vertex is sharp (holes and the boundary mode aside).
     pub fn has_sharp_elements(&self) -> bool {

@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod features;
+pub mod ids;
 pub mod io;
 pub mod limits;
 pub mod orientation;
@@ -19,7 +20,9 @@ pub mod topology;
 pub use error::{ErrorFamily, MeshError, MeshResult};
 pub use features::{BoundaryInterpolation, Corner, Crease, Features, Sharpness, INFINITELY_SHARP};
 pub use polygon_mesh::{PolygonMesh, Tag};
-pub use topology::{HalfEdges, Topology, NONE};
+pub use ids::{EdgeId, FaceId, HalfEdgeId, VertexId};
+pub use topology::{HalfEdges, Topology};
+pub(crate) use topology::NONE;
 use topology::VertexFlags;
 
 use std::sync::Arc;
@@ -128,6 +131,7 @@ impl Mesh {
     pub fn sharpness(&self) -> &Sharpness {
         &self.sharpness
     }
+    /// The sharp features as given (by vertex pairs and ids, as in the file).
     pub fn features(&self) -> &Features {
         &self.polygons.features
     }
@@ -140,8 +144,9 @@ impl Mesh {
         let mut polygons = (*self.polygons).clone();
         let mut sharpness = (*self.sharpness).clone();
         let topology = self.topology();
-        let changed = (0..topology.halfedge_count() as u32)
-            .filter(|&h| semi(sharpness.halfedge(h)) && (topology.twin(h) == NONE || h < topology.twin(h)))
+        let changed = topology
+            .halfedges()
+            .filter(|&h| semi(sharpness.halfedge(h)) && topology.is_edge_representative(h))
             .count();
         for s in sharpness.halfedge.iter_mut().chain(sharpness.vertex.iter_mut()).filter(|s| semi(**s)) {
             *s = INFINITELY_SHARP;
@@ -166,32 +171,39 @@ impl Mesh {
         Self { polygons: Arc::new(polygons), half_edges: self.half_edges.clone(), sharpness: Arc::default() }
     }
 
+    /// The faces, positions, features and tags.
     pub fn polygons(&self) -> &PolygonMesh {
         &self.polygons
     }
+    /// Half-edge navigation over the mesh.
     pub fn topology(&self) -> Topology<'_> {
         Topology { polygons: &self.polygons, half_edges: &self.half_edges }
     }
+    /// Vertex positions.
     pub fn positions(&self) -> &[[f64; 3]] {
         &self.polygons.positions
     }
+    /// Tag lines read and not applied.
     pub fn tags(&self) -> &[Tag] {
         &self.polygons.tags
     }
+    /// Vertices, used by a face or not.
     pub fn vertex_count(&self) -> usize {
         self.polygons.vertex_count()
     }
+    /// Faces.
     pub fn face_count(&self) -> usize {
         self.polygons.face_count()
     }
+    /// Whether every face is a quad.
     pub fn is_all_quads(&self) -> bool {
         self.half_edges.is_all_quads()
     }
 
     /// An extraordinary vertex: interior with valence ≠ 4, or on the boundary with 3 or more
-    /// faces (a corner, with one face, is not one). See `shared/meshes/README.md`.
-    pub fn is_extraordinary(&self, v: u32) -> bool {
-        self.extraordinary_flags()[v as usize]
+    /// faces (a corner, with one face, is not one). See `docs/conventions.md`.
+    pub fn is_extraordinary(&self, v: VertexId) -> bool {
+        self.extraordinary_flags()[v.index()]
     }
 
     /// [`Mesh::is_extraordinary`] of every vertex (computed once per topology).
@@ -217,7 +229,7 @@ impl Mesh {
             let (extraordinary, regular) = corners
                 .iter()
                 .enumerate()
-                .map(|(v, &faces)| VertexFlags::classify(faces as usize, t.is_boundary_vertex(v as u32)))
+                .map(|(v, &faces)| VertexFlags::classify(faces as usize, t.is_boundary_vertex(VertexId(v as u32))))
                 .unzip();
             VertexFlags { extraordinary, regular }
         })
@@ -242,16 +254,13 @@ fn resolve_features(topology: Topology<'_>) -> MeshResult<Sharpness> {
                 return Err(bad("crease", index, format!("vertex {} is out of range (the mesh has {vertex_count} vertices; 0-based ids)", a.max(b))));
             }
             let value = check("crease", index, crease.sharpness)?;
-            let find = |from: u32, to: u32| {
-                if topology.is_used(from) { topology.outgoing(from).find(|&h| topology.dest(h) == to) } else { None }
-            };
+            let find = |from: u32, to: u32| topology.outgoing(VertexId(from)).find(|&h| topology.dest(h) == VertexId(to));
             let h = find(a, b).or_else(|| find(b, a)).ok_or_else(|| {
                 bad("crease", index, format!("vertices {a} and {b} are not the ends of an edge of the mesh (0-based ids)"))
             })?;
-            sharpness.halfedge[h as usize] = value;
-            let t = topology.twin(h);
-            if t != NONE {
-                sharpness.halfedge[t as usize] = value;
+            sharpness.halfedge[h.index()] = value;
+            if let Some(t) = topology.twin(h) {
+                sharpness.halfedge[t.index()] = value;
             }
         }
     }

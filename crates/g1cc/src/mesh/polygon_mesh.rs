@@ -11,19 +11,28 @@ use super::features::Features;
 /// apply (the ones it applies become [`Features`]), kept so that a build can name it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tag {
+    /// The tag's name (`crease`, `corner`, …).
     pub name: String,
+    /// Its integer arguments.
     pub ints: Vec<i64>,
+    /// Its float arguments.
     pub floats: Vec<f64>,
+    /// Its string arguments.
     pub strings: Vec<String>,
 }
 
 /// Positions (V×3), faces as `face_vertices[face_offsets[f]..face_offsets[f + 1]]`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PolygonMesh {
+    /// Vertex positions.
     pub positions: Vec<[f64; 3]>,
+    /// Where each face starts in `face_vertices`, and its end (F + 1 entries, from 0).
     pub face_offsets: Vec<u32>,
+    /// The faces' vertices, face after face, counter-clockwise seen from outside.
     pub face_vertices: Vec<u32>,
+    /// Creases, corners, holes and the boundary rule.
     pub features: Features,
+    /// Tag lines read and not applied.
     pub tags: Vec<Tag>,
     /// The vertex each vertex after the input's copies, where pinch vertices were split
     /// ([`super::pinches::split_pinch_vertices`]); empty otherwise.
@@ -54,22 +63,27 @@ impl PolygonMesh {
         Self { positions, face_offsets, face_vertices, ..Default::default() }
     }
 
+    /// Vertices, used by a face or not.
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
     }
 
+    /// Faces.
     pub fn face_count(&self) -> usize {
         self.face_offsets.len() - 1
     }
 
+    /// The vertices of face `f`, in order.
     pub fn face(&self, f: usize) -> &[u32] {
         &self.face_vertices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
     }
 
+    /// Every face's vertices, in face order.
     pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
         self.face_offsets.windows(2).map(move |w| &self.face_vertices[w[0] as usize..w[1] as usize])
     }
 
+    /// Whether every face has four vertices.
     pub fn is_all_quads(&self) -> bool {
         self.face_offsets.windows(2).all(|w| w[1] - w[0] == 4)
     }

@@ -6,12 +6,14 @@
 
 use serde::Serialize;
 
-use super::Mesh;
+use super::{FaceId, Mesh, VertexId};
 
 /// What breaks the precondition, by face and vertex id; empty lists mean it holds.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct PreconditionReport {
+    /// Faces that are not quads.
     pub non_quad_faces: Vec<u32>,
+    /// Faces with two or more extraordinary vertices.
     pub faces_with_several_evs: Vec<u32>,
     /// EVs with another EV among the vertices of their faces, interior EVs with a boundary
     /// vertex among them, or boundary EVs with an inner edge ending on the boundary.
@@ -19,6 +21,7 @@ pub struct PreconditionReport {
 }
 
 impl PreconditionReport {
+    /// Whether the precondition holds (every list empty).
     pub fn holds(&self) -> bool {
         self.non_quad_faces.is_empty() && self.faces_with_several_evs.is_empty() && self.evs_with_irregular_ring.is_empty()
     }
@@ -52,21 +55,23 @@ impl PreconditionReport {
     }
 }
 
+/// The paper's precondition on `mesh` (`docs/conventions.md`), visiting only the faces
+/// around extraordinary vertices.
 pub fn check(mesh: &Mesh) -> PreconditionReport {
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let mut report = PreconditionReport::default();
     if !mesh.is_all_quads() {
-        report.non_quad_faces = (0..mesh.face_count() as u32).filter(|&f| topology.face_size(f) != 4).collect();
+        report.non_quad_faces = topology.faces().filter(|&f| topology.face_size(f) != 4).map(|f| f.0).collect();
     }
     // Everything asked is about the faces around EVs, so only those are visited: a mesh of a
     // million faces with a few dozen EVs costs a few hundred faces.
-    let evs: Vec<u32> = (0..mesh.vertex_count() as u32).filter(|&v| extraordinary[v as usize]).collect();
+    let evs: Vec<VertexId> = topology.vertices().filter(|&v| extraordinary[v.index()]).collect();
     for &v in &evs {
         for h in topology.outgoing(v) {
             let f = topology.face(h);
             if topology.face_vertices(f).iter().filter(|&&w| extraordinary[w as usize]).count() >= 2 {
-                report.faces_with_several_evs.push(f);
+                report.faces_with_several_evs.push(f.0);
             }
         }
     }
@@ -78,12 +83,12 @@ pub fn check(mesh: &Mesh) -> PreconditionReport {
             topology
                 .face_vertices(topology.face(h))
                 .iter()
-                .any(|&w| w != v && (extraordinary[w as usize] || (interior && topology.is_boundary_vertex(w))))
+                .any(|&w| w != v.0 && (extraordinary[w as usize] || (interior && topology.is_boundary_vertex(VertexId(w)))))
         });
         let inner_edge_on_boundary = !interior
             && topology.outgoing(v).any(|h| !topology.is_boundary_halfedge(h) && topology.is_boundary_vertex(topology.dest(h)));
         if ring_breaks || inner_edge_on_boundary {
-            report.evs_with_irregular_ring.push(v);
+            report.evs_with_irregular_ring.push(v.0);
         }
     }
     report
@@ -103,6 +108,7 @@ pub fn prepare_steps_needed(mesh: &Mesh, report: &PreconditionReport) -> usize {
     let needs_second_step = report
         .non_quad_faces
         .iter()
-        .any(|&f| topology.face_vertices(f).iter().any(|&v| mesh.is_extraordinary(v) || topology.is_boundary_vertex(v)));
+        .map(|&f| topology.face_vertices(FaceId(f)))
+        .any(|vertices| vertices.iter().map(|&v| VertexId(v)).any(|v| mesh.is_extraordinary(v) || topology.is_boundary_vertex(v)));
     if needs_second_step { 2 } else { 1 }
 }

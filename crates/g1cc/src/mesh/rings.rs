@@ -2,7 +2,8 @@
 //! vertex, in the labelling of `docs/conventions.md` ("One-rings, fans and the 2N+8 stencil").
 
 use super::error::{MeshError, MeshResult};
-use super::topology::{Topology, NONE};
+use super::ids::{FaceId, HalfEdgeId, VertexId};
+use super::topology::Topology;
 
 /// The one-ring of a vertex `v` in a quad neighbourhood, counter-clockwise.
 ///
@@ -10,13 +11,20 @@ use super::topology::{Topology, NONE};
 /// with face `F_i = (v, e_i, f_i, e_{i+1})`, and `outgoing[i]` the half-edge `v → e_{i+1}`.
 /// Boundary vertex with k faces (a fan): `edge_neighbors = [e_0..e_k]`, where `e_0` and `e_k`
 /// lie on the boundary, and `face_neighbors = [f_0..f_{k-1}]`, with `F_i = (v, e_i, f_i, e_{i+1})`.
+/// The neighbours are vertex indices, as a stencil holds them.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct OneRing {
-    pub center: u32,
+    /// The vertex `v`.
+    pub center: VertexId,
+    /// `e_i`, the vertices at the other end of `v`'s edges.
     pub edge_neighbors: Vec<u32>,
+    /// `f_i`, the vertices of `F_i` opposite `v`.
     pub face_neighbors: Vec<u32>,
-    pub faces: Vec<u32>,
-    pub outgoing: Vec<u32>,
+    /// `F_i`.
+    pub faces: Vec<FaceId>,
+    /// The half-edge `v → e_i` of `F_i`.
+    pub outgoing: Vec<HalfEdgeId>,
+    /// Whether `v` is on the boundary (a fan, not a ring).
     pub is_boundary: bool,
 }
 
@@ -29,7 +37,7 @@ impl OneRing {
     /// The mask-vector layout `[v, e…, f…]` of eq. (1).
     pub fn stencil(&self) -> Vec<u32> {
         let mut s = Vec::with_capacity(1 + self.edge_neighbors.len() + self.face_neighbors.len());
-        s.push(self.center);
+        s.push(self.center.0);
         s.extend_from_slice(&self.edge_neighbors);
         s.extend_from_slice(&self.face_neighbors);
         s
@@ -39,7 +47,7 @@ impl OneRing {
 /// The one-ring of `origin(start)` beginning with the face of `start`; for a boundary vertex
 /// `start` must be its boundary half-edge (`Topology::vertex_halfedge`). Every face around the
 /// vertex must be a quad.
-pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> {
+pub fn one_ring_from(topology: Topology<'_>, start: HalfEdgeId) -> MeshResult<OneRing> {
     let center = topology.origin(start);
     let mut ring = OneRing {
         center,
@@ -52,16 +60,15 @@ pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> 
     for h in topology.fan_from(start) {
         let face = topology.face(h);
         if topology.face_size(face) != 4 {
-            return Err(MeshError::RingNotOfQuads { vertex: center as usize, face: face as usize, sides: topology.face_size(face) as usize });
+            return Err(MeshError::RingNotOfQuads { vertex: center.index(), face: face.index(), sides: topology.face_size(face) as usize });
         }
-        ring.edge_neighbors.push(topology.dest(h));
-        ring.face_neighbors.push(topology.dest(topology.next(h)));
+        ring.edge_neighbors.push(topology.dest(h).0);
+        ring.face_neighbors.push(topology.dest(topology.next(h)).0);
         ring.faces.push(face);
         ring.outgoing.push(h);
     }
-    if ring.is_boundary {
-        let last = *ring.outgoing.last().unwrap();
-        ring.edge_neighbors.push(topology.origin(topology.prev(last)));
+    if let Some(&last) = ring.outgoing.last().filter(|_| ring.is_boundary) {
+        ring.edge_neighbors.push(topology.origin(topology.prev(last)).0);
     }
     Ok(ring)
 }
@@ -69,35 +76,45 @@ pub fn one_ring_from(topology: Topology<'_>, start: u32) -> MeshResult<OneRing> 
 /// Where a face corner sits in its vertex's ring, as [`append_ring_stencil`] reports it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RingPosition {
-    /// An interior vertex with this many faces; the ring is labelled from the corner's face.
-    Interior { faces: usize },
-    /// A boundary vertex with `faces` faces; the corner's face is `F_position` of the fan.
-    /// `corner`: the vertex is interpolated (a sharp vertex); [`append_ring_stencil`], which
-    /// sees only the topology, says `false`, and the assemblies set it from the mesh's features.
-    Boundary { faces: usize, position: usize, corner: bool },
+    /// An interior vertex; the ring is labelled from the corner's face.
+    Interior {
+        /// Faces around the vertex.
+        faces: usize,
+    },
+    /// A boundary vertex: a fan of faces.
+    Boundary {
+        /// Faces of the fan.
+        faces: usize,
+        /// The corner's face is `F_position` of the fan.
+        position: usize,
+        /// The vertex is interpolated (a sharp vertex); [`append_ring_stencil`], which sees
+        /// only the topology, says `false`, and the assemblies set it from the mesh's features.
+        corner: bool,
+    },
 }
 
 /// Appends the ring vector `[v, e…, f…]` of corner `h` (the half-edge leaving the corner's
 /// vertex in its face) to `out`, without allocating: labelled from the corner's face for an
 /// interior vertex, as the whole fan for a boundary vertex. Faces around it must be quads.
-pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<RingPosition> {
+pub fn append_ring_stencil(topology: Topology<'_>, h: HalfEdgeId, out: &mut Vec<u32>) -> MeshResult<RingPosition> {
     let center = topology.origin(h);
     let boundary = topology.is_boundary_vertex(center);
-    let start = if boundary { topology.vertex_halfedge(center) } else { h };
+    // A boundary fan starts at the vertex's boundary half-edge, which is its stored first.
+    let start = if boundary { topology.vertex_halfedge(center).unwrap_or(h) } else { h };
     let base = out.len();
-    out.push(center);
+    out.push(center.0);
     let mut faces = 0;
     let mut position = 0;
     for g in topology.fan_from(start) {
         let face = topology.face(g);
         if topology.face_size(face) != 4 {
             out.truncate(base);
-            return Err(MeshError::RingNotOfQuads { vertex: center as usize, face: face as usize, sides: topology.face_size(face) as usize });
+            return Err(MeshError::RingNotOfQuads { vertex: center.index(), face: face.index(), sides: topology.face_size(face) as usize });
         }
         if g == h {
             position = faces;
         }
-        out.push(topology.dest(g));
+        out.push(topology.dest(g).0);
         faces += 1;
     }
     if boundary {
@@ -105,10 +122,10 @@ pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -
         for g in topology.fan_from(start) {
             last = g;
         }
-        out.push(topology.origin(topology.prev(last)));
+        out.push(topology.origin(topology.prev(last)).0);
     }
     for g in topology.fan_from(start) {
-        out.push(topology.dest(topology.next(g)));
+        out.push(topology.dest(topology.next(g)).0);
     }
     Ok(if boundary { RingPosition::Boundary { faces, position, corner: false } } else { RingPosition::Interior { faces } })
 }
@@ -121,7 +138,7 @@ pub fn append_ring_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -
 /// that this layer stays free of patches). Faces around the corners must be quads.
 pub fn regular_grid(
     topology: Topology<'_>,
-    f: u32,
+    f: FaceId,
     corner_frame: impl Fn(usize, usize, usize) -> (usize, usize),
 ) -> Option<[u32; 16]> {
     // Around a corner with outgoing half-edge s in this face, turning counter-clockwise
@@ -130,48 +147,42 @@ pub fn regular_grid(
     // and two more per corner decide everything (the chains stay short, which is what a
     // million faces cost: twelve loads, not sixteen one after the other).
     let edges = topology.face_halfedges(f);
-    let mut twins = [NONE; 4];
+    let mut twins = [HalfEdgeId::default(); 4];
     for (c, h) in edges.clone().enumerate() {
-        twins[c] = topology.twin(h);
-        if twins[c] == NONE {
-            return None;
-        }
+        twins[c] = topology.twin(h)?;
     }
     let mut grid = [0u32; 16];
     for (c, s) in edges.enumerate() {
         let r1 = twins[(c + 3) % 4];
         let r3 = topology.next(twins[c]);
-        let r2 = topology.rotate_ccw(r1);
-        if r2 == NONE || topology.rotate_ccw(r2) != r3 {
+        let r2 = topology.rotate_ccw(r1)?;
+        if topology.rotate_ccw(r2) != Some(r3) {
             return None;
         }
         let place = |a: usize, b: usize| {
             let (i, j) = corner_frame(c, a, b);
             4 * i + j
         };
-        grid[place(1, 1)] = topology.origin(s);
-        grid[place(0, 1)] = topology.dest(r2);
-        grid[place(1, 0)] = topology.dest(r3);
-        grid[place(0, 0)] = topology.dest(topology.next(r2));
+        grid[place(1, 1)] = topology.origin(s).0;
+        grid[place(0, 1)] = topology.dest(r2).0;
+        grid[place(1, 0)] = topology.dest(r3).0;
+        grid[place(0, 0)] = topology.dest(topology.next(r2)).0;
     }
     Some(grid)
 }
 
 /// The one-ring of `v` starting at its first outgoing half-edge.
-pub fn one_ring(topology: Topology<'_>, v: u32) -> MeshResult<OneRing> {
-    let h = topology.vertex_halfedge(v);
-    if h == NONE {
-        return Err(MeshError::UnusedVertex { vertex: v as usize });
-    }
+pub fn one_ring(topology: Topology<'_>, v: VertexId) -> MeshResult<OneRing> {
+    let h = topology.vertex_halfedge(v).ok_or(MeshError::UnusedVertex { vertex: v.index() })?;
     one_ring_from(topology, h)
 }
 
 /// Checks that `origin(h)` is a regular interior vertex (4 quads) for the 2N+8 stencil.
-fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
+fn require_regular(topology: Topology<'_>, h: HalfEdgeId) -> MeshResult<()> {
     let v = topology.origin(h);
     let quads = topology.outgoing(v).all(|g| topology.face_size(topology.face(g)) == 4);
     if topology.is_boundary_vertex(v) || topology.face_valence(v) != 4 || !quads {
-        return Err(MeshError::StencilNotAvailable { vertex: v as usize, on_boundary: false });
+        return Err(MeshError::StencilNotAvailable { vertex: v.index(), on_boundary: false });
     }
     Ok(())
 }
@@ -182,7 +193,7 @@ fn require_regular(topology: Topology<'_>, h: u32) -> MeshResult<()> {
 /// positions `(3,0), (3,1), (3,2), (3,3), (2,3), (1,3), (0,3)` (grid (i, j) with `v` at (1,1),
 /// `e_1` at (2,1), `e_2` at (1,2); i along `v → e_1`). `v` must be interior and `e_1`, `f_1`,
 /// `e_2` regular interior vertices.
-pub fn append_ev_patch_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
+pub fn append_ev_patch_stencil(topology: Topology<'_>, h: HalfEdgeId, out: &mut Vec<u32>) -> MeshResult<()> {
     let base = out.len();
     append_ring_stencil(topology, h, out)?;
     append_ev_patch_extras(topology, h, out).inspect_err(|_| out.truncate(base))
@@ -191,20 +202,21 @@ pub fn append_ev_patch_stencil(topology: Topology<'_>, h: u32, out: &mut Vec<u32
 /// Appends the last 7 vertices of [`append_ev_patch_stencil`] (those beyond the patch's three
 /// regular corners) to `out`, after checking that `v` is interior and `e_1`, `f_1`, `e_2` are
 /// regular interior vertices; nothing is appended on an error.
-pub fn append_ev_patch_extras(topology: Topology<'_>, h: u32, out: &mut Vec<u32>) -> MeshResult<()> {
+pub fn append_ev_patch_extras(topology: Topology<'_>, h: HalfEdgeId, out: &mut Vec<u32>) -> MeshResult<()> {
     let v = topology.origin(h);
-    if topology.is_boundary_vertex(v) {
-        return Err(MeshError::StencilNotAvailable { vertex: v as usize, on_boundary: true });
-    }
-    let (e1, f1, e2) = (topology.twin(h), topology.next(topology.next(h)), topology.prev(h));
+    let not_available = MeshError::StencilNotAvailable { vertex: v.index(), on_boundary: true };
+    // An interior vertex's half-edges all have twins.
+    let e1 = topology.twin(h).ok_or(not_available)?;
+    let (f1, e2) = (topology.next(topology.next(h)), topology.prev(h));
     for corner in [e1, f1, e2] {
         require_regular(topology, corner)?;
     }
-    // Around a regular vertex, from outgoing half-edge s: the k-th edge neighbour is
-    // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))).
-    let rotate = |s: u32, k: usize| (0..k).fold(s, |g, _| topology.rotate_ccw(g));
-    let edge = |s: u32, k: usize| topology.dest(rotate(s, k));
-    let diagonal = |s: u32, k: usize| topology.dest(topology.next(rotate(s, k)));
+    // Around a regular interior vertex, from outgoing half-edge s: the k-th edge neighbour is
+    // dest(rotate^k(s)) and the k-th diagonal dest(next(rotate^k(s))); every turn has a twin
+    // there (checked just above), so the fallback of `unwrap_or` is never taken.
+    let rotate = |s: HalfEdgeId, k: usize| (0..k).fold(s, |g, _| topology.rotate_ccw(g).unwrap_or(g));
+    let edge = |s: HalfEdgeId, k: usize| topology.dest(rotate(s, k)).0;
+    let diagonal = |s: HalfEdgeId, k: usize| topology.dest(topology.next(rotate(s, k))).0;
     out.extend_from_slice(&[
         diagonal(e1, 1),
         diagonal(f1, 1),
@@ -218,7 +230,7 @@ pub fn append_ev_patch_extras(topology: Topology<'_>, h: u32, out: &mut Vec<u32>
 }
 
 /// The 2N+8 stencil of [`append_ev_patch_stencil`] as a vector.
-pub fn ev_patch_stencil(topology: Topology<'_>, h: u32) -> MeshResult<Vec<u32>> {
+pub fn ev_patch_stencil(topology: Topology<'_>, h: HalfEdgeId) -> MeshResult<Vec<u32>> {
     let mut stencil = Vec::new();
     append_ev_patch_stencil(topology, h, &mut stencil)?;
     Ok(stencil)

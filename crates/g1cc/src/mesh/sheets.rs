@@ -8,7 +8,7 @@
 //! follow the mesh's vertices.
 
 use super::features::{Corner, Crease, Features, INFINITELY_SHARP};
-use super::{Mesh, MeshResult, PolygonMesh, NONE};
+use super::{FaceId, HalfEdgeId, Mesh, MeshResult, PolygonMesh, VertexId};
 
 /// A mesh cut along some of its edges, and where each of its vertices came from.
 #[derive(Clone, Debug)]
@@ -44,8 +44,8 @@ pub fn cut_along(mesh: &Mesh, cut: &[bool], corners: &[bool]) -> MeshResult<CutM
     // The vertex each face corner (half-edge, by origin) uses in the cut mesh.
     let mut corner_vertex: Vec<u32> = mesh.polygons().face_vertices.clone();
     let sharpness = mesh.sharpness();
-    let is_hole = |h: u32| h != NONE && sharpness.is_hole(topology.face(h));
-    for v in 0..vertex_count as u32 {
+    let is_hole = |h: Option<HalfEdgeId>| h.is_some_and(|h| sharpness.is_hole(topology.face(h)));
+    for v in topology.vertices() {
         if !topology.is_used(v) {
             continue;
         }
@@ -53,50 +53,49 @@ pub fn cut_along(mesh: &Mesh, cut: &[bool], corners: &[bool]) -> MeshResult<CutM
         // Crossing from face(h) to face(rotate_ccw(h)) crosses the edge of prev(h): a new sector
         // starts there at a cut, and around a hole (whose faces are left out, so that the faces
         // on either side of it become separate fans of v).
-        let crosses_cut = |h: u32| cut[topology.prev(h) as usize] && topology.twin(topology.prev(h)) != NONE;
-        let breaks_after = |h: u32| crosses_cut(h) || is_hole(h) || is_hole(topology.rotate_ccw(h));
-        let fan: Vec<u32> = topology.outgoing(v).collect();
+        let crosses_cut = |h: HalfEdgeId| cut[topology.prev(h).index()] && !topology.is_boundary_halfedge(topology.prev(h));
+        let breaks_after = |h: HalfEdgeId| crosses_cut(h) || is_hole(Some(h)) || is_hole(topology.rotate_ccw(h));
+        let fan: Vec<HalfEdgeId> = topology.outgoing(v).collect();
         let cuts = fan.iter().filter(|&&h| crosses_cut(h)).count();
-        let holes = fan.iter().any(|&h| is_hole(h));
+        let holes = fan.iter().any(|&h| is_hole(Some(h)));
         if (cuts == 0 && !holes) || (!boundary && !holes && cuts < 2) {
             continue;
         }
         // Start right after a break (interior) or at the boundary half-edge: v's first sector keeps v.
         let start = if boundary { 0 } else { (fan.iter().position(|&h| breaks_after(h)).unwrap_or(0) + 1) % fan.len() };
-        let (mut copy, mut used, mut pending) = (v, false, false);
+        let (mut copy, mut used, mut pending) = (v.0, false, false);
         for step in 0..fan.len() {
             let h = fan[(start + step) % fan.len()];
-            if !is_hole(h) {
+            if !is_hole(Some(h)) {
                 if pending && used {
                     copy = origin.len() as u32;
-                    origin.push(v);
+                    origin.push(v.0);
                 }
                 pending = false;
                 used = true;
-                corner_vertex[h as usize] = copy;
+                corner_vertex[h.index()] = copy;
             }
             pending |= breaks_after(h);
         }
     }
-    let kept_creases = (0..topology.halfedge_count() as u32)
-        .filter(|&h| {
-            let t = topology.twin(h);
-            t != NONE && h < t && !cut[h as usize] && sharpness.halfedge(h) > 0.0
-        })
-        .filter_map(|h| {
+    let kept_creases = topology
+        .halfedges()
+        .filter_map(|h| Some((h, topology.twin(h).filter(|&t| h < t)?)))
+        .filter(|&(h, _)| !cut[h.index()] && sharpness.halfedge(h) > 0.0)
+        .filter_map(|(h, t)| {
             // Named from a side that is not a hole (an edge between two holes is gone).
-            let side = [h, topology.twin(h)].into_iter().find(|&g| !sharpness.is_hole(topology.face(g)))?;
+            let side = [h, t].into_iter().find(|&g| !sharpness.is_hole(topology.face(g)))?;
             Some(Crease {
-                vertices: [corner_vertex[side as usize], corner_vertex[topology.next(side) as usize]],
+                vertices: [corner_vertex[side.index()], corner_vertex[topology.next(side).index()]],
                 sharpness: sharpness.halfedge(h),
             })
         })
         .collect();
-    let faces: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| !sharpness.is_hole(f)).collect();
+    let faces: Vec<u32> = topology.faces().filter(|&f| !sharpness.is_hole(f)).map(|f| f.0).collect();
     let mut face_offsets = vec![0u32];
     let mut face_vertices = Vec::with_capacity(corner_vertex.len());
     for &f in &faces {
-        face_vertices.extend(topology.face_halfedges(f).map(|h| corner_vertex[h as usize]));
+        face_vertices.extend(topology.face_halfedges(FaceId(f)).map(|h| corner_vertex[h.index()]));
         face_offsets.push(face_vertices.len() as u32);
     }
     let positions = origin.iter().map(|&v| mesh.positions()[v as usize]).collect();
@@ -106,7 +105,7 @@ pub fn cut_along(mesh: &Mesh, cut: &[bool], corners: &[bool]) -> MeshResult<CutM
         corners: (0..origin.len() as u32)
             .filter_map(|w| {
                 let v = origin[w as usize];
-                let s = if corners[v as usize] { INFINITELY_SHARP } else { sharpness.vertex(v) };
+                let s = if corners[v as usize] { INFINITELY_SHARP } else { sharpness.vertex(VertexId(v)) };
                 (s > 0.0).then_some(Corner { vertex: w, sharpness: s })
             })
             .collect(),

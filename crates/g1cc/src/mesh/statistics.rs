@@ -1,5 +1,5 @@
-//! Mesh statistics as in Table 2 of the paper, with the key names and definitions of the
-//! `stats` objects of `shared/meshes/manifest.json` (defined in `shared/meshes/README.md`).
+//! Mesh statistics as in Table 2 of the paper, under the key names that the statistics of the
+//! test meshes use (the sweep over them compares the two key by key).
 
 use std::collections::BTreeMap;
 
@@ -8,50 +8,77 @@ use serde::Serialize;
 use super::precondition::{self, PreconditionReport};
 use super::Mesh;
 
+/// A mesh's statistics, as Table 2 of the paper counts them, with the key names of the statistics
+/// that come with the test meshes (so the two can be compared key by key).
 #[derive(Clone, Debug, Serialize)]
 pub struct MeshStatistics {
     /// Every vertex of the input, used or not.
     pub vertices: usize,
+    /// Vertices no face uses.
     pub unused_vertices: usize,
+    /// Faces.
     pub faces: usize,
+    /// Undirected edges.
     pub edges: usize,
+    /// Faces by number of sides.
     #[serde(serialize_with = "histogram_with_string_keys")]
     pub face_sizes: BTreeMap<usize, usize>,
+    /// Whether every face is a quad.
     pub all_quads: bool,
+    /// Degenerate faces (0: a mesh with one is refused).
     pub degenerate_faces: usize,
+    /// Interior extraordinary vertices by valence.
     #[serde(serialize_with = "histogram_with_string_keys")]
     pub interior_ev_by_valence: BTreeMap<usize, usize>,
+    /// Interior extraordinary vertices (valence ≠ 4).
     pub interior_evs: usize,
+    /// Boundary extraordinary vertices (three faces or more) by valence (faces + 1).
     #[serde(serialize_with = "histogram_with_string_keys")]
     pub boundary_ev_by_valence: BTreeMap<usize, usize>,
+    /// Boundary extraordinary vertices.
     pub boundary_evs: usize,
+    /// Boundary vertices with one face.
     pub corners: usize,
+    /// Whether the mesh has a boundary.
     pub boundary: bool,
+    /// Edges with one face.
     pub boundary_edges: usize,
+    /// Closed loops of boundary edges.
     pub boundary_loops: usize,
+    /// Edges whose two ends are extraordinary.
     pub ev_ev_edges: usize,
+    /// Faces with two or more extraordinary vertices.
     pub faces_with_2plus_evs: usize,
+    /// Whether no face has two extraordinary vertices.
     pub evs_isolated: bool,
+    /// Non-manifold edges (0: a mesh with one is refused; the key is the test meshes').
     pub nonmanifold_edges: usize,
+    /// Non-manifold vertices (0, as above).
     pub nonmanifold_vertices: usize,
+    /// Edges across which faces disagree on orientation (0, as above).
     pub inconsistent_orientation_edges: usize,
+    /// Connected components (through shared edges).
     pub components: usize,
+    /// V − E + F over the used vertices.
     pub euler_characteristic: i64,
     /// Genus of each closed component, in component order.
     pub genus_of_closed_components: Vec<i64>,
     /// The genus when the mesh is one closed component.
     pub genus: Option<i64>,
+    /// The largest valence (edges at a vertex).
     pub max_valence: usize,
     /// Interior vertices with two faces (no G1 construction: ACC3 patches around them).
     pub valence_two_vertices: usize,
-    /// Pinch vertices split into one vertex per fan when the mesh was made, and the copies
-    /// that added (`PolygonMesh::pinch_copies`).
+    /// Pinch vertices split into one vertex per fan when the mesh was made
+    /// (`PolygonMesh::pinch_copies`).
     pub pinch_vertices_split: usize,
+    /// The vertices those splits added.
     pub pinch_copies: usize,
     /// Tag lines g1cc does not apply, by name.
     pub tags: BTreeMap<String, usize>,
-    /// Creased edges (sharpness > 0), and those of them infinitely sharp.
+    /// Creased edges (sharpness > 0).
     pub crease_edges: usize,
+    /// Creased edges that are infinitely sharp.
     pub infinitely_sharp_edges: usize,
     /// The largest sharpness below infinite (0 when none): the Catmull–Clark steps, rounded
     /// up, until every crease is smooth or infinitely sharp.
@@ -61,13 +88,16 @@ pub struct MeshStatistics {
     pub crease_steps: usize,
     /// Vertices with a sharpness of their own (`t corner`).
     pub sharp_vertices: usize,
+    /// Hole faces.
     pub holes: usize,
     /// The boundary rule the mesh asks for ("edge-only", "edge-and-corner"), if it says.
     pub interpolate_boundary: Option<&'static str>,
     /// Lowest and highest corner.
     #[serde(serialize_with = "corners_as_lists")]
     pub bbox: [[f64; 3]; 2],
+    /// Whether the paper's precondition holds (see `precondition`).
     pub precondition_ok: bool,
+    /// What breaks the precondition, face by face and vertex by vertex.
     pub precondition: PreconditionReport,
     /// The steps `subdivision::prepare` takes, predicted from the topology and the semi-sharp
     /// creases: one more when cutting along an infinitely sharp crease puts a boundary next to
@@ -88,13 +118,14 @@ fn corners_as_lists<S: serde::Serializer>(corners: &[[f64; 3]; 2], serializer: S
     serializer.collect_seq(corners.iter().map(|corner| corner.as_slice()))
 }
 
+/// The statistics of `mesh`.
 pub fn statistics(mesh: &Mesh) -> MeshStatistics {
     let topology = mesh.topology();
     let vertex_count = mesh.vertex_count();
     let extraordinary = mesh.extraordinary_flags();
 
     let mut face_sizes = BTreeMap::new();
-    for f in 0..mesh.face_count() as u32 {
+    for f in topology.faces() {
         *face_sizes.entry(topology.face_size(f) as usize).or_insert(0) += 1;
     }
 
@@ -103,7 +134,7 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
     let mut max_valence = 0;
     let mut interior_ev_by_valence = BTreeMap::new();
     let mut boundary_ev_by_valence = BTreeMap::new();
-    for v in 0..vertex_count as u32 {
+    for v in topology.vertices() {
         if !topology.is_used(v) {
             unused += 1;
             continue;
@@ -114,19 +145,19 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
             if topology.face_valence(v) == 1 {
                 corners += 1;
             }
-            if extraordinary[v as usize] {
+            if extraordinary[v.index()] {
                 *boundary_ev_by_valence.entry(valence).or_insert(0) += 1;
             }
-        } else if extraordinary[v as usize] {
+        } else if extraordinary[v.index()] {
             *interior_ev_by_valence.entry(valence).or_insert(0) += 1;
         }
     }
 
-    let boundary_edges = (0..topology.edge_count() as u32).filter(|&e| topology.is_boundary_edge(e)).count();
-    let ev_ev_edges = (0..topology.edge_count() as u32)
+    let boundary_edges = topology.edges().filter(|&e| topology.is_boundary_edge(e)).count();
+    let ev_ev_edges = topology.edges()
         .filter(|&e| {
             let h = topology.edge_halfedge(e);
-            extraordinary[topology.origin(h) as usize] && extraordinary[topology.dest(h) as usize]
+            extraordinary[topology.origin(h).index()] && extraordinary[topology.dest(h).index()]
         })
         .count();
 
@@ -136,17 +167,14 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
     for f in 0..mesh.face_count() {
         per_component[component_of_face[f] as usize].2 += 1;
     }
-    for e in 0..topology.edge_count() as u32 {
+    for e in topology.edges() {
         let h = topology.edge_halfedge(e);
-        let c = &mut per_component[component_of_face[topology.face(h) as usize] as usize];
+        let c = &mut per_component[component_of_face[topology.face(h).index()] as usize];
         c.1 += 1;
         c.3 |= topology.is_boundary_halfedge(h);
     }
-    for v in 0..vertex_count as u32 {
-        let h = topology.vertex_halfedge(v);
-        if h != super::NONE {
-            per_component[component_of_face[topology.face(h) as usize] as usize].0 += 1;
-        }
+    for h in topology.vertices().filter_map(|v| topology.vertex_halfedge(v)) {
+        per_component[component_of_face[topology.face(h).index()] as usize].0 += 1;
     }
     let genus_of_closed_components: Vec<i64> =
         per_component.iter().filter(|c| !c.3).map(|&(v, e, f, _)| (2 - (v - e + f)) / 2).collect();
@@ -154,8 +182,8 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
 
     let features = mesh.features();
     // One value per edge (a crease listed twice counts once).
-    let edge_sharpness: Vec<f32> = (0..topology.halfedge_count() as u32)
-        .filter(|&h| topology.twin(h) == super::NONE || h < topology.twin(h))
+    let edge_sharpness: Vec<f32> = topology.halfedges()
+        .filter(|&h| topology.is_edge_representative(h))
         .map(|h| mesh.sharpness().halfedge(h))
         .collect();
     let mut tags = BTreeMap::new();
@@ -200,7 +228,8 @@ pub fn statistics(mesh: &Mesh) -> MeshStatistics {
         genus_of_closed_components,
         genus,
         max_valence,
-        valence_two_vertices: (0..vertex_count as u32)
+        valence_two_vertices: topology
+            .vertices()
             .filter(|&v| topology.is_used(v) && !topology.is_boundary_vertex(v) && topology.face_valence(v) == 2)
             .count(),
         pinch_vertices_split: {

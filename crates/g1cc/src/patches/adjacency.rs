@@ -6,14 +6,17 @@
 //! sides 0 and 1 and runs against it on sides 2 and 3. Two neighbours run in opposite
 //! directions along their shared edge, hence `reversed` below.
 
-use crate::mesh::{Mesh, NONE};
+use crate::mesh::Mesh;
 
-/// Across each side of each patch: the neighbouring patch (`NONE` on the boundary), the side
-/// of it that is shared, and whether its side parameter runs against ours.
+/// Across each side of each patch: the neighbouring patch, the side of it that is shared, and
+/// whether its side parameter runs against ours.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct PatchAdjacency {
-    pub neighbor: Vec<[u32; 4]>,
+    /// Per patch and side, the patch across (`None` on the boundary).
+    pub neighbor: Vec<[Option<u32>; 4]>,
+    /// Per patch and side, the side of the patch across (0 on the boundary).
     pub neighbor_side: Vec<[u8; 4]>,
+    /// Per patch and side, whether the patch across runs the other way along the side.
     pub reversed: Vec<[bool; 4]>,
 }
 
@@ -23,29 +26,26 @@ impl PatchAdjacency {
         let topology = mesh.topology();
         let count = mesh.face_count();
         let mut adjacency = Self {
-            neighbor: vec![[NONE; 4]; count],
+            neighbor: vec![[None; 4]; count],
             neighbor_side: vec![[0; 4]; count],
             reversed: vec![[false; 4]; count],
         };
         let follows_side = |s: usize| s < 2;
-        for f in 0..count as u32 {
+        for f in topology.faces() {
             for (s, h) in topology.face_halfedges(f).enumerate() {
-                let t = topology.twin(h);
-                if t == NONE {
-                    continue;
-                }
-                let g = topology.face(t);
-                let side = (t - topology.face_halfedges(g).start) as usize;
-                adjacency.neighbor[f as usize][s] = g;
-                adjacency.neighbor_side[f as usize][s] = side as u8;
-                adjacency.reversed[f as usize][s] = follows_side(s) == follows_side(side);
+                let Some(t) = topology.twin(h) else { continue };
+                let side = topology.position_in_face(t);
+                adjacency.neighbor[f.index()][s] = Some(topology.face(t).0);
+                adjacency.neighbor_side[f.index()][s] = side as u8;
+                adjacency.reversed[f.index()][s] = follows_side(s) == follows_side(side);
             }
         }
         adjacency
     }
 
+    /// Whether side `side` of patch `patch` has no patch across.
     pub fn is_boundary(&self, patch: usize, side: usize) -> bool {
-        self.neighbor[patch][side] == NONE
+        self.neighbor[patch][side].is_none()
     }
 }
 

@@ -34,11 +34,17 @@ pub const MAX_DEGREE: usize = 15;
 /// Position and derivatives at one parameter point; unrequested orders stay zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PointDerivatives {
+    /// Position.
     pub p: [f64; 3],
+    /// ∂P/∂u.
     pub pu: [f64; 3],
+    /// ∂P/∂v.
     pub pv: [f64; 3],
+    /// ∂²P/∂u².
     pub puu: [f64; 3],
+    /// ∂²P/∂u∂v.
     pub puv: [f64; 3],
+    /// ∂²P/∂v².
     pub pvv: [f64; 3],
 }
 
@@ -175,18 +181,21 @@ impl BezierPatches {
         }
     }
 
+    /// Patches.
     pub fn patch_count(&self) -> usize {
         match &self.nets {
             Nets::Stored { degrees, .. } => degrees.len(),
             Nets::Factored(nets) => nets.operator.patch_count(),
         }
     }
+    /// The degree of patch `patch` (3 or 5).
     pub fn degree(&self, patch: usize) -> usize {
         match &self.nets {
             Nets::Stored { degrees, .. } => degrees[patch] as usize,
             Nets::Factored(nets) => nets.operator.degree(patch),
         }
     }
+    /// Every patch's degree.
     pub fn degrees(&self) -> &[u8] {
         match &self.nets {
             Nets::Stored { degrees, .. } => degrees,

@@ -54,12 +54,17 @@ pub fn unit_normal(d: &PointDerivatives) -> [f64; 3] {
 /// Curvature quantities at a point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Curvature {
+    /// Gaussian curvature K = k1 k2.
     pub gauss: f64,
+    /// Mean curvature H = (k1 + k2) / 2.
     pub mean: f64,
+    /// The larger principal curvature.
     pub k1: f64,
+    /// The smaller principal curvature.
     pub k2: f64,
-    /// Unit principal directions (tangent vectors) of k1 and k2.
+    /// The unit principal direction (a tangent vector) of k1.
     pub direction1: [f64; 3],
+    /// The unit principal direction of k2.
     pub direction2: [f64; 3],
 }
 

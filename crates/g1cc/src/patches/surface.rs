@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 use super::adjacency::PatchAdjacency;
 use super::bezier::BezierPatches;
 use crate::mesh::precondition::{self, PreconditionReport};
-use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
+use crate::mesh::{Mesh, MeshError, MeshResult, VertexId};
 pub use crate::schemes::Scheme;
 use crate::stencils::{assemble_acc3, assemble_g1, two_face_corner_fans, SmoothingOperator};
 use crate::subdivision::{
@@ -16,6 +16,7 @@ use crate::subdivision::{
 };
 
 
+/// How to build a [`Surface`] from a cage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
     /// Default: the paper's G1 scheme with the CS-S strategy.
@@ -50,6 +51,8 @@ impl Default for BuildOptions {
     }
 }
 
+/// A built surface: one Bézier patch per face of [`Surface::mesh`], factored over the
+/// smoothing operator S, with the cage and the preparation that led to it (`docs/architecture.md`).
 #[derive(Clone, Debug)]
 pub struct Surface {
     /// The mesh as given (the cage `update` takes positions for).
@@ -93,8 +96,8 @@ fn check_ring_sizes(cage: &Mesh, scheme: Scheme) -> MeshResult<()> {
     let (topology, sharpness) = (cage.topology(), cage.sharpness());
     let (fan_limit, acc3_fan_limit) = (scheme.max_faces_around_a_boundary_vertex(), Scheme::Acc3.max_faces_around_a_boundary_vertex());
     for (v, _) in cage.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
-        let v = v as u32;
-        let faces = if topology.is_used(v) { topology.face_valence(v) } else { 0 };
+        let v = VertexId(v as u32);
+        let faces = topology.face_valence(v);
         if faces <= fan_limit {
             continue;
         }
@@ -108,12 +111,15 @@ fn check_ring_sizes(cage: &Mesh, scheme: Scheme) -> MeshResult<()> {
         } else {
             continue;
         };
-        return Err(MeshError::UnsupportedVertex { vertex: v as usize, reason });
+        return Err(MeshError::UnsupportedVertex { vertex: v.index(), reason });
     }
     Ok(())
 }
 
 impl Surface {
+    /// Builds the surface of `cage`: prepares it (unless `options.prepare` is false, when a mesh
+    /// the scheme cannot use is an error naming the faces), cuts it along its creases, assembles S
+    /// and factors the patches over it. Errors name the face or vertex at fault.
     pub fn build(cage: &Mesh, options: BuildOptions) -> MeshResult<Self> {
         check_ring_sizes(cage, options.scheme)?;
         let mut prepared = cage.clone();
@@ -122,7 +128,7 @@ impl Surface {
             (prepared, preparation) = match options.scheme {
                 Scheme::G1(_) => prepare_for(cage, options.boundary, options.crease_steps, precondition::check)?,
                 Scheme::Acc3 => prepare_for(cage, options.boundary, options.crease_steps, |mesh| PreconditionReport {
-                    non_quad_faces: (0..mesh.face_count() as u32).filter(|&f| mesh.topology().face_size(f) != 4).collect(),
+                    non_quad_faces: mesh.topology().faces().filter(|&f| mesh.topology().face_size(f) != 4).map(|f| f.0).collect(),
                     ..Default::default()
                 })?,
             };
@@ -192,7 +198,7 @@ impl Surface {
 
     /// The interior vertices of valence 2 of [`Surface::mesh`] whose faces have ACC3 patches
     /// in a G1 surface (C0 there): the paper's masks need valence 3 or more.
-    pub fn valence_two_fallback(&self) -> Vec<u32> {
+    pub fn valence_two_fallback(&self) -> Vec<VertexId> {
         match self.options.scheme {
             Scheme::G1(_) => crate::stencils::valence_two_vertices(self.mesh()),
             Scheme::Acc3 => Vec::new(),
@@ -215,21 +221,27 @@ impl Surface {
     pub fn mesh(&self) -> &Mesh {
         self.operator().mesh()
     }
+    /// The mesh as given.
     pub fn cage(&self) -> &Mesh {
         &self.cage
     }
+    /// The preparation steps taken and how the sharp features reached the patches.
     pub fn preparation(&self) -> &PrepareReport {
         &self.preparation
     }
+    /// The smoothing operator S.
     pub fn operator(&self) -> &SmoothingOperator {
         self.patches.operator().expect("a built surface's patches are factored over S")
     }
+    /// The Bézier patches.
     pub fn patches(&self) -> &BezierPatches {
         &self.patches
     }
+    /// Which patch is across each side of each patch (found when first asked for).
     pub fn adjacency(&self) -> &PatchAdjacency {
         self.adjacency.get_or_init(|| PatchAdjacency::of_quad_mesh(self.mesh()))
     }
+    /// The scheme built with.
     pub fn scheme(&self) -> Scheme {
         self.options.scheme
     }
@@ -247,18 +259,17 @@ impl Surface {
         let cut = self.adjacency();
         let whole = PatchAdjacency::of_quad_mesh(self.prepared());
         let face_of_patch = self.face_of_patch();
-        let mut patch_of_face = vec![NONE; self.prepared().face_count()];
+        // Holes make no patches: their faces have none.
+        let mut patch_of_face = vec![None; self.prepared().face_count()];
         for (p, &f) in face_of_patch.iter().enumerate() {
-            patch_of_face[f as usize] = p as u32;
+            patch_of_face[f as usize] = Some(p as u32);
         }
         let mut sides = Vec::new();
         for (p, &f) in face_of_patch.iter().enumerate() {
             for s in 0..4 {
-                let g = whole.neighbor[f as usize][s];
-                if g == NONE || patch_of_face[g as usize] == NONE || cut.neighbor[p][s] != NONE {
-                    continue;
-                }
-                sides.push((p as u32, s as u8, patch_of_face[g as usize], whole.neighbor_side[f as usize][s], whole.reversed[f as usize][s]));
+                let across = whole.neighbor[f as usize][s].and_then(|g| patch_of_face[g as usize]);
+                let Some(q) = across.filter(|_| cut.neighbor[p][s].is_none()) else { continue };
+                sides.push((p as u32, s as u8, q, whole.neighbor_side[f as usize][s], whole.reversed[f as usize][s]));
             }
         }
         sides

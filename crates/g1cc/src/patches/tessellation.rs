@@ -14,12 +14,19 @@ use super::evaluation::{evaluate_grids, OutputFloat, PointError, ShadingWriter};
 /// `gauss` and `mean` are empty when made without curvatures ([`tessellate_with`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Tessellation {
+    /// Sample positions, in the layout of the module doc.
     pub positions: Vec<[f64; 3]>,
+    /// Unit normals at the samples (zero where the tangents are parallel).
     pub normals: Vec<[f64; 3]>,
+    /// Gaussian curvature at the samples.
     pub gauss: Vec<f64>,
+    /// Mean curvature at the samples.
     pub mean: Vec<f64>,
+    /// The patch of each sample.
     pub patch_ids: Vec<u32>,
+    /// The (u, v) of each sample in its patch.
     pub uv: Vec<[f64; 2]>,
+    /// Two triangles per grid cell, counter-clockwise like the patch (layout in the module doc).
     pub triangles: Vec<[u32; 3]>,
 }
 
@@ -42,17 +49,29 @@ pub fn tessellation_size(patch_count: usize, k: usize) -> Result<(usize, usize),
     Ok((vertices, triangles))
 }
 
+/// Why a tessellation cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum TessellationError {
+    /// Fewer than two samples per side.
     #[error("samples must be at least 2, not {samples}")]
-    TooFewSamples { samples: usize },
+    TooFewSamples {
+        /// Samples per patch side asked for.
+        samples: usize,
+    },
+    /// More vertices than 32-bit ids number.
     #[error(
         "a tessellation of {patch_count} patches with {samples}x{samples} samples would have more than 2^32 vertices; use fewer samples"
     )]
-    TooLarge { patch_count: usize, samples: usize },
+    TooLarge {
+        /// The patches.
+        patch_count: usize,
+        /// Samples per patch side asked for.
+        samples: usize,
+    },
     /// Refused against the memory there is (a [`MeshError::TooLarge`]).
     #[error(transparent)]
     Memory(Box<MeshError>),
+    /// A sample the evaluation refused.
     #[error(transparent)]
     Points(#[from] PointError),
 }

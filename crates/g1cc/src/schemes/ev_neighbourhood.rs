@@ -13,15 +13,18 @@
 /// Index arithmetic of the neighbourhood of an EV of valence `n`.
 #[derive(Clone, Copy, Debug)]
 pub struct EvNeighbourhood {
+    /// The valence.
     pub n: usize,
 }
 
 impl EvNeighbourhood {
+    /// The neighbourhood of an EV of valence `n` (at least 3).
     pub fn new(n: usize) -> Self {
         assert!(n >= 3, "an extraordinary vertex has valence 3 or more, not {n}");
         Self { n }
     }
 
+    /// Its vertices: `6n + 1`.
     pub fn len(&self) -> usize {
         6 * self.n + 1
     }
@@ -29,6 +32,7 @@ impl EvNeighbourhood {
     fn wrap(&self, k: isize) -> usize {
         (k - 1).rem_euclid(self.n as isize) as usize
     }
+    /// The index of `v` itself.
     pub fn v(&self) -> usize {
         0
     }

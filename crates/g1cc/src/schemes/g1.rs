@@ -39,21 +39,29 @@ pub enum SecondOrder {
 /// The split parameter θ of eq. (31): `M12⁽⁰⁾ − M̲12⁽⁰⁾ = θ (M21 − M̲21)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Theta {
+    /// θ, any real number but −1.
     Finite(f64),
+    /// θ = ±∞: `M21 = M̲21`.
     Infinite,
 }
 
 /// A G1 strategy: the paper's four are CS-S, CS-AS, NCS-S and NCS-AS.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Strategy {
+    /// How the second-order masks are chosen.
     pub second_order: SecondOrder,
+    /// The split parameter θ.
     pub theta: Theta,
 }
 
 impl Strategy {
+    /// CS-S: circulant, symmetric (θ = 1); the paper's choice and the default.
     pub const CS_S: Strategy = Strategy { second_order: SecondOrder::Circulant, theta: Theta::Finite(1.0) };
+    /// CS-AS: circulant, asymmetric (θ = 0).
     pub const CS_AS: Strategy = Strategy { second_order: SecondOrder::Circulant, theta: Theta::Finite(0.0) };
+    /// NCS-S: non-circulant, symmetric (θ = 1).
     pub const NCS_S: Strategy = Strategy { second_order: SecondOrder::Direct, theta: Theta::Finite(1.0) };
+    /// NCS-AS: non-circulant, asymmetric (θ = 0).
     pub const NCS_AS: Strategy = Strategy { second_order: SecondOrder::Direct, theta: Theta::Finite(0.0) };
 
     /// The paper's four strategies by name, in the order of [`Strategy::NAMED`].

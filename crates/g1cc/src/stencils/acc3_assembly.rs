@@ -8,7 +8,7 @@
 use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use super::shared_rings::StencilBuilder;
 use crate::mesh::rings::RingPosition;
-use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::mesh::{FaceId, Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::{boundary_corner, interior_corner, CornerBlock};
 use crate::schemes::frames::corner_to_patch;
 
@@ -51,14 +51,14 @@ pub fn assemble_acc3(mesh: &Mesh) -> MeshResult<SmoothingOperator> {
         let reason = format!("{} faces are not quads: {}{}", non_quads.len(), shown.join(", "), if non_quads.len() > 10 { ", …" } else { "" });
         return Err(MeshError::PreconditionNotMet { scheme: "ACC3", needs: "an all-quad mesh", reasons: vec![reason] });
     }
-    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(mesh, f, stencil), |corners| {
+    SmoothingOperator::assemble(mesh, Candidates::NearIrregularVertices, |f, stencil| append_corner_rings(mesh, FaceId(f), stencil), |corners| {
         Ok(acc3_patch_mask(corners))
     })
 }
 
 /// Appends the ring vectors of face f's corners, corner 0 first, and returns their positions
 /// (a sharp boundary vertex of the mesh is a corner).
-pub(crate) fn append_corner_rings(mesh: &Mesh, f: u32, stencil: &mut StencilBuilder) -> MeshResult<[RingPosition; 4]> {
+pub(crate) fn append_corner_rings(mesh: &Mesh, f: FaceId, stencil: &mut StencilBuilder) -> MeshResult<[RingPosition; 4]> {
     let topology = mesh.topology();
     let mut corners = [RingPosition::Interior { faces: 0 }; 4];
     for (c, h) in topology.face_halfedges(f).enumerate() {

@@ -12,7 +12,7 @@ use super::operator::{Candidates, PatchMask, SmoothingOperator};
 use super::shared_rings::{SharedRings, StencilBuilder};
 use crate::mesh::precondition;
 use crate::mesh::rings::{append_ev_patch_extras, RingPosition};
-use crate::mesh::{Mesh, MeshError, MeshResult};
+use crate::mesh::{FaceId, HalfEdgeId, Mesh, MeshError, MeshResult, VertexId};
 use crate::schemes::acc5::{elevate_masks, MaskNet};
 use crate::schemes::frames::corner_to_patch;
 use crate::schemes::g1::{g1_stencil_masks, Strategy};
@@ -45,9 +45,9 @@ fn elevated(mask: &PatchMask) -> PatchMask {
 
 /// The κ biquintic patches around boundary EV `v`: ACC5 of the fan's ACC3 patches, made G1
 /// across the inner edges (schemes::g1_boundary). Each gets the union of the fan's stencils.
-fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy, corner: bool) -> MeshResult<Vec<(u32, Vec<u32>, PatchMask)>> {
+fn boundary_fan_patches(mesh: &Mesh, v: VertexId, strategy: Strategy, corner: bool) -> MeshResult<Vec<(FaceId, Vec<u32>, PatchMask)>> {
     let topology = mesh.topology();
-    let fan: Vec<u32> = topology.outgoing(v).collect();
+    let fan: Vec<HalfEdgeId> = topology.outgoing(v).collect();
     let mut union: Vec<u32> = Vec::new();
     let mut per_face = Vec::new();
     let no_shared_rings = SharedRings::default();
@@ -57,7 +57,7 @@ fn boundary_fan_patches(mesh: &Mesh, v: u32, strategy: Strategy, corner: bool) -
         let positions = append_corner_rings(mesh, f, &mut builder)?;
         let stencil = builder.take_vertices();
         union.extend_from_slice(&stencil);
-        per_face.push((f, (h - topology.face_halfedges(f).start) as usize, stencil, acc3_patch_mask(&positions)));
+        per_face.push((f, topology.position_in_face(h), stencil, acc3_patch_mask(&positions)));
     }
     union.sort_unstable();
     union.dedup();
@@ -102,12 +102,12 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
     }
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
-    let mut boundary_patches: HashMap<u32, (Vec<u32>, PatchMask)> = HashMap::new();
+    let mut boundary_patches: HashMap<FaceId, (Vec<u32>, PatchMask)> = HashMap::new();
     // A sharp boundary EV (a corner of a crease) gets the same construction over a quarter turn
     // (its two boundary curves meet at an angle; `schemes::g1_boundary::sector_angle`).
-    let is_corner = |v: u32| mesh.sharpness().vertex(v) > 0.0;
-    for v in 0..mesh.vertex_count() as u32 {
-        if extraordinary[v as usize] && topology.is_boundary_vertex(v) {
+    let is_corner = |v: VertexId| mesh.sharpness().vertex(v) > 0.0;
+    for v in topology.vertices() {
+        if extraordinary[v.index()] && topology.is_boundary_vertex(v) {
             for (f, stencil, mask) in boundary_fan_patches(mesh, v, strategy, is_corner(v))? {
                 boundary_patches.insert(f, (stencil, mask));
             }
@@ -119,9 +119,8 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
         }
     }
     let gather = |f: u32, stencil: &mut StencilBuilder| -> MeshResult<G1Patch> {
-        let corners = topology.face_halfedges(f);
-        if let Some(c) = corners.clone().position(|h| extraordinary[topology.origin(h) as usize]) {
-            let h = corners.start + c as u32;
+        let f = FaceId(f);
+        if let Some((c, h)) = topology.face_halfedges(f).enumerate().find(|&(_, h)| extraordinary[topology.origin(h).index()]) {
             if let Some((fan_stencil, _)) = boundary_patches.get(&f) {
                 stencil.extend(fan_stencil);
                 return Ok(G1Patch::BoundaryFan(f));
@@ -134,7 +133,7 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
                 // The paper's masks exist for valence 3 and more; a valence-2 vertex (two faces
                 // sharing two edges, as in Blender's Suzanne) has none.
                 return Err(MeshError::UnsupportedVertex {
-                    vertex: ev as usize,
+                    vertex: ev.index(),
                     reason: format!(
                         "an interior vertex of valence {valence} has no G1 construction (the paper's masks need valence 3 or more); \
                          build without the strict option (ACC3 patches around it, C0 there), with scheme 'acc3', or dissolve the \
@@ -174,7 +173,7 @@ pub fn assemble_g1(mesh: &Mesh, strategy: Strategy, uniform_quintic: bool, refus
 /// the construction too. Its faces must have no EV (whose fan or 2N+8 patches they are) and
 /// belong to no other two-face corner's fan: where two share a face, the first in vertex order
 /// gets it.
-pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
+pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<VertexId>, Vec<VertexId>) {
     let topology = mesh.topology();
     let extraordinary = mesh.extraordinary_flags();
     let (mut given, mut left) = (Vec::new(), Vec::new());
@@ -182,13 +181,13 @@ pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
         return (given, left); // no corner at all: no pass over the vertices of a large mesh
     }
     let mut taken = std::collections::HashSet::new();
-    for v in 0..mesh.vertex_count() as u32 {
+    for v in topology.vertices() {
         let corner = mesh.sharpness().vertex(v) > 0.0 && topology.is_boundary_vertex(v);
-        if !(corner && !extraordinary[v as usize] && topology.face_valence(v) == 2) {
+        if !(corner && !extraordinary[v.index()] && topology.face_valence(v) == 2) {
             continue;
         }
-        let faces: Vec<u32> = topology.outgoing(v).map(|h| topology.face(h)).collect();
-        let free = faces.iter().all(|&f| !taken.contains(&f) && topology.face_halfedges(f).all(|g| !extraordinary[topology.origin(g) as usize]));
+        let faces: Vec<FaceId> = topology.outgoing(v).map(|h| topology.face(h)).collect();
+        let free = faces.iter().all(|&f| !taken.contains(&f) && topology.face_halfedges(f).all(|g| !extraordinary[topology.origin(g).index()]));
         if free {
             taken.extend(faces);
             given.push(v);
@@ -200,9 +199,10 @@ pub fn two_face_corner_fans(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
 }
 
 /// The interior vertices of valence 2, whose faces the G1 operator gives ACC3 patches.
-pub fn valence_two_vertices(mesh: &Mesh) -> Vec<u32> {
+pub fn valence_two_vertices(mesh: &Mesh) -> Vec<VertexId> {
     let topology = mesh.topology();
-    (0..mesh.vertex_count() as u32)
+    topology
+        .vertices()
         .filter(|&v| topology.is_used(v) && !topology.is_boundary_vertex(v) && topology.face_valence(v) == 2)
         .collect()
 }
@@ -215,5 +215,5 @@ enum G1Patch {
     /// A face at an interior EV: masks per valence and the EV's corner of the face.
     Extraordinary { valence: usize, corner: usize },
     /// A face of a boundary EV's fan: masks of its own.
-    BoundaryFan(u32),
+    BoundaryFan(FaceId),
 }

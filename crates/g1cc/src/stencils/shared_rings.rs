@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 
 use crate::mesh::rings::{append_ring_stencil, RingPosition};
-use crate::mesh::{Mesh, MeshResult};
+use crate::mesh::{HalfEdgeId, Mesh, MeshResult, VertexId};
 
 /// Vertices with at least this many faces share their ring: below it a stencil of its own
 /// costs less than spelling one out per use, and the usual meshes (valences up to a few dozen)
@@ -28,7 +28,7 @@ pub struct SharedRings {
     interior: Vec<bool>,
     /// Per outgoing half-edge of a shared ring's vertex: the ring, the index of the half-edge's
     /// face in the fan, and the corner's ring position.
-    corners: HashMap<u32, (u32, u32, RingPosition)>,
+    corners: HashMap<HalfEdgeId, (u32, u32, RingPosition)>,
 }
 
 impl SharedRings {
@@ -39,11 +39,10 @@ impl SharedRings {
         let topology = mesh.topology();
         let mut rings = Self { starts: vec![0], ..Self::default() };
         for (v, _) in mesh.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
-            let v = v as u32;
-            if !topology.is_used(v) || topology.face_valence(v) < SHARED_RING_FACES {
+            let v = VertexId(v as u32);
+            let Some(start) = topology.vertex_halfedge(v).filter(|_| topology.face_valence(v) >= SHARED_RING_FACES) else {
                 continue;
-            }
-            let start = topology.vertex_halfedge(v);
+            };
             let base = rings.vertices.len();
             if append_ring_stencil(topology, start, &mut rings.vertices).is_err() {
                 rings.vertices.truncate(base);
@@ -66,6 +65,7 @@ impl SharedRings {
         rings
     }
 
+    /// Whether no vertex has a shared ring.
     pub fn is_empty(&self) -> bool {
         self.interior.is_empty()
     }
@@ -121,6 +121,7 @@ pub struct StencilBuilder<'a> {
 }
 
 impl<'a> StencilBuilder<'a> {
+    /// A builder that refers to `rings` where it can.
     pub fn new(rings: &'a SharedRings) -> Self {
         Self { rings, own: Vec::new(), shared: Vec::new() }
     }
@@ -138,7 +139,7 @@ impl<'a> StencilBuilder<'a> {
 
     /// Appends the ring vector of corner `h` (as [`append_ring_stencil`]), by reference when
     /// its vertex has a shared ring.
-    pub fn push_ring(&mut self, mesh: &Mesh, h: u32) -> MeshResult<RingPosition> {
+    pub fn push_ring(&mut self, mesh: &Mesh, h: HalfEdgeId) -> MeshResult<RingPosition> {
         if let Some(&(ring, index, position)) = (!self.rings.is_empty()).then(|| self.rings.corners.get(&h)).flatten() {
             self.shared.push((self.own.len(), ring, index));
             return Ok(position);

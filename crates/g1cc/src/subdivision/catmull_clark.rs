@@ -11,7 +11,7 @@
 
 pub use crate::mesh::BoundaryInterpolation;
 use crate::mesh::features::decremented;
-use crate::mesh::{Corner, Crease, Features, Mesh, MeshResult, PolygonMesh, Sharpness, Topology, INFINITELY_SHARP, NONE};
+use crate::mesh::{Corner, Crease, Features, Mesh, MeshResult, PolygonMesh, Sharpness, Topology, VertexId, INFINITELY_SHARP, NONE};
 
 /// OpenSubdiv's vertex rules (`Sdc::Crease::Rule`), decided by the vertex's sharpness and how
 /// many of its edges are sharp (boundary edges always are).
@@ -28,6 +28,7 @@ pub enum VertexRule {
 }
 
 impl VertexRule {
+    /// The rule of a vertex of sharpness `vertex_sharpness` with edges of `edge_sharpness`.
     pub fn of(vertex_sharpness: f32, edge_sharpness: impl Iterator<Item = f32>) -> Self {
         if vertex_sharpness > 0.0 {
             return Self::Corner;
@@ -44,14 +45,14 @@ impl VertexRule {
 /// The Catmull–Clark vertex point of an interior vertex: `(Q + 2R + (n − 3) v) / n` with Q the
 /// mean face point and R the mean edge midpoint.
 #[inline(always)]
-fn smooth_vertex_point(topology: Topology<'_>, positions: &[[f64; 3]], face_points: &[[f64; 3]], v: u32) -> [f64; 3] {
-    let p = positions[v as usize];
+fn smooth_vertex_point(topology: Topology<'_>, positions: &[[f64; 3]], face_points: &[[f64; 3]], v: VertexId) -> [f64; 3] {
+    let p = positions[v.index()];
     let mut face_sum = [0.0; 3];
     let mut neighbour_sum = [0.0; 3];
     let mut n = 0usize;
     for h in topology.outgoing(v) {
-        face_sum = add(face_sum, face_points[topology.face(h) as usize]);
-        neighbour_sum = add(neighbour_sum, positions[topology.dest(h) as usize]);
+        face_sum = add(face_sum, face_points[topology.face(h).index()]);
+        neighbour_sum = add(neighbour_sum, positions[topology.dest(h).index()]);
         n += 1;
     }
     let n = n as f64;
@@ -68,21 +69,20 @@ fn ordinary_vertex_point(
     positions: &[[f64; 3]],
     face_points: &[[f64; 3]],
     boundary: BoundaryInterpolation,
-    v: u32,
+    v: VertexId,
 ) -> [f64; 3] {
-    let p = positions[v as usize];
-    if !topology.is_used(v) {
-        p
-    } else if topology.is_boundary_vertex(v) {
-        let first = topology.vertex_halfedge(v);
-        let last = topology.outgoing(v).last().unwrap_or(first);
-        if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
-            p
-        } else {
-            crease_vertex_point(positions, p, [topology.dest(first), topology.origin(topology.prev(last))])
+    let p = positions[v.index()];
+    match topology.vertex_halfedge(v) {
+        None => p,
+        Some(first) if topology.is_boundary_halfedge(first) => {
+            let last = topology.outgoing(v).last().unwrap_or(first);
+            if first == last && boundary == BoundaryInterpolation::EdgeAndCorner {
+                p
+            } else {
+                crease_vertex_point(positions, p, [topology.dest(first).0, topology.origin(topology.prev(last)).0])
+            }
         }
-    } else {
-        smooth_vertex_point(topology, positions, face_points, v)
+        Some(_) => smooth_vertex_point(topology, positions, face_points, v),
     }
 }
 
@@ -100,11 +100,11 @@ fn sharp_vertex_point(
     topology: Topology<'_>,
     sharpness: &Sharpness,
     boundary: BoundaryInterpolation,
-    v: u32,
+    v: VertexId,
     positions: &[[f64; 3]],
     face_points: &[[f64; 3]],
 ) -> [f64; 3] {
-    let p = positions[v as usize];
+    let p = positions[v.index()];
     let edges = VertexEdges::of(topology, sharpness, boundary, v);
     let point_of = |rule: VertexRule, after_step: bool| match rule {
         VertexRule::Smooth | VertexRule::Dart => smooth_vertex_point(topology, positions, face_points, v),
@@ -123,7 +123,8 @@ fn sharp_vertex_point(
 /// The rule of every vertex (`Smooth` for vertices no face uses), under `boundary`.
 pub fn vertex_rules(mesh: &Mesh, boundary: BoundaryInterpolation) -> Vec<VertexRule> {
     let topology = mesh.topology();
-    (0..mesh.vertex_count() as u32)
+    topology
+        .vertices()
         .map(|v| if topology.is_used(v) { VertexEdges::of(topology, mesh.sharpness(), boundary, v).rule() } else { VertexRule::Smooth })
         .collect()
 }
@@ -132,22 +133,23 @@ pub fn vertex_rules(mesh: &Mesh, boundary: BoundaryInterpolation) -> Vec<VertexR
 /// sharpness, boundary edges counting as infinitely sharp; and the vertex's own sharpness (a mesh
 /// corner under `EdgeAndCorner` counts as infinitely sharp).
 pub(crate) struct VertexEdges {
+    /// Vertex indices.
     pub ends: Vec<u32>,
     pub sharpness: Vec<f32>,
     pub vertex_sharpness: f32,
 }
 
 impl VertexEdges {
-    pub fn of(topology: Topology<'_>, sharpness: &Sharpness, boundary: BoundaryInterpolation, v: u32) -> Self {
+    pub fn of(topology: Topology<'_>, sharpness: &Sharpness, boundary: BoundaryInterpolation, v: VertexId) -> Self {
         let mut edges = Self { ends: Vec::new(), sharpness: Vec::new(), vertex_sharpness: sharpness.vertex(v) };
-        let mut last = NONE;
+        let mut last = None;
         for h in topology.outgoing(v) {
-            edges.ends.push(topology.dest(h));
-            edges.sharpness.push(if topology.twin(h) == NONE { INFINITELY_SHARP } else { sharpness.halfedge(h) });
-            last = h;
+            edges.ends.push(topology.dest(h).0);
+            edges.sharpness.push(if topology.is_boundary_halfedge(h) { INFINITELY_SHARP } else { sharpness.halfedge(h) });
+            last = Some(h);
         }
-        if topology.is_boundary_vertex(v) {
-            edges.ends.push(topology.origin(topology.prev(last)));
+        if let Some(last) = last.filter(|_| topology.is_boundary_vertex(v)) {
+            edges.ends.push(topology.origin(topology.prev(last)).0);
             edges.sharpness.push(INFINITELY_SHARP);
             if edges.ends.len() == 2 && boundary == BoundaryInterpolation::EdgeAndCorner {
                 edges.vertex_sharpness = INFINITELY_SHARP;
@@ -208,7 +210,8 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
     let (vertex_count, edge_count, face_count) = (mesh.vertex_count(), topology.edge_count(), mesh.face_count());
     // Built by pushing, in vertex order: vertex points, edge points, face points.
     let mut refined: Vec<[f64; 3]> = Vec::with_capacity(vertex_count + edge_count + face_count);
-    let face_points: Vec<[f64; 3]> = (0..face_count as u32)
+    let face_points: Vec<[f64; 3]> = topology
+        .faces()
         .map(|f| {
             let vertices = topology.face_vertices(f);
             let sum = vertices.iter().fold([0.0; 3], |acc, &v| add(acc, positions[v as usize]));
@@ -221,22 +224,22 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
     // rule; every other vertex (all of them in an untagged mesh) the usual one below.
     let mut general = vec![false; if sharpness.has_sharp_elements() { vertex_count } else { 0 }];
     if !general.is_empty() {
-        for h in 0..topology.halfedge_count() as u32 {
-            if sharpness.halfedge(h) > 0.0 && topology.twin(h) != NONE {
-                general[topology.origin(h) as usize] = true;
+        for h in topology.halfedges() {
+            if sharpness.halfedge(h) > 0.0 && !topology.is_boundary_halfedge(h) {
+                general[topology.origin(h).index()] = true;
             }
         }
         for (v, &s) in sharpness.vertex.iter().enumerate() {
             general[v] |= s > 0.0;
         }
     }
-    let ordinary_point = |v: u32| ordinary_vertex_point(topology, positions, &face_points, boundary, v);
+    let ordinary_point = |v: VertexId| ordinary_vertex_point(topology, positions, &face_points, boundary, v);
     // Two loops, so that the untagged one carries no branch for sharp vertices (6 % of a step).
     if general.is_empty() {
-        refined.extend((0..vertex_count as u32).map(ordinary_point));
+        refined.extend(topology.vertices().map(ordinary_point));
     } else {
-        refined.extend((0..vertex_count as u32).map(|v| {
-            if general[v as usize] {
+        refined.extend(topology.vertices().map(|v| {
+            if general[v.index()] {
                 sharp_vertex_point(topology, sharpness, boundary, v, positions, &face_points)
             } else {
                 ordinary_point(v)
@@ -245,21 +248,21 @@ pub fn refine_positions(mesh: &Mesh, positions: &[[f64; 3]], boundary: BoundaryI
     }
 
     let creased_edges = !sharpness.halfedge.is_empty();
-    refined.extend((0..edge_count as u32).map(|e| {
+    refined.extend(topology.edges().map(|e| {
         let h = topology.edge_halfedge(e);
-        let ends = add(positions[topology.origin(h) as usize], positions[topology.dest(h) as usize]);
-        let t = topology.twin(h);
+        let ends = add(positions[topology.origin(h).index()], positions[topology.dest(h).index()]);
         let edge_sharpness = if creased_edges { sharpness.halfedge(h) } else { 0.0 };
-        if t == NONE || edge_sharpness >= 1.0 {
-            scale(ends, 0.5)
-        } else {
-            let centres = add(face_points[topology.face(h) as usize], face_points[topology.face(t) as usize]);
-            if edge_sharpness > 0.0 {
-                // OpenSubdiv's blend of the crease and smooth masks by the sharpness.
-                let w = edge_sharpness as f64;
-                add(scale(ends, w * 0.5 + (1.0 - w) * 0.25), scale(centres, 0.25 * (1.0 - w)))
-            } else {
-                scale(add(ends, centres), 0.25)
+        match topology.twin(h).filter(|_| edge_sharpness < 1.0) {
+            None => scale(ends, 0.5),
+            Some(t) => {
+                let centres = add(face_points[topology.face(h).index()], face_points[topology.face(t).index()]);
+                if edge_sharpness > 0.0 {
+                    // OpenSubdiv's blend of the crease and smooth masks by the sharpness.
+                    let w = edge_sharpness as f64;
+                    add(scale(ends, w * 0.5 + (1.0 - w) * 0.25), scale(centres, 0.25 * (1.0 - w)))
+                } else {
+                    scale(add(ends, centres), 0.25)
+                }
             }
         }
     }));
@@ -278,20 +281,20 @@ pub fn refine(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Mesh> 
     let halfedge_count = topology.halfedge_count();
     let mut face_vertices = Vec::with_capacity(4 * halfedge_count);
     let mut twin = Vec::with_capacity(4 * halfedge_count);
-    for h in 0..halfedge_count as u32 {
+    // The child arrays are stored as they are written: bare indices, `NONE` for no twin.
+    for h in topology.halfedges() {
         let p = topology.prev(h);
         face_vertices.extend_from_slice(&[
-            topology.origin(h),
-            (edge_base as u32) + topology.edge(h),
-            (face_base as u32) + topology.face(h),
-            (edge_base as u32) + topology.edge(p),
+            topology.origin(h).0,
+            (edge_base as u32) + topology.edge(h).0,
+            (face_base as u32) + topology.face(h).0,
+            (edge_base as u32) + topology.edge(p).0,
         ]);
-        let (t, tp) = (topology.twin(h), topology.twin(p));
         twin.extend_from_slice(&[
-            if t == NONE { NONE } else { 4 * topology.next(t) + 3 },
-            4 * topology.next(h) + 2,
-            4 * p + 1,
-            if tp == NONE { NONE } else { 4 * tp },
+            topology.twin(h).map_or(NONE, |t| 4 * topology.next(t).0 + 3),
+            4 * topology.next(h).0 + 2,
+            4 * p.0 + 1,
+            topology.twin(p).map_or(NONE, |tp| 4 * tp.0),
         ]);
     }
     let face_offsets = (0..=halfedge_count as u32).map(|k| 4 * k).collect();
@@ -311,16 +314,16 @@ fn refined_sharpness(mesh: &Mesh, twin: &[u32], features: &mut Features) -> Shar
     features.boundary = parent.boundary;
     if !parent.halfedge.is_empty() {
         child.halfedge = vec![0.0; 4 * topology.halfedge_count()];
-        for h in 0..topology.halfedge_count() as u32 {
-            child.halfedge[4 * h as usize] = decremented(parent.halfedge(h));
-            child.halfedge[4 * h as usize + 3] = decremented(parent.halfedge(topology.prev(h)));
+        for h in topology.halfedges() {
+            child.halfedge[4 * h.index()] = decremented(parent.halfedge(h));
+            child.halfedge[4 * h.index() + 3] = decremented(parent.halfedge(topology.prev(h)));
         }
         // Only the halves of parent edges (child half-edges 4h and 4h + 3) can be sharp.
         let edge_base = mesh.vertex_count() as u32;
-        for h in 0..topology.halfedge_count() as u32 {
+        for h in topology.halfedges() {
             let halves = [
-                (4 * h, [topology.origin(h), edge_base + topology.edge(h)]),
-                (4 * h + 3, [edge_base + topology.edge(topology.prev(h)), topology.origin(h)]),
+                (4 * h.0, [topology.origin(h).0, edge_base + topology.edge(h).0]),
+                (4 * h.0 + 3, [edge_base + topology.edge(topology.prev(h)).0, topology.origin(h).0]),
             ];
             for (g, vertices) in halves {
                 let s = child.halfedge[g as usize];
@@ -339,7 +342,7 @@ fn refined_sharpness(mesh: &Mesh, twin: &[u32], features: &mut Features) -> Shar
             .collect();
     }
     if !parent.hole.is_empty() {
-        child.hole = (0..topology.halfedge_count() as u32).map(|h| parent.is_hole(topology.face(h))).collect();
+        child.hole = topology.halfedges().map(|h| parent.is_hole(topology.face(h))).collect();
         features.holes = (0..child.hole.len() as u32).filter(|&f| child.hole[f as usize]).collect();
     }
     child

@@ -28,9 +28,13 @@ use crate::mesh::{Mesh, MeshResult};
 /// get zero tangents and normal.
 #[derive(Clone, Debug, Default)]
 pub struct LimitFrames {
+    /// Limit positions.
     pub positions: Vec<[f64; 3]>,
+    /// Limit tangents of the first direction (the `tangent_u` mask).
     pub tangents_u: Vec<[f64; 3]>,
+    /// Limit tangents of the second direction (the `tangent_v` mask).
     pub tangents_v: Vec<[f64; 3]>,
+    /// Unit normals.
     pub normals: Vec<[f64; 3]>,
 }
 
@@ -321,9 +325,9 @@ pub fn limit_frames(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<
     let mut interior_cache: Vec<Option<VertexMasks>> = Vec::new();
     let mut boundary_cache: Vec<Option<VertexMasks>> = Vec::new();
     let mut frames = LimitFrames::default();
-    for v in 0..mesh.vertex_count() as u32 {
+    for v in topology.vertices() {
         if !topology.is_used(v) {
-            frames.positions.push(positions[v as usize]);
+            frames.positions.push(positions[v.index()]);
             frames.tangents_u.push([0.0; 3]);
             frames.tangents_v.push([0.0; 3]);
             frames.normals.push([0.0; 3]);
@@ -357,7 +361,7 @@ fn sharp_vertex_masks(mesh: &Mesh, ring: &OneRing, boundary: BoundaryInterpolati
         return None;
     }
     let topology = mesh.topology();
-    let interior_sharp = ring.outgoing.iter().any(|&h| topology.twin(h) != crate::mesh::NONE && sharpness.halfedge(h) > 0.0);
+    let interior_sharp = ring.outgoing.iter().any(|&h| !topology.is_boundary_halfedge(h) && sharpness.halfedge(h) > 0.0);
     if !interior_sharp && sharpness.vertex(ring.center) <= 0.0 {
         return None;
     }
@@ -371,7 +375,7 @@ fn sharp_vertex_masks(mesh: &Mesh, ring: &OneRing, boundary: BoundaryInterpolati
     if rule == VertexRule::Dart {
         // The ring turned to start at the sharp edge.
         let d = ring.outgoing.iter().position(|&h| sharpness.halfedge(h) > 0.0)?;
-        let mut stencil = vec![ring.center];
+        let mut stencil = vec![ring.center.0];
         stencil.extend((0..n).map(|i| ring.edge_neighbors[(d + i) % n]));
         stencil.extend((0..n).map(|i| ring.face_neighbors[(d + i) % n]));
         return Some((dart_masks(n), stencil));
@@ -387,7 +391,7 @@ fn sharp_vertex_masks(mesh: &Mesh, ring: &OneRing, boundary: BoundaryInterpolati
     let last = (first + 1..=first + n).find(|&i| sharp(i)).unwrap_or(first + n);
     let k = last - first;
     let edge = |i: usize| ring.edge_neighbors[if ring.is_boundary { i } else { i % n }];
-    let mut stencil = vec![ring.center];
+    let mut stencil = vec![ring.center.0];
     stencil.extend((first..=last).map(edge));
     stencil.extend((first..last).map(|i| ring.face_neighbors[i % n]));
     let masks = if rule == VertexRule::Corner {

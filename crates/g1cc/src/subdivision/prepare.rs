@@ -11,14 +11,17 @@ use serde::Serialize;
 use super::catmull_clark::{refine, BoundaryInterpolation, VertexEdges, VertexRule};
 use crate::mesh::precondition::{self, PreconditionReport};
 use crate::mesh::sheets::{cut_along, CutMesh};
-use crate::mesh::{Mesh, MeshError, MeshResult, NONE};
+use crate::mesh::{Mesh, MeshError, MeshResult};
 
 /// The steps taken, and for each step why it was needed; and how the sharp features reached
 /// the patches.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct PrepareReport {
+    /// Catmull–Clark steps taken.
     pub steps: usize,
+    /// Per step, why it was needed.
     pub reasons: Vec<Vec<String>>,
+    /// What became of the sharp features.
     pub features: FeatureReport,
 }
 
@@ -63,35 +66,39 @@ pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Op
     }
     let topology = mesh.topology();
     let mut cut: Vec<bool> =
-        (0..topology.halfedge_count() as u32).map(|h| topology.twin(h) != NONE && sharpness.halfedge(h) > 0.0).collect();
+        topology.halfedges().map(|h| !topology.is_boundary_halfedge(h) && sharpness.halfedge(h) > 0.0).collect();
     // A cut must not end inside the surface: an interior vertex with one cut edge (a dart)
     // gives that edge back, which may leave its other end with one, and so on.
     let mut cuts_at = vec![0usize; mesh.vertex_count()];
-    for h in 0..cut.len() as u32 {
-        if cut[h as usize] {
-            cuts_at[topology.origin(h) as usize] += 1;
+    for h in topology.halfedges() {
+        if cut[h.index()] {
+            cuts_at[topology.origin(h).index()] += 1;
         }
     }
     let mut report = FeatureReport::default();
-    let mut loose: Vec<u32> =
-        (0..mesh.vertex_count() as u32).filter(|&v| cuts_at[v as usize] == 1 && !topology.is_boundary_vertex(v)).collect();
+    let mut loose: Vec<_> =
+        topology.vertices().filter(|&v| cuts_at[v.index()] == 1 && !topology.is_boundary_vertex(v)).collect();
     while let Some(v) = loose.pop() {
-        let Some(h) = topology.outgoing(v).find(|&h| cut[h as usize]) else { continue };
-        let (t, w) = (topology.twin(h), topology.dest(h));
-        cut[h as usize] = false;
-        cut[t as usize] = false;
-        cuts_at[v as usize] -= 1;
-        cuts_at[w as usize] -= 1;
+        // Only interior half-edges are cut, so the cut one has a twin.
+        let Some((h, t)) = topology.outgoing(v).find(|&h| cut[h.index()]).and_then(|h| Some((h, topology.twin(h)?))) else {
+            continue;
+        };
+        let w = topology.dest(h);
+        cut[h.index()] = false;
+        cut[t.index()] = false;
+        cuts_at[v.index()] -= 1;
+        cuts_at[w.index()] -= 1;
         report.smoothed_dart_edges += 1;
-        if cuts_at[w as usize] == 1 && !topology.is_boundary_vertex(w) {
+        if cuts_at[w.index()] == 1 && !topology.is_boundary_vertex(w) {
             loose.push(w);
         }
     }
-    let corners: Vec<bool> = (0..mesh.vertex_count() as u32)
+    let corners: Vec<bool> = topology
+        .vertices()
         .map(|v| {
             let corner =
                 topology.is_used(v) && VertexEdges::of(topology, sharpness, boundary, v).rule() == VertexRule::Corner;
-            let on_cut = topology.is_boundary_vertex(v) || cuts_at[v as usize] >= 2;
+            let on_cut = topology.is_boundary_vertex(v) || cuts_at[v.index()] >= 2;
             if corner && !on_cut {
                 report.smoothed_corners += 1;
             }
@@ -100,7 +107,7 @@ pub fn patch_mesh(mesh: &Mesh, boundary: BoundaryInterpolation) -> MeshResult<Op
         .collect();
     report.corners = corners.iter().filter(|&&c| c).count();
     report.hole_faces = sharpness.hole.iter().filter(|&&h| h).count();
-    report.cut_edges = (0..cut.len() as u32).filter(|&h| cut[h as usize] && h < topology.twin(h)).count();
+    report.cut_edges = topology.halfedges().filter(|&h| cut[h.index()] && topology.is_edge_representative(h)).count();
     Ok(Some((cut_along(mesh, &cut, &corners)?, report)))
 }
 

@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use g1cc::mesh::{PolygonMesh, NONE};
+use g1cc::mesh::PolygonMesh;
 use g1cc::patches::adjacency::side_point;
 use g1cc::patches::bezier::PointDerivatives;
 use g1cc::patches::differential::unit_normal;
@@ -39,10 +39,7 @@ pub fn continuity(surface: &Surface, samples: usize, select: impl Fn(usize, usiz
     let (mut gap, mut c1, mut angle) = (0.0f64, 0.0f64, 0.0f64);
     for p in 0..patches.patch_count() {
         for s in 0..4 {
-            let q = adjacency.neighbor[p][s];
-            if q == NONE || !select(p, s) {
-                continue;
-            }
+            let Some(q) = adjacency.neighbor[p][s].filter(|_| select(p, s)) else { continue };
             let (qs, reversed) = (adjacency.neighbor_side[p][s] as usize, adjacency.reversed[p][s]);
             for k in 0..samples {
                 let t = k as f64 / (samples - 1) as f64;

@@ -16,12 +16,16 @@ use super::Mesh;
 /// The file formats g1cc reads and writes for polygon meshes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshFormat {
+    /// Wavefront OBJ (with OpenSubdiv's `t` tag lines).
     Obj,
+    /// Object File Format.
     Off,
+    /// Polygon File Format, ASCII or binary.
     Ply,
 }
 
 impl MeshFormat {
+    /// The format `path`'s extension names (an error naming the file otherwise).
     pub fn from_path(path: &Path) -> MeshResult<Self> {
         let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match extension.as_deref() {
@@ -41,17 +45,24 @@ impl MeshFormat {
 /// for binary data).
 #[derive(Clone, Debug, Default)]
 pub struct ParsedMesh {
+    /// The mesh as read (not yet validated).
     pub polygons: PolygonMesh,
+    /// The line of each vertex.
     pub vertex_lines: Option<Vec<u32>>,
+    /// The line of each face.
     pub face_lines: Option<Vec<u32>>,
+    /// The line of each feature.
     pub feature_lines: Option<FeatureLines>,
 }
 
 /// The line of each crease, corner and hole of `PolygonMesh::features`, in their order.
 #[derive(Clone, Debug, Default)]
 pub struct FeatureLines {
+    /// The line of each crease.
     pub creases: Vec<u32>,
+    /// The line of each corner.
     pub corners: Vec<u32>,
+    /// The line of each hole.
     pub holes: Vec<u32>,
 }
 
@@ -119,7 +130,26 @@ pub fn build_mesh_repaired(mut parsed: ParsedMesh, path: &Path, reorient: bool, 
     Mesh::new_repaired(polygons, reorient, split_pinches).map_err(|e| locate(e, path, &parsed))
 }
 
-/// Reads, validates and builds a mesh file.
+/// Reads, validates and builds a mesh file; with `reorient`, faces of orientable components
+/// are flipped into agreement first. Returns the mesh and the number of faces flipped. Errors
+/// name the file and the line of the face or vertex at fault.
+///
+/// ```
+/// use g1cc::mesh::io::{read_mesh, write_polygons};
+/// use g1cc::mesh::{primitives, MeshError};
+///
+/// let path = std::env::temp_dir().join(format!("g1cc-doctest-{}.obj", std::process::id()));
+/// write_polygons(&primitives::cube(), &path)?;
+/// let (mesh, flipped) = read_mesh(&path, false)?;
+/// assert_eq!((mesh.vertex_count(), mesh.face_count(), flipped), (8, 6, 0));
+///
+/// // A face naming a vertex the file does not have: the error names the file and its line.
+/// std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")?;
+/// let error = read_mesh(&path, false).unwrap_err();
+/// assert!(matches!(error, MeshError::Parse { line: 4, .. }), "{error}");
+/// std::fs::remove_file(&path)?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_mesh(path: &Path, reorient: bool) -> MeshResult<(Mesh, usize)> {
     let parsed = read_polygons(path)?;
     build_mesh(parsed, path, reorient)

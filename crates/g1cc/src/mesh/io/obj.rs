@@ -230,6 +230,7 @@ fn parse_tag<'a>(mut words: impl Iterator<Item = &'a [u8]>) -> Result<Tag, Strin
     Ok(Tag { name, ints, floats, strings })
 }
 
+/// Writes `polygons` as OBJ, with its features as `t` tag lines.
 pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "# written by g1cc")?;
     for p in &polygons.positions {

@@ -15,6 +15,7 @@ use crate::mesh::error::{MeshError, MeshResult};
 use crate::mesh::features::{Crease, INFINITELY_SHARP};
 use crate::mesh::polygon_mesh::PolygonMesh;
 
+/// Parses an OFF file's bytes (`path` names it in errors).
 pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
     let error = |line: usize, message: String| MeshError::Parse { path: path.to_path_buf(), line, message };
     // Records are line-based; a record's trailing values (colours) are skipped.
@@ -122,6 +123,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
     Ok(ParsedMesh { polygons, vertex_lines: Some(vertex_lines), face_lines: Some(face_lines), feature_lines: Some(feature_lines) })
 }
 
+/// Writes `polygons` as OFF.
 pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()> {
     // Only infinitely sharp creases have an OFF form.
     let sharp: Vec<&Crease> = polygons.features.creases.iter().filter(|c| c.sharpness >= INFINITELY_SHARP).collect();

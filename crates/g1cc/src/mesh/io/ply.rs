@@ -94,6 +94,7 @@ enum Encoding {
     Binary { big_endian: bool },
 }
 
+/// Parses a PLY file's bytes, ASCII or binary (`path` names it in errors).
 pub fn parse(bytes: &[u8], path: &Path) -> MeshResult<ParsedMesh> {
     let error = |line: usize, message: String| MeshError::Parse { path: path.to_path_buf(), line, message };
     let mut encoding = None;
@@ -350,6 +351,7 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// Writes `polygons` as binary (little-endian, double-precision) PLY.
 pub fn write(polygons: &PolygonMesh, out: &mut dyn Write) -> std::io::Result<()> {
     let largest_face = polygons.faces().map(<[u32]>::len).max().unwrap_or(0);
     let count_type = if largest_face <= u8::MAX as usize { "uchar" } else { "int" };

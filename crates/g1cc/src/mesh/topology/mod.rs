@@ -6,7 +6,7 @@
 //! Half-edge `h` is face corner `h` of `PolygonMesh::face_vertices`: it runs from that corner's
 //! vertex to the next corner's vertex of the same face, so the half-edges of face `f` are
 //! `face_offsets[f]..face_offsets[f + 1]` and no index array is stored for `next`/`prev`.
-//! Boundary half-edges have no twin (`NONE`). Conventions: `docs/conventions.md`.
+//! Boundary half-edges have no twin (stored as `NONE`; [`Topology::twin`] says `None`). Conventions: `docs/conventions.md`.
 
 mod navigation;
 mod queries;
@@ -17,8 +17,8 @@ pub use navigation::Topology;
 use super::error::MeshResult;
 use super::polygon_mesh::PolygonMesh;
 
-/// Marks a missing half-edge, face or vertex.
-pub const NONE: u32 = u32::MAX;
+/// Marks a missing half-edge in the stored arrays (the API answers `None`).
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// Two classes of vertex the surface layers ask about for every face.
 #[derive(Clone, Debug, Default)]

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use super::navigation::{FaceCycle, Quads};
 use super::{Topology, VertexFlags, NONE};
 use crate::mesh::error::{MeshError, MeshResult};
+use crate::mesh::ids::{HalfEdgeId, VertexId};
 
 /// Up to this many corners of a vertex are compared pairwise, above it sorted and searched.
 const SCANNED_VALENCE: usize = 16;
@@ -289,22 +290,22 @@ impl LargeFan {
 fn first_edge_error(topology: Topology) -> MeshError {
     let polygons = topology.polygons;
     // Each vertex's outgoing half-edges by destination, so that a huge fan costs O(k log k).
-    let mut outgoing: Vec<Vec<(u32, u32)>> = vec![Vec::new(); polygons.vertex_count()];
-    for h in 0..topology.halfedge_count() as u32 {
-        outgoing[topology.origin(h) as usize].push((topology.dest(h), h));
+    let mut outgoing: Vec<Vec<(VertexId, HalfEdgeId)>> = vec![Vec::new(); polygons.vertex_count()];
+    for h in topology.halfedges() {
+        outgoing[topology.origin(h).index()].push((topology.dest(h), h));
     }
     for out in &mut outgoing {
         out.sort_unstable();
     }
     let between = |from: usize, to: usize| {
         let out = &outgoing[from];
-        let begin = out.partition_point(|g| (g.0 as usize) < to);
-        let end = out.partition_point(|g| (g.0 as usize) <= to);
+        let begin = out.partition_point(|g| g.0.index() < to);
+        let end = out.partition_point(|g| g.0.index() <= to);
         out[begin..end].iter().map(|g| g.1)
     };
-    let face_of = |h: u32| topology.face(h) as usize;
-    for h in 0..topology.halfedge_count() as u32 {
-        let (a, b) = (topology.origin(h) as usize, topology.dest(h) as usize);
+    let face_of = |h: HalfEdgeId| topology.face(h).index();
+    for h in topology.halfedges() {
+        let (a, b) = (topology.origin(h).index(), topology.dest(h).index());
         let (same, opposite) = (between(a, b).count(), between(b, a).count());
         if same + opposite > 2 {
             let mut faces: Vec<usize> = between(a, b).chain(between(b, a)).map(face_of).collect();

@@ -17,8 +17,11 @@ use crate::patches::bezier::{PatchBasis, PointDerivatives, MAX_DEGREE};
 /// B-splines.
 #[derive(Clone, Copy, Debug)]
 pub struct ParameterBasis {
+    /// The basis functions.
     pub value: [f64; MAX_DEGREE + 1],
+    /// Their first derivatives.
     pub first: [f64; MAX_DEGREE + 1],
+    /// Their second derivatives.
     pub second: [f64; MAX_DEGREE + 1],
 }
 
@@ -343,9 +346,11 @@ impl GridBases {
     pub fn new(u: Vec<f64>, v: Vec<f64>) -> Self {
         Self { u, v, by_kind: std::array::from_fn(|_| OnceLock::new()) }
     }
+    /// The grid's u parameters.
     pub fn u(&self) -> &[f64] {
         &self.u
     }
+    /// The grid's v parameters.
     pub fn v(&self) -> &[f64] {
         &self.v
     }

@@ -35,18 +35,58 @@ use super::bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
 /// Points of one call that cannot be evaluated; indices are positions in the caller's arrays.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum PointError {
+    /// Point arrays of different lengths.
     #[error("patch ids, u and v must have the same length ({ids}, {u}, {v})")]
-    LengthMismatch { ids: usize, u: usize, v: usize },
+    LengthMismatch {
+        /// Patch ids given.
+        ids: usize,
+        /// u values given.
+        u: usize,
+        /// v values given.
+        v: usize,
+    },
+    /// A point on a patch the surface does not have.
     #[error("point {index}: patch id {patch} is out of range (the surface has {patch_count} patches)")]
-    PatchOutOfRange { index: usize, patch: i128, patch_count: usize },
+    PatchOutOfRange {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The patch id as given.
+        patch: i128,
+        /// The patches of the surface.
+        patch_count: usize,
+    },
+    /// A parameter outside [0, 1].
     #[error("point {index}: parameters must lie in [0, 1], found {value}")]
-    ParameterOutOfRange { index: usize, value: f64 },
+    ParameterOutOfRange {
+        /// Its position in the caller's arrays.
+        index: usize,
+        /// The parameter found.
+        value: f64,
+    },
+    /// An output array of the wrong size.
     #[error("output {name} holds {got} points, expected {expected}")]
-    OutputSize { name: &'static str, got: usize, expected: usize },
+    OutputSize {
+        /// The output.
+        name: &'static str,
+        /// Points it holds.
+        got: usize,
+        /// Points it must hold.
+        expected: usize,
+    },
+    /// Points checked against a surface with a different number of patches.
     #[error("the points were checked for a surface of {checked} patches, not {now}")]
-    PatchCountChanged { checked: usize, now: usize },
+    PatchCountChanged {
+        /// Patches when the points were checked.
+        checked: usize,
+        /// Patches now.
+        now: usize,
+    },
+    /// A grid of no samples.
     #[error("grid of {samples} samples per side: at least 1 is needed")]
-    EmptyGrid { samples: usize },
+    EmptyGrid {
+        /// Samples asked for.
+        samples: usize,
+    },
 }
 
 /// An integer type patch ids come in (u32 from Rust, i64 from numpy): read without a copy.
@@ -86,9 +126,11 @@ pub struct CheckedPoints<'a, I> {
 }
 
 impl<'a, I> CheckedPoints<'a, I> {
+    /// Points in the query.
     pub fn len(&self) -> usize {
         self.ids.len()
     }
+    /// Whether the query has no point.
     pub fn is_empty(&self) -> bool {
         self.ids.is_empty()
     }
@@ -127,6 +169,24 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
 
 /// Evaluates the points `(ids[i], u[i], v[i])` and hands each to `writer` at index i (see the
 /// module contract). The query is checked first ([`check_points`]); nothing is written then.
+///
+/// ```
+/// use g1cc::mesh::{primitives, Mesh};
+/// use g1cc::patches::bezier::PointDerivatives;
+/// use g1cc::patches::evaluation::{evaluate_points, PointError, PointsWriter};
+/// use g1cc::patches::{BuildOptions, Surface};
+///
+/// let surface = Surface::build(&Mesh::new(primitives::cube())?, BuildOptions::default())?;
+/// let (ids, u, v) = ([0u32, 5, 23], [0.0, 0.25, 1.0], [0.5, 0.75, 1.0]);
+/// let mut points = vec![PointDerivatives::default(); ids.len()];
+/// evaluate_points(surface.patches(), &ids, &u, &v, &PointsWriter::<1>::new(&mut points))?;
+/// // The same as one point at a time.
+/// assert_eq!(points[1], surface.patches().evaluate(5, 0.25, 0.75, 1));
+/// // A point outside [0, 1]² is an error naming it; nothing is written.
+/// let refused = evaluate_points(surface.patches(), &[0u32], &[1.5], &[0.0], &PointsWriter::<0>::new(&mut points[..1]));
+/// assert_eq!(refused, Err(PointError::ParameterOutOfRange { index: 0, value: 1.5 }));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate_points<I: PatchId, W: PointWriter>(
     patches: &BezierPatches,
     ids: &[I],

@@ -16,6 +16,7 @@ pub unsafe trait PointWriter: Sync {
     const ORDER: usize;
     /// How many points the outputs hold.
     fn len(&self) -> usize;
+    /// Whether the outputs hold no point.
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -133,6 +134,7 @@ pub struct PointsWriter<'a, const ORDER: usize> {
 }
 
 impl<'a, const ORDER: usize> PointsWriter<'a, ORDER> {
+    /// A writer into `points` (one per point of the query).
     pub fn new(points: &'a mut [PointDerivatives]) -> Self {
         Self { points: Column::new(points), _outputs: std::marker::PhantomData }
     }
@@ -157,6 +159,7 @@ pub struct NormalWriter<'a> {
 }
 
 impl<'a> NormalWriter<'a> {
+    /// A writer into `normals`, which must hold `len` points.
     pub fn new(normals: &'a mut [[f64; 3]], len: usize) -> Result<Self, PointError> {
         Ok(Self { normals: checked_column("normals", normals, len)?, vanished: VanishedNormals::default(), _outputs: std::marker::PhantomData })
     }
@@ -206,15 +209,22 @@ pub struct CurvatureWriter<'a> {
 
 /// The output arrays of [`CurvatureWriter`].
 pub struct CurvatureOutputs<'a> {
+    /// Gaussian curvature K.
     pub gauss: &'a mut [f64],
+    /// Mean curvature H.
     pub mean: &'a mut [f64],
+    /// The larger principal curvature.
     pub k1: &'a mut [f64],
+    /// The smaller principal curvature.
     pub k2: &'a mut [f64],
+    /// The unit direction of `k1`.
     pub direction1: &'a mut [[f64; 3]],
+    /// The unit direction of `k2`.
     pub direction2: &'a mut [[f64; 3]],
 }
 
 impl<'a> CurvatureWriter<'a> {
+    /// A writer into `out`, each of which must hold `len` points.
     pub fn new(out: CurvatureOutputs<'a>, len: usize) -> Result<Self, PointError> {
         Ok(Self {
             scalars: [
@@ -268,6 +278,7 @@ impl<F, const CURVATURE: bool> ShadingWriter<'_, F, CURVATURE> {
 
 /// A float type of tessellation outputs.
 pub trait OutputFloat: Copy + Send + Sync + 'static {
+    /// `x` rounded to this type.
     fn from_f64(x: f64) -> Self;
 }
 impl OutputFloat for f64 {
@@ -284,6 +295,7 @@ impl OutputFloat for f32 {
 }
 
 impl<'a, F: OutputFloat> ShadingWriter<'a, F, false> {
+    /// A writer of positions and unit normals, each `len` points.
     pub fn new(positions: &'a mut [[F; 3]], normals: &'a mut [[F; 3]], len: usize) -> Result<Self, PointError> {
         Ok(Self {
             positions: checked_column("positions", positions, len)?,
@@ -297,6 +309,7 @@ impl<'a, F: OutputFloat> ShadingWriter<'a, F, false> {
 }
 
 impl<'a, F: OutputFloat> ShadingWriter<'a, F, true> {
+    /// A writer of positions, unit normals, Gaussian and mean curvature, each `len` points.
     pub fn with_curvature(
         positions: &'a mut [[F; 3]],
         normals: &'a mut [[F; 3]],

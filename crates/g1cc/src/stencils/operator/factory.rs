@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use rayon::prelude::*;
 
 use super::{stored_slot, PatchMask, SmoothingOperator, StoredPatch, PATCHES_PER_TASK};
-use crate::mesh::{Mesh, MeshResult};
+use crate::mesh::{Mesh, MeshResult, VertexId};
 use crate::schemes::acc3::bspline_patch_rows;
 use crate::stencils::shared_rings::{SharedRings, StencilBuilder};
 
@@ -115,8 +115,8 @@ fn faces_near_irregular_vertices(mesh: &Mesh) -> Vec<u32> {
     let topology = mesh.topology();
     let mut near = vec![false; mesh.face_count()];
     for (v, _) in mesh.regular_flags().iter().enumerate().filter(|(_, &regular)| !regular) {
-        for h in topology.outgoing(v as u32) {
-            near[topology.face(h) as usize] = true;
+        for h in topology.outgoing(VertexId(v as u32)) {
+            near[topology.face(h).index()] = true;
         }
     }
     near.iter().enumerate().filter(|(_, &n)| n).map(|(f, _)| f as u32).collect()

@@ -24,7 +24,7 @@ pub use factory::Candidates;
 
 use super::shared_rings::SharedRings;
 use crate::mesh::rings::regular_grid;
-use crate::mesh::{Mesh, MeshResult};
+use crate::mesh::{FaceId, Mesh, MeshResult};
 use crate::schemes::frames::corner_to_patch;
 
 /// The most control points of a mask applied dense (a biquintic net).
@@ -33,6 +33,7 @@ const MAX_DENSE_ROWS: usize = 36;
 /// The masks of one patch over its stencil, by control point `r = i (d + 1) + j` (i along u).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PatchMask {
+    /// The patch's degree (3 or 5).
     pub degree: usize,
     /// (control point, stencil slot, weight), sorted by control point; zero weights left out.
     /// Slots are 32-bit: a stencil has 2N + 8 slots or more around a vertex of valence N.
@@ -69,6 +70,7 @@ impl PatchMask {
         Self { degree, entries, columns }
     }
 
+    /// Control points of the patch: (degree + 1)².
     pub fn control_point_count(&self) -> usize {
         (self.degree + 1) * (self.degree + 1)
     }
@@ -136,8 +138,11 @@ pub const BSPLINE_MASK: u32 = 0;
 /// spelled out from the shared ring of a high-valence vertex (as long as the patch's mask is
 /// wide, so no more work than using it).
 pub enum Stencil<'a> {
+    /// Stored with the operator.
     Stored(&'a [u32]),
+    /// A B-spline patch's 4×4 vertex grid.
     Grid([u32; 16]),
+    /// Spelled out from a shared ring.
     SpelledOut(Vec<u32>),
 }
 
@@ -157,9 +162,11 @@ impl std::ops::Deref for Stencil<'_> {
 const PATCHES_PER_TASK: usize = 2048;
 
 impl SmoothingOperator {
+    /// Patches: one per face of the mesh.
     pub fn patch_count(&self) -> usize {
         self.patch_slots.len()
     }
+    /// Vertices of the mesh (the columns of S).
     pub fn vertex_count(&self) -> usize {
         self.mesh.vertex_count()
     }
@@ -189,18 +196,21 @@ impl SmoothingOperator {
             offsets
         })
     }
+    /// The degree of patch `patch`'s net.
     pub fn degree(&self, patch: usize) -> usize {
         self.mask(patch).degree
     }
+    /// Every patch's degree.
     pub fn degrees(&self) -> &[u8] {
         self.degrees.get_or_init(|| (0..self.patch_count()).map(|p| self.degree(p) as u8).collect())
     }
+    /// Patch `patch`'s stencil: the mesh vertices its mask weighs, in slot order.
     pub fn stencil(&self, patch: usize) -> Stencil<'_> {
         let Some(index) = self.stored_index(patch) else {
             if let Some(grids) = self.bspline_grids.get() {
                 return Stencil::Grid(grids[patch]);
             }
-            let grid = regular_grid(self.mesh.topology(), patch as u32, |c, a, b| corner_to_patch(c, a, b, 3));
+            let grid = regular_grid(self.mesh.topology(), FaceId(patch as u32), |c, a, b| corner_to_patch(c, a, b, 3));
             return Stencil::Grid(grid.expect("a B-spline patch's face has four regular corners"));
         };
         let patch = self.stored[index];
@@ -242,6 +252,7 @@ impl SmoothingOperator {
         self.bspline_grids.get().map(Vec::as_slice)
     }
 
+    /// Patch `patch`'s mask over its stencil.
     pub fn mask(&self, patch: usize) -> &PatchMask {
         let id = self.stored_index(patch).map_or(BSPLINE_MASK, |index| self.stored[index].mask);
         &self.masks[id as usize]
