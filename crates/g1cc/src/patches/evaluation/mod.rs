@@ -279,6 +279,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     let patch_of = |i: usize| ids[i].wide() as usize;
     let grids = patches.operator().and_then(|o| o.remembered_bspline_grids().map(|g| (o.mesh().positions(), g)));
     let mut scratch: NetScratch = [[0.0; 3]; 36];
+    let mut lone = LonePoints::new();
     let mut k = points.start;
     while k < points.end {
         let patch = patch_of(k);
@@ -305,9 +306,9 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
         };
         unsafe {
             match (cached, lone_on_grid) {
-                (Some((c, CachedNet::Bernstein3(n))), _) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer),
-                (Some((c, CachedNet::BSpline(n))), _) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer),
-                (Some((c, CachedNet::Bernstein5(n))), _) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer),
+                (Some((c, CachedNet::Bernstein3(n))), _) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer, &mut lone),
+                (Some((c, CachedNet::BSpline(n))), _) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer, &mut lone),
+                (Some((c, CachedNet::Bernstein5(n))), _) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer, &mut lone),
                 (None, Some((positions, grid))) => {
                     for i in run {
                         let point = if AVX2 {
@@ -322,7 +323,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                                 _ => point_on_rows::<4, CubicBSpline, 2>(at, u[i], v[i]),
                             }
                         };
-                        writer.write(i, &point);
+                        lone.push::<AVX2, W>(writer, i, &point);
                     }
                 }
                 (None, None) => {
@@ -341,15 +342,15 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                                     _ => evaluate_patch::<2>(basis, net, u[i], v[i]),
                                 },
                             };
-                            writer.write(i, &point);
+                            lone.push::<AVX2, W>(writer, i, &point);
                         }
                         k = end;
                         continue;
                     }
                     match basis {
-                        PatchBasis::CubicBSpline => run_on_columns::<4, CubicBSpline, W>(&net_columns::<4>(net, 3), run, u, v, writer),
-                        PatchBasis::Bernstein(3) => run_on_columns::<4, Bernstein, W>(&net_columns::<4>(net, 3), run, u, v, writer),
-                        PatchBasis::Bernstein(5) => run_on_columns::<6, Bernstein, W>(&net_columns::<6>(net, 5), run, u, v, writer),
+                        PatchBasis::CubicBSpline => run_on_columns::<AVX2, 4, CubicBSpline, W>(&net_columns::<4>(net, 3), run, u, v, writer),
+                        PatchBasis::Bernstein(3) => run_on_columns::<AVX2, 4, Bernstein, W>(&net_columns::<4>(net, 3), run, u, v, writer),
+                        PatchBasis::Bernstein(5) => run_on_columns::<AVX2, 6, Bernstein, W>(&net_columns::<6>(net, 5), run, u, v, writer),
                         other => {
                             for i in run {
                                 let point = match W::ORDER {
@@ -366,6 +367,58 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
         }
         k = end;
     }
+    unsafe { lone.flush(writer) };
+}
+
+/// Points evaluated one at a time, waiting to be handed to the writer four at a time in lanes
+/// when its quantity has a four-lane form ([`PointWriter::GATHERS_LANES`], with AVX2); other
+/// writers get each point at once.
+struct LonePoints {
+    indices: [usize; LANES],
+    lanes: [[[f64; LANES]; 3]; 6],
+    count: usize,
+}
+
+impl LonePoints {
+    fn new() -> Self {
+        Self { indices: [0; LANES], lanes: [[[0.0; LANES]; 3]; 6], count: 0 }
+    }
+
+    /// Hands point `index` to `writer`, now or with the next three.
+    ///
+    /// # Safety
+    /// As [`PointWriter::write`]; `AVX2` only where the CPU has it; [`LonePoints::flush`] before
+    /// the writer's outputs are read.
+    #[inline(always)]
+    unsafe fn push<const AVX2: bool, W: PointWriter>(&mut self, writer: &W, index: usize, d: &PointDerivatives) {
+        if !(AVX2 && W::GATHERS_LANES) {
+            return unsafe { writer.write(index, d) };
+        }
+        let lane = self.count;
+        self.indices[lane] = index;
+        for (k, vector) in [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv].iter().enumerate() {
+            for c in 0..3 {
+                self.lanes[k][c][lane] = vector[c];
+            }
+        }
+        self.count += 1;
+        if self.count == LANES {
+            unsafe { writer.write_lanes::<AVX2>(self.indices, &self.lanes) };
+            self.count = 0;
+        }
+    }
+
+    /// Hands the points still waiting to `writer`, one at a time.
+    ///
+    /// # Safety
+    /// As [`PointWriter::write`].
+    #[inline(always)]
+    unsafe fn flush<W: PointWriter>(&mut self, writer: &W) {
+        for lane in 0..self.count {
+            unsafe { writer.write(self.indices[lane], &lane_point(&self.lanes, lane)) };
+        }
+        self.count = 0;
+    }
 }
 
 /// The points `run` of a patch given by its points row by row: one at a time when few, else
@@ -380,9 +433,10 @@ unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: Poin
     u: &[f64],
     v: &[f64],
     writer: &W,
+    lone: &mut LonePoints,
 ) {
     if run.len() >= LANES {
-        return unsafe { run_on_columns::<N, B, W>(&net_columns::<N>(points, N - 1), run, u, v, writer) };
+        return unsafe { run_on_columns::<AVX2, N, B, W>(&net_columns::<N>(points, N - 1), run, u, v, writer) };
     }
     for i in run {
         let point = if AVX2 {
@@ -394,7 +448,7 @@ unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: Poin
                 _ => point_on_rows::<N, B, 2>(|k| points[k], u[i], v[i]),
             }
         };
-        unsafe { writer.write(i, &point) };
+        unsafe { lone.push::<AVX2, W>(writer, i, &point) };
     }
 }
 
@@ -435,7 +489,7 @@ const LANES: usize = 4;
 /// # Safety
 /// As [`evaluate_runs`].
 #[inline(always)]
-unsafe fn run_on_columns<const N: usize, B: LaneBasis<N>, W: PointWriter>(
+unsafe fn run_on_columns<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: PointWriter>(
     columns: &NetColumns<N>,
     run: std::ops::Range<usize>,
     u: &[f64],
@@ -450,9 +504,7 @@ unsafe fn run_on_columns<const N: usize, B: LaneBasis<N>, W: PointWriter>(
             1 => contract_lanes::<N, LANES, 1>(columns, &bu, &bv),
             _ => contract_lanes::<N, LANES, 2>(columns, &bu, &bv),
         };
-        for lane in 0..LANES {
-            unsafe { writer.write(first + lane, &lane_point(&out, lane)) };
-        }
+        unsafe { writer.write_lanes::<AVX2>(std::array::from_fn(|lane| first + lane), &out) };
         first += LANES;
     }
     for i in first..run.end {

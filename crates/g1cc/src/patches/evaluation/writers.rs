@@ -3,7 +3,10 @@
 
 use super::PointError;
 use crate::patches::bezier::PointDerivatives;
-use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal};
+#[cfg(target_arch = "x86_64")]
+use crate::patches::differential::curvature_lanes_avx2;
+use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal, Curvature};
+use super::kernels::lane_point;
 
 /// Where evaluated points go. Implementations hold the caller's output arrays.
 ///
@@ -25,6 +28,24 @@ pub unsafe trait PointWriter: Sync {
     /// # Safety
     /// `index < self.len()`, and no other thread writes the same index at the same time.
     unsafe fn write(&self, index: usize, point: &PointDerivatives);
+
+    /// Whether the writer's quantity has a four-lane form ([`PointWriter::write_lanes`]) worth
+    /// gathering lone points into lanes for.
+    const GATHERS_LANES: bool = false;
+
+    /// Stores the four points `indices`, given in lanes: `lanes[k][c][l]` is coordinate c of
+    /// derivative k (P, Pu, Pv, Puu, Puv, Pvv) of point `indices[l]`. The same as four
+    /// [`PointWriter::write`]s; a writer whose quantity has a four-lane form overrides it (with
+    /// the same bits). `AVX2`: the caller runs on a CPU with AVX2.
+    ///
+    /// # Safety
+    /// As [`PointWriter::write`] for each of the four indices; `AVX2` only where the CPU has it.
+    #[inline(always)]
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+        for (lane, index) in indices.into_iter().enumerate() {
+            unsafe { self.write(index, &lane_point(lanes, lane)) };
+        }
+    }
 }
 
 /// A raw view of a caller's output array, written entry by entry from several threads.
@@ -124,6 +145,12 @@ unsafe impl<W: PointWriter> PointWriter for PartWriter<'_, W> {
         // SAFETY: index < len, so offset + index < whole.len() (checked at construction), and
         // distinct indices here are distinct there.
         unsafe { self.whole.write(self.offset + index, d) }
+    }
+    const GATHERS_LANES: bool = W::GATHERS_LANES;
+    #[inline(always)]
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+        // SAFETY: as for `write`, for each of the four indices.
+        unsafe { self.whole.write_lanes::<AVX2>(indices.map(|index| self.offset + index), lanes) }
     }
 }
 
@@ -246,7 +273,33 @@ unsafe impl PointWriter for CurvatureWriter<'_> {
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
-        let k = curvature(d);
+        unsafe { self.store(index, &curvature(d)) }
+    }
+    // The formula costs more than the derivatives it reads, so lone points are worth arranging
+    // in lanes for it.
+    const GATHERS_LANES: bool = true;
+    #[inline(always)]
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
+            let curvatures = unsafe { curvature_lanes_avx2(lanes) };
+            for (k, index) in curvatures.iter().zip(indices) {
+                unsafe { self.store(index, k) };
+            }
+            return;
+        }
+        for (lane, index) in indices.into_iter().enumerate() {
+            unsafe { self.write(index, &lane_point(lanes, lane)) };
+        }
+    }
+}
+
+impl CurvatureWriter<'_> {
+    /// # Safety
+    /// As [`PointWriter::write`].
+    #[inline(always)]
+    unsafe fn store(&self, index: usize, k: &Curvature) {
         unsafe {
             self.scalars[0].set(index, k.gauss);
             self.scalars[1].set(index, k.mean);
