@@ -204,11 +204,17 @@ for name, ids in (("scattered", scattered), ("grouped", grouped), ("lone", lone)
     for key, value in surface.evaluate(ids, u, v, derivatives=2).items():
         results[f"{name}_{key}"] = value
     results[f"{name}_normals"] = surface.normals(ids, u, v)
-    results[f"{name}_gauss"] = surface.curvatures(ids, u, v)["gauss"]
+    for key, value in surface.curvatures(ids, u, v).items():
+        results[f"{name}_{key}"] = value
 for key, value in surface.evaluate_grid(5, derivatives=2).items():
     results[f"grid_{key}"] = value
-tessellation = surface.tessellate(4)
-results["tessellation_positions"], results["tessellation_mean"] = tessellation.positions, tessellation.mean
+for key, value in surface.curvatures_grid(5).items():
+    results[f"grid_curvature_{key}"] = value
+for curvatures in (True, False):
+    tessellation = surface.tessellate(4, curvatures=curvatures)
+    results[f"tessellation_{curvatures}_positions"], results[f"tessellation_{curvatures}_normals"] = tessellation.positions, tessellation.normals
+    if curvatures:
+        results["tessellation_gauss"], results["tessellation_mean"] = tessellation.gauss, tessellation.mean
 np.savez(sys.argv[2], **results)
 '''
 
@@ -232,6 +238,8 @@ def test_portable_kernels_give_the_bits_of_the_avx2_kernels(tmp_path):
         subprocess.run([sys.executable, str(script), str(mesh), str(tmp_path / f"{name}.npz")], env=environment,
                        check=True, timeout=300)
         outputs[name] = np.load(tmp_path / f"{name}.npz")
-    assert len(outputs["avx2"].files) == 33  # 1 + 3 × (6 + 2) + 6 + 2
+    # points; per case 6 derivatives, normals, 6 curvature arrays; the grid's 6 and 6; two
+    # tessellations' positions and normals, and the Gauss and mean curvature of one.
+    assert len(outputs["avx2"].files) == 1 + 3 * (6 + 1 + 6) + 6 + 6 + 2 * 2 + 2
     for key in outputs["avx2"].files:
         np.testing.assert_array_equal(outputs["avx2"][key], outputs["portable"][key], err_msg=key)

@@ -146,93 +146,234 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
     Curvature { gauss: gauss * s * s, mean: mean * s, k1: k1 * s, k2: k2 * s, direction1, direction2 }
 }
 
-/// [`curvature`] of four points at once, the points in the lanes of AVX2 registers:
+/// The formulas above on four points at once, the points in the lanes of AVX2 registers:
 /// `lanes[k][c][l]` is coordinate c of derivative k (P, Pu, Pv, Puu, Puv, Pvv) of point l. Every
 /// step is the scalar one on four lanes, in the same order (no FMA; square roots, divisions and
-/// comparisons are exact operations, NaN handled as `f64::max` and the comparisons handle it),
-/// and each branch is taken per lane by a blend: the same bits as [`curvature`] point by point.
+/// comparisons are exact operations; NaN handled as `f64::max` and the comparisons handle it),
+/// and each branch is taken per lane by a blend: the same bits as the scalar formulas point by
+/// point. The helpers are compiled for AVX2 too (so that they, and the closures in them, inline
+/// the intrinsics); the callers reach the entry points only on a CPU with AVX2.
+#[cfg(target_arch = "x86_64")]
+// Arithmetic intrinsics are safe calls inside AVX2 functions on recent compilers, unsafe ones on
+// the oldest this crate supports: the blocks stay for those.
+#[allow(unused_unsafe)]
+mod lanes {
+    use std::arch::x86_64::*;
+
+    pub(super) type V = __m256d;
+    pub(super) type V3 = [V; 3];
+    pub(super) type Lanes = [[[f64; 4]; 3]; 6];
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn splat(x: f64) -> V {
+        unsafe { _mm256_set1_pd(x) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn add(a: V, b: V) -> V {
+        unsafe { _mm256_add_pd(a, b) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sub(a: V, b: V) -> V {
+        unsafe { _mm256_sub_pd(a, b) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn mul(a: V, b: V) -> V {
+        unsafe { _mm256_mul_pd(a, b) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn div(a: V, b: V) -> V {
+        unsafe { _mm256_div_pd(a, b) }
+    }
+    /// `-a`: the sign flipped (as Rust's negation, also of zeros).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn neg(a: V) -> V {
+        unsafe { _mm256_xor_pd(a, splat(-0.0)) }
+    }
+    /// `a.max(b)` for `b` not NaN: `a` when it is NaN is passed over, as `f64::max` does.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn max_or_second(a: V, b: V) -> V {
+        unsafe { _mm256_max_pd(a, b) }
+    }
+    /// Lanes where `mask` is set take `yes`, the others `no`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn select(mask: V, yes: V, no: V) -> V {
+        unsafe { _mm256_blendv_pd(no, yes, mask) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn compare<const PREDICATE: i32>(a: V, b: V) -> V {
+        unsafe { _mm256_cmp_pd::<PREDICATE>(a, b) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn dot(a: V3, b: V3) -> V {
+        unsafe { add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2])) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn cross(a: V3, b: V3) -> V3 {
+        unsafe { [sub(mul(a[1], b[2]), mul(a[2], b[1])), sub(mul(a[2], b[0]), mul(a[0], b[2])), sub(mul(a[0], b[1]), mul(a[1], b[0]))] }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn scaled(a: V3, s: V) -> V3 {
+        unsafe { [mul(a[0], s), mul(a[1], s), mul(a[2], s)] }
+    }
+    /// `power_of_two_scale`: the largest |x|, then 2^-e from its exponent bits (e clamped to
+    /// [-1022, 1022]), or 1 where the largest is 0 or infinite.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn power_of_two_scale(values: &[V3]) -> V {
+        unsafe {
+            let mut largest = _mm256_setzero_pd();
+            for x in values.iter().flatten() {
+                largest = max_or_second(_mm256_andnot_pd(splat(-0.0), *x), largest);
+            }
+            let bits = _mm256_castpd_si256(largest);
+            let exponent = _mm256_sub_epi64(_mm256_and_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x7ff)), _mm256_set1_epi64x(1023));
+            let (low, high) = (_mm256_set1_epi64x(-1022), _mm256_set1_epi64x(1022));
+            let exponent = _mm256_blendv_epi8(exponent, low, _mm256_cmpgt_epi64(low, exponent));
+            let exponent = _mm256_blendv_epi8(exponent, high, _mm256_cmpgt_epi64(exponent, high));
+            let scale = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(1023), exponent)));
+            let finite_positive = _mm256_and_pd(compare::<_CMP_GT_OQ>(largest, _mm256_setzero_pd()), compare::<_CMP_LT_OQ>(largest, splat(f64::INFINITY)));
+            select(finite_positive, scale, splat(1.0))
+        }
+    }
+    /// `unit`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn unit(a: V3) -> V3 {
+        unsafe {
+            let a = scaled(a, power_of_two_scale(&[a]));
+            let length = _mm256_sqrt_pd(dot(a, a));
+            let positive = compare::<_CMP_GT_OQ>(length, _mm256_setzero_pd());
+            a.map(|x| select(positive, div(x, length), _mm256_setzero_pd()))
+        }
+    }
+    /// `unit_normal` of tangents `pu`, `pv`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn unit_normal(pu: V3, pv: V3) -> V3 {
+        unsafe { unit(cross(scaled(pu, power_of_two_scale(&[pu])), scaled(pv, power_of_two_scale(&[pv])))) }
+    }
+    /// Derivative `k` of the four points.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn load(lanes: &Lanes, k: usize) -> V3 {
+        unsafe { std::array::from_fn(|c| _mm256_loadu_pd(lanes[k][c].as_ptr())) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn store(x: V) -> [f64; 4] {
+        let mut a = [0.0; 4];
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), x) };
+        a
+    }
+    /// The four points' vectors, point by point.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn store3(x: V3) -> [[f64; 3]; 4] {
+        let [a, b, c] = unsafe { x.map(|x| store(x)) };
+        std::array::from_fn(|l| [a[l], b[l], c[l]])
+    }
+    /// `scaled_derivatives` of Pu, Pv, Puu, Puv, Pvv, and the scale.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn scaled_derivatives(lanes: &Lanes) -> ([V3; 5], V) {
+        unsafe {
+            let (pu, pv) = (load(lanes, 1), load(lanes, 2));
+            let s = power_of_two_scale(&[pu, pv]);
+            ([scaled(pu, s), scaled(pv, s), scaled(load(lanes, 3), s), scaled(load(lanes, 4), s), scaled(load(lanes, 5), s)], s)
+        }
+    }
+    /// `fundamental_forms` and `gauss_and_mean` of scaled derivatives: the unit normal, whether
+    /// the first form is regular (`e g − f² <= 0` is not; a NaN is, as in the scalar
+    /// comparison), (E, F, G), (L, M, N), Gauss and mean curvature (of the scaled derivatives).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn forms(d: &[V3; 5]) -> (V3, V, [V; 3], [V; 3], V, V) {
+        unsafe {
+            let [pu, pv, puu, puv, pvv] = *d;
+            let n = unit_normal(pu, pv);
+            let (e, f, g) = (dot(pu, pu), dot(pu, pv), dot(pv, pv));
+            let regular = compare::<_CMP_NLE_UQ>(sub(mul(e, g), mul(f, f)), _mm256_setzero_pd());
+            let (l, m, nn) = (dot(puu, n), dot(puv, n), dot(pvv, n));
+            let det = sub(mul(e, g), mul(f, f));
+            let gauss = div(sub(mul(l, nn), mul(m, m)), det);
+            let two = splat(2.0);
+            let mean = div(add(sub(mul(e, nn), mul(mul(two, f), m)), mul(g, l)), mul(two, det));
+            (n, regular, [e, f, g], [l, m, nn], gauss, mean)
+        }
+    }
+}
+
+/// [`unit_normal`] of four points (`lanes` as in the `lanes` module), the same bits.
+///
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn unit_normal_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [[f64; 3]; 4] {
+    use lanes::*;
+    unsafe { store3(unit_normal(load(lanes, 1), load(lanes, 2))) }
+}
+
+/// [`normal_gauss_mean`] of four points (`lanes` as in the `lanes` module), the same bits.
+///
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn normal_gauss_mean_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [([f64; 3], f64, f64); 4] {
+    use lanes::*;
+    unsafe {
+        let (d, s) = scaled_derivatives(lanes);
+        let (n, regular, _, _, gauss, mean) = forms(&d);
+        let zero = std::arch::x86_64::_mm256_setzero_pd();
+        let (gauss, mean) = (store(select(regular, mul(mul(gauss, s), s), zero)), store(select(regular, mul(mean, s), zero)));
+        let n = store3(n);
+        std::array::from_fn(|l| (n[l], gauss[l], mean[l]))
+    }
+}
+
+/// [`curvature`] of four points (`lanes` as in the `lanes` module), the same bits.
 ///
 /// # Safety
 /// The CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(crate) unsafe fn curvature_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [Curvature; 4] {
+    use lanes::*;
     use std::arch::x86_64::*;
-    type V = __m256d;
-    type V3 = [V; 3];
     unsafe {
         let zero = _mm256_setzero_pd();
-        let one = _mm256_set1_pd(1.0);
-        let sign = _mm256_set1_pd(-0.0);
-        let add = |a: V, b: V| _mm256_add_pd(a, b);
-        let sub = |a: V, b: V| _mm256_sub_pd(a, b);
-        let mul = |a: V, b: V| _mm256_mul_pd(a, b);
-        let div = |a: V, b: V| _mm256_div_pd(a, b);
-        let neg = |a: V| _mm256_xor_pd(a, sign);
-        // Lanes where `mask` is set take `yes`, the others `no`.
-        let select = |mask: V, yes: V, no: V| _mm256_blendv_pd(no, yes, mask);
-        let dot = |a: V3, b: V3| add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2]));
-        let cross = |a: V3, b: V3| {
-            [sub(mul(a[1], b[2]), mul(a[2], b[1])), sub(mul(a[2], b[0]), mul(a[0], b[2])), sub(mul(a[0], b[1]), mul(a[1], b[0]))]
-        };
-        let scaled = |a: V3, s: V| [mul(a[0], s), mul(a[1], s), mul(a[2], s)];
-        // `power_of_two_scale`: the largest |x| with NaN passed over (`_mm256_max_pd` returns its
-        // second operand when either is NaN, as `f64::max` keeps the number), then 2^-e from
-        // the exponent bits, clamped to [-1022, 1022], or 1 where the largest is 0 or infinite.
-        let power_of_two_scale = |values: &[V3]| {
-            let mut largest = zero;
-            for x in values.iter().flatten() {
-                largest = _mm256_max_pd(_mm256_andnot_pd(sign, *x), largest);
-            }
-            let bits = _mm256_castpd_si256(largest);
-            let exponent = _mm256_sub_epi64(_mm256_and_si256(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(0x7ff)), _mm256_set1_epi64x(1023));
-            let (low, high) = (_mm256_set1_epi64x(-1022), _mm256_set1_epi64x(1022));
-            let exponent = _mm256_blendv_epi8(exponent, low, _mm256_cmpgt_epi64(low, exponent));
-            let exponent = _mm256_blendv_epi8(exponent, high, _mm256_cmpgt_epi64(exponent, high));
-            let scale = _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_sub_epi64(_mm256_set1_epi64x(1023), exponent), 52));
-            let finite_positive = _mm256_and_pd(_mm256_cmp_pd(largest, zero, _CMP_GT_OQ), _mm256_cmp_pd(largest, _mm256_set1_pd(f64::INFINITY), _CMP_LT_OQ));
-            select(finite_positive, scale, one)
-        };
-        let unit = |a: V3| {
-            let a = scaled(a, power_of_two_scale(&[a]));
-            let length = _mm256_sqrt_pd(dot(a, a));
-            let positive = _mm256_cmp_pd(length, zero, _CMP_GT_OQ);
-            [select(positive, div(a[0], length), zero), select(positive, div(a[1], length), zero), select(positive, div(a[2], length), zero)]
-        };
-        let load = |k: usize| -> V3 { std::array::from_fn(|c| _mm256_loadu_pd(lanes[k][c].as_ptr())) };
-        let (pu, pv) = (load(1), load(2));
-        // `scaled_derivatives`.
-        let s = power_of_two_scale(&[pu, pv]);
-        let (pu, pv, puu, puv, pvv) = (scaled(pu, s), scaled(pv, s), scaled(load(3), s), scaled(load(4), s), scaled(load(5), s));
-        // `fundamental_forms`.
-        let n = unit(cross(scaled(pu, power_of_two_scale(&[pu])), scaled(pv, power_of_two_scale(&[pv]))));
-        let (e, f, g) = (dot(pu, pu), dot(pu, pv), dot(pv, pv));
-        // `e g − f² <= 0` is the degenerate case; a NaN is not, as in the scalar comparison.
-        let regular = _mm256_cmp_pd(sub(mul(e, g), mul(f, f)), zero, _CMP_NLE_UQ);
-        let (l, m, nn) = (dot(puu, n), dot(puv, n), dot(pvv, n));
-        // `gauss_and_mean`.
-        let det = sub(mul(e, g), mul(f, f));
-        let gauss = div(sub(mul(l, nn), mul(m, m)), det);
-        let two = _mm256_set1_pd(2.0);
-        let mean = div(add(sub(mul(e, nn), mul(mul(two, f), m)), mul(g, l)), mul(two, det));
-        let root = _mm256_sqrt_pd(_mm256_max_pd(sub(mul(mean, mean), gauss), zero));
+        let (d, s) = scaled_derivatives(lanes);
+        let [pu, pv, ..] = d;
+        let (n, regular, [e, f, g], [l, m, nn], gauss, mean) = forms(&d);
+        let root = _mm256_sqrt_pd(max_or_second(sub(mul(mean, mean), gauss), zero));
         let (k1, k2) = (add(mean, root), sub(mean, root));
+        // `direction(k1)`: the better conditioned row, (1, 0) where both vanish.
         let first = [sub(m, mul(k1, f)), neg(sub(l, mul(k1, e)))];
         let second = [sub(nn, mul(k1, g)), neg(sub(m, mul(k1, f)))];
         let norm2 = |x: [V; 2]| add(mul(x[0], x[0]), mul(x[1], x[1]));
-        let take_first = _mm256_cmp_pd(norm2(first), norm2(second), _CMP_GE_OQ);
+        let take_first = compare::<_CMP_GE_OQ>(norm2(first), norm2(second));
         let (du, dv) = (select(take_first, first[0], second[0]), select(take_first, first[1], second[1]));
-        let both_zero = _mm256_and_pd(_mm256_cmp_pd(du, zero, _CMP_EQ_OQ), _mm256_cmp_pd(dv, zero, _CMP_EQ_OQ));
-        let (du, dv) = (select(both_zero, one, du), select(both_zero, zero, dv));
+        let both_zero = _mm256_and_pd(compare::<_CMP_EQ_OQ>(du, zero), compare::<_CMP_EQ_OQ>(dv, zero));
+        let (du, dv) = (select(both_zero, splat(1.0), du), select(both_zero, zero, dv));
         let direction1 = unit(std::array::from_fn(|c| add(mul(du, pu[c]), mul(dv, pv[c]))));
         let direction2 = unit(cross(n, direction1));
-        let store = |x: V| {
-            let mut a = [0.0; 4];
-            _mm256_storeu_pd(a.as_mut_ptr(), select(regular, x, zero));
-            a
-        };
-        let (gauss, mean, k1, k2) = (store(mul(mul(gauss, s), s)), store(mul(mean, s)), store(mul(k1, s)), store(mul(k2, s)));
-        let (d1, d2) = (direction1.map(store), direction2.map(store));
+        // A degenerate first form gives `Curvature::default()`.
+        let kept = |x: V| store(select(regular, x, zero));
+        let (gauss, mean, k1, k2) = (kept(mul(mul(gauss, s), s)), kept(mul(mean, s)), kept(mul(k1, s)), kept(mul(k2, s)));
+        let (d1, d2) = (direction1.map(kept), direction2.map(kept));
         std::array::from_fn(|l| Curvature {
             gauss: gauss[l],
             mean: mean[l],
@@ -248,12 +389,13 @@ pub(crate) unsafe fn curvature_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [Curvat
 mod tests {
     use super::*;
 
-    /// The four-lane curvature has the bits of the scalar one on every kind of point: random
+    /// The four-lane formulas (curvature, normal, normal with Gauss and mean curvature) have the
+    /// bits of the scalar ones on every kind of point: random
     /// derivatives at every scale, degenerate and parallel tangents, umbilics, zeros, NaN and
     /// infinite components. Compared bit for bit (NaN payloads included).
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn four_lane_curvature_has_the_bits_of_the_scalar_one() {
+    fn four_lane_formulas_have_the_bits_of_the_scalar_ones() {
         if !crate::cpu::use_avx2() {
             return;
         }
@@ -304,9 +446,16 @@ mod tests {
                 }
             }
             // SAFETY: the CPU has AVX2 (checked above).
-            let together = unsafe { curvature_lanes_avx2(&lanes) };
+            let (together, normals, shading) =
+                unsafe { (curvature_lanes_avx2(&lanes), unit_normal_lanes_avx2(&lanes), normal_gauss_mean_lanes_avx2(&lanes)) };
+            let vector_bits = |v: [f64; 3]| v.map(f64::to_bits);
             for (l, d) in four.iter().enumerate() {
-                assert_eq!(bits(&together[l]), bits(&curvature(d)), "point {}: {d:?}", 4 * group + l);
+                let point = 4 * group + l;
+                assert_eq!(bits(&together[l]), bits(&curvature(d)), "point {point}: {d:?}");
+                assert_eq!(vector_bits(normals[l]), vector_bits(unit_normal(d)), "normal, point {point}: {d:?}");
+                let (n, k, h) = normal_gauss_mean(d);
+                let (nl, kl, hl) = shading[l];
+                assert_eq!((vector_bits(nl), kl.to_bits(), hl.to_bits()), (vector_bits(n), k.to_bits(), h.to_bits()), "shading, point {point}: {d:?}");
             }
         }
     }

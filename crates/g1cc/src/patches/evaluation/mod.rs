@@ -691,13 +691,24 @@ pub fn evaluate_grids<W: PointWriter>(
     let patches_per_task = POINTS_PER_TASK.div_ceil(per_patch).max(1);
     (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, |rows, s| {
         let patch = selection.map_or(s, |sel| sel[s] as usize);
-        // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each.
-        let emit = |k: usize, point: &PointDerivatives| unsafe { writer.write(s * per_patch + k, point) };
+        // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each; the points
+        // go through `lone` (four at a time in lanes, with AVX2, for a writer that gathers them)
+        // and the rest is flushed before the next patch.
+        let mut lone = LonePoints::new();
+        let avx2 = crate::cpu::use_avx2();
+        let emit = |k: usize, point: &PointDerivatives| unsafe {
+            if avx2 {
+                lone.push::<true, W>(writer, s * per_patch + k, point)
+            } else {
+                writer.write(s * per_patch + k, point)
+            }
+        };
         match W::ORDER {
             0 => patches.evaluate_grid_into::<0>(patch, &bases, rows, emit),
             1 => patches.evaluate_grid_into::<1>(patch, &bases, rows, emit),
             _ => patches.evaluate_grid_into::<2>(patch, &bases, rows, emit),
         }
+        unsafe { lone.flush(writer) };
     });
     Ok(())
 }

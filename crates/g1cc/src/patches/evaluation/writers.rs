@@ -4,7 +4,7 @@
 use super::PointError;
 use crate::patches::bezier::PointDerivatives;
 #[cfg(target_arch = "x86_64")]
-use crate::patches::differential::curvature_lanes_avx2;
+use crate::patches::differential::{curvature_lanes_avx2, normal_gauss_mean_lanes_avx2, unit_normal_lanes_avx2};
 use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal, Curvature};
 use super::kernels::lane_point;
 
@@ -44,6 +44,34 @@ pub unsafe trait PointWriter: Sync {
     unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
         for (lane, index) in indices.into_iter().enumerate() {
             unsafe { self.write(index, &lane_point(lanes, lane)) };
+        }
+    }
+}
+
+/// Derivatives of four points in lanes (see [`PointWriter::write_lanes`]).
+type Lanes = [[[f64; 4]; 3]; 6];
+
+/// [`PointWriter::write_lanes`] of a writer whose quantity has a four-lane form: with AVX2,
+/// `formula` on the four points and `store(lane, index, value)` of each; otherwise the points
+/// one at a time through `write`.
+///
+/// # Safety
+/// As [`PointWriter::write_lanes`]; `formula` may only be called where `AVX2` holds.
+#[inline(always)]
+unsafe fn through_lanes<const AVX2: bool, W: PointWriter, T>(
+    writer: &W,
+    indices: [usize; 4],
+    lanes: &Lanes,
+    formula: impl FnOnce(&Lanes) -> [T; 4],
+    store: impl Fn(usize, usize, T),
+) {
+    if AVX2 && cfg!(target_arch = "x86_64") {
+        for (lane, (value, index)) in formula(lanes).into_iter().zip(indices).enumerate() {
+            store(lane, index, value);
+        }
+    } else {
+        for (lane, index) in indices.into_iter().enumerate() {
+            unsafe { writer.write(index, &lane_point(lanes, lane)) };
         }
     }
 }
@@ -220,7 +248,26 @@ unsafe impl PointWriter for NormalWriter<'_> {
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
-        let normal = unit_normal(d);
+        unsafe { self.store(index, unit_normal(d)) }
+    }
+    // Two square roots and five divisions a point, against nine numbers to arrange in lanes.
+    const GATHERS_LANES: bool = true;
+    #[inline(always)]
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
+        let formula = |lanes: &Lanes| unsafe { unit_normal_lanes_avx2(lanes) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let formula = |_: &Lanes| -> [[f64; 3]; 4] { unreachable!("no four-lane formula here") };
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, normal| self.store(index, normal)) }
+    }
+}
+
+impl NormalWriter<'_> {
+    /// # Safety
+    /// As [`PointWriter::write`].
+    #[inline(always)]
+    unsafe fn store(&self, index: usize, normal: [f64; 3]) {
         self.vanished.note(&normal);
         unsafe { self.normals.set(index, normal) }
     }
@@ -281,17 +328,11 @@ unsafe impl PointWriter for CurvatureWriter<'_> {
     #[inline(always)]
     unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
         #[cfg(target_arch = "x86_64")]
-        if AVX2 {
-            // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
-            let curvatures = unsafe { curvature_lanes_avx2(lanes) };
-            for (k, index) in curvatures.iter().zip(indices) {
-                unsafe { self.store(index, k) };
-            }
-            return;
-        }
-        for (lane, index) in indices.into_iter().enumerate() {
-            unsafe { self.write(index, &lane_point(lanes, lane)) };
-        }
+        // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
+        let formula = |lanes: &Lanes| unsafe { curvature_lanes_avx2(lanes) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let formula = |_: &Lanes| -> [Curvature; 4] { unreachable!("no four-lane formula here") };
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, k| self.store(index, &k)) }
     }
 }
 
@@ -388,19 +429,47 @@ unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
+        let shading = if CURVATURE { normal_gauss_mean(d) } else { (unit_normal(d), 0.0, 0.0) };
+        unsafe { self.store(index, d.p, shading) }
+    }
+    const GATHERS_LANES: bool = true;
+    #[inline(always)]
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: AVX2 as the caller guarantees.
+        let formula = |lanes: &Lanes| unsafe {
+            if CURVATURE {
+                normal_gauss_mean_lanes_avx2(lanes)
+            } else {
+                unit_normal_lanes_avx2(lanes).map(|normal| (normal, 0.0, 0.0))
+            }
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let formula = |_: &Lanes| -> [([f64; 3], f64, f64); 4] { unreachable!("no four-lane formula here") };
+        let store = |lane: usize, index: usize, shading| {
+            // SAFETY: the indices as for `write`.
+            unsafe { self.store(index, [lanes[0][0][lane], lanes[0][1][lane], lanes[0][2][lane]], shading) }
+        };
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, store) }
+    }
+}
+
+impl<F: OutputFloat, const CURVATURE: bool> ShadingWriter<'_, F, CURVATURE> {
+    /// Position `p`, and the normal with Gauss and mean curvature (these two stored only with
+    /// `CURVATURE`).
+    ///
+    /// # Safety
+    /// As [`PointWriter::write`].
+    #[inline(always)]
+    unsafe fn store(&self, index: usize, p: [f64; 3], (normal, k, h): ([f64; 3], f64, f64)) {
         let f = |a: [f64; 3]| a.map(F::from_f64);
+        self.vanished.note(&normal);
         unsafe {
-            self.positions.set(index, f(d.p));
+            self.positions.set(index, f(p));
+            self.normals.set(index, f(normal));
             if let (true, Some(gauss), Some(mean)) = (CURVATURE, &self.gauss, &self.mean) {
-                let (normal, k, h) = normal_gauss_mean(d);
-                self.vanished.note(&normal);
-                self.normals.set(index, f(normal));
                 gauss.set(index, F::from_f64(k));
                 mean.set(index, F::from_f64(h));
-            } else {
-                let normal = unit_normal(d);
-                self.vanished.note(&normal);
-                self.normals.set(index, f(normal));
             }
         }
     }
