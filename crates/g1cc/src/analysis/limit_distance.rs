@@ -292,9 +292,9 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 /// Refined faces the limit sampling of [`limit_distance`] holds at a time (about
-/// [`LIMIT_SAMPLE_BYTES_PER_FACE`] each: 1.5 GB). A larger study samples the faces of the
+/// 360 bytes each, `LIMIT_SAMPLE_BYTES_PER_FACE`: 1.5 GB). A larger study samples the faces of the
 /// surface's mesh in chunks, each refined with its one-ring only.
-const REFINED_FACES_AT_A_TIME: u128 = 1 << 22;
+pub const REFINED_FACES_AT_A_TIME: u128 = 1 << 22;
 
 /// Faces of `mesh` refined `levels` times (the first step makes a quad per corner).
 fn refined_face_count(mesh: &crate::mesh::Mesh, levels: usize) -> u128 {

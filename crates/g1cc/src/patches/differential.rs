@@ -154,8 +154,8 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
 /// point. The helpers are compiled for AVX2 too (so that they, and the closures in them, inline
 /// the intrinsics); the callers reach the entry points only on a CPU with AVX2.
 #[cfg(target_arch = "x86_64")]
-// Arithmetic intrinsics are safe calls inside AVX2 functions on recent compilers, unsafe ones on
-// the oldest this crate supports: the blocks stay for those.
+// Arithmetic intrinsics are safe calls inside AVX2 functions from Rust 1.87, unsafe ones on the
+// oldest compiler this crate supports (1.82): the blocks stay for those.
 #[allow(unused_unsafe)]
 mod lanes {
     use std::arch::x86_64::*;

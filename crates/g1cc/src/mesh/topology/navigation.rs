@@ -86,7 +86,7 @@ impl<'a> Topology<'a> {
     /// of the two half-edges, or no twin.
     #[inline]
     pub fn is_edge_representative(&self, h: HalfEdgeId) -> bool {
-        self.twin(h).map_or(true, |t| h < t)
+        self.twin(h).is_none_or(|t| h < t)
     }
     /// Whether `h` has no twin.
     #[inline]

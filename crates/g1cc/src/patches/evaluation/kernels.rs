@@ -342,7 +342,7 @@ pub struct GridBases {
 }
 
 impl GridBases {
-    /// The grid `u × v` (row a of the grid at u[a]).
+    /// The grid `u × v` (row a of the grid at `u[a]`).
     pub fn new(u: Vec<f64>, v: Vec<f64>) -> Self {
         Self { u, v, by_kind: std::array::from_fn(|_| OnceLock::new()) }
     }

@@ -114,7 +114,7 @@ pub struct DerivativeWriter<'a, const ORDER: usize> {
 }
 
 impl<'a, const ORDER: usize> DerivativeWriter<'a, ORDER> {
-    /// `outputs`: [P] for order 0, [P, Pu, Pv] for 1, [P, Pu, Pv, Puu, Puv, Pvv] for 2, each of
+    /// `outputs`: `[P]` for order 0, `[P, Pu, Pv]` for 1, `[P, Pu, Pv, Puu, Puv, Pvv]` for 2, each of
     /// `len` points.
     pub fn new(outputs: Vec<&'a mut [[f64; 3]]>, len: usize) -> Result<Self, PointError> {
         const NAMES: [&str; 6] = ["P", "Pu", "Pv", "Puu", "Puv", "Pvv"];
@@ -274,7 +274,7 @@ impl NormalWriter<'_> {
 }
 
 /// Gauss, mean, principal curvatures k1 ≥ k2 (n,) and principal directions (n, 3), as
-/// [`super::differential::curvature`] defines them.
+/// [`crate::patches::differential::curvature`] defines them.
 pub struct CurvatureWriter<'a> {
     scalars: [Column<f64>; 4],
     directions: [Column<[f64; 3]>; 2],
