@@ -53,7 +53,8 @@ type Lanes = [[[f64; 4]; 3]; 6];
 
 /// [`PointWriter::write_lanes`] of a writer whose quantity has a four-lane form: with AVX2,
 /// `formula` on the four points and `store(lane, index, value)` of each; otherwise the points
-/// one at a time through `write`.
+/// one at a time through `write`. (Off x86-64 the writers pass the scalar formula lane by lane,
+/// which `AVX2`, never true there, does not reach.)
 ///
 /// # Safety
 /// As [`PointWriter::write_lanes`]; `formula` may only be called where `AVX2` holds.
@@ -65,7 +66,7 @@ unsafe fn through_lanes<const AVX2: bool, W: PointWriter, T>(
     formula: impl FnOnce(&Lanes) -> [T; 4],
     store: impl Fn(usize, usize, T),
 ) {
-    if AVX2 && cfg!(target_arch = "x86_64") {
+    if AVX2 {
         for (lane, (value, index)) in formula(lanes).into_iter().zip(indices).enumerate() {
             store(lane, index, value);
         }
@@ -258,7 +259,7 @@ unsafe impl PointWriter for NormalWriter<'_> {
         // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
         let formula = |lanes: &Lanes| unsafe { unit_normal_lanes_avx2(lanes) };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |_: &Lanes| -> [[f64; 3]; 4] { unreachable!("no four-lane formula here") };
+        let formula = |lanes: &Lanes| std::array::from_fn(|lane| unit_normal(&lane_point(lanes, lane)));
         unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, normal| self.store(index, normal)) }
     }
 }
@@ -331,7 +332,7 @@ unsafe impl PointWriter for CurvatureWriter<'_> {
         // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
         let formula = |lanes: &Lanes| unsafe { curvature_lanes_avx2(lanes) };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |_: &Lanes| -> [Curvature; 4] { unreachable!("no four-lane formula here") };
+        let formula = |lanes: &Lanes| std::array::from_fn(|lane| curvature(&lane_point(lanes, lane)));
         unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, k| self.store(index, &k)) }
     }
 }
@@ -445,7 +446,12 @@ unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter
             }
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |_: &Lanes| -> [([f64; 3], f64, f64); 4] { unreachable!("no four-lane formula here") };
+        let formula = |lanes: &Lanes| {
+            std::array::from_fn(|lane| {
+                let d = lane_point(lanes, lane);
+                if CURVATURE { normal_gauss_mean(&d) } else { (unit_normal(&d), 0.0, 0.0) }
+            })
+        };
         let store = |lane: usize, index: usize, shading| {
             // SAFETY: the indices as for `write`.
             unsafe { self.store(index, [lanes[0][0][lane], lanes[0][1][lane], lanes[0][2][lane]], shading) }
