@@ -35,8 +35,17 @@ fn memory_bytes() -> Option<(u128, String)> {
     limits.into_iter().flatten().min_by_key(|limit| limit.0)
 }
 
-/// Refuses `what` when its `bytes` exceed the machine's memory.
+/// Below this many bytes a request is not checked against the limits: reading them takes tens
+/// of microseconds (three or four files of `/proc`), which a small call must not pay, and
+/// filling this much takes milliseconds anyway.
+const CHECKED_FROM_BYTES: u128 = 16 << 20;
+
+/// Refuses `what` when its `bytes` exceed the machine's memory (requests under 16 MiB always
+/// pass).
 pub fn ensure_memory(bytes: u128, what: impl FnOnce() -> String) -> MeshResult<()> {
+    if bytes < CHECKED_FROM_BYTES {
+        return Ok(());
+    }
     match memory_bytes() {
         Some((available, limit)) if bytes > available => {
             Err(MeshError::TooLarge { what: what(), needed: format!("{:.1} GiB", bytes as f64 / 2f64.powi(30)), limit })

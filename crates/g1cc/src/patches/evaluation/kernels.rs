@@ -260,7 +260,9 @@ pub(crate) unsafe fn point_on_rows_avx2<const N: usize, B: LaneBasis<N>, const O
     v: f64,
 ) -> PointDerivatives {
     use std::arch::x86_64::*;
-    let (bu, bv) = (B::at([u]), B::at([v]));
+    // Both parameters' bases at once, as two lanes (each lane alone: the bits of one).
+    let both = B::at([u, v]);
+    let (bu, bv) = (both.map(|b| b.map(|[u, _]| [u])), both.map(|b| b.map(|[_, v]| [v])));
     unsafe {
         let mask = _mm256_setr_epi64x(-1, -1, -1, 0);
         let zero = _mm256_setzero_pd();

@@ -115,6 +115,13 @@ impl PatchId for usize {
 /// share a 10k-point call.
 const POINTS_PER_TASK: usize = 2048;
 
+/// Whether a pass over `n` points (or grid samples) is handed to rayon's threads. A pass of one
+/// task runs on the caller's thread instead: waking a pool thread and waiting for it costs
+/// microseconds (2–4 µs a pass on a 2-core VM), more than a few hundred points take.
+fn worth_threads(n: usize) -> bool {
+    n > POINTS_PER_TASK
+}
+
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
 /// evaluated ([`evaluate_checked_points`]), whole or in parts, without being checked again.
 #[derive(Clone, Copy, Debug)]
@@ -162,8 +169,12 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
         }
         Ok(())
     };
-    let results: Vec<Result<(), PointError>> = ids.par_chunks(POINTS_PER_TASK).enumerate().map(check_block).collect();
-    results.into_iter().collect::<Result<(), PointError>>()?;
+    if worth_threads(ids.len()) {
+        let results: Vec<Result<(), PointError>> = ids.par_chunks(POINTS_PER_TASK).enumerate().map(check_block).collect();
+        results.into_iter().collect::<Result<(), PointError>>()?;
+    } else {
+        check_block((0, ids))?;
+    }
     Ok(CheckedPoints { patch_count, ids, u, v })
 }
 
@@ -213,6 +224,11 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
     }
     let cache = NetCache::for_scattered_points(patches, ids);
     let query = Query { patches, cache: cache.as_ref(), ids, u, v };
+    if !worth_threads(ids.len()) {
+        // SAFETY: every index is written once, on this thread.
+        unsafe { evaluate_runs_dispatch(&query, 0..ids.len(), writer) };
+        return Ok(());
+    }
     let blocks = ids.len().div_ceil(POINTS_PER_TASK);
     (0..blocks).into_par_iter().for_each(|block| {
         let range = block * POINTS_PER_TASK..ids.len().min((block + 1) * POINTS_PER_TASK);
@@ -312,8 +328,10 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                 (None, Some((positions, grid))) => {
                     for i in run {
                         let point = if AVX2 {
-                            // The grid's vertices are vertices of the mesh (S was built on it).
-                            let at = |k: usize| positions[grid[k] as usize].as_ptr();
+                            // The grid's entries are vertices of the operator's mesh, below
+                            // `positions.len()` (`remembered_bspline_grids`): each pointer
+                            // lies inside `positions`, unchecked at every point.
+                            let at = |k: usize| positions.as_ptr().wrapping_add(grid[k] as usize).cast::<f64>();
                             single_point_avx2::<4, CubicBSpline, W>(at, u[i], v[i])
                         } else {
                             let at = |k: usize| positions[grid[k] as usize];
@@ -562,7 +580,7 @@ const PREFETCH_DISTANCE: usize = 6;
 impl NetCache {
     /// `None` when evaluating in input order, gathering per run, costs little more than the
     /// cache would: the points come grouped by patch (runs of two or more on average), or
-    /// there are about as many patches touched as runs (nearly one point per patch). Otherwise
+    /// more than one patch is touched per two runs (nearly one point per patch). Otherwise
     /// the points of every patch the query touches, at most one patch per two points: the
     /// cache is never larger than the query's output.
     fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I]) -> Option<Self> {
@@ -571,7 +589,8 @@ impl NetCache {
         if n < 2 {
             return None;
         }
-        let runs = 1 + ids.par_windows(2).with_min_len(POINTS_PER_TASK).filter(|w| w[0].wide() != w[1].wide()).count();
+        let new_run = |w: &[I]| w[0].wide() != w[1].wide();
+        let runs = 1 + if worth_threads(n) { ids.par_windows(2).with_min_len(POINTS_PER_TASK).filter(|w| new_run(w)).count() } else { ids.windows(2).filter(|w| new_run(w)).count() };
         if runs * 2 <= n {
             return None;
         }
@@ -598,23 +617,35 @@ impl NetCache {
                 PatchBasis::Bernstein(_) => None,
             }
         };
+        // The patches touched are counted before any slot is made: with more than one per two
+        // runs (nearly one point per patch, in any order) there is nothing to build.
+        let too_many = |touched: usize| touched * 2 > runs;
         let slots = if n * PATCHES_PER_POINT_FOR_SORTING < patches.patch_count() {
             let mut touched: Vec<u32> = ids.iter().map(|id| id.wide() as u32).collect();
             touched.par_sort_unstable();
             touched.dedup();
+            if too_many(touched.len()) {
+                return None;
+            }
             Slots::Touched(touched.into_iter().filter_map(|patch| slot_of(patch as usize).map(|slot| (patch, slot))).collect())
         } else {
             let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
-            ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(|id| touched[id.wide() as usize].store(true, Ordering::Relaxed));
+            let mark = |id: &I| touched[id.wide() as usize].store(true, Ordering::Relaxed);
+            if worth_threads(n) {
+                ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(mark);
+            } else {
+                ids.iter().for_each(mark);
+            }
+            let touched: Vec<bool> = touched.into_iter().map(AtomicBool::into_inner).collect();
+            if too_many(touched.iter().filter(|&&t| t).count()) {
+                return None;
+            }
             let mut slots = vec![None; patches.patch_count()];
-            for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p].load(Ordering::Relaxed)) {
+            for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p]) {
                 *slot = slot_of(patch);
             }
             Slots::PerPatch(slots)
         };
-        if (four + six) as usize * 2 > runs {
-            return None;
-        }
         let mut cache = Self { slots, four: vec![[[0.0; 3]; 16]; four as usize], six: vec![[[0.0; 3]; 36]; six as usize] };
         let (four_at, six_at) = (Column::new(&mut cache.four), Column::new(&mut cache.six));
         let fill = |scratch: &mut NetScratch, patch: usize, slot: CachedNet| {
@@ -689,7 +720,7 @@ pub fn evaluate_grids<W: PointWriter>(
     let parameters: Vec<f64> = (0..samples).map(|a| if samples == 1 { 0.5 } else { a as f64 / (samples - 1) as f64 }).collect();
     let bases = GridBases::new(parameters.clone(), parameters);
     let patches_per_task = POINTS_PER_TASK.div_ceil(per_patch).max(1);
-    (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, |rows, s| {
+    let grid_of = |rows: &mut Vec<[[f64; 3]; 3]>, s: usize| {
         let patch = selection.map_or(s, |sel| sel[s] as usize);
         // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each; the points
         // go through `lone` (four at a time in lanes, with AVX2, for a writer that gathers them)
@@ -709,7 +740,13 @@ pub fn evaluate_grids<W: PointWriter>(
             _ => patches.evaluate_grid_into::<2>(patch, &bases, rows, emit),
         }
         unsafe { lone.flush(writer) };
-    });
+    };
+    if worth_threads(expected) {
+        (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, grid_of);
+    } else {
+        let mut rows = Vec::new();
+        (0..count).for_each(|s| grid_of(&mut rows, s));
+    }
     Ok(())
 }
 

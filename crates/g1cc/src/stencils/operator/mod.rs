@@ -242,12 +242,15 @@ impl SmoothingOperator {
                     }
                 }
             });
+            debug_assert!(grids.iter().flatten().all(|&v| (v as usize) < self.mesh.vertex_count()));
             grids
         });
     }
 
     /// The grids [`SmoothingOperator::remember_bspline_grids`] keeps (per patch; meaningful for
-    /// the B-spline patches), if it was called.
+    /// the B-spline patches), if it was called. Every entry, the others' included, is a vertex
+    /// of [`SmoothingOperator::mesh`] (below its vertex count, which moving the vertices
+    /// keeps): evaluation reads positions through them without a bounds check.
     pub fn remembered_bspline_grids(&self) -> Option<&[[u32; 16]]> {
         self.bspline_grids.get().map(Vec::as_slice)
     }
