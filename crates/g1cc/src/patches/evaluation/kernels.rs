@@ -80,19 +80,23 @@ pub(crate) fn bernstein_lanes<const N: usize, const L: usize>(d: usize, t: [f64;
 
 /// The uniform cubic B-spline basis `N_0..N_3` on one knot span with first and second
 /// derivatives at `L` parameters, `[order][i][lane]`: the basis of a regular face's 4×4
-/// vertex grid (`N_0(t) = (1 − t)³/6`, `N_3(t) = t³/6`).
+/// vertex grid (`N_0(t) = (1 − t)³/6`, `N_1(t) = t³/2 − t² + 2/3`, `N_3(t) = t³/6`).
+/// Multiplications by the rounded 1/6 and 2/3, never divisions: a division waits for the
+/// divider (4–8 cycles each, eight of them a point, a third of a lone point's time).
 #[inline(always)]
 pub(crate) fn bspline_lanes<const L: usize>(t: [f64; L]) -> [[[f64; L]; 4]; 3] {
+    const SIXTH: f64 = 1.0 / 6.0;
+    const TWO_THIRDS: f64 = 2.0 / 3.0;
     let mut out = [[[0.0; L]; 4]; 3];
     for lane in 0..L {
         let t = t[lane];
         let s = 1.0 - t;
         let (t2, s2) = (t * t, s * s);
         let (t3, s3) = (t2 * t, s2 * s);
-        out[0][0][lane] = s3 / 6.0;
-        out[0][1][lane] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
-        out[0][2][lane] = (3.0 * s3 - 6.0 * s2 + 4.0) / 6.0;
-        out[0][3][lane] = t3 / 6.0;
+        out[0][0][lane] = s3 * SIXTH;
+        out[0][1][lane] = (0.5 * t3 - t2) + TWO_THIRDS;
+        out[0][2][lane] = (0.5 * s3 - s2) + TWO_THIRDS;
+        out[0][3][lane] = t3 * SIXTH;
         out[1][0][lane] = -0.5 * s2;
         out[1][1][lane] = 1.5 * t2 - 2.0 * t;
         out[1][2][lane] = 2.0 * s - 1.5 * s2;

@@ -111,15 +111,25 @@ impl PatchId for usize {
 }
 
 
-/// Points per parallel task: enough that a task's overhead is noise, few enough that two cores
-/// share a 10k-point call.
+/// The most points a parallel task takes: enough that a task's overhead is noise.
 const POINTS_PER_TASK: usize = 2048;
 
-/// Whether a pass over `n` points (or grid samples) is handed to rayon's threads. A pass of one
-/// task runs on the caller's thread instead: waking a pool thread and waiting for it costs
-/// microseconds (2–4 µs a pass on a 2-core VM), more than a few hundred points take.
+/// The fewest points a parallel task takes (some microseconds of work).
+const MIN_POINTS_PER_TASK: usize = 256;
+
+/// Points per parallel task of a pass over `n` points: at most [`POINTS_PER_TASK`], and few
+/// enough that every thread has four tasks or more, so that the threads share the pass evenly
+/// (tasks of 2048 split 3 000 points 2048 + 952 between two threads: 1.5× at best).
+fn points_per_task(n: usize) -> usize {
+    n.div_ceil(4 * rayon::current_num_threads()).clamp(MIN_POINTS_PER_TASK, POINTS_PER_TASK)
+}
+
+/// Whether a pass over `n` points (or grid samples) is handed to rayon's threads. Otherwise it
+/// runs on the caller's thread: waking a pool thread and waiting for it costs microseconds
+/// (2–4 µs a pass on a 2-core VM), more than a few hundred points take, and all of it is lost
+/// when the pool has one thread.
 fn worth_threads(n: usize) -> bool {
-    n > POINTS_PER_TASK
+    n >= 2 * MIN_POINTS_PER_TASK && rayon::current_num_threads() > 1
 }
 
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
@@ -229,9 +239,9 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
         unsafe { evaluate_runs_dispatch(&query, 0..ids.len(), writer) };
         return Ok(());
     }
-    let blocks = ids.len().div_ceil(POINTS_PER_TASK);
-    (0..blocks).into_par_iter().for_each(|block| {
-        let range = block * POINTS_PER_TASK..ids.len().min((block + 1) * POINTS_PER_TASK);
+    let per_task = points_per_task(ids.len());
+    (0..ids.len().div_ceil(per_task)).into_par_iter().for_each(|block| {
+        let range = block * per_task..ids.len().min((block + 1) * per_task);
         // SAFETY: every index of the range is written once, and blocks are disjoint.
         unsafe { evaluate_runs_dispatch(&query, range, writer) };
     });
@@ -349,11 +359,10 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                     if end - k < LANES {
                         // Too few points to pay for arranging the patch's points by column.
                         for i in run {
-                            let at = |k: usize| net[k].as_ptr();
                             let point = match (AVX2, basis) {
-                                (true, PatchBasis::CubicBSpline) => single_point_avx2::<4, CubicBSpline, W>(at, u[i], v[i]),
-                                (true, PatchBasis::Bernstein(3)) => single_point_avx2::<4, Bernstein, W>(at, u[i], v[i]),
-                                (true, PatchBasis::Bernstein(5)) => single_point_avx2::<6, Bernstein, W>(at, u[i], v[i]),
+                                (true, PatchBasis::CubicBSpline) => single_point_on_rows_avx2::<4, CubicBSpline, W>(net, u[i], v[i]),
+                                (true, PatchBasis::Bernstein(3)) => single_point_on_rows_avx2::<4, Bernstein, W>(net, u[i], v[i]),
+                                (true, PatchBasis::Bernstein(5)) => single_point_on_rows_avx2::<6, Bernstein, W>(net, u[i], v[i]),
                                 _ => match W::ORDER {
                                     0 => evaluate_patch::<0>(basis, net, u[i], v[i]),
                                     1 => evaluate_patch::<1>(basis, net, u[i], v[i]),
@@ -414,7 +423,9 @@ impl LonePoints {
         }
         let lane = self.count;
         self.indices[lane] = index;
-        for (k, vector) in [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv].iter().enumerate() {
+        // The derivatives up to the writer's order; the others stay as they are, unread.
+        let vectors = [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv];
+        for (k, vector) in vectors.iter().enumerate().take([1, 3, 6][W::ORDER.min(2)]) {
             for c in 0..3 {
                 self.lanes[k][c][lane] = vector[c];
             }
@@ -458,7 +469,7 @@ unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: Poin
     }
     for i in run {
         let point = if AVX2 {
-            unsafe { single_point_avx2::<N, B, W>(|k| points[k].as_ptr(), u[i], v[i]) }
+            unsafe { single_point_on_rows_avx2::<N, B, W>(points, u[i], v[i]) }
         } else {
             match W::ORDER {
                 0 => point_on_rows::<N, B, 0>(|k| points[k], u[i], v[i]),
@@ -496,6 +507,18 @@ unsafe fn single_point_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(poi
             _ => point_on_rows::<N, B, 2>(at, u, v),
         }
     }
+}
+
+/// [`single_point_avx2`] on a patch's N² points given row by row (`p_ij` at `i N + j`).
+///
+/// # Safety
+/// As [`single_point_avx2`]; `points` holds at least N² points (the count of its basis, as
+/// [`BezierPatches::evaluation_points`] and the cache give them).
+#[inline(always)]
+unsafe fn single_point_on_rows_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(points: &[[f64; 3]], u: f64, v: f64) -> PointDerivatives {
+    // Sliced to its N² points once, so that none of the N² reads is checked again.
+    let points = &points[..N * N];
+    unsafe { single_point_avx2::<N, B, W>(|k| points[k].as_ptr(), u, v) }
 }
 
 /// Points evaluated together on one patch: the lanes of the vector units, a point each.
@@ -719,7 +742,7 @@ pub fn evaluate_grids<W: PointWriter>(
     }
     let parameters: Vec<f64> = (0..samples).map(|a| if samples == 1 { 0.5 } else { a as f64 / (samples - 1) as f64 }).collect();
     let bases = GridBases::new(parameters.clone(), parameters);
-    let patches_per_task = POINTS_PER_TASK.div_ceil(per_patch).max(1);
+    let patches_per_task = points_per_task(expected).div_ceil(per_patch).max(1);
     let grid_of = |rows: &mut Vec<[[f64; 3]; 3]>, s: usize| {
         let patch = selection.map_or(s, |sel| sel[s] as usize);
         // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each; the points
