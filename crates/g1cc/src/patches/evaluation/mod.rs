@@ -124,12 +124,16 @@ fn points_per_task(n: usize) -> usize {
     n.div_ceil(4 * rayon::current_num_threads()).clamp(MIN_POINTS_PER_TASK, POINTS_PER_TASK)
 }
 
-/// Whether a pass over `n` points (or grid samples) is handed to rayon's threads. Otherwise it
-/// runs on the caller's thread: waking a pool thread and waiting for it costs microseconds
-/// (2–4 µs a pass on a 2-core VM), more than a few hundred points take, and all of it is lost
-/// when the pool has one thread.
-fn worth_threads(n: usize) -> bool {
-    n >= 2 * MIN_POINTS_PER_TASK && rayon::current_num_threads() > 1
+/// Points per task of the passes that only read a query (checking it, counting its runs,
+/// marking the patches it touches): a nanosecond or two a point.
+const QUERY_POINTS_PER_TASK: usize = 1 << 15;
+
+/// Whether a pass over `n` points (or grid samples), in tasks of at least `per_task`, is handed
+/// to rayon's threads. Otherwise it runs on the caller's thread: waking the pool's threads and
+/// waiting for them costs microseconds (tens on a busy VM), more than a few hundred points
+/// take, and all of it is lost when the pool has one thread.
+fn worth_threads(n: usize, per_task: usize) -> bool {
+    n >= 2 * per_task && rayon::current_num_threads() > 1
 }
 
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
@@ -164,7 +168,7 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
         return Err(PointError::LengthMismatch { ids: ids.len(), u: u.len(), v: v.len() });
     }
     let check_block = |(block, range): (usize, &[I])| -> Result<(), PointError> {
-        let first = block * POINTS_PER_TASK;
+        let first = block * QUERY_POINTS_PER_TASK;
         for (k, id) in range.iter().enumerate() {
             let index = first + k;
             let patch = id.wide();
@@ -179,8 +183,8 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
         }
         Ok(())
     };
-    if worth_threads(ids.len()) {
-        let results: Vec<Result<(), PointError>> = ids.par_chunks(POINTS_PER_TASK).enumerate().map(check_block).collect();
+    if worth_threads(ids.len(), QUERY_POINTS_PER_TASK) {
+        let results: Vec<Result<(), PointError>> = ids.par_chunks(QUERY_POINTS_PER_TASK).enumerate().map(check_block).collect();
         results.into_iter().collect::<Result<(), PointError>>()?;
     } else {
         check_block((0, ids))?;
@@ -234,7 +238,7 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
     }
     let cache = NetCache::for_scattered_points(patches, ids);
     let query = Query { patches, cache: cache.as_ref(), ids, u, v };
-    if !worth_threads(ids.len()) {
+    if !worth_threads(ids.len(), MIN_POINTS_PER_TASK) {
         // SAFETY: every index is written once, on this thread.
         unsafe { evaluate_runs_dispatch(&query, 0..ids.len(), writer) };
         return Ok(());
@@ -613,7 +617,11 @@ impl NetCache {
             return None;
         }
         let new_run = |w: &[I]| w[0].wide() != w[1].wide();
-        let runs = 1 + if worth_threads(n) { ids.par_windows(2).with_min_len(POINTS_PER_TASK).filter(|w| new_run(w)).count() } else { ids.windows(2).filter(|w| new_run(w)).count() };
+        let runs = 1 + if worth_threads(n, QUERY_POINTS_PER_TASK) {
+            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).filter(|w| new_run(w)).count()
+        } else {
+            ids.windows(2).filter(|w| new_run(w)).count()
+        };
         if runs * 2 <= n {
             return None;
         }
@@ -654,8 +662,8 @@ impl NetCache {
         } else {
             let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
             let mark = |id: &I| touched[id.wide() as usize].store(true, Ordering::Relaxed);
-            if worth_threads(n) {
-                ids.par_iter().with_min_len(POINTS_PER_TASK).for_each(mark);
+            if worth_threads(n, QUERY_POINTS_PER_TASK) {
+                ids.par_iter().with_min_len(QUERY_POINTS_PER_TASK).for_each(mark);
             } else {
                 ids.iter().for_each(mark);
             }
@@ -764,7 +772,7 @@ pub fn evaluate_grids<W: PointWriter>(
         }
         unsafe { lone.flush(writer) };
     };
-    if worth_threads(expected) {
+    if worth_threads(expected, MIN_POINTS_PER_TASK) {
         (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, grid_of);
     } else {
         let mut rows = Vec::new();
