@@ -65,6 +65,8 @@ def _patch_index(patch) -> int:
 
 
 def _derivative_order(derivatives) -> int:
+    if type(derivatives) is int and 0 <= derivatives <= 2:
+        return derivatives
     order = _integer(derivatives, "derivatives")
     if order not in (0, 1, 2):
         raise UsageError(f"derivatives must be 0, 1 or 2, not {order}")
@@ -116,9 +118,17 @@ def _real_parameters(values, name: str) -> np.ndarray:
     return np.ascontiguousarray(array.ravel(), dtype=np.float64)
 
 
+def _ready(array, dtype) -> bool:
+    """Whether `array` is already a contiguous 1-D numpy array of `dtype` (then it is passed on
+    as it is: the checks below cost microseconds, more than evaluating a few points)."""
+    return type(array) is np.ndarray and array.dtype == dtype and array.ndim == 1 and array.flags.c_contiguous
+
+
 def _points(patch_ids, u, v):
     """The (patch, u, v) arrays of a query as contiguous int64 / float64 (no copy when they are
     already); patch ids must be integers (a float id is refused, never truncated)."""
+    if _ready(patch_ids, np.int64) and _ready(u, np.float64) and _ready(v, np.float64) and patch_ids.size == u.size:
+        return patch_ids, u, v
     ids = np.asarray(patch_ids)
     if ids.dtype.kind not in "iu":
         raise TypeError(f"patch_ids must be integers, not {ids.dtype}")
