@@ -234,8 +234,12 @@ mod lanes {
     pub(super) unsafe fn power_of_two_scale(values: &[V3]) -> V {
         unsafe {
             let mut largest = _mm256_setzero_pd();
-            for x in values.iter().flatten() {
-                largest = max_or_second(_mm256_andnot_pd(splat(-0.0), *x), largest);
+            // Indexed loops, which the compiler unrolls (an iterator's `flatten` kept its state
+            // machine: a fifth of the curvature formula's instructions).
+            for vector in values {
+                for c in 0..3 {
+                    largest = max_or_second(_mm256_andnot_pd(splat(-0.0), vector[c]), largest);
+                }
             }
             let bits = _mm256_castpd_si256(largest);
             let exponent = _mm256_sub_epi64(_mm256_and_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x7ff)), _mm256_set1_epi64x(1023));
