@@ -23,7 +23,13 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 /// (a mesh scaled by 1e100 or 1e-80 keeps its normals instead of getting zeros or NaN).
 #[inline(always)]
 fn power_of_two_scale<const K: usize>(values: [[f64; 3]; K]) -> f64 {
-    let largest = values.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    // Indexed loops, as in the four-lane form (`flatten` does not unroll).
+    let mut largest = 0.0f64;
+    for vector in &values {
+        for x in vector {
+            largest = largest.max(x.abs());
+        }
+    }
     if !(largest > 0.0 && largest.is_finite()) {
         return 1.0;
     }
