@@ -223,6 +223,12 @@ fn bad_queries_are_errors_that_name_the_point_and_write_nothing() {
     assert!(matches!(evaluate_grids(patches, None, 0, &writer), Err(PointError::EmptyGrid { .. })));
     drop(writer);
     assert!(out.iter().all(|d| *d == PointDerivatives::default()), "nothing written");
+    // Output arrays that do not match the order asked for are an error, not a panic.
+    let mut positions = vec![[0.0; 3]; 3];
+    assert_eq!(
+        DerivativeWriter::<1>::new(vec![&mut positions[..]], 3).err(),
+        Some(PointError::OutputCount { order: 1, got: 1, expected: 3 })
+    );
 }
 
 #[test]

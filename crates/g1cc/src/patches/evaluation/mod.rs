@@ -73,6 +73,16 @@ pub enum PointError {
         /// Points it must hold.
         expected: usize,
     },
+    /// A count of output arrays that does not match the derivatives asked for.
+    #[error("derivatives up to order {order} are written into {expected} arrays, not {got}")]
+    OutputCount {
+        /// The highest derivative order asked for.
+        order: usize,
+        /// Arrays given.
+        got: usize,
+        /// Arrays needed.
+        expected: usize,
+    },
     /// Points checked against a surface with a different number of patches.
     #[error("the points were checked for a surface of {checked} patches, not {now}")]
     PatchCountChanged {

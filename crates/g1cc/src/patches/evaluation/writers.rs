@@ -119,8 +119,10 @@ impl<'a, const ORDER: usize> DerivativeWriter<'a, ORDER> {
     /// `len` points.
     pub fn new(outputs: Vec<&'a mut [[f64; 3]]>, len: usize) -> Result<Self, PointError> {
         const NAMES: [&str; 6] = ["P", "Pu", "Pv", "Puu", "Puv", "Pvv"];
-        let wanted = [1, 3, 6][ORDER];
-        assert_eq!(outputs.len(), wanted, "order {ORDER} writes {wanted} arrays");
+        let wanted = [1, 3, 6][ORDER.min(2)];
+        if outputs.len() != wanted {
+            return Err(PointError::OutputCount { order: ORDER, got: outputs.len(), expected: wanted });
+        }
         let columns = outputs.into_iter().zip(NAMES).map(|(o, name)| checked_column(name, o, len)).collect::<Result<_, _>>()?;
         Ok(Self { columns, len, _outputs: std::marker::PhantomData })
     }
