@@ -81,8 +81,8 @@ pub(crate) fn bernstein_lanes<const N: usize, const L: usize>(d: usize, t: [f64;
 /// The uniform cubic B-spline basis `N_0..N_3` on one knot span with first and second
 /// derivatives at `L` parameters, `[order][i][lane]`: the basis of a regular face's 4×4
 /// vertex grid (`N_0(t) = (1 − t)³/6`, `N_1(t) = t³/2 − t² + 2/3`, `N_3(t) = t³/6`).
-/// Multiplications by the rounded 1/6 and 2/3, never divisions: a division waits for the
-/// divider (4–8 cycles each, eight of them a point, a third of a lone point's time).
+/// Multiplications by the rounded 1/6 and 2/3, never divisions: eight divisions a point waited
+/// for the divider (the hottest instructions of a lone point under `perf annotate`).
 #[inline(always)]
 pub(crate) fn bspline_lanes<const L: usize>(t: [f64; L]) -> [[[f64; L]; 4]; 3] {
     const SIXTH: f64 = 1.0 / 6.0;

@@ -523,11 +523,12 @@ unsafe fn single_point_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(poi
     }
 }
 
-/// [`single_point_avx2`] on a patch's N² points given row by row (`p_ij` at `i N + j`).
+/// [`single_point_avx2`] on a patch's N² points given row by row (`p_ij` at `i N + j`), as
+/// [`BezierPatches::evaluation_points`] and the cache give them (N² is the count of the
+/// patch's basis; fewer would panic at the slicing, as any index beyond them did before).
 ///
 /// # Safety
-/// As [`single_point_avx2`]; `points` holds at least N² points (the count of its basis, as
-/// [`BezierPatches::evaluation_points`] and the cache give them).
+/// As [`single_point_avx2`].
 #[inline(always)]
 unsafe fn single_point_on_rows_avx2<const N: usize, B: LaneBasis<N>, W: PointWriter>(points: &[[f64; 3]], u: f64, v: f64) -> PointDerivatives {
     // Sliced to its N² points once, so that none of the N² reads is checked again.
