@@ -148,11 +148,12 @@ fn points_equal_de_casteljau_on_the_nets_and_derivatives_equal_finite_difference
 
 #[test]
 fn writers_store_what_their_quantity_is_at_each_index() {
-    // Every layout: runs of nine points on a patch go through the four-point kernels (two sets
-    // of lanes and one point alone), where the curvature writer computes four points at once.
+    // Every layout: runs of nine points on a patch go through the four-point kernels as two
+    // groups of lanes, which the normal and curvature writers take together as eight points, and
+    // one point alone; runs of 36 as four pairs of groups and a ninth group left alone.
     let surface = spot();
     let patches = surface.patches();
-    for (layout, ids, u, v) in layouts(patches.patch_count(), 3) {
+    for (layout, ids, u, v) in [3, 6].into_iter().flat_map(|k| layouts(patches.patch_count(), k)) {
         let n = ids.len();
         let alone: Vec<PointDerivatives> = (0..n).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
         let mut columns: Vec<Vec<[f64; 3]>> = (0..6).map(|_| vec![[f64::NAN; 3]; n]).collect();

@@ -152,13 +152,16 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
     Curvature { gauss: gauss * s * s, mean: mean * s, k1: k1 * s, k2: k2 * s, direction1, direction2 }
 }
 
-/// The formulas above on four points at once, the points in the lanes of AVX2 registers:
-/// `lanes[k][c][l]` is coordinate c of derivative k (P, Pu, Pv, Puu, Puv, Pvv) of point l. Every
-/// step is the scalar one on four lanes, in the same order (no FMA; square roots, divisions and
-/// comparisons are exact operations; NaN handled as `f64::max` and the comparisons handle it),
-/// and each branch is taken per lane by a blend: the same bits as the scalar formulas point by
-/// point. The helpers are compiled for AVX2 too (so that they, and the closures in them, inline
-/// the intrinsics); the callers reach the entry points only on a CPU with AVX2.
+/// The formulas above on eight points at once, in two groups of four, each group in the lanes of
+/// AVX2 registers: `groups[h][k][c][l]` is coordinate c of derivative k (P, Pu, Pv, Puu, Puv,
+/// Pvv) of point `4 h + l`. Every step is the scalar one on eight lanes, in the same order (no
+/// FMA; square roots, divisions and comparisons are exact operations; NaN handled as `f64::max`
+/// and the comparisons handle it), and each branch is taken per lane by a blend: the same bits as
+/// the scalar formulas point by point. Each step is issued for both groups before the next: the
+/// formulas are one long chain of dependent divisions and square roots (a curvature waits ~270
+/// cycles on it), which the CPU runs for two groups at once only when their instructions come
+/// interleaved. The helpers are compiled for AVX2 too (so that they, and the closures in them,
+/// inline the intrinsics); the callers reach the entry points only on a CPU with AVX2.
 #[cfg(target_arch = "x86_64")]
 // Arithmetic intrinsics are safe calls inside AVX2 functions from Rust 1.87, unsafe ones on the
 // oldest compiler this crate supports (1.82): the blocks stay for those.
@@ -166,57 +169,88 @@ pub fn curvature(d: &PointDerivatives) -> Curvature {
 mod lanes {
     use std::arch::x86_64::*;
 
-    pub(super) type V = __m256d;
+    /// One quantity of the eight points: the two groups' registers.
+    #[derive(Clone, Copy)]
+    pub(super) struct V(__m256d, __m256d);
     pub(super) type V3 = [V; 3];
+    /// Derivatives of four points in lanes, `[k][c][l]`.
     pub(super) type Lanes = [[[f64; 4]; 3]; 6];
 
+    /// `f` on each group's register.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn each(a: V, f: impl Fn(__m256d) -> __m256d) -> V {
+        V(f(a.0), f(a.1))
+    }
+    /// `f` on the two groups' registers of `a` and `b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn each2(a: V, b: V, f: impl Fn(__m256d, __m256d) -> __m256d) -> V {
+        V(f(a.0, b.0), f(a.1, b.1))
+    }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn splat(x: f64) -> V {
-        unsafe { _mm256_set1_pd(x) }
+        unsafe { V(_mm256_set1_pd(x), _mm256_set1_pd(x)) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn zero() -> V {
+        unsafe { V(_mm256_setzero_pd(), _mm256_setzero_pd()) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn add(a: V, b: V) -> V {
-        unsafe { _mm256_add_pd(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_add_pd(a, b)) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn sub(a: V, b: V) -> V {
-        unsafe { _mm256_sub_pd(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_sub_pd(a, b)) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn mul(a: V, b: V) -> V {
-        unsafe { _mm256_mul_pd(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_mul_pd(a, b)) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn div(a: V, b: V) -> V {
-        unsafe { _mm256_div_pd(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_div_pd(a, b)) }
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sqrt(a: V) -> V {
+        unsafe { each(a, |a| _mm256_sqrt_pd(a)) }
+    }
+    /// Lanes set in both masks.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn and(a: V, b: V) -> V {
+        unsafe { each2(a, b, |a, b| _mm256_and_pd(a, b)) }
     }
     /// `-a`: the sign flipped (as Rust's negation, also of zeros).
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn neg(a: V) -> V {
-        unsafe { _mm256_xor_pd(a, splat(-0.0)) }
+        unsafe { each(a, |a| _mm256_xor_pd(a, _mm256_set1_pd(-0.0))) }
     }
     /// `a.max(b)` for `b` not NaN: `a` when it is NaN is passed over, as `f64::max` does.
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn max_or_second(a: V, b: V) -> V {
-        unsafe { _mm256_max_pd(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_max_pd(a, b)) }
     }
     /// Lanes where `mask` is set take `yes`, the others `no`.
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn select(mask: V, yes: V, no: V) -> V {
-        unsafe { _mm256_blendv_pd(no, yes, mask) }
+        unsafe { V(_mm256_blendv_pd(no.0, yes.0, mask.0), _mm256_blendv_pd(no.1, yes.1, mask.1)) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn compare<const PREDICATE: i32>(a: V, b: V) -> V {
-        unsafe { _mm256_cmp_pd::<PREDICATE>(a, b) }
+        unsafe { each2(a, b, |a, b| _mm256_cmp_pd::<PREDICATE>(a, b)) }
     }
     #[inline]
     #[target_feature(enable = "avx2")]
@@ -239,21 +273,23 @@ mod lanes {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn power_of_two_scale(values: &[V3]) -> V {
         unsafe {
-            let mut largest = _mm256_setzero_pd();
+            let mut largest = zero();
             // Indexed loops, which the compiler unrolls (an iterator's `flatten` kept its state
             // machine: a fifth of the curvature formula's instructions).
             for vector in values {
                 for c in 0..3 {
-                    largest = max_or_second(_mm256_andnot_pd(splat(-0.0), vector[c]), largest);
+                    largest = max_or_second(each(vector[c], |x| _mm256_andnot_pd(_mm256_set1_pd(-0.0), x)), largest);
                 }
             }
-            let bits = _mm256_castpd_si256(largest);
-            let exponent = _mm256_sub_epi64(_mm256_and_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x7ff)), _mm256_set1_epi64x(1023));
-            let (low, high) = (_mm256_set1_epi64x(-1022), _mm256_set1_epi64x(1022));
-            let exponent = _mm256_blendv_epi8(exponent, low, _mm256_cmpgt_epi64(low, exponent));
-            let exponent = _mm256_blendv_epi8(exponent, high, _mm256_cmpgt_epi64(exponent, high));
-            let scale = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(1023), exponent)));
-            let finite_positive = _mm256_and_pd(compare::<_CMP_GT_OQ>(largest, _mm256_setzero_pd()), compare::<_CMP_LT_OQ>(largest, splat(f64::INFINITY)));
+            let scale = each(largest, |largest| {
+                let bits = _mm256_castpd_si256(largest);
+                let exponent = _mm256_sub_epi64(_mm256_and_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x7ff)), _mm256_set1_epi64x(1023));
+                let (low, high) = (_mm256_set1_epi64x(-1022), _mm256_set1_epi64x(1022));
+                let exponent = _mm256_blendv_epi8(exponent, low, _mm256_cmpgt_epi64(low, exponent));
+                let exponent = _mm256_blendv_epi8(exponent, high, _mm256_cmpgt_epi64(exponent, high));
+                _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(1023), exponent)))
+            });
+            let finite_positive = and(compare::<_CMP_GT_OQ>(largest, zero()), compare::<_CMP_LT_OQ>(largest, splat(f64::INFINITY)));
             select(finite_positive, scale, splat(1.0))
         }
     }
@@ -263,9 +299,9 @@ mod lanes {
     pub(super) unsafe fn unit(a: V3) -> V3 {
         unsafe {
             let a = scaled(a, power_of_two_scale(&[a]));
-            let length = _mm256_sqrt_pd(dot(a, a));
-            let positive = compare::<_CMP_GT_OQ>(length, _mm256_setzero_pd());
-            a.map(|x| select(positive, div(x, length), _mm256_setzero_pd()))
+            let length = sqrt(dot(a, a));
+            let positive = compare::<_CMP_GT_OQ>(length, zero());
+            a.map(|x| select(positive, div(x, length), zero()))
         }
     }
     /// `unit_normal` of tangents `pu`, `pv`.
@@ -274,34 +310,38 @@ mod lanes {
     pub(super) unsafe fn unit_normal(pu: V3, pv: V3) -> V3 {
         unsafe { unit(cross(scaled(pu, power_of_two_scale(&[pu])), scaled(pv, power_of_two_scale(&[pv])))) }
     }
-    /// Derivative `k` of the four points.
+    /// Derivative `k` of the eight points.
     #[inline]
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn load(lanes: &Lanes, k: usize) -> V3 {
-        unsafe { std::array::from_fn(|c| _mm256_loadu_pd(lanes[k][c].as_ptr())) }
+    pub(super) unsafe fn load(groups: &[Lanes; 2], k: usize) -> V3 {
+        unsafe { std::array::from_fn(|c| V(_mm256_loadu_pd(groups[0][k][c].as_ptr()), _mm256_loadu_pd(groups[1][k][c].as_ptr()))) }
     }
+    /// The eight points' values, point by point.
     #[inline]
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn store(x: V) -> [f64; 4] {
-        let mut a = [0.0; 4];
-        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), x) };
+    pub(super) unsafe fn store(x: V) -> [f64; 8] {
+        let mut a = [0.0; 8];
+        unsafe {
+            _mm256_storeu_pd(a.as_mut_ptr(), x.0);
+            _mm256_storeu_pd(a.as_mut_ptr().add(4), x.1);
+        }
         a
     }
-    /// The four points' vectors, point by point.
+    /// The eight points' vectors, point by point.
     #[inline]
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn store3(x: V3) -> [[f64; 3]; 4] {
+    pub(super) unsafe fn store3(x: V3) -> [[f64; 3]; 8] {
         let [a, b, c] = unsafe { x.map(|x| store(x)) };
         std::array::from_fn(|l| [a[l], b[l], c[l]])
     }
     /// `scaled_derivatives` of Pu, Pv, Puu, Puv, Pvv, and the scale.
     #[inline]
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn scaled_derivatives(lanes: &Lanes) -> ([V3; 5], V) {
+    pub(super) unsafe fn scaled_derivatives(groups: &[Lanes; 2]) -> ([V3; 5], V) {
         unsafe {
-            let (pu, pv) = (load(lanes, 1), load(lanes, 2));
+            let (pu, pv) = (load(groups, 1), load(groups, 2));
             let s = power_of_two_scale(&[pu, pv]);
-            ([scaled(pu, s), scaled(pv, s), scaled(load(lanes, 3), s), scaled(load(lanes, 4), s), scaled(load(lanes, 5), s)], s)
+            ([scaled(pu, s), scaled(pv, s), scaled(load(groups, 3), s), scaled(load(groups, 4), s), scaled(load(groups, 5), s)], s)
         }
     }
     /// `fundamental_forms` and `gauss_and_mean` of scaled derivatives: the unit normal, whether
@@ -314,7 +354,7 @@ mod lanes {
             let [pu, pv, puu, puv, pvv] = *d;
             let n = unit_normal(pu, pv);
             let (e, f, g) = (dot(pu, pu), dot(pu, pv), dot(pv, pv));
-            let regular = compare::<_CMP_NLE_UQ>(sub(mul(e, g), mul(f, f)), _mm256_setzero_pd());
+            let regular = compare::<_CMP_NLE_UQ>(sub(mul(e, g), mul(f, f)), zero());
             let (l, m, nn) = (dot(puu, n), dot(puv, n), dot(pvv, n));
             let det = sub(mul(e, g), mul(f, f));
             let gauss = div(sub(mul(l, nn), mul(m, m)), det);
@@ -325,50 +365,51 @@ mod lanes {
     }
 }
 
-/// [`unit_normal`] of four points (`lanes` as in the `lanes` module), the same bits.
+/// Derivatives of eight points in two groups of four lanes (see the `lanes` module).
+pub(crate) type LaneGroups = [[[[f64; 4]; 3]; 6]; 2];
+
+/// [`unit_normal`] of eight points (`groups` as in the `lanes` module), the same bits.
 ///
 /// # Safety
 /// The CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn unit_normal_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [[f64; 3]; 4] {
+pub(crate) unsafe fn unit_normal_lanes_avx2(groups: &LaneGroups) -> [[f64; 3]; 8] {
     use lanes::*;
-    unsafe { store3(unit_normal(load(lanes, 1), load(lanes, 2))) }
+    unsafe { store3(unit_normal(load(groups, 1), load(groups, 2))) }
 }
 
-/// [`normal_gauss_mean`] of four points (`lanes` as in the `lanes` module), the same bits.
+/// [`normal_gauss_mean`] of eight points (`groups` as in the `lanes` module), the same bits.
 ///
 /// # Safety
 /// The CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn normal_gauss_mean_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [([f64; 3], f64, f64); 4] {
+pub(crate) unsafe fn normal_gauss_mean_lanes_avx2(groups: &LaneGroups) -> [([f64; 3], f64, f64); 8] {
     use lanes::*;
     unsafe {
-        let (d, s) = scaled_derivatives(lanes);
+        let (d, s) = scaled_derivatives(groups);
         let (n, regular, _, _, gauss, mean) = forms(&d);
-        let zero = std::arch::x86_64::_mm256_setzero_pd();
-        let (gauss, mean) = (store(select(regular, mul(mul(gauss, s), s), zero)), store(select(regular, mul(mean, s), zero)));
+        let (gauss, mean) = (store(select(regular, mul(mul(gauss, s), s), zero())), store(select(regular, mul(mean, s), zero())));
         let n = store3(n);
         std::array::from_fn(|l| (n[l], gauss[l], mean[l]))
     }
 }
 
-/// [`curvature`] of four points (`lanes` as in the `lanes` module), the same bits.
+/// [`curvature`] of eight points (`groups` as in the `lanes` module), the same bits.
 ///
 /// # Safety
 /// The CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn curvature_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [Curvature; 4] {
+pub(crate) unsafe fn curvature_lanes_avx2(groups: &LaneGroups) -> [Curvature; 8] {
     use lanes::*;
     use std::arch::x86_64::*;
     unsafe {
-        let zero = _mm256_setzero_pd();
-        let (d, s) = scaled_derivatives(lanes);
+        let (d, s) = scaled_derivatives(groups);
         let [pu, pv, ..] = d;
         let (n, regular, [e, f, g], [l, m, nn], gauss, mean) = forms(&d);
-        let root = _mm256_sqrt_pd(max_or_second(sub(mul(mean, mean), gauss), zero));
+        let root = sqrt(max_or_second(sub(mul(mean, mean), gauss), zero()));
         let (k1, k2) = (add(mean, root), sub(mean, root));
         // `direction(k1)`: the better conditioned row, (1, 0) where both vanish.
         let first = [sub(m, mul(k1, f)), neg(sub(l, mul(k1, e)))];
@@ -376,12 +417,12 @@ pub(crate) unsafe fn curvature_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [Curvat
         let norm2 = |x: [V; 2]| add(mul(x[0], x[0]), mul(x[1], x[1]));
         let take_first = compare::<_CMP_GE_OQ>(norm2(first), norm2(second));
         let (du, dv) = (select(take_first, first[0], second[0]), select(take_first, first[1], second[1]));
-        let both_zero = _mm256_and_pd(compare::<_CMP_EQ_OQ>(du, zero), compare::<_CMP_EQ_OQ>(dv, zero));
-        let (du, dv) = (select(both_zero, splat(1.0), du), select(both_zero, zero, dv));
+        let both_zero = and(compare::<_CMP_EQ_OQ>(du, zero()), compare::<_CMP_EQ_OQ>(dv, zero()));
+        let (du, dv) = (select(both_zero, splat(1.0), du), select(both_zero, zero(), dv));
         let direction1 = unit(std::array::from_fn(|c| add(mul(du, pu[c]), mul(dv, pv[c]))));
         let direction2 = unit(cross(n, direction1));
         // A degenerate first form gives `Curvature::default()`.
-        let kept = |x: V| store(select(regular, x, zero));
+        let kept = |x: V| store(select(regular, x, zero()));
         let (gauss, mean, k1, k2) = (kept(mul(mul(gauss, s), s)), kept(mul(mean, s)), kept(mul(k1, s)), kept(mul(k2, s)));
         let (d1, d2) = (direction1.map(kept), direction2.map(kept));
         std::array::from_fn(|l| Curvature {
@@ -399,13 +440,13 @@ pub(crate) unsafe fn curvature_lanes_avx2(lanes: &[[[f64; 4]; 3]; 6]) -> [Curvat
 mod tests {
     use super::*;
 
-    /// The four-lane formulas (curvature, normal, normal with Gauss and mean curvature) have the
+    /// The eight-lane formulas (curvature, normal, normal with Gauss and mean curvature) have the
     /// bits of the scalar ones on every kind of point: random
     /// derivatives at every scale, degenerate and parallel tangents, umbilics, zeros, NaN and
     /// infinite components. Compared bit for bit (NaN payloads included).
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn four_lane_formulas_have_the_bits_of_the_scalar_ones() {
+    fn lane_formulas_have_the_bits_of_the_scalar_ones() {
         if !crate::cpu::use_avx2() {
             return;
         }
@@ -438,7 +479,7 @@ mod tests {
             PointDerivatives { pu: [-0.0, 1.0, 0.0], pv: [1.0, -0.0, 0.0], puu: [-0.0; 3], ..base },
         ];
         points.extend(special);
-        while points.len() % 4 != 0 {
+        while points.len() % 8 != 0 {
             points.push(base);
         }
         let bits = |k: &Curvature| {
@@ -446,21 +487,21 @@ mod tests {
             all.extend(k.direction1.iter().chain(&k.direction2).map(|x| x.to_bits()));
             all
         };
-        for (group, four) in points.chunks(4).enumerate() {
-            let mut lanes = [[[0.0; 4]; 3]; 6];
-            for (l, d) in four.iter().enumerate() {
+        for (group, eight) in points.chunks(8).enumerate() {
+            let mut groups = [[[[0.0; 4]; 3]; 6]; 2];
+            for (l, d) in eight.iter().enumerate() {
                 for (k, vector) in [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv].iter().enumerate() {
                     for c in 0..3 {
-                        lanes[k][c][l] = vector[c];
+                        groups[l / 4][k][c][l % 4] = vector[c];
                     }
                 }
             }
             // SAFETY: the CPU has AVX2 (checked above).
             let (together, normals, shading) =
-                unsafe { (curvature_lanes_avx2(&lanes), unit_normal_lanes_avx2(&lanes), normal_gauss_mean_lanes_avx2(&lanes)) };
+                unsafe { (curvature_lanes_avx2(&groups), unit_normal_lanes_avx2(&groups), normal_gauss_mean_lanes_avx2(&groups)) };
             let vector_bits = |v: [f64; 3]| v.map(f64::to_bits);
-            for (l, d) in four.iter().enumerate() {
-                let point = 4 * group + l;
+            for (l, d) in eight.iter().enumerate() {
+                let point = 8 * group + l;
                 assert_eq!(bits(&together[l]), bits(&curvature(d)), "point {point}: {d:?}");
                 assert_eq!(vector_bits(normals[l]), vector_bits(unit_normal(d)), "normal, point {point}: {d:?}");
                 let (n, k, h) = normal_gauss_mean(d);

@@ -28,9 +28,10 @@ use kernels::{contract_grid, contract_lanes, lane_point, net_columns, point_on_c
 pub use writers::{
     CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointWriter, PointsWriter, ShadingWriter,
 };
-use writers::Column;
+use writers::{group_point, Column};
 
 use super::bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
+use super::differential::LaneGroups;
 
 /// Points of one call that cannot be evaluated; indices are positions in the caller's arrays.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -411,21 +412,21 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     unsafe { lone.flush(writer) };
 }
 
-/// Points evaluated one at a time, waiting to be handed to the writer four at a time in lanes
-/// when its quantity has a four-lane form ([`PointWriter::GATHERS_LANES`], with AVX2); other
+/// Points evaluated one at a time, waiting to be handed to the writer eight at a time in lanes
+/// when its quantity has an eight-lane form ([`PointWriter::GATHERS_LANES`], with AVX2); other
 /// writers get each point at once.
 struct LonePoints {
-    indices: [usize; LANES],
-    lanes: [[[f64; LANES]; 3]; 6],
+    indices: [usize; GATHERED],
+    groups: LaneGroups,
     count: usize,
 }
 
 impl LonePoints {
     fn new() -> Self {
-        Self { indices: [0; LANES], lanes: [[[0.0; LANES]; 3]; 6], count: 0 }
+        Self { indices: [0; GATHERED], groups: [[[[0.0; LANES]; 3]; 6]; 2], count: 0 }
     }
 
-    /// Hands point `index` to `writer`, now or with the next three.
+    /// Hands point `index` to `writer`, now or with the next seven.
     ///
     /// # Safety
     /// As [`PointWriter::write`]; `AVX2` only where the CPU has it; [`LonePoints::flush`] before
@@ -435,18 +436,18 @@ impl LonePoints {
         if !(AVX2 && W::GATHERS_LANES) {
             return unsafe { writer.write(index, d) };
         }
-        let lane = self.count;
-        self.indices[lane] = index;
+        let (group, lane) = (self.count / LANES, self.count % LANES);
+        self.indices[self.count] = index;
         // The derivatives up to the writer's order; the others stay as they are, unread.
         let vectors = [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv];
         for (k, vector) in vectors.iter().enumerate().take([1, 3, 6][W::ORDER.min(2)]) {
             for c in 0..3 {
-                self.lanes[k][c][lane] = vector[c];
+                self.groups[group][k][c][lane] = vector[c];
             }
         }
         self.count += 1;
-        if self.count == LANES {
-            unsafe { writer.write_lanes::<AVX2>(self.indices, &self.lanes) };
+        if self.count == GATHERED {
+            unsafe { writer.write_lanes::<AVX2>(self.indices, &self.groups) };
             self.count = 0;
         }
     }
@@ -458,7 +459,7 @@ impl LonePoints {
     #[inline(always)]
     unsafe fn flush<W: PointWriter>(&mut self, writer: &W) {
         for lane in 0..self.count {
-            unsafe { writer.write(self.indices[lane], &lane_point(&self.lanes, lane)) };
+            unsafe { writer.write(self.indices[lane], &group_point(&self.groups, lane)) };
         }
         self.count = 0;
     }
@@ -539,8 +540,12 @@ unsafe fn single_point_on_rows_avx2<const N: usize, B: LaneBasis<N>, W: PointWri
 /// Points evaluated together on one patch: the lanes of the vector units, a point each.
 const LANES: usize = 4;
 
-/// The points `run` of one patch of `N` × `N` points with basis `B`, handed to `writer`, four
-/// at a time while four remain.
+/// Points handed together to a writer's eight-lane formula: two groups of [`LANES`].
+const GATHERED: usize = 2 * LANES;
+
+/// The points `run` of one patch of `N` × `N` points with basis `B`, evaluated four at a time
+/// while four remain, and handed to `writer` eight at a time where it gathers lanes (a last
+/// group of four, and the last points, one at a time).
 ///
 /// # Safety
 /// As [`evaluate_runs`].
@@ -553,6 +558,8 @@ unsafe fn run_on_columns<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: P
     writer: &W,
 ) {
     let mut first = run.start;
+    // A group evaluated and waiting for a second one: its first index and its lanes.
+    let mut waiting: Option<(usize, [[[f64; LANES]; 3]; 6])> = None;
     while run.end - first >= LANES {
         let (bu, bv) = (B::at(std::array::from_fn::<f64, LANES, _>(|l| u[first + l])), B::at(std::array::from_fn(|l| v[first + l])));
         let out = match W::ORDER {
@@ -560,8 +567,25 @@ unsafe fn run_on_columns<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: P
             1 => contract_lanes::<N, LANES, 1>(columns, &bu, &bv),
             _ => contract_lanes::<N, LANES, 2>(columns, &bu, &bv),
         };
-        unsafe { writer.write_lanes::<AVX2>(std::array::from_fn(|lane| first + lane), &out) };
+        if AVX2 && W::GATHERS_LANES {
+            match waiting.take() {
+                None => waiting = Some((first, out)),
+                Some((start, group)) => {
+                    let indices = std::array::from_fn(|l| if l < LANES { start + l } else { first + l - LANES });
+                    unsafe { writer.write_lanes::<AVX2>(indices, &[group, out]) };
+                }
+            }
+        } else {
+            for lane in 0..LANES {
+                unsafe { writer.write(first + lane, &lane_point(&out, lane)) };
+            }
+        }
         first += LANES;
+    }
+    if let Some((start, group)) = waiting {
+        for lane in 0..LANES {
+            unsafe { writer.write(start + lane, &lane_point(&group, lane)) };
+        }
     }
     for i in first..run.end {
         let point = match W::ORDER {

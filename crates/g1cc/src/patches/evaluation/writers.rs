@@ -5,7 +5,7 @@ use super::PointError;
 use crate::patches::bezier::PointDerivatives;
 #[cfg(target_arch = "x86_64")]
 use crate::patches::differential::{curvature_lanes_avx2, normal_gauss_mean_lanes_avx2, unit_normal_lanes_avx2};
-use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal, Curvature};
+use crate::patches::differential::{curvature, normal_gauss_mean, unit_normal, Curvature, LaneGroups};
 use super::kernels::lane_point;
 
 /// Where evaluated points go. Implementations hold the caller's output arrays.
@@ -29,30 +29,34 @@ pub unsafe trait PointWriter: Sync {
     /// `index < self.len()`, and no other thread writes the same index at the same time.
     unsafe fn write(&self, index: usize, point: &PointDerivatives);
 
-    /// Whether the writer's quantity has a four-lane form ([`PointWriter::write_lanes`]) worth
-    /// gathering lone points into lanes for.
+    /// Whether the writer's quantity has an eight-lane form ([`PointWriter::write_lanes`])
+    /// worth gathering points into lanes for.
     const GATHERS_LANES: bool = false;
 
-    /// Stores the four points `indices`, given in lanes: `lanes[k][c][l]` is coordinate c of
-    /// derivative k (P, Pu, Pv, Puu, Puv, Pvv) of point `indices[l]`. The same as four
-    /// [`PointWriter::write`]s; a writer whose quantity has a four-lane form overrides it (with
-    /// the same bits). `AVX2`: the caller runs on a CPU with AVX2.
+    /// Stores the eight points `indices`, given in two groups of four lanes:
+    /// `groups[h][k][c][l]` is coordinate c of derivative k (P, Pu, Pv, Puu, Puv, Pvv) of point
+    /// `indices[4 h + l]`. The same as eight [`PointWriter::write`]s; a writer whose quantity has
+    /// an eight-lane form overrides it (with the same bits). `AVX2`: the caller runs on a CPU
+    /// with AVX2.
     ///
     /// # Safety
-    /// As [`PointWriter::write`] for each of the four indices; `AVX2` only where the CPU has it.
+    /// As [`PointWriter::write`] for each of the eight indices; `AVX2` only where the CPU has it.
     #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
         for (lane, index) in indices.into_iter().enumerate() {
-            unsafe { self.write(index, &lane_point(lanes, lane)) };
+            unsafe { self.write(index, &group_point(groups, lane)) };
         }
     }
 }
 
-/// Derivatives of four points in lanes (see [`PointWriter::write_lanes`]).
-type Lanes = [[[f64; 4]; 3]; 6];
+/// Point `lane` (0..8) of two groups of lanes.
+#[inline(always)]
+pub(super) fn group_point(groups: &LaneGroups, lane: usize) -> PointDerivatives {
+    lane_point(&groups[lane / 4], lane % 4)
+}
 
-/// [`PointWriter::write_lanes`] of a writer whose quantity has a four-lane form: with AVX2,
-/// `formula` on the four points and `store(lane, index, value)` of each; otherwise the points
+/// [`PointWriter::write_lanes`] of a writer whose quantity has an eight-lane form: with AVX2,
+/// `formula` on the eight points and `store(lane, index, value)` of each; otherwise the points
 /// one at a time through `write`. (Off x86-64 the writers pass the scalar formula lane by lane,
 /// which `AVX2`, never true there, does not reach.)
 ///
@@ -61,18 +65,18 @@ type Lanes = [[[f64; 4]; 3]; 6];
 #[inline(always)]
 unsafe fn through_lanes<const AVX2: bool, W: PointWriter, T>(
     writer: &W,
-    indices: [usize; 4],
-    lanes: &Lanes,
-    formula: impl FnOnce(&Lanes) -> [T; 4],
+    indices: [usize; 8],
+    groups: &LaneGroups,
+    formula: impl FnOnce(&LaneGroups) -> [T; 8],
     store: impl Fn(usize, usize, T),
 ) {
     if AVX2 {
-        for (lane, (value, index)) in formula(lanes).into_iter().zip(indices).enumerate() {
+        for (lane, (value, index)) in formula(groups).into_iter().zip(indices).enumerate() {
             store(lane, index, value);
         }
     } else {
         for (lane, index) in indices.into_iter().enumerate() {
-            unsafe { writer.write(index, &lane_point(lanes, lane)) };
+            unsafe { writer.write(index, &group_point(groups, lane)) };
         }
     }
 }
@@ -179,9 +183,9 @@ unsafe impl<W: PointWriter> PointWriter for PartWriter<'_, W> {
     }
     const GATHERS_LANES: bool = W::GATHERS_LANES;
     #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
-        // SAFETY: as for `write`, for each of the four indices.
-        unsafe { self.whole.write_lanes::<AVX2>(indices.map(|index| self.offset + index), lanes) }
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
+        // SAFETY: as for `write`, for each of the eight indices.
+        unsafe { self.whole.write_lanes::<AVX2>(indices.map(|index| self.offset + index), groups) }
     }
 }
 
@@ -256,13 +260,13 @@ unsafe impl PointWriter for NormalWriter<'_> {
     // Two square roots and five divisions a point, against nine numbers to arrange in lanes.
     const GATHERS_LANES: bool = true;
     #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
-        let formula = |lanes: &Lanes| unsafe { unit_normal_lanes_avx2(lanes) };
+        let formula = |groups: &LaneGroups| unsafe { unit_normal_lanes_avx2(groups) };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |lanes: &Lanes| std::array::from_fn(|lane| unit_normal(&lane_point(lanes, lane)));
-        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, normal| self.store(index, normal)) }
+        let formula = |groups: &LaneGroups| std::array::from_fn(|lane| unit_normal(&group_point(groups, lane)));
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, groups, formula, |_, index, normal| self.store(index, normal)) }
     }
 }
 
@@ -329,13 +333,13 @@ unsafe impl PointWriter for CurvatureWriter<'_> {
     // in lanes for it.
     const GATHERS_LANES: bool = true;
     #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: AVX2 as the caller guarantees; the indices as for `write`.
-        let formula = |lanes: &Lanes| unsafe { curvature_lanes_avx2(lanes) };
+        let formula = |groups: &LaneGroups| unsafe { curvature_lanes_avx2(groups) };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |lanes: &Lanes| std::array::from_fn(|lane| curvature(&lane_point(lanes, lane)));
-        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, |_, index, k| self.store(index, &k)) }
+        let formula = |groups: &LaneGroups| std::array::from_fn(|lane| curvature(&group_point(groups, lane)));
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, groups, formula, |_, index, k| self.store(index, &k)) }
     }
 }
 
@@ -437,28 +441,29 @@ unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter
     }
     const GATHERS_LANES: bool = true;
     #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 4], lanes: &[[[f64; 4]; 3]; 6]) {
+    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: AVX2 as the caller guarantees.
-        let formula = |lanes: &Lanes| unsafe {
+        let formula = |groups: &LaneGroups| unsafe {
             if CURVATURE {
-                normal_gauss_mean_lanes_avx2(lanes)
+                normal_gauss_mean_lanes_avx2(groups)
             } else {
-                unit_normal_lanes_avx2(lanes).map(|normal| (normal, 0.0, 0.0))
+                unit_normal_lanes_avx2(groups).map(|normal| (normal, 0.0, 0.0))
             }
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let formula = |lanes: &Lanes| {
+        let formula = |groups: &LaneGroups| {
             std::array::from_fn(|lane| {
-                let d = lane_point(lanes, lane);
+                let d = group_point(groups, lane);
                 if CURVATURE { normal_gauss_mean(&d) } else { (unit_normal(&d), 0.0, 0.0) }
             })
         };
         let store = |lane: usize, index: usize, shading| {
             // SAFETY: the indices as for `write`.
-            unsafe { self.store(index, [lanes[0][0][lane], lanes[0][1][lane], lanes[0][2][lane]], shading) }
+            let p = &groups[lane / 4][0];
+            unsafe { self.store(index, [p[0][lane % 4], p[1][lane % 4], p[2][lane % 4]], shading) }
         };
-        unsafe { through_lanes::<AVX2, _, _>(self, indices, lanes, formula, store) }
+        unsafe { through_lanes::<AVX2, _, _>(self, indices, groups, formula, store) }
     }
 }
 
