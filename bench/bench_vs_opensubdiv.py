@@ -3,7 +3,9 @@
 performance). OpenSubdiv 3.5 (Debian's libosd-dev, double precision, Gregory end caps,
 EDGE_ONLY) runs through bench/opensubdiv/osd_bench.cpp, compiled here; g1cc through its twin,
 the bench_vs_opensubdiv example. Both read the same OBJ, which meets the paper's precondition,
-and the two programs take turns (ROUNDS alternations, each the median of REPEATS runs).
+and the two programs take turns (ROUNDS alternations, each the median of REPEATS runs; the
+evaluations, tessellations and point queries of either side run more often, up to 200 times,
+until their timed runs add up to 0.2 s, so that sub-millisecond calls get a median that holds).
 
 Steps: (1) build from the arrays in memory: g1cc topology + surface (ACC3 and G1 CS-S) against
 TopologyRefiner + PatchTable + PatchMap + local points at isolation 0 (one patch per face, like

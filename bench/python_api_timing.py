@@ -13,7 +13,7 @@ faces, n float64 u, n float64 v):
   the set within POINT_BUDGET points (every face up to 15 625 faces);
 - random: the same points in a random order;
 - one: one random point on every patch, in patch order.
-Prints one JSON object: {"<case> <quantity>": seconds, ...} (medians of REPEATS runs), with
+Prints one JSON object: {"<case> <quantity>": seconds, ...} (medians of REPEATS runs or more, see median_time), with
 quantities p, d1, d2, normals, curvatures, and "grid d1" (evaluate_grid(8, derivatives=1) on the
 same faces; "grid d1 out": into the arrays of the previous call), "tessellate" / "tessellate curvatures" (8x8 per patch, normals only / with Gauss
 and mean curvature), "update-d1" (update(moved vertices) then evaluate the grouped points; "update-d1 out": into the
@@ -34,13 +34,19 @@ K = 8
 POINT_BUDGET = 1_000_000
 
 
+MIN_TIMED_SECONDS = 0.2
+MAX_RUNS = 200
+
+
 def median_time(repeats, call):
-    """Median of REPEATS timed calls after one untimed call (the first scattered query on a
-    surface also keeps its grids and irregular nets, as OpenSubdiv's build keeps its patch
-    table; osd_bench warms up the same way)."""
+    """Median of at least REPEATS timed calls after one untimed call (the first scattered query
+    on a surface also keeps its grids and irregular nets, as OpenSubdiv's build keeps its patch
+    table; osd_bench warms up the same way), and of more, up to MAX_RUNS, until the timed calls
+    add up to MIN_TIMED_SECONDS: a sub-millisecond call timed three times on a shared machine
+    moves by 2x between runs. osd_bench's `median_of_enough` follows the same rule."""
     call()
     times = []
-    for _ in range(max(1, repeats)):
+    while len(times) < max(1, repeats) or (sum(times) < MIN_TIMED_SECONDS and len(times) < MAX_RUNS):
         start = time.perf_counter()
         call()
         times.append(time.perf_counter() - start)

@@ -14,7 +14,8 @@
 // output arrays, as a user of the public API would: QUANTITY "p" (P), "d1" (P, Pu, Pv), "d2"
 // (and Puu, Puv, Pvv), "normals" (unit Pu x Pv), "curvatures" (Gauss, mean, principal
 // curvatures and directions), or "update-d1" (local-point update after the vertices move, then
-// "d1"); it prints the median time (after one untimed run).
+// "d1"); it prints the median time (after one untimed run). Everything but the build runs more
+// often than REPEATS when short (`median_of_enough`).
 //
 //   osd_bench MESH.obj ISOLATION K REPEATS time|tessellate|memory
 //   osd_bench MESH.obj ISOLATION K REPEATS points FILE QUANTITY
@@ -272,6 +273,21 @@ int main(int argc, char **argv) {
         std::sort(times.begin(), times.end());
         return times[times.size() / 2];
     };
+    // At least REPEATS runs, and more, up to 200, until the timed runs add up to 0.2 s: the rule
+    // of bench_support::median_of_enough on the g1cc side (sub-millisecond calls timed three
+    // times on a shared machine move by 2x between runs). Builds keep `median`, as there.
+    auto median_of_enough = [&](auto step) {
+        std::vector<double> times;
+        double total = 0;
+        while ((int)times.size() < std::max(1, repeats) || (total < 0.2 && times.size() < 200)) {
+            double t = now();
+            step();
+            times.push_back(now() - t);
+            total += times.back();
+        }
+        std::sort(times.begin(), times.end());
+        return times[times.size() / 2];
+    };
     Built b;
     if (points_mode) {
         Query q;
@@ -284,7 +300,7 @@ int main(int argc, char **argv) {
         std::vector<Point> moved = base;
         for (auto &p : moved) p.p[0] *= 1.01;
         double checksum = evaluate_query(b, q, quantity);  // untimed, as the g1cc side does
-        double seconds = median([&] {
+        double seconds = median_of_enough([&] {
             if (update_first) update(b, moved);
             checksum += evaluate_query(b, q, quantity);
         });
@@ -295,17 +311,17 @@ int main(int argc, char **argv) {
         b = build(descriptor, base, isolation);
         update(b, base);
         double checksum = 0;
-        double tessellation_s = median([&] { Tessellation t = tessellate(b, k); checksum += t.normals[0]; });
+        double tessellation_s = median_of_enough([&] { Tessellation t = tessellate(b, k); checksum += t.normals[0]; });
         std::printf("{\"faces\": %zu, \"k\": %d, \"tessellation_s\": %.6f, \"checksum\": %.6g}\n", sizes.size(), k,
                     tessellation_s, checksum);
         return 0;
     }
     double build_s = median([&] { b = build(descriptor, base, isolation); update(b, base); });
     double checksum = 0;
-    double evaluation_s = median([&] { checksum = evaluate(b, k); });
+    double evaluation_s = median_of_enough([&] { checksum = evaluate(b, k); });
     std::vector<Point> moved = base;
     for (auto &q : moved) q.p[0] *= 1.01;
-    double reevaluation_s = median([&] { update(b, moved); checksum += evaluate(b, k); });
+    double reevaluation_s = median_of_enough([&] { update(b, moved); checksum += evaluate(b, k); });
     std::printf("{\"faces\": %zu, \"isolation\": %d, \"k\": %d, \"build_s\": %.6f, \"evaluation_s\": %.6f, "
                 "\"reevaluation_s\": %.6f, \"patches\": %d, \"checksum\": %.6g}\n",
                 sizes.size(), isolation, k, build_s, evaluation_s, reevaluation_s,

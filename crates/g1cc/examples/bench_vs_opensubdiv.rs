@@ -7,6 +7,7 @@
 //! K×K grid per face, (3) re-evaluation after the vertices move (`update` + evaluation);
 //! `tessellate` the same for (4) tessellation, K×K samples per face with exact normals (and
 //! Gauss and mean curvature); `memory` builds once and prints the peak resident memory.
+//! (2)–(4) run more often than REPEATS when short ([`bench_support::median_of_enough`]).
 
 use g1cc::mesh::Mesh;
 use g1cc::patches::{tessellate, BezierPatches, BuildOptions, GridBases, PointDerivatives, Scheme, Surface};
@@ -14,7 +15,7 @@ use g1cc::schemes::g1::Strategy;
 use rayon::prelude::*;
 
 mod bench_support;
-use bench_support::{median, peak_resident_bytes};
+use bench_support::{median, median_of_enough, peak_resident_bytes};
 
 /// The sum of P, Pu, Pv over a K×K grid on every patch (a checksum the optimiser must keep).
 fn evaluate_grids(patches: &BezierPatches, k: usize) -> f64 {
@@ -58,7 +59,7 @@ fn main() {
     let mesh = Mesh::new(polygons.clone()).unwrap();
     if args[5] == "tessellate" {
         let surface = Surface::build(&mesh, options).unwrap();
-        let tessellation_s = median(repeats, || {
+        let tessellation_s = median_of_enough(repeats, || {
             std::hint::black_box(tessellate(surface.patches(), k).unwrap());
         });
         println!("{{\"faces\": {}, \"k\": {k}, \"tessellation_s\": {tessellation_s:.6}}}", mesh.face_count());
@@ -75,9 +76,9 @@ fn main() {
     let mut surface = Surface::build(&mesh, options).unwrap();
     let surface_s = median(repeats, || surface = Surface::build(&mesh, options).unwrap());
     let mut checksum = 0.0;
-    let evaluation_s = median(repeats, || checksum = evaluate_grids(surface.patches(), k));
+    let evaluation_s = median_of_enough(repeats, || checksum = evaluate_grids(surface.patches(), k));
     let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] * 1.01, p[1], p[2]]).collect();
-    let reevaluation_s = median(repeats, || {
+    let reevaluation_s = median_of_enough(repeats, || {
         surface.update(&moved).unwrap();
         checksum += evaluate_grids(surface.patches(), k);
     });

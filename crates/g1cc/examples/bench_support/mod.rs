@@ -25,3 +25,26 @@ pub fn median(repeats: usize, mut step: impl FnMut()) -> f64 {
     times.sort_by(f64::total_cmp);
     times[times.len() / 2]
 }
+
+/// Timed runs of a short call add up to at least this many seconds (see [`median_of_enough`]).
+pub const MIN_TIMED_SECONDS: f64 = 0.2;
+/// The most runs [`median_of_enough`] makes.
+pub const MAX_RUNS: usize = 200;
+
+/// Median time of at least `repeats` runs of `step`, and of more, up to [`MAX_RUNS`], until the
+/// runs add up to [`MIN_TIMED_SECONDS`]: a call of a fraction of a millisecond timed three
+/// times on a shared machine gives a median that moves by 2× between runs. osd_bench's
+/// `median_of_enough` follows the same rule.
+pub fn median_of_enough(repeats: usize, mut step: impl FnMut()) -> f64 {
+    let mut times = Vec::new();
+    let mut total = 0.0;
+    while times.len() < repeats.max(1) || (total < MIN_TIMED_SECONDS && times.len() < MAX_RUNS) {
+        let start = Instant::now();
+        step();
+        let seconds = start.elapsed().as_secs_f64();
+        total += seconds;
+        times.push(seconds);
+    }
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
