@@ -4,7 +4,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use super::evaluation::evaluate_patch;
+use super::evaluation::evaluate_patch_on_this_cpu;
 use crate::mesh::{Mesh, MeshError, MeshResult};
 use crate::schemes::acc3::bspline_patch_net;
 use crate::stencils::operator::for_each_net;
@@ -294,9 +294,9 @@ impl BezierPatches {
         let mut scratch: NetScratch = [[0.0; 3]; 36];
         let (basis, points) = self.evaluation_points(patch, &mut scratch);
         match order {
-            0 => evaluate_patch::<0>(basis, points, u, v),
-            1 => evaluate_patch::<1>(basis, points, u, v),
-            _ => evaluate_patch::<2>(basis, points, u, v),
+            0 => evaluate_patch_on_this_cpu::<0>(basis, points, u, v),
+            1 => evaluate_patch_on_this_cpu::<1>(basis, points, u, v),
+            _ => evaluate_patch_on_this_cpu::<2>(basis, points, u, v),
         }
     }
 

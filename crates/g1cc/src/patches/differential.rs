@@ -23,7 +23,7 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 /// (a mesh scaled by 1e100 or 1e-80 keeps its normals instead of getting zeros or NaN).
 #[inline(always)]
 fn power_of_two_scale<const K: usize>(values: [[f64; 3]; K]) -> f64 {
-    // Indexed loops, as in the four-lane form (`flatten` does not unroll).
+    // Indexed loops, as in the eight-lane form (`flatten` does not unroll).
     let mut largest = 0.0f64;
     for vector in &values {
         for x in vector {
@@ -447,7 +447,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn lane_formulas_have_the_bits_of_the_scalar_ones() {
-        if !crate::cpu::use_avx2() {
+        if !crate::cpu::use_avx2_fma() {
             return;
         }
         let mut state = 0x2545_f491_4f6c_dd1du64;

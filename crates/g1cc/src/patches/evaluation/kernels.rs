@@ -3,8 +3,10 @@
 //! at once, and for a grid.
 //!
 //! Every path sums the same products in the same order: `q_i = Σ_j B_j(v) p_ij` over j
-//! ascending from 0, then `Σ_i B_i(u) q_i` over i ascending from 0, with each basis value
-//! computed by one function. So a point has the same bits whichever path evaluates it.
+//! ascending from 0, then `Σ_i B_i(u) q_i` over i ascending from 0, each term added by a fused
+//! multiply-add (`mul_add`, one rounding per term: the AVX2 kernels' FMA instructions do the
+//! same), with each basis value computed by one function. So a point has the same bits
+//! whichever path evaluates it.
 //! (Terms with a zero basis value beyond a patch's degree add exactly nothing: a sum started at
 //! +0 is never −0.)
 
@@ -177,27 +179,27 @@ fn contract<const N: usize, const L: usize, const ORDER: usize>(
             let column = column(c, j);
             for i in 0..N {
                 for lane in 0..L {
-                    q[0][i][lane] += bv[0][j][lane] * column[i][lane];
+                    q[0][i][lane] = bv[0][j][lane].mul_add(column[i][lane], q[0][i][lane]);
                     if ORDER >= 1 {
-                        q[1][i][lane] += bv[1][j][lane] * column[i][lane];
+                        q[1][i][lane] = bv[1][j][lane].mul_add(column[i][lane], q[1][i][lane]);
                     }
                     if ORDER >= 2 {
-                        q[2][i][lane] += bv[2][j][lane] * column[i][lane];
+                        q[2][i][lane] = bv[2][j][lane].mul_add(column[i][lane], q[2][i][lane]);
                     }
                 }
             }
         }
         for i in 0..N {
             for lane in 0..L {
-                out[0][c][lane] += bu[0][i][lane] * q[0][i][lane];
+                out[0][c][lane] = bu[0][i][lane].mul_add(q[0][i][lane], out[0][c][lane]);
                 if ORDER >= 1 {
-                    out[1][c][lane] += bu[1][i][lane] * q[0][i][lane];
-                    out[2][c][lane] += bu[0][i][lane] * q[1][i][lane];
+                    out[1][c][lane] = bu[1][i][lane].mul_add(q[0][i][lane], out[1][c][lane]);
+                    out[2][c][lane] = bu[0][i][lane].mul_add(q[1][i][lane], out[2][c][lane]);
                 }
                 if ORDER >= 2 {
-                    out[3][c][lane] += bu[2][i][lane] * q[0][i][lane];
-                    out[4][c][lane] += bu[1][i][lane] * q[1][i][lane];
-                    out[5][c][lane] += bu[0][i][lane] * q[2][i][lane];
+                    out[3][c][lane] = bu[2][i][lane].mul_add(q[0][i][lane], out[3][c][lane]);
+                    out[4][c][lane] = bu[1][i][lane].mul_add(q[1][i][lane], out[4][c][lane]);
+                    out[5][c][lane] = bu[0][i][lane].mul_add(q[2][i][lane], out[5][c][lane]);
                 }
             }
         }
@@ -223,25 +225,25 @@ pub(crate) fn point_on_rows<const N: usize, B: LaneBasis<N>, const ORDER: usize>
             let p = point(i * N + j);
             let p = [p[0], p[1], p[2], 0.0];
             for c in 0..4 {
-                q[0][c] += bv[0][j][0] * p[c];
+                q[0][c] = bv[0][j][0].mul_add(p[c], q[0][c]);
                 if ORDER >= 1 {
-                    q[1][c] += bv[1][j][0] * p[c];
+                    q[1][c] = bv[1][j][0].mul_add(p[c], q[1][c]);
                 }
                 if ORDER >= 2 {
-                    q[2][c] += bv[2][j][0] * p[c];
+                    q[2][c] = bv[2][j][0].mul_add(p[c], q[2][c]);
                 }
             }
         }
         for c in 0..4 {
-            out[0][c] += bu[0][i][0] * q[0][c];
+            out[0][c] = bu[0][i][0].mul_add(q[0][c], out[0][c]);
             if ORDER >= 1 {
-                out[1][c] += bu[1][i][0] * q[0][c];
-                out[2][c] += bu[0][i][0] * q[1][c];
+                out[1][c] = bu[1][i][0].mul_add(q[0][c], out[1][c]);
+                out[2][c] = bu[0][i][0].mul_add(q[1][c], out[2][c]);
             }
             if ORDER >= 2 {
-                out[3][c] += bu[2][i][0] * q[0][c];
-                out[4][c] += bu[1][i][0] * q[1][c];
-                out[5][c] += bu[0][i][0] * q[2][c];
+                out[3][c] = bu[2][i][0].mul_add(q[0][c], out[3][c]);
+                out[4][c] = bu[1][i][0].mul_add(q[1][c], out[4][c]);
+                out[5][c] = bu[0][i][0].mul_add(q[2][c], out[5][c]);
             }
         }
     }
@@ -251,11 +253,11 @@ pub(crate) fn point_on_rows<const N: usize, B: LaneBasis<N>, const ORDER: usize>
 
 /// [`point_on_rows`] with AVX2 intrinsics: the three coordinates of a point are the lanes of
 /// one 256-bit register (the fourth is never read back), loaded with a mask so that nothing
-/// beyond a point is read. Separate multiplies and adds (no FMA), lane by lane the sums of
-/// [`point_on_rows`] in its order: the same bits.
+/// beyond a point is read. Fused multiply-adds, lane by lane the `mul_add`s of [`point_on_rows`]
+/// in its order: the same bits.
 ///
 /// # Safety
-/// The CPU has AVX2, and `point(k)` points at three readable f64 for every k < N².
+/// The CPU has AVX2 and FMA, and `point(k)` points at three readable f64 for every k < N².
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(crate) unsafe fn point_on_rows_avx2<const N: usize, B: LaneBasis<N>, const ORDER: usize>(
@@ -275,24 +277,24 @@ pub(crate) unsafe fn point_on_rows_avx2<const N: usize, B: LaneBasis<N>, const O
             let mut q = [zero; 3];
             for j in 0..N {
                 let p = _mm256_maskload_pd(point(i * N + j), mask);
-                q[0] = _mm256_add_pd(q[0], _mm256_mul_pd(_mm256_set1_pd(bv[0][j][0]), p));
+                q[0] = _mm256_fmadd_pd(_mm256_set1_pd(bv[0][j][0]), p, q[0]);
                 if ORDER >= 1 {
-                    q[1] = _mm256_add_pd(q[1], _mm256_mul_pd(_mm256_set1_pd(bv[1][j][0]), p));
+                    q[1] = _mm256_fmadd_pd(_mm256_set1_pd(bv[1][j][0]), p, q[1]);
                 }
                 if ORDER >= 2 {
-                    q[2] = _mm256_add_pd(q[2], _mm256_mul_pd(_mm256_set1_pd(bv[2][j][0]), p));
+                    q[2] = _mm256_fmadd_pd(_mm256_set1_pd(bv[2][j][0]), p, q[2]);
                 }
             }
             let (value, first, second) = (_mm256_set1_pd(bu[0][i][0]), _mm256_set1_pd(bu[1][i][0]), _mm256_set1_pd(bu[2][i][0]));
-            out[0] = _mm256_add_pd(out[0], _mm256_mul_pd(value, q[0]));
+            out[0] = _mm256_fmadd_pd(value, q[0], out[0]);
             if ORDER >= 1 {
-                out[1] = _mm256_add_pd(out[1], _mm256_mul_pd(first, q[0]));
-                out[2] = _mm256_add_pd(out[2], _mm256_mul_pd(value, q[1]));
+                out[1] = _mm256_fmadd_pd(first, q[0], out[1]);
+                out[2] = _mm256_fmadd_pd(value, q[1], out[2]);
             }
             if ORDER >= 2 {
-                out[3] = _mm256_add_pd(out[3], _mm256_mul_pd(second, q[0]));
-                out[4] = _mm256_add_pd(out[4], _mm256_mul_pd(first, q[1]));
-                out[5] = _mm256_add_pd(out[5], _mm256_mul_pd(value, q[2]));
+                out[3] = _mm256_fmadd_pd(second, q[0], out[3]);
+                out[4] = _mm256_fmadd_pd(first, q[1], out[4]);
+                out[5] = _mm256_fmadd_pd(value, q[2], out[5]);
             }
         }
         let lanes = |r: __m256d| {
@@ -319,6 +321,23 @@ pub(crate) fn point_on_columns<const N: usize, B: LaneBasis<N>, const ORDER: usi
     v: f64,
 ) -> PointDerivatives {
     lane_point(&contract_lanes::<N, 1, ORDER>(columns, &B::at([u]), &B::at([v])), 0)
+}
+
+/// [`evaluate_patch`] with the CPU's fused multiply-add instructions when it has them (a
+/// `mul_add` outside code compiled for them is a call into the C library per term).
+pub(crate) fn evaluate_patch_on_this_cpu<const ORDER: usize>(basis: PatchBasis, points: &[[f64; 3]], u: f64, v: f64) -> PointDerivatives {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::use_avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA, checked by use_avx2_fma.
+        return unsafe { evaluate_patch_avx2::<ORDER>(basis, points, u, v) };
+    }
+    evaluate_patch::<ORDER>(basis, points, u, v)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn evaluate_patch_avx2<const ORDER: usize>(basis: PatchBasis, points: &[[f64; 3]], u: f64, v: f64) -> PointDerivatives {
+    evaluate_patch::<ORDER>(basis, points, u, v)
 }
 
 /// Position and derivatives up to `ORDER` at (u, v) of a patch given by its basis and points
@@ -387,11 +406,12 @@ pub(crate) struct GridOfPatch<'a> {
 /// as soon as it is computed, with `rows` as scratch: each
 /// row of points contracted with the v bases once (about d + 1 multiply-adds per point and
 /// output), then with the u bases. Degrees 3 and 5 get code of their own (loops unrolled), and
-/// AVX2 when the CPU has it (no FMA: the same bits on either path).
+/// AVX2 and FMA when the CPU has them (fused multiply-adds on either path, `mul_add` in the
+/// portable one: the same bits).
 pub(crate) fn contract_grid<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
     #[cfg(target_arch = "x86_64")]
-    if crate::cpu::use_avx2() {
-        // SAFETY: the CPU has AVX2, checked by use_avx2.
+    if crate::cpu::use_avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA, checked by use_avx2_fma.
         unsafe { contract_grid_avx2::<ORDER>(grid, rows, emit) };
         return;
     }
@@ -408,7 +428,7 @@ fn contract_grid_by_degree<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn contract_grid_avx2<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f64; 3]; 3]>, emit: impl FnMut(usize, &PointDerivatives)) {
     contract_grid_by_degree::<ORDER>(grid, rows, emit)
 }
@@ -424,12 +444,12 @@ fn contract_grid_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f6
             let mut q = [[0.0; 3]; 3];
             for (j, point) in row.iter().enumerate() {
                 for c in 0..3 {
-                    q[0][c] += basis.value[j] * point[c];
+                    q[0][c] = basis.value[j].mul_add(point[c], q[0][c]);
                     if ORDER >= 1 {
-                        q[1][c] += basis.first[j] * point[c];
+                        q[1][c] = basis.first[j].mul_add(point[c], q[1][c]);
                     }
                     if ORDER >= 2 {
-                        q[2][c] += basis.second[j] * point[c];
+                        q[2][c] = basis.second[j].mul_add(point[c], q[2][c]);
                     }
                 }
             }
@@ -443,15 +463,15 @@ fn contract_grid_rows<const ORDER: usize>(grid: GridOfPatch, rows: &mut Vec<[[f6
                 let q = &rows[i * nv + b];
                 let (value, first, second) = (basis.value[i], basis.first[i], basis.second[i]);
                 for c in 0..3 {
-                    result.p[c] += value * q[0][c];
+                    result.p[c] = value.mul_add(q[0][c], result.p[c]);
                     if ORDER >= 1 {
-                        result.pu[c] += first * q[0][c];
-                        result.pv[c] += value * q[1][c];
+                        result.pu[c] = first.mul_add(q[0][c], result.pu[c]);
+                        result.pv[c] = value.mul_add(q[1][c], result.pv[c]);
                     }
                     if ORDER >= 2 {
-                        result.puu[c] += second * q[0][c];
-                        result.puv[c] += first * q[1][c];
-                        result.pvv[c] += value * q[2][c];
+                        result.puu[c] = second.mul_add(q[0][c], result.puu[c]);
+                        result.puv[c] = first.mul_add(q[1][c], result.puv[c]);
+                        result.pvv[c] = value.mul_add(q[2][c], result.pvv[c]);
                     }
                 }
             }

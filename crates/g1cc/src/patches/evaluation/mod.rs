@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 pub use kernels::{GridBases, ParameterBasis};
-pub(crate) use kernels::evaluate_patch;
+pub(crate) use kernels::{evaluate_patch, evaluate_patch_on_this_cpu};
 #[cfg(target_arch = "x86_64")]
 use kernels::point_on_rows_avx2;
 use kernels::{contract_grid, contract_lanes, lane_point, net_columns, point_on_columns, point_on_rows, Bernstein, CubicBSpline, GridOfPatch, LaneBasis, NetColumns};
@@ -274,8 +274,9 @@ struct Query<'a, I> {
     v: &'a [f64],
 }
 
-/// [`evaluate_runs`] compiled for AVX2 when the CPU has it (chosen at run time, so the binary
-/// runs on any x86-64). Multiplies and adds stay separate (no FMA): the same bits either way.
+/// [`evaluate_runs`] compiled for AVX2 and FMA when the CPU has them (chosen at run time, so the
+/// binary runs on any x86-64). The sums are fused multiply-adds on either path (`mul_add` in
+/// the portable one): the same bits either way.
 ///
 /// # Safety
 /// As [`evaluate_runs`].
@@ -286,17 +287,17 @@ unsafe fn evaluate_runs_dispatch<I: PatchId, W: PointWriter>(
     writer: &W,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if crate::cpu::use_avx2() {
-        // SAFETY: the CPU has AVX2, checked by use_avx2; the rest as the caller guarantees.
+    if crate::cpu::use_avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA, checked by use_avx2_fma; the rest as the caller guarantees.
         return unsafe { evaluate_runs_avx2(query, points, writer) };
     }
     unsafe { evaluate_runs::<false, I, W>(query, points, writer) }
 }
 
 /// # Safety
-/// The CPU has AVX2, and as [`evaluate_runs`].
+/// The CPU has AVX2 and FMA, and as [`evaluate_runs`].
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn evaluate_runs_avx2<I: PatchId, W: PointWriter>(
     query: &Query<'_, I>,
     points: std::ops::Range<usize>,
@@ -789,10 +790,10 @@ pub fn evaluate_grids<W: PointWriter>(
     let grid_of = |rows: &mut Vec<[[f64; 3]; 3]>, s: usize| {
         let patch = selection.map_or(s, |sel| sel[s] as usize);
         // SAFETY: patch slot s owns indices s·k² .. (s + 1)·k², written once each; the points
-        // go through `lone` (four at a time in lanes, with AVX2, for a writer that gathers them)
+        // go through `lone` (eight at a time in lanes, with AVX2, for a writer that gathers them)
         // and the rest is flushed before the next patch.
         let mut lone = LonePoints::new();
-        let avx2 = crate::cpu::use_avx2();
+        let avx2 = crate::cpu::use_avx2_fma();
         let emit = |k: usize, point: &PointDerivatives| unsafe {
             if avx2 {
                 lone.push::<true, W>(writer, s * per_patch + k, point)

@@ -24,8 +24,8 @@ impl SmoothingOperator {
         }
         let mut sums = [[0.0; MAX_DENSE_ROWS]; 3];
         #[cfg(target_arch = "x86_64")]
-        if crate::cpu::use_avx2() {
-            // SAFETY: the CPU has AVX2, checked by use_avx2.
+        if crate::cpu::use_avx2_fma() {
+            // SAFETY: the CPU has AVX2, checked by use_avx2_fma.
             unsafe { accumulate_columns_avx2(&mask.columns, rows, &stencil, positions, &mut sums) };
         } else {
             accumulate_columns(&mask.columns, rows, &stencil, positions, &mut sums);
