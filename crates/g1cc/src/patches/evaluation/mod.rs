@@ -147,6 +147,34 @@ fn worth_threads(n: usize, per_task: usize) -> bool {
     n >= 2 * per_task && rayon::current_num_threads() > 1
 }
 
+/// Runs `task(t)` for every `t < tasks`, each once, on the caller's thread and on as many of
+/// rayon's threads as make up the pool's thread count, each taking the next task as it
+/// finishes one. Called from outside the pool (Python's thread, a user's), rayon's own
+/// parallel iterators put the caller to sleep and wake every pool thread, then the caller:
+/// three hand-offs of tens of microseconds each on a busy VM, against calls of a fraction of a
+/// millisecond. Here the caller starts on the tasks at once and one hand-off is left (the
+/// helper's). Inside the pool, rayon's own scheduling.
+fn run_tasks(tasks: usize, task: impl Fn(usize) + Sync) {
+    if rayon::current_thread_index().is_some() {
+        (0..tasks).into_par_iter().for_each(&task);
+        return;
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || loop {
+        let t = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if t >= tasks {
+            break;
+        }
+        task(t);
+    };
+    rayon::in_place_scope(|scope| {
+        for _ in 1..rayon::current_num_threads().min(tasks) {
+            scope.spawn(|_| work());
+        }
+        work();
+    });
+}
+
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
 /// evaluated ([`evaluate_checked_points`]), whole or in parts, without being checked again.
 #[derive(Clone, Copy, Debug)]
@@ -255,7 +283,7 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
         return Ok(());
     }
     let per_task = points_per_task(ids.len());
-    (0..ids.len().div_ceil(per_task)).into_par_iter().for_each(|block| {
+    run_tasks(ids.len().div_ceil(per_task), |block| {
         let range = block * per_task..ids.len().min((block + 1) * per_task);
         // SAFETY: every index of the range is written once, and blocks are disjoint.
         unsafe { evaluate_runs_dispatch(&query, range, writer) };
@@ -809,7 +837,10 @@ pub fn evaluate_grids<W: PointWriter>(
         unsafe { lone.flush(writer) };
     };
     if worth_threads(expected, MIN_POINTS_PER_TASK) {
-        (0..count).into_par_iter().with_min_len(patches_per_task).for_each_init(Vec::new, grid_of);
+        run_tasks(count.div_ceil(patches_per_task), |task| {
+            let mut rows = Vec::new();
+            (task * patches_per_task..count.min((task + 1) * patches_per_task)).for_each(|s| grid_of(&mut rows, s));
+        });
     } else {
         let mut rows = Vec::new();
         (0..count).for_each(|s| grid_of(&mut rows, s));
