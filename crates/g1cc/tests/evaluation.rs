@@ -84,6 +84,9 @@ fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
                 let together = pool.install(|| evaluate_all(patches, &ids, &u, &v, order));
                 assert!(together == alone, "{name}, order {order}, {threads} threads");
             }
+            // From outside any pool, as Python calls: the caller's thread takes tasks beside the
+            // global pool's threads (`run_tasks`), which rayon's own scheduling never does.
+            assert!(evaluate_all(patches, &ids, &u, &v, order) == alone, "{name}, order {order}, from outside the pool");
         }
     }
 }
