@@ -169,6 +169,40 @@ def test_out_arrays_are_written_and_returned(spot):
         np.testing.assert_array_equal(grid_out[key], grid[key])
 
 
+def test_fresh_outputs_are_separate_full_arrays(spot):
+    # One call's outputs are cut from one allocation: each must be its own C-contiguous,
+    # writeable array, overlapping no other, and hold its own quantity in full.
+    ids, u, v = grid_points(spot.patch_count, 3)
+    results = [spot.evaluate(ids, u, v, 2), spot.curvatures(ids, u, v), spot.evaluate_grid(3, derivatives=2),
+               spot.curvatures_grid(3)]
+    for result in results:
+        arrays = list(result.values())
+        for i, array in enumerate(arrays):
+            assert array.flags.c_contiguous and array.flags.writeable and array.dtype == np.float64
+            assert all(not np.shares_memory(array, other) for other in arrays[i + 1:])
+    second = spot.evaluate(ids, u, v, 2)
+    for order in (0, 1):
+        for key, array in spot.evaluate(ids, u, v, order).items():
+            np.testing.assert_array_equal(array, second[key])
+    curvatures = results[1]
+    np.testing.assert_array_equal(curvatures["direction2"], spot.curvatures(ids, u, v)["direction2"])
+    np.testing.assert_allclose(curvatures["gauss"], curvatures["k1"] * curvatures["k2"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(curvatures["mean"], (curvatures["k1"] + curvatures["k2"]) / 2, rtol=1e-9, atol=1e-12)
+    # A fresh result can be written into again (its arrays share a base, not memory), and
+    # writing into one of its arrays changes no other.
+    again = spot.evaluate(ids, u, v, 2, out=second)
+    assert again["Pvv"] is second["Pvv"]
+    second["P"][:] = np.nan
+    assert np.isfinite(second["Pu"]).all() and np.isfinite(second["Pvv"]).all()
+    # No points: empty arrays of the documented shapes, which can be written into again.
+    none = np.array([], dtype=np.int64), np.array([]), np.array([])
+    for order in (0, 1, 2):
+        empty = spot.evaluate(*none, order)
+        assert [array.shape for array in empty.values()] == [(0, 3)] * [1, 3, 6][order]
+        assert spot.evaluate(*none, order, out=empty)["P"] is empty["P"]
+    assert [array.shape for array in spot.curvatures(*none).values()] == [(0,)] * 4 + [(0, 3)] * 2
+
+
 def test_out_arrays_that_alias_or_do_not_fit_are_refused(spot):
     ids = np.arange(4)
     u = np.full(4, 0.5)

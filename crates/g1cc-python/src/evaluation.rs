@@ -17,6 +17,56 @@ pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray
     unsafe { PyArray2::<f64>::new(py, [n, 3], false) }
 }
 
+/// The fresh float64 outputs of one call, cut one after the other from a single numpy
+/// allocation, each a C-contiguous array whose base is that block (so the block lives while
+/// any of them does).
+///
+/// Why one block: a call's outputs are several arrays of megabytes (six for curvatures), and
+/// freeing several such arrays at once leaves more free memory on top of the C heap than
+/// glibc keeps (its trim threshold follows the largest single block freed), so it hands the
+/// pages back and the next call takes a page fault every 4 KiB, about 4 µs each on a VM:
+/// 75 ns a point for curvatures at 100 000 points, as long as computing them. One block
+/// raises that threshold to the whole output, and blocks of 4 MiB or more get numpy's
+/// transparent-huge-page advice as a whole.
+pub(crate) struct OutputBlock<'py> {
+    block: Bound<'py, PyArray1<f64>>,
+    taken: usize,
+}
+
+impl<'py> OutputBlock<'py> {
+    /// A block of `floats` entries, for the caller to cut entirely into arrays and fill
+    /// before any of them reaches Python.
+    pub(crate) fn new(py: Python<'py>, floats: usize) -> Self {
+        // SAFETY: every entry belongs to an array cut below, which its caller fills.
+        Self { block: unsafe { PyArray1::<f64>::new(py, [floats], false) }, taken: 0 }
+    }
+
+    fn take<D: numpy::ndarray::Dimension>(&mut self, shape: D) -> Bound<'py, numpy::PyArray<f64, D>> {
+        let size = shape.size();
+        let total = self.block.len();
+        assert!(self.taken + size <= total, "output block of {total} entries cut past its end");
+        // SAFETY: entries taken..taken+size lie in the block, which is C-contiguous and owned
+        // here only; the view keeps the block alive as its base and the block is never
+        // resized.
+        unsafe {
+            let start = self.block.data().add(self.taken);
+            self.taken += size;
+            let view = numpy::ndarray::ArrayView::from_shape_ptr(shape, start as *const f64);
+            numpy::PyArray::borrow_from_array(&view, self.block.clone().into_any())
+        }
+    }
+
+    /// The next `n` entries as an (n,) array.
+    pub(crate) fn scalars(&mut self, n: usize) -> Bound<'py, PyArray1<f64>> {
+        self.take(numpy::ndarray::Ix1(n))
+    }
+
+    /// The next `3n` entries as an (n, 3) array.
+    pub(crate) fn points(&mut self, n: usize) -> Bound<'py, PyArray2<f64>> {
+        self.take(numpy::ndarray::Ix2(n, 3))
+    }
+}
+
 /// The entries of a fresh C-contiguous (n, 3) array as points (no other reference to it exists
 /// yet, so the mutable view is unique).
 pub(crate) fn points_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray2<T>>) -> &'a mut [[T; 3]] {
@@ -138,16 +188,28 @@ pub(crate) fn derivative_arrays<'py>(
     }
     let n = evaluation.len();
     let wanted = [1, 3, 6][order];
-    let arrays: Vec<_> = match out {
-        None => (0..wanted).map(|_| empty_points(py, n)).collect(),
-        Some(given) if given.len() == wanted => given,
-        Some(given) => return Err(exceptions::new_err("UsageError", format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len()))),
+    let Some(given) = out else {
+        let mut block = OutputBlock::new(py, wanted * 3 * n);
+        let arrays: Vec<_> = (0..wanted).map(|_| block.points(n)).collect();
+        let outputs = arrays.iter().map(|array| points_mut(array)).collect();
+        write_derivatives(py, order, evaluation, outputs)?;
+        return Ok(arrays);
     };
-    let mut borrows = Vec::with_capacity(arrays.len());
-    for array in &arrays {
+    if given.len() != wanted {
+        return Err(exceptions::new_err("UsageError", format!("out must hold {wanted} arrays for derivatives={order}, not {}", given.len())));
+    }
+    let mut borrows = Vec::with_capacity(given.len());
+    for array in &given {
         if array.shape() != [n, 3] {
             return Err(exceptions::new_err("UsageError", format!("out arrays must have shape ({n}, 3), not {:?}", array.shape())));
         }
+    }
+    if n == 0 {
+        // Nothing to write (and the empty arrays of one fresh result all lie at one address,
+        // which numpy's borrow checking would take for aliasing).
+        return Ok(given);
+    }
+    for array in &given {
         borrows.push(array.try_readwrite().map_err(|e| exceptions::new_err("UsageError", format!("out: {e}")))?);
     }
     let mut outputs: Vec<&mut [[f64; 3]]> = Vec::with_capacity(borrows.len());
@@ -156,12 +218,20 @@ pub(crate) fn derivative_arrays<'py>(
         // SAFETY: n rows of 3 contiguous float64 each, borrowed for writing above.
         outputs.push(unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[f64; 3]>(), n) });
     }
+    write_derivatives(py, order, evaluation, outputs)?;
+    drop(borrows);
+    Ok(given)
+}
+
+/// Evaluates derivatives up to `order` into `outputs` (one (n, 3) slice per derivative).
+fn write_derivatives(py: Python<'_>, order: usize, evaluation: &impl Evaluation, outputs: Vec<&mut [[f64; 3]]>) -> PyResult<()> {
+    let n = evaluation.len();
     match order {
         0 => evaluation.run(py, &DerivativeWriter::<0>::new(outputs, n).map_err(point_error)?)?,
         1 => evaluation.run(py, &DerivativeWriter::<1>::new(outputs, n).map_err(point_error)?)?,
         _ => evaluation.run(py, &DerivativeWriter::<2>::new(outputs, n).map_err(point_error)?)?,
     }
-    Ok(arrays)
+    Ok(())
 }
 
 pub(crate) fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -199,10 +269,10 @@ pub(crate) type CurvatureArrays<'py> = (
 
 pub(crate) fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<CurvatureArrays<'py>> {
     let n = evaluation.len();
-    // SAFETY: every entry is written below before the arrays reach Python.
-    let scalar = || unsafe { PyArray1::<f64>::new(py, [n], false) };
-    let (gauss, mean, k1, k2) = (scalar(), scalar(), scalar(), scalar());
-    let (direction1, direction2) = (empty_points(py, n), empty_points(py, n));
+    // Every entry is written below before the arrays reach Python.
+    let mut block = OutputBlock::new(py, 10 * n);
+    let (gauss, mean, k1, k2) = (block.scalars(n), block.scalars(n), block.scalars(n), block.scalars(n));
+    let (direction1, direction2) = (block.points(n), block.points(n));
     let outputs = CurvatureOutputs {
         gauss: scalars_mut(&gauss),
         mean: scalars_mut(&mean),

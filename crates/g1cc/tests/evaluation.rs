@@ -223,6 +223,18 @@ fn bad_queries_are_errors_that_name_the_point_and_write_nothing() {
     assert!(matches!(nan, PointError::ParameterOutOfRange { index: 2, .. }), "{nan}");
     assert!(matches!(evaluate_points(patches, &[0u32; 3], &[0.5; 3], &[1.5, 0.5, 0.5], &writer), Err(PointError::ParameterOutOfRange { index: 0, value: 1.5 })));
     assert!(matches!(evaluate_points(patches, &[0u32; 2], &[0.5; 3], &[0.5; 3], &writer), Err(PointError::LengthMismatch { .. })));
+    // Far into a long query (past the first block the check takes at once, 2^15 points), the
+    // first bad point of several is the one named.
+    let n = 100_000;
+    let (mut ids, mut u) = (vec![1i64; n], vec![0.25; n]);
+    (ids[70_000], u[40_000], u[90_000]) = (-7, f64::INFINITY, -0.5);
+    let mut long_out = vec![PointDerivatives::default(); n];
+    let long_writer = PointsWriter::<0>::new(&mut long_out);
+    assert_eq!(evaluate_points(patches, &ids, &u, &vec![1.0; n], &long_writer), Err(PointError::ParameterOutOfRange { index: 40_000, value: f64::INFINITY }));
+    u[40_000] = 0.0;
+    assert_eq!(evaluate_points(patches, &ids, &u, &vec![-0.0; n], &long_writer), Err(PointError::PatchOutOfRange { index: 70_000, patch: -7, patch_count: count }));
+    drop(long_writer);
+    assert!(long_out.iter().all(|d| *d == PointDerivatives::default()), "nothing written");
     assert!(matches!(evaluate_grids(patches, Some(&[count as u32]), 2, &writer), Err(PointError::PatchOutOfRange { .. })));
     assert!(matches!(evaluate_grids(patches, None, 0, &writer), Err(PointError::EmptyGrid { .. })));
     drop(writer);

@@ -104,23 +104,35 @@ pub enum PointError {
 pub trait PatchId: Copy + Send + Sync {
     /// The id as a wide integer, so that negative and huge ids can be reported as given.
     fn wide(self) -> i128;
+    /// Whether `0 <= self < count`, in one unsigned comparison (so that a pass checking many
+    /// ids vectorises).
+    fn is_below(self, count: usize) -> bool;
 }
 impl PatchId for u32 {
     fn wide(self) -> i128 {
         self as i128
+    }
+    fn is_below(self, count: usize) -> bool {
+        (self as usize) < count
     }
 }
 impl PatchId for i64 {
     fn wide(self) -> i128 {
         self as i128
     }
+    fn is_below(self, count: usize) -> bool {
+        // A negative id wraps to 2^63 or more, above any count.
+        (self as u64) < count as u64
+    }
 }
 impl PatchId for usize {
     fn wide(self) -> i128 {
         self as i128
     }
+    fn is_below(self, count: usize) -> bool {
+        self < count
+    }
 }
-
 
 /// The most points a parallel task takes: enough that a task's overhead is noise.
 const POINTS_PER_TASK: usize = 2048;
@@ -208,13 +220,23 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
     }
     let check_block = |(block, range): (usize, &[I])| -> Result<(), PointError> {
         let first = block * QUERY_POINTS_PER_TASK;
+        let (u, v) = (&u[first..first + range.len()], &v[first..first + range.len()]);
+        // One branch-free pass (it vectorises); the first bad point is looked for only when
+        // there is one. NaN fails both comparisons.
+        let all_good = range
+            .iter()
+            .zip(u.iter().zip(v))
+            .fold(true, |good, (id, (&u, &v))| good & id.is_below(patch_count) & (u >= 0.0) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0));
+        if all_good {
+            return Ok(());
+        }
         for (k, id) in range.iter().enumerate() {
             let index = first + k;
             let patch = id.wide();
             if patch < 0 || patch >= patch_count as i128 {
                 return Err(PointError::PatchOutOfRange { index, patch, patch_count });
             }
-            for value in [u[index], v[index]] {
+            for value in [u[k], v[k]] {
                 if !(0.0..=1.0).contains(&value) {
                     return Err(PointError::ParameterOutOfRange { index, value });
                 }
@@ -675,7 +697,7 @@ impl NetCache {
     /// the points of every patch the query touches, at most one patch per two points: the
     /// cache is never larger than the query's output.
     fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I]) -> Option<Self> {
-        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::sync::atomic::{AtomicU64, Ordering};
         let n = ids.len();
         if n < 2 {
             return None;
@@ -724,19 +746,33 @@ impl NetCache {
             }
             Slots::Touched(touched.into_iter().filter_map(|patch| slot_of(patch as usize).map(|slot| (patch, slot))).collect())
         } else {
-            let touched: Vec<AtomicBool> = (0..patches.patch_count()).map(|_| AtomicBool::new(false)).collect();
-            let mark = |id: &I| touched[id.wide() as usize].store(true, Ordering::Relaxed);
+            // One bit per patch of the surface. On one thread the count stops as soon as there
+            // are too many (one point per patch: after half the points).
+            let mut touched = vec![0u64; patches.patch_count().div_ceil(64)];
             if worth_threads(n, QUERY_POINTS_PER_TASK) {
-                ids.par_iter().with_min_len(QUERY_POINTS_PER_TASK).for_each(mark);
+                let shared: Vec<AtomicU64> = touched.into_iter().map(AtomicU64::new).collect();
+                ids.par_iter().with_min_len(QUERY_POINTS_PER_TASK).for_each(|id| {
+                    let patch = id.wide() as usize;
+                    shared[patch / 64].fetch_or(1 << (patch % 64), Ordering::Relaxed);
+                });
+                touched = shared.into_iter().map(AtomicU64::into_inner).collect();
+                if too_many(touched.iter().map(|word| word.count_ones() as usize).sum()) {
+                    return None;
+                }
             } else {
-                ids.iter().for_each(mark);
-            }
-            let touched: Vec<bool> = touched.into_iter().map(AtomicBool::into_inner).collect();
-            if too_many(touched.iter().filter(|&&t| t).count()) {
-                return None;
+                let mut count = 0;
+                for id in ids {
+                    let patch = id.wide() as usize;
+                    let (word, bit) = (&mut touched[patch / 64], 1 << (patch % 64));
+                    count += usize::from(*word & bit == 0);
+                    *word |= bit;
+                    if too_many(count) {
+                        return None;
+                    }
+                }
             }
             let mut slots = vec![None; patches.patch_count()];
-            for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[*p]) {
+            for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[p / 64] & (1 << (p % 64)) != 0) {
                 *slot = slot_of(patch);
             }
             Slots::PerPatch(slots)
