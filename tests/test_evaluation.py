@@ -194,6 +194,12 @@ def test_fresh_outputs_are_separate_full_arrays(spot):
     assert again["Pvv"] is second["Pvv"]
     second["P"][:] = np.nan
     assert np.isfinite(second["Pu"]).all() and np.isfinite(second["Pvv"]).all()
+    for dtype in (np.float64, np.float32):
+        mesh = spot.tessellate(3, dtype=dtype)
+        arrays = [mesh.positions, mesh.normals, mesh.gauss, mesh.mean, mesh.patch_ids, mesh.uv, mesh.triangles]
+        for i, array in enumerate(arrays):
+            assert array.flags.c_contiguous and array.flags.writeable
+            assert all(not np.shares_memory(array, other) for other in arrays[i + 1:])
     # No points: empty arrays of the documented shapes, which can be written into again.
     none = np.array([], dtype=np.int64), np.array([]), np.array([])
     for order in (0, 1, 2):

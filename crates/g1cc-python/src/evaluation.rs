@@ -17,7 +17,7 @@ pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray
     unsafe { PyArray2::<f64>::new(py, [n, 3], false) }
 }
 
-/// The fresh float64 outputs of one call, cut one after the other from a single numpy
+/// The fresh outputs of one call (of one element type), cut one after the other from a single numpy
 /// allocation, each a C-contiguous array whose base is that block (so the block lives while
 /// any of them does).
 ///
@@ -28,20 +28,21 @@ pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray
 /// 75 ns a point for curvatures at 100 000 points, as long as computing them. One block
 /// raises that threshold to the whole output, and blocks of 4 MiB or more get numpy's
 /// transparent-huge-page advice as a whole.
-pub(crate) struct OutputBlock<'py> {
-    block: Bound<'py, PyArray1<f64>>,
+pub(crate) struct OutputBlock<'py, T: numpy::Element> {
+    block: Bound<'py, PyArray1<T>>,
     taken: usize,
 }
 
-impl<'py> OutputBlock<'py> {
-    /// A block of `floats` entries, for the caller to cut entirely into arrays and fill
-    /// before any of them reaches Python.
-    pub(crate) fn new(py: Python<'py>, floats: usize) -> Self {
+impl<'py, T: numpy::Element> OutputBlock<'py, T> {
+    /// A block of `entries`, for the caller to cut entirely into arrays and fill before any
+    /// of them reaches Python.
+    pub(crate) fn new(py: Python<'py>, entries: usize) -> Self {
         // SAFETY: every entry belongs to an array cut below, which its caller fills.
-        Self { block: unsafe { PyArray1::<f64>::new(py, [floats], false) }, taken: 0 }
+        Self { block: unsafe { PyArray1::<T>::new(py, [entries], false) }, taken: 0 }
     }
 
-    fn take<D: numpy::ndarray::Dimension>(&mut self, shape: D) -> Bound<'py, numpy::PyArray<f64, D>> {
+    /// The next entries of the block as a C-contiguous array of `shape`.
+    pub(crate) fn take<D: numpy::ndarray::Dimension>(&mut self, shape: D) -> Bound<'py, numpy::PyArray<T, D>> {
         let size = shape.size();
         let total = self.block.len();
         assert!(self.taken + size <= total, "output block of {total} entries cut past its end");
@@ -51,18 +52,18 @@ impl<'py> OutputBlock<'py> {
         unsafe {
             let start = self.block.data().add(self.taken);
             self.taken += size;
-            let view = numpy::ndarray::ArrayView::from_shape_ptr(shape, start as *const f64);
+            let view = numpy::ndarray::ArrayView::from_shape_ptr(shape, start as *const T);
             numpy::PyArray::borrow_from_array(&view, self.block.clone().into_any())
         }
     }
 
     /// The next `n` entries as an (n,) array.
-    pub(crate) fn scalars(&mut self, n: usize) -> Bound<'py, PyArray1<f64>> {
+    pub(crate) fn scalars(&mut self, n: usize) -> Bound<'py, PyArray1<T>> {
         self.take(numpy::ndarray::Ix1(n))
     }
 
     /// The next `3n` entries as an (n, 3) array.
-    pub(crate) fn points(&mut self, n: usize) -> Bound<'py, PyArray2<f64>> {
+    pub(crate) fn points(&mut self, n: usize) -> Bound<'py, PyArray2<T>> {
         self.take(numpy::ndarray::Ix2(n, 3))
     }
 }
@@ -189,7 +190,7 @@ pub(crate) fn derivative_arrays<'py>(
     let n = evaluation.len();
     let wanted = [1, 3, 6][order];
     let Some(given) = out else {
-        let mut block = OutputBlock::new(py, wanted * 3 * n);
+        let mut block = OutputBlock::<f64>::new(py, wanted * 3 * n);
         let arrays: Vec<_> = (0..wanted).map(|_| block.points(n)).collect();
         let outputs = arrays.iter().map(|array| points_mut(array)).collect();
         write_derivatives(py, order, evaluation, outputs)?;
@@ -270,7 +271,7 @@ pub(crate) type CurvatureArrays<'py> = (
 pub(crate) fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<CurvatureArrays<'py>> {
     let n = evaluation.len();
     // Every entry is written below before the arrays reach Python.
-    let mut block = OutputBlock::new(py, 10 * n);
+    let mut block = OutputBlock::<f64>::new(py, 10 * n);
     let (gauss, mean, k1, k2) = (block.scalars(n), block.scalars(n), block.scalars(n), block.scalars(n));
     let (direction1, direction2) = (block.points(n), block.points(n));
     let outputs = CurvatureOutputs {

@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{exceptions, guarded, point_error, tessellation_error, to_py_error};
 use crate::evaluation::{
-    contiguous, curvature_arrays, derivative_arrays, normal_array, points_mut, scalars_mut, warn_of_vanished_normals, CurvatureArrays, Evaluation,
+    contiguous, curvature_arrays, derivative_arrays, normal_array, points_mut, scalars_mut, warn_of_vanished_normals, CurvatureArrays, Evaluation, OutputBlock,
     Grids, Points, MAX_POINTS_PER_CALL,
 };
 use crate::mesh::{boundary_rule, PyMesh};
@@ -45,17 +45,13 @@ impl PySurface {
     fn tessellate_as<'py, F: OutputFloat + numpy::Element>(&self, py: Python<'py>, samples: usize, curvatures: bool) -> PyResult<Bound<'py, PyAny>> {
         let patches = self.surface.patches();
         let (n, triangle_count) = tessellation_size(patches.patch_count(), samples).map_err(tessellation_error)?;
-        // SAFETY: every entry of every array is written below before they reach Python.
-        let (positions, normals, uv, patch_ids, triangles) = unsafe {
-            (
-                PyArray2::<F>::new(py, [n, 3], false),
-                PyArray2::<F>::new(py, [n, 3], false),
-                PyArray2::<F>::new(py, [n, 2], false),
-                PyArray1::<i64>::new(py, [n], false),
-                PyArray2::<i64>::new(py, [triangle_count, 3], false),
-            )
-        };
-        let curvature = curvatures.then(|| unsafe { (PyArray1::<F>::new(py, [n], false), PyArray1::<F>::new(py, [n], false)) });
+        // Every entry of every array is written below before they reach Python; one block per
+        // element type (see `OutputBlock`).
+        let mut floats = OutputBlock::<F>::new(py, n * if curvatures { 10 } else { 8 });
+        let (positions, normals, uv) = (floats.points(n), floats.points(n), floats.take(numpy::ndarray::Ix2(n, 2)));
+        let curvature = curvatures.then(|| (floats.scalars(n), floats.scalars(n)));
+        let mut integers = OutputBlock::<i64>::new(py, n + 3 * triangle_count);
+        let (patch_ids, triangles) = (integers.scalars(n), integers.points(triangle_count));
         {
             let (p, nn) = (points_mut(&positions), points_mut(&normals));
             // SAFETY: as `points_mut`, with rows of 2.
