@@ -123,11 +123,15 @@ def measure(path, threads, quick):
     runs.add("osd0 memory", [osd, path, 0, 8, 1, "memory"])
     queries = OUT / "queries" / path.stem
     point_repeats = 1 if large else 3  # each after one untimed call, on both sides
-    # First in each odd round: it writes the point sets the OpenSubdiv runs read.
-    runs.add("python", [sys.executable, ROOT / "bench" / "python_api_timing.py", path, queries, point_repeats])
+    # Each point set's Python run beside OpenSubdiv's runs on it, so that both sides of a ratio
+    # meet the machine within seconds of each other (its slow spells last minutes). Every
+    # Python run writes the point sets the OpenSubdiv runs read; the first is registered first.
+    python = [sys.executable, ROOT / "bench" / "python_api_timing.py", path, queries, point_repeats]
     for case in PYTHON_CASES:
+        runs.add(f"python {case}", python + [case])
         for quantity in PYTHON_QUANTITIES:
             runs.add(f"osd {case} {quantity}", [osd, path, 0, 8, point_repeats, "points", queries / f"{case}.bin", quantity])
+    runs.add("python rest", python + ["rest"])
     runs.add("osd update-d1", [osd, path, 0, 8, point_repeats, "points", queries / "grouped.bin", "update-d1"])
     r = runs.run()
     ns = lambda result, k: 1e9 * result["evaluation_s"] / (faces * k * k)
@@ -155,7 +159,7 @@ def measure(path, threads, quick):
         ("peak memory, read + build ACC3 vs isolation 0, MiB", r["acc3 memory"]["peak_bytes"] / 2**20,
          r["osd0 memory"]["peak_bytes"] / 2**20),
     ]
-    py = r["python"]
+    py = {key: value for part in (*PYTHON_CASES, "rest") for key, value in r[f"python {part}"].items()}
     for case in PYTHON_CASES:
         points = py["points one"] if case == "one" else py["points grouped"]
         for quantity in PYTHON_QUANTITIES:

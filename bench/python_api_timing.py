@@ -4,8 +4,11 @@ as a user makes them (`g1cc.read_mesh`, `g1cc.build`, then `Surface.evaluate`, `
 `curvatures`, `evaluate_grid`, `tessellate`, `update`), in a process of its own so that
 RAYON_NUM_THREADS (set by the caller) fixes the thread count.
 
-    python bench/python_api_timing.py MESH.obj QUERY_DIR REPEATS
+    python bench/python_api_timing.py MESH.obj QUERY_DIR REPEATS [PART]
 
+PART (default: all) is one point set, grouped, random or one, or "rest" (grids, tessellation,
+update): bench_vs_opensubdiv.py times each part right before OpenSubdiv's runs on the same
+points, so that both sides of a ratio meet the machine within seconds of each other.
 MESH.obj meets the paper's precondition (built with prepare=False, G1 CS-S). Writes the point
 sets of the three cases into QUERY_DIR (for osd_bench's `points` mode: int64 n, then n int32
 faces, n float64 u, n float64 v):
@@ -63,6 +66,9 @@ def write_query(path, ids, u, v):
 
 def main() -> int:
     mesh_path, query_dir, repeats = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+    part = sys.argv[4] if len(sys.argv) > 4 else "all"
+    if part not in ("all", "grouped", "random", "one", "rest"):
+        sys.exit(f"unknown part {part!r}: all, grouped, random, one or rest")
     mesh = g1cc.read_mesh(mesh_path)
     surface = g1cc.build(mesh, "g1", prepare=False)
     count = surface.patch_count
@@ -80,11 +86,18 @@ def main() -> int:
     results = {}
     for case, (ids, u, v) in cases.items():
         write_query(query_dir / f"{case}.bin", ids, u, v)
+        if part not in ("all", case):
+            continue
         results[f"{case} p"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 0))
         results[f"{case} d1"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 1))
         results[f"{case} d2"] = median_time(repeats, lambda: surface.evaluate(ids, u, v, 2))
         results[f"{case} normals"] = median_time(repeats, lambda: surface.normals(ids, u, v))
         results[f"{case} curvatures"] = median_time(repeats, lambda: surface.curvatures(ids, u, v))
+    results["points grouped"] = int(grouped[0].size)
+    results["points one"] = int(count)
+    if part not in ("all", "rest"):
+        print(json.dumps(results))
+        return 0
     selection = None if faces.size == count else faces
     results["grid d1"] = median_time(repeats, lambda: surface.evaluate_grid(K, selection, derivatives=1))
     reused = surface.evaluate_grid(K, selection, derivatives=1)
@@ -106,8 +119,6 @@ def main() -> int:
         surface.evaluate(ids, u, v, 1, out=previous)
 
     results["update-d1 out"] = median_time(repeats, update_and_evaluate_again)
-    results["points grouped"] = int(grouped[0].size)
-    results["points one"] = int(count)
     print(json.dumps(results))
     return 0
 
