@@ -17,6 +17,9 @@
 mod kernels;
 mod writers;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -164,27 +167,89 @@ fn worth_threads(n: usize, per_task: usize) -> bool {
 /// finishes one. Called from outside the pool (Python's thread, a user's), rayon's own
 /// parallel iterators put the caller to sleep and wake every pool thread, then the caller:
 /// three hand-offs of tens of microseconds each on a busy VM, against calls of a fraction of a
-/// millisecond. Here the caller starts on the tasks at once and one hand-off is left (the
-/// helper's). Inside the pool, rayon's own scheduling.
+/// millisecond. Here the caller starts on the tasks at once, pool threads join when they wake
+/// ([`TaskShare`]), and the caller returns as soon as every task is done: it never waits for a
+/// helper that wakes after the work is over. Inside the pool, rayon's own scheduling.
 fn run_tasks(tasks: usize, task: impl Fn(usize) + Sync) {
     if rayon::current_thread_index().is_some() {
         (0..tasks).into_par_iter().for_each(&task);
         return;
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let work = || loop {
-        let t = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        if t >= tasks {
-            break;
+    let helpers = rayon::current_num_threads().min(tasks).saturating_sub(1);
+    if helpers == 0 {
+        return (0..tasks).for_each(task);
+    }
+    let task: &(dyn Fn(usize) + Sync) = &task;
+    // SAFETY: the share is closed, and every helper that entered it has left, before this
+    // function returns (`TaskShare::close_and_wait`), and a helper calls `task` only between
+    // entering and leaving: the erased lifetime is never outlived.
+    let task: &'static (dyn Fn(usize) + Sync) = unsafe { std::mem::transmute(task) };
+    let share = std::sync::Arc::new(TaskShare { tasks, next: AtomicUsize::new(0), state: AtomicUsize::new(0), panic: Mutex::new(None), task });
+    for _ in 0..helpers {
+        let share = share.clone();
+        rayon::spawn(move || share.help());
+    }
+    let caller = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| share.work()));
+    share.close_and_wait();
+    if let Err(payload) = caller {
+        std::panic::resume_unwind(payload);
+    }
+    let helper_panic = share.panic.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+    if let Some(payload) = helper_panic {
+        std::panic::resume_unwind(payload);
+    }
+}
+
+/// The tasks of one [`run_tasks`] call, shared with the pool threads sent to help: a helper
+/// works only if it enters before the caller closes the share, and the caller waits (spinning:
+/// the rest of one task at most) only for helpers that entered.
+struct TaskShare {
+    tasks: usize,
+    next: AtomicUsize,
+    /// Helpers inside, times two, plus one once closed.
+    state: AtomicUsize,
+    /// A helper's panic, raised again on the caller's thread.
+    panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
+    task: &'static (dyn Fn(usize) + Sync),
+}
+
+impl TaskShare {
+    fn work(&self) {
+        loop {
+            let t = self.next.fetch_add(1, Ordering::Relaxed);
+            if t >= self.tasks {
+                return;
+            }
+            (self.task)(t);
         }
-        task(t);
-    };
-    rayon::in_place_scope(|scope| {
-        for _ in 1..rayon::current_num_threads().min(tasks) {
-            scope.spawn(|_| work());
+    }
+
+    /// On a pool thread: enters unless the share is closed, works, leaves.
+    fn help(&self) {
+        let mut state = self.state.load(Ordering::Acquire);
+        loop {
+            if state & 1 == 1 {
+                return;
+            }
+            match self.state.compare_exchange_weak(state, state + 2, Ordering::Acquire, Ordering::Acquire) {
+                Ok(_) => break,
+                Err(now) => state = now,
+            }
         }
-        work();
-    });
+        if let Err(payload) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.work())) {
+            *self.panic.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(payload);
+        }
+        self.state.fetch_sub(2, Ordering::Release);
+    }
+
+    /// On the caller's thread, its own work done: closes the share and waits until no helper
+    /// is inside.
+    fn close_and_wait(&self) {
+        self.state.fetch_or(1, Ordering::AcqRel);
+        while self.state.load(Ordering::Acquire) != 1 {
+            std::hint::spin_loop();
+        }
+    }
 }
 
 /// A query that passed [`check_points`] for a surface of `patch_count` patches: it can be
@@ -918,5 +983,51 @@ impl BezierPatches {
             PatchBasis::CubicBSpline => 3,
         };
         contract_grid::<ORDER>(GridOfPatch { points, degree, bu, bv }, rows, emit);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::run_tasks;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Every task runs once, from outside any pool and inside one, whatever the thread count;
+    /// a task's panic reaches the caller (a helper's too), and the call returns only once no
+    /// helper is left inside (the counts are read after it returns).
+    #[test]
+    fn run_tasks_runs_each_task_once_and_hands_panics_to_the_caller() {
+        for threads in [1, 2, 4] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+            for tasks in [0, 1, 3, 64, 1000] {
+                let runs: Vec<AtomicUsize> = (0..tasks).map(|_| AtomicUsize::new(0)).collect();
+                let count = |t: usize| {
+                    runs[t].fetch_add(1, Ordering::Relaxed);
+                };
+                // From the test's thread, outside the pool: rayon's global pool helps.
+                run_tasks(tasks, count);
+                assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1), "{tasks} tasks, outside a pool");
+                pool.install(|| run_tasks(tasks, count));
+                assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 2), "{tasks} tasks, inside a pool of {threads}");
+            }
+        }
+        for failing in [0, 99] {
+            let done = AtomicUsize::new(0);
+            let outcome = std::panic::catch_unwind(|| {
+                run_tasks(100, |t| {
+                    if t == failing {
+                        panic!("task {t} fails");
+                    }
+                    std::thread::sleep(std::time::Duration::from_micros(50));
+                    done.fetch_add(1, Ordering::Relaxed);
+                })
+            });
+            let message = outcome.expect_err("the panic reaches the caller");
+            assert_eq!(message.downcast_ref::<String>().map(String::as_str), Some(format!("task {failing} fails").as_str()));
+            // No helper works on after the call: the count does not move once it returned.
+            let after = done.load(Ordering::Relaxed);
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            assert_eq!(done.load(Ordering::Relaxed), after, "a helper ran on after the call returned");
+            assert!(after <= 99);
+        }
     }
 }
