@@ -167,6 +167,10 @@ def measure(path, threads, quick):
                          1e9 * py[f"{case} {quantity}"] / points, 1e9 * r[f"osd {case} {quantity}"]["seconds"] / points))
     grouped = py["points grouped"]
     kernel = ns(r["g1 8"], 8)
+    # The same grids, evaluated by the library into arrays as the bindings do (grid_arrays_s);
+    # the kernel row above sums each patch's grid in a buffer that stays in cache.
+    assert r["g1 8"]["grid_arrays_points"] == grouped, "the Rust and Python grids select the same patches"
+    arrays = 1e9 * r["g1 8"]["grid_arrays_s"] / grouped
     rows += [
         ("Python evaluate_grid(8, derivatives=1) vs OpenSubdiv grouped, ns per point", 1e9 * py["grid d1"] / grouped,
          1e9 * r["osd grouped d1"]["seconds"] / grouped),
@@ -174,6 +178,10 @@ def measure(path, threads, quick):
          1e9 * py["grid d1"] / grouped, kernel),
         ("Python evaluate_grid(8, derivatives=1, out=previous) vs the Rust grid kernel, ns per point",
          1e9 * py["grid d1 out"] / grouped, kernel),
+        ("Python evaluate_grid(8, derivatives=1) vs the Rust evaluate_grids into arrays, ns per point",
+         1e9 * py["grid d1"] / grouped, arrays),
+        ("Python evaluate_grid(8, derivatives=1, out=previous) vs the Rust evaluate_grids into arrays, ns per point",
+         1e9 * py["grid d1 out"] / grouped, arrays),
         ("Python tessellate(8, curvatures=False) vs tessellation 8x8 with normals, s", py["tessellate"],
          r["osd0 tess"]["tessellation_s"]),
         ("Python tessellate(8) with Gauss and mean curvature vs tessellation with normals, s",

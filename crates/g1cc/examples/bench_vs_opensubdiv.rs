@@ -10,6 +10,7 @@
 //! (2)–(4) run more often than REPEATS when short ([`bench_support::median_of_enough`]).
 
 use g1cc::mesh::Mesh;
+use g1cc::patches::evaluation::{self, DerivativeWriter};
 use g1cc::patches::{tessellate, BezierPatches, BuildOptions, GridBases, PointDerivatives, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 use rayon::prelude::*;
@@ -32,6 +33,25 @@ fn evaluate_grids(patches: &BezierPatches, k: usize) -> f64 {
             },
         )
         .sum()
+}
+
+/// What `Surface.evaluate_grid(k, selection, derivatives=1)` runs under the bindings: the
+/// library's `evaluate_grids` writing P, Pu, Pv into arrays (allocated once and written again
+/// at every run, as Python's `out=` does), on every s-th patch, s the smallest stride that keeps
+/// the grids within a million points (the selection of bench/python_api_timing.py). Returns
+/// the median seconds and the points.
+fn grids_into_arrays(patches: &BezierPatches, k: usize, repeats: usize) -> (f64, usize) {
+    let count = patches.patch_count();
+    let selection: Vec<u32> = (0..count as u32).step_by((count * k * k).div_ceil(1_000_000).max(1)).collect();
+    let n = selection.len() * k * k;
+    let mut outputs = [vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]];
+    let seconds = median_of_enough(repeats, || {
+        let [p, pu, pv] = &mut outputs;
+        let writer = DerivativeWriter::<1>::new(vec![&mut p[..], &mut pu[..], &mut pv[..]], n).unwrap();
+        evaluation::evaluate_grids(patches, Some(&selection), k, &writer).unwrap();
+    });
+    std::hint::black_box(&outputs);
+    (seconds, n)
 }
 
 fn main() {
@@ -77,6 +97,7 @@ fn main() {
     let surface_s = median(repeats, || surface = Surface::build(&mesh, options).unwrap());
     let mut checksum = 0.0;
     let evaluation_s = median_of_enough(repeats, || checksum = evaluate_grids(surface.patches(), k));
+    let (grid_arrays_s, grid_arrays_points) = grids_into_arrays(surface.patches(), k, repeats);
     let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] * 1.01, p[1], p[2]]).collect();
     let reevaluation_s = median_of_enough(repeats, || {
         surface.update(&moved).unwrap();
@@ -85,6 +106,7 @@ fn main() {
     println!(
         "{{\"faces\": {}, \"threads\": {}, \"k\": {k}, \"build_s\": {build_s:.6}, \"surface_s\": {surface_s:.6}, \
          \"evaluation_s\": {evaluation_s:.6}, \"reevaluation_s\": {reevaluation_s:.6}, \
+         \"grid_arrays_s\": {grid_arrays_s:.6}, \"grid_arrays_points\": {grid_arrays_points}, \
          \"checksum\": {checksum}}}",
         mesh.face_count(),
         rayon::current_num_threads(),
