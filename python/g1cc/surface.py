@@ -264,9 +264,10 @@ class Surface:
         patch_ids: int array (or one id for all points); u, v: float arrays in [0, 1].
         Points may come in any order (each patch's net is computed about once per call); the
         GIL is released while they are evaluated, and the values are the same bits for any
-        order and thread count. out: a dict like the result (C-contiguous float64 arrays of
-        the same shapes) to write into instead of fresh arrays, e.g. the previous result when
-        re-evaluating after `update`."""
+        order and thread count. Fresh arrays are cut from one allocation per call, which
+        lives while any of them does. out: a dict like the result (C-contiguous float64
+        arrays of the same shapes) to write into instead of fresh arrays, e.g. the previous
+        result when re-evaluating after `update`."""
         order = _derivative_order(derivatives)
         arrays = self._core.evaluate(*_points(patch_ids, u, v), order, _out_arrays(out, order))
         if out is not None:
@@ -303,8 +304,9 @@ class Surface:
 
     def curvatures(self, patch_ids, u, v) -> dict:
         """Curvatures at (patch, u, v): "gauss", "mean", "k1" ≥ "k2" (n,), and unit principal
-        directions "direction1", "direction2" (n, 3). Sign: with normal Pu × Pv, a sphere with
-        outward normals has mean curvature −1/r."""
+        directions "direction1", "direction2" (n, 3), cut from one allocation (it lives while
+        any of them does). Sign: with normal Pu × Pv, a sphere with outward normals has mean
+        curvature −1/r."""
         return dict(zip(CURVATURE_KEYS, self._core.curvatures(*_points(patch_ids, u, v))))
 
     def smoothing_matrix(self):
