@@ -41,7 +41,9 @@ impl<'py, T: numpy::Element> OutputBlock<'py, T> {
         Self { block: unsafe { PyArray1::<T>::new(py, [entries], false) }, taken: 0 }
     }
 
-    /// The next entries of the block as a C-contiguous array of `shape`.
+    /// The next entries of the block as a C-contiguous array of `shape`. Every caller sizes
+    /// the block from the counts it then cuts, so cutting past its end is a mistake in this
+    /// file (the assertion keeps it from becoming a view beyond the block), never bad input.
     pub(crate) fn take<D: numpy::ndarray::Dimension>(&mut self, shape: D) -> Bound<'py, numpy::PyArray<T, D>> {
         let size = shape.size();
         let total = self.block.len();
@@ -71,8 +73,8 @@ impl<'py, T: numpy::Element> OutputBlock<'py, T> {
 /// The entries of a fresh C-contiguous (n, 3) array as points (no other reference to it exists
 /// yet, so the mutable view is unique).
 pub(crate) fn points_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray2<T>>) -> &'a mut [[T; 3]] {
-    // SAFETY: arrays from `empty_points`/`empty_array` are C-contiguous, owned here only, and
-    // laid out as n rows of 3 entries.
+    // SAFETY: arrays from `empty_points` and `OutputBlock` (views of distinct entries of one
+    // block) are C-contiguous, not yet seen by Python, and laid out as n rows of 3 entries.
     unsafe {
         let flat = array.as_slice_mut().expect("a fresh array is contiguous");
         std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; 3]>(), flat.len() / 3)

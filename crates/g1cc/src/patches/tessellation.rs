@@ -41,8 +41,9 @@ pub fn tessellation_size(patch_count: usize, k: usize) -> Result<(usize, usize),
         Some(vertices) if vertices <= u32::MAX as usize => (vertices, 2 * (k - 1) * (k - 1) * patch_count),
         _ => return Err(TessellationError::TooLarge { patch_count, samples: k }),
     };
-    // 84 bytes a sample (positions, normals, curvatures, ids, (u, v)) and 24 a triangle at most.
-    crate::mesh::limits::ensure_memory(84 * vertices as u128 + 24 * triangles as u128, || {
+    // 88 bytes a sample (positions 24, normals 24, Gauss and mean curvature 16, id 8, (u, v) 16)
+    // and 24 a triangle at most.
+    crate::mesh::limits::ensure_memory(88 * vertices as u128 + 24 * triangles as u128, || {
         format!("a tessellation of {patch_count} patches with {k}x{k} samples")
     })
     .map_err(|e| TessellationError::Memory(Box::new(e)))?;
