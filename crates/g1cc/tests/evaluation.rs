@@ -91,6 +91,33 @@ fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
     }
 }
 
+/// The G1 surface of an open carpet around a valence-5 vertex: besides B-spline and biquintic
+/// patches, bicubic boundary patches with masks of their own.
+fn carpet() -> Surface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gismo/ev_valence5_carpet.obj");
+    let mesh = read_mesh(&path, false).unwrap().0;
+    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+}
+
+#[test]
+fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a_time() {
+    // Shuffled points make the surface keep its grids and irregular nets; then one point per
+    // patch reads each patch's points from them (the grid of a B-spline patch, the kept net of
+    // a bicubic boundary or biquintic patch), at every order.
+    for (name, surface) in [("carpet", carpet()), ("spot", spot())] {
+        let patches = surface.patches();
+        let all = layouts(patches.patch_count(), 3);
+        let (_, ids, u, v) = &all[1];
+        evaluate_all(patches, ids, u, v, 0);
+        let (_, ids, u, v) = &all[2];
+        assert_eq!(ids.len(), patches.patch_count(), "one point per patch");
+        for order in 0..=2 {
+            let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
+            assert!(evaluate_all(patches, ids, u, v, order) == alone, "{name}, order {order}");
+        }
+    }
+}
+
 #[test]
 fn the_cached_irregular_nets_and_grids_change_no_bit() {
     // Scattered points over the whole surface make it keep its grids and biquintic nets; the

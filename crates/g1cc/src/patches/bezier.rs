@@ -58,6 +58,32 @@ pub enum PatchBasis {
     CubicBSpline,
 }
 
+/// See [`BezierPatches::remembered_points`].
+#[derive(Clone, Copy)]
+pub(crate) struct RememberedPoints<'a> {
+    /// The mesh's vertices, which the grids index.
+    pub positions: &'a [[f64; 3]],
+    grids: &'a [[u32; 16]],
+    offsets: &'a [u32],
+    points: &'a [[f64; 3]],
+}
+
+/// Where a patch's points are: the 4×4 vertex grid of a B-spline patch (indices into
+/// [`RememberedPoints::positions`], each below its length), or a Bézier net.
+pub(crate) enum PatchPoints<'a> {
+    Grid(&'a [u32; 16]),
+    Net(&'a [[f64; 3]]),
+}
+
+impl<'a> RememberedPoints<'a> {
+    /// The points of `patch` (below the patch count), the same as [`BezierPatches::evaluation_points`] gives.
+    #[inline(always)]
+    pub fn of(&self, patch: usize) -> PatchPoints<'a> {
+        let (start, end) = (self.offsets[patch] as usize, self.offsets[patch + 1] as usize);
+        if start == end { PatchPoints::Grid(&self.grids[patch]) } else { PatchPoints::Net(&self.points[start..end]) }
+    }
+}
+
 /// Patches of (possibly) different degrees.
 ///
 /// A surface's patches are stored factored: each patch is its row block `S_p` of the smoothing
@@ -95,7 +121,8 @@ struct FactoredNets {
     all: OnceLock<Vec<[f64; 3]>>,
     /// The nets of the patches that are not B-spline patches (those with masks of their own,
     /// around extraordinary vertices and the boundary), one after the other in patch order,
-    /// with where each starts: kept when scattered evaluation asks
+    /// and where each patch's net starts (P + 1 offsets; a B-spline patch's range is empty, so
+    /// that a patch's net is found with two reads): kept when scattered evaluation asks
     /// ([`BezierPatches::remember_irregular_nets`]), until the vertices move.
     irregular: OnceLock<(Vec<u32>, Vec<[f64; 3]>)>,
 }
@@ -236,9 +263,9 @@ impl BezierPatches {
         let range = |offsets: &[u32]| offsets[patch] as usize..offsets[patch + 1] as usize;
         match &self.nets {
             Nets::Stored { offsets, points, .. } => &points[range(offsets)],
-            Nets::Factored(nets) => match (nets.all.get(), nets.irregular.get(), nets.operator.stored_patch_index(patch)) {
-                (Some(all), _, _) => &all[range(nets.operator.control_offsets())],
-                (None, Some((offsets, points)), Some(k)) => &points[offsets[k] as usize..offsets[k + 1] as usize],
+            Nets::Factored(nets) => match (nets.all.get(), nets.irregular.get()) {
+                (Some(all), _) => &all[range(nets.operator.control_offsets())],
+                (None, Some((offsets, points))) if offsets[patch] < offsets[patch + 1] => &points[range(offsets)],
                 _ => nets.net_into(patch, scratch),
             },
         }
@@ -252,18 +279,35 @@ impl BezierPatches {
         let Nets::Factored(nets) = &self.nets else { return };
         nets.irregular.get_or_init(|| {
             let operator = &nets.operator;
-            let irregular: Vec<usize> = (0..operator.patch_count()).filter(|&p| !operator.is_bspline_patch(p)).collect();
-            count_nets(irregular.len());
-            let mut offsets = Vec::with_capacity(irregular.len() + 1);
+            let mut offsets = Vec::with_capacity(operator.patch_count() + 1);
             offsets.push(0u32);
-            for &p in &irregular {
-                offsets.push(offsets.last().copied().unwrap_or(0) + operator.mask(p).control_point_count() as u32);
+            let mut irregular = 0;
+            for p in 0..operator.patch_count() {
+                let count = if operator.is_bspline_patch(p) { 0 } else { operator.mask(p).control_point_count() as u32 };
+                irregular += usize::from(count > 0);
+                offsets.push(offsets.last().copied().unwrap_or(0) + count);
             }
+            count_nets(irregular);
             let mut points = vec![[0.0; 3]; offsets.last().copied().unwrap_or(0) as usize];
             let positions = operator.mesh().positions();
-            for_each_net(&offsets, &mut points, |k, net| operator.patch_net_into(irregular[k], positions, net));
+            for_each_net(&offsets, &mut points, |p, net| {
+                if !net.is_empty() {
+                    operator.patch_net_into(p, positions, net);
+                }
+            });
             (offsets, points)
         });
+    }
+
+    /// A factored surface's vertex positions, B-spline grids and irregular nets, once it keeps
+    /// the grids and the nets ([`SmoothingOperator::remember_bspline_grids`],
+    /// [`BezierPatches::remember_irregular_nets`]): scattered evaluation finds a patch's points
+    /// there with two reads, without asking the operator about the patch.
+    pub(crate) fn remembered_points(&self) -> Option<RememberedPoints<'_>> {
+        let Nets::Factored(nets) = &self.nets else { return None };
+        let (offsets, points) = nets.irregular.get()?;
+        let grids = nets.operator.remembered_bspline_grids()?;
+        Some(RememberedPoints { positions: nets.operator.mesh().positions(), grids, offsets, points })
     }
 
     /// What evaluation combines for `patch`: its Bézier net with the Bernstein basis, or, for

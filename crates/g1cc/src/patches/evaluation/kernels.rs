@@ -266,9 +266,10 @@ pub(crate) unsafe fn point_on_rows_avx2<const N: usize, B: LaneBasis<N>, const O
     v: f64,
 ) -> PointDerivatives {
     use std::arch::x86_64::*;
-    // Both parameters' bases at once, as two lanes (each lane alone: the bits of one).
-    let both = B::at([u, v]);
-    let (bu, bv) = (both.map(|b| b.map(|[u, _]| [u])), both.map(|b| b.map(|[_, v]| [v])));
+    // Each parameter's basis alone: computed as the two lanes of one array, the values went
+    // through memory and were read back across two stores (a stalled store forwarding, the
+    // hottest instruction of a lone point under `perf annotate`).
+    let (bu, bv) = (B::at([u]), B::at([v]));
     unsafe {
         let mask = _mm256_setr_epi64x(-1, -1, -1, 0);
         let zero = _mm256_setzero_pd();

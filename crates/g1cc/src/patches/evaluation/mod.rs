@@ -33,7 +33,7 @@ pub use writers::{
 };
 use writers::{group_point, Column};
 
-use super::bezier::{BezierPatches, NetScratch, PatchBasis, PointDerivatives};
+use super::bezier::{BezierPatches, NetScratch, PatchBasis, PatchPoints, PointDerivatives};
 use super::differential::LaneGroups;
 
 /// Points of one call that cannot be evaluated; indices are positions in the caller's arrays.
@@ -104,7 +104,7 @@ pub enum PointError {
 }
 
 /// An integer type patch ids come in (u32 from Rust, i64 from numpy): read without a copy.
-pub trait PatchId: Copy + Send + Sync {
+pub trait PatchId: Copy + PartialEq + Send + Sync {
     /// The id as a wide integer, so that negative and huge ids can be reported as given.
     fn wide(self) -> i128;
     /// Whether `0 <= self < count`, in one unsigned comparison (so that a pass checking many
@@ -286,13 +286,7 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
     let check_block = |(block, range): (usize, &[I])| -> Result<(), PointError> {
         let first = block * QUERY_POINTS_PER_TASK;
         let (u, v) = (&u[first..first + range.len()], &v[first..first + range.len()]);
-        // One branch-free pass (it vectorises); the first bad point is looked for only when
-        // there is one. NaN fails both comparisons.
-        let all_good = range
-            .iter()
-            .zip(u.iter().zip(v))
-            .fold(true, |good, (id, (&u, &v))| good & id.is_below(patch_count) & (u >= 0.0) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0));
-        if all_good {
+        if all_good(patch_count, range, u, v) {
             return Ok(());
         }
         for (k, id) in range.iter().enumerate() {
@@ -316,6 +310,27 @@ pub fn check_points<'a, I: PatchId>(patch_count: usize, ids: &'a [I], u: &'a [f6
         check_block((0, ids))?;
     }
     Ok(CheckedPoints { patch_count, ids, u, v })
+}
+
+/// Whether every id is below `patch_count` and every parameter in [0, 1] (NaN fails both
+/// comparisons): one branch-free pass, compiled for AVX2 where the CPU has it (the baseline
+/// x86-64 has no 64-bit integer comparison in its vector unit).
+fn all_good<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f64]) -> bool {
+    #[inline(always)]
+    fn pass<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f64]) -> bool {
+        ids.iter().zip(u.iter().zip(v)).fold(true, |good, (id, (&u, &v))| good & id.is_below(patch_count) & (u >= 0.0) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0))
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn pass_avx2<I: PatchId>(patch_count: usize, ids: &[I], u: &[f64], v: &[f64]) -> bool {
+        pass(patch_count, ids, u, v)
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::use_avx2_fma() {
+        // SAFETY: the CPU has AVX2 (use_avx2_fma checks it).
+        return unsafe { pass_avx2(patch_count, ids, u, v) };
+    }
+    pass(patch_count, ids, u, v)
 }
 
 /// Evaluates the points `(ids[i], u[i], v[i])` and hands each to `writer` at index i (see the
@@ -433,17 +448,17 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     writer: &W,
 ) {
     let Query { patches, cache, ids, u, v } = *query;
-    let patch_of = |i: usize| ids[i].wide() as usize;
-    let grids = patches.operator().and_then(|o| o.remembered_bspline_grids().map(|g| (o.mesh().positions(), g)));
+    let ids = &ids[..points.end];
+    // Once the surface keeps its grids and irregular nets, a lone point finds its patch's
+    // points with two reads (without asking the operator what kind of patch it is).
+    let remembered = if cache.is_none() { patches.remembered_points() } else { None };
     let mut scratch: NetScratch = [[0.0; 3]; 36];
     let mut lone = LonePoints::new();
     let mut k = points.start;
     while k < points.end {
-        let patch = patch_of(k);
-        let mut end = k + 1;
-        while end < points.end && patch_of(end) == patch {
-            end += 1;
-        }
+        let id = ids[k];
+        let patch = id.wide() as usize;
+        let end = k + 1 + ids[k + 1..].iter().take_while(|&&next| next == id).count();
         let run = k..end;
         if let Some(c) = cache {
             // The cached points a few points ahead, fetched while this one is evaluated
@@ -453,20 +468,28 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
             }
         }
         let cached = cache.and_then(|c| c.slots.get(patch).map(|slot| (c, slot)));
-        // A few points on a B-spline patch of a surface that keeps its grids: read straight
-        // from the mesh through the patch's grid.
-        let lone_on_grid = match grids {
-            Some((positions, table)) if cached.is_none() && end - k < LANES && patches.evaluation_basis(patch) == PatchBasis::CubicBSpline => {
-                Some((positions, &table[patch]))
-            }
+        // A few points on a patch of a surface that keeps its grids and nets: a B-spline
+        // patch's read straight from the mesh through its grid, another's from its kept net.
+        let lone_points = match remembered {
+            Some(r) if end - k < LANES => Some((r.positions, r.of(patch))),
             _ => None,
         };
         unsafe {
-            match (cached, lone_on_grid) {
+            match (cached, lone_points) {
                 (Some((c, CachedNet::Bernstein3(n))), _) => run_on_rows::<AVX2, 4, Bernstein, W>(&c.four[n as usize], run, u, v, writer, &mut lone),
                 (Some((c, CachedNet::BSpline(n))), _) => run_on_rows::<AVX2, 4, CubicBSpline, W>(&c.four[n as usize], run, u, v, writer, &mut lone),
                 (Some((c, CachedNet::Bernstein5(n))), _) => run_on_rows::<AVX2, 6, Bernstein, W>(&c.six[n as usize], run, u, v, writer, &mut lone),
-                (None, Some((positions, grid))) => {
+                (None, Some((_, PatchPoints::Net(net)))) => {
+                    let basis = match net.len() {
+                        16 => PatchBasis::Bernstein(3),
+                        36 => PatchBasis::Bernstein(5),
+                        _ => patches.evaluation_basis(patch),
+                    };
+                    for i in run {
+                        lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i]));
+                    }
+                }
+                (None, Some((positions, PatchPoints::Grid(grid)))) => {
                     for i in run {
                         let point = if AVX2 {
                             // The grid's entries are vertices of the operator's mesh, below
@@ -490,17 +513,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                     if end - k < LANES {
                         // Too few points to pay for arranging the patch's points by column.
                         for i in run {
-                            let point = match (AVX2, basis) {
-                                (true, PatchBasis::CubicBSpline) => single_point_on_rows_avx2::<4, CubicBSpline, W>(net, u[i], v[i]),
-                                (true, PatchBasis::Bernstein(3)) => single_point_on_rows_avx2::<4, Bernstein, W>(net, u[i], v[i]),
-                                (true, PatchBasis::Bernstein(5)) => single_point_on_rows_avx2::<6, Bernstein, W>(net, u[i], v[i]),
-                                _ => match W::ORDER {
-                                    0 => evaluate_patch::<0>(basis, net, u[i], v[i]),
-                                    1 => evaluate_patch::<1>(basis, net, u[i], v[i]),
-                                    _ => evaluate_patch::<2>(basis, net, u[i], v[i]),
-                                },
-                            };
-                            lone.push::<AVX2, W>(writer, i, &point);
+                            lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i]));
                         }
                         k = end;
                         continue;
@@ -526,6 +539,27 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
         k = end;
     }
     unsafe { lone.flush(writer) };
+}
+
+/// One point of a patch given by its evaluation points (`basis`, `points` as
+/// [`BezierPatches::evaluation_points`] gives them), at the writer's order.
+///
+/// # Safety
+/// `AVX2` only from [`evaluate_runs_avx2`].
+#[inline(always)]
+unsafe fn lone_point<const AVX2: bool, W: PointWriter>(basis: PatchBasis, points: &[[f64; 3]], u: f64, v: f64) -> PointDerivatives {
+    unsafe {
+        match (AVX2, basis) {
+            (true, PatchBasis::CubicBSpline) => single_point_on_rows_avx2::<4, CubicBSpline, W>(points, u, v),
+            (true, PatchBasis::Bernstein(3)) => single_point_on_rows_avx2::<4, Bernstein, W>(points, u, v),
+            (true, PatchBasis::Bernstein(5)) => single_point_on_rows_avx2::<6, Bernstein, W>(points, u, v),
+            _ => match W::ORDER {
+                0 => evaluate_patch::<0>(basis, points, u, v),
+                1 => evaluate_patch::<1>(basis, points, u, v),
+                _ => evaluate_patch::<2>(basis, points, u, v),
+            },
+        }
+    }
 }
 
 /// Points evaluated one at a time, waiting to be handed to the writer eight at a time in lanes
@@ -767,11 +801,10 @@ impl NetCache {
         if n < 2 {
             return None;
         }
-        let new_run = |w: &[I]| w[0].wide() != w[1].wide();
         let runs = 1 + if worth_threads(n, QUERY_POINTS_PER_TASK) {
-            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).filter(|w| new_run(w)).count()
+            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).filter(|w| w[0] != w[1]).count()
         } else {
-            ids.windows(2).filter(|w| new_run(w)).count()
+            ids[1..].iter().zip(ids).filter(|(next, id)| next != id).count()
         };
         if runs * 2 <= n {
             return None;

@@ -265,11 +265,6 @@ impl SmoothingOperator {
     pub fn is_bspline_patch(&self, patch: usize) -> bool {
         self.patch_slots[patch].is_none()
     }
-    /// Where patch p is among the patches that are not B-spline patches (in patch order), if it
-    /// is one of them.
-    pub fn stored_patch_index(&self, patch: usize) -> Option<usize> {
-        self.stored_index(patch)
-    }
     fn stored_index(&self, patch: usize) -> Option<usize> {
         self.patch_slots[patch].map(slot_index)
     }
