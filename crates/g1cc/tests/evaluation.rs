@@ -72,11 +72,25 @@ fn evaluate_all(patches: &BezierPatches, ids: &[u32], u: &[f64], v: &[f64], orde
     out
 }
 
+/// The G1 surface of Blub (7 104 patches): its vertices and grids (610 KiB) are more than
+/// scattered evaluation reads through without gathering the touched patches' points first.
+fn blub() -> Surface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/keenan/blub_quadrangulated.obj");
+    let mesh = read_mesh(&path, false).unwrap().0;
+    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+}
+
 #[test]
 fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
-    let surface = spot();
-    let patches = surface.patches();
-    for (name, ids, u, v) in layouts(patches.patch_count(), 5) {
+    // Spot is read through its kept grids and nets, Blub through gathered copies of the
+    // touched patches' points.
+    for (surface, k) in [(spot(), 5), (blub(), 3)] {
+        every_layout_gives_the_bits_of_one_point_at_a_time(surface.patches(), k);
+    }
+}
+
+fn every_layout_gives_the_bits_of_one_point_at_a_time(patches: &BezierPatches, k: usize) {
+    for (name, ids, u, v) in layouts(patches.patch_count(), k) {
         for order in 0..=2 {
             let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
             for threads in [1, 4] {

@@ -76,6 +76,11 @@ pub(crate) enum PatchPoints<'a> {
 }
 
 impl<'a> RememberedPoints<'a> {
+    /// The bytes of vertices and grids that evaluating every B-spline patch reads.
+    pub fn bytes_through_grids(&self) -> usize {
+        size_of_val(self.positions) + size_of_val(self.grids)
+    }
+
     /// The points of `patch` (below the patch count), the same as [`BezierPatches::evaluation_points`] gives.
     #[inline(always)]
     pub fn of(&self, patch: usize) -> PatchPoints<'a> {

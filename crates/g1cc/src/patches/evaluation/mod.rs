@@ -786,13 +786,20 @@ struct NetCache {
     six: Vec<[[f64; 3]; 36]>,
 }
 
+/// The most bytes of vertices and grids a surface reads its B-spline patches through without a
+/// [`NetCache`] (three quarters of the 512 KiB L2 cache of the Zen 3 cores measured on, leaving
+/// room for the query and its outputs).
+const GRIDS_IN_L2_BYTES: usize = 384 << 10;
+
 /// How many points ahead [`evaluate_runs`] fetches cached patches.
 const PREFETCH_DISTANCE: usize = 6;
 
 impl NetCache {
     /// `None` when evaluating in input order, gathering per run, costs little more than the
     /// cache would: the points come grouped by patch (runs of two or more on average), or
-    /// more than one patch is touched per two runs (nearly one point per patch). Otherwise
+    /// more than one patch is touched per two runs (nearly one point per patch), or the
+    /// surface is small enough to be read through its kept grids and nets
+    /// ([`GRIDS_IN_L2_BYTES`]). Otherwise
     /// the points of every patch the query touches, at most one patch per two points: the
     /// cache is never larger than the query's output.
     fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I]) -> Option<Self> {
@@ -817,6 +824,14 @@ impl NetCache {
                 operator.remember_bspline_grids();
             }
             patches.remember_irregular_nets();
+        }
+        // A small surface's vertices and grids fit in a core's L2 cache: reading B-spline
+        // patches through them beats gathering 384 bytes a patch into a cache that does not fit
+        // (Spot, 2 930 vertices, shuffled points: curvatures 86 → 80 ns a point, positions 29
+        // → 25); on larger surfaces the gathered copies, fetched ahead, win (the 10k torus:
+        // positions 28 → 30, the 100k torus 30 → 46–61).
+        if patches.remembered_points().is_some_and(|r| r.bytes_through_grids() <= GRIDS_IN_L2_BYTES) {
+            return None;
         }
         let (mut four, mut six) = (0u32, 0u32);
         // Each touched patch's place among the cached points, numbered in patch order.
