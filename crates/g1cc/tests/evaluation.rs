@@ -15,11 +15,16 @@ use g1cc::patches::evaluation::{
 use g1cc::patches::{BezierPatches, BuildOptions, GridBases, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
 
-/// The G1 surface of Spot (B-spline patches, biquintic patches around 80 EVs).
-fn spot() -> Surface {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/keenan/spot_quadrangulated.obj");
+/// The G1 surface of a mesh of `tests/data`.
+fn g1_surface(mesh: &str) -> Surface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(mesh);
     let mesh = read_mesh(&path, false).unwrap().0;
     Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+}
+
+/// The G1 surface of Spot (B-spline patches, biquintic patches around 80 EVs).
+fn spot() -> Surface {
+    g1_surface("keenan/spot_quadrangulated.obj")
 }
 
 /// A deterministic pseudo-random sequence in [0, 1).
@@ -75,9 +80,7 @@ fn evaluate_all(patches: &BezierPatches, ids: &[u32], u: &[f64], v: &[f64], orde
 /// The G1 surface of Blub (7 104 patches): its vertices and grids (610 KiB) are more than
 /// scattered evaluation reads through without gathering the touched patches' points first.
 fn blub() -> Surface {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/keenan/blub_quadrangulated.obj");
-    let mesh = read_mesh(&path, false).unwrap().0;
-    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+    g1_surface("keenan/blub_quadrangulated.obj")
 }
 
 #[test]
@@ -108,9 +111,7 @@ fn every_layout_gives_the_bits_of_one_point_at_a_time(patches: &BezierPatches, k
 /// The G1 surface of an open carpet around a valence-5 vertex: besides B-spline and biquintic
 /// patches, bicubic boundary patches with masks of their own.
 fn carpet() -> Surface {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gismo/ev_valence5_carpet.obj");
-    let mesh = read_mesh(&path, false).unwrap().0;
-    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
+    g1_surface("gismo/ev_valence5_carpet.obj")
 }
 
 #[test]
