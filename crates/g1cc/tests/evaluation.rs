@@ -7,7 +7,7 @@ mod common;
 
 use common::distance;
 use g1cc::mesh::io::read_mesh;
-use g1cc::patches::bezier::PointDerivatives;
+use g1cc::patches::bezier::{PatchBasis, PointDerivatives};
 use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::evaluation::{
     check_points, evaluate_checked_points, evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError, PointsWriter,
@@ -108,8 +108,8 @@ fn every_layout_gives_the_bits_of_one_point_at_a_time(patches: &BezierPatches, k
     }
 }
 
-/// The G1 surface of an open carpet around a valence-5 vertex: besides B-spline and biquintic
-/// patches, bicubic boundary patches with masks of their own.
+/// The G1 surface of an open carpet around a valence-5 vertex: biquintic patches, and bicubic
+/// boundary patches with masks (and kept nets) of their own; no B-spline patch.
 fn carpet() -> Surface {
     g1_surface("gismo/ev_valence5_carpet.obj")
 }
@@ -121,6 +121,10 @@ fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a
     // a bicubic boundary or biquintic patch), at every order.
     for (name, surface) in [("carpet", carpet()), ("spot", spot())] {
         let patches = surface.patches();
+        let bases: Vec<PatchBasis> = (0..patches.patch_count()).map(|p| patches.evaluation_basis(p)).collect();
+        // Between them, every kind of patch a lone point can meet.
+        let kinds = if name == "carpet" { [PatchBasis::Bernstein(3), PatchBasis::Bernstein(5)] } else { [PatchBasis::CubicBSpline, PatchBasis::Bernstein(5)] };
+        assert!(kinds.iter().all(|kind| bases.contains(kind)), "{name} has patches of each kind {kinds:?}: {bases:?}");
         let all = layouts(patches.patch_count(), 3);
         let (_, ids, u, v) = &all[1];
         evaluate_all(patches, ids, u, v, 0);

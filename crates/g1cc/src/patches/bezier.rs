@@ -81,7 +81,8 @@ impl<'a> RememberedPoints<'a> {
         size_of_val(self.positions) + size_of_val(self.grids)
     }
 
-    /// The points of `patch` (below the patch count), the same as [`BezierPatches::evaluation_points`] gives.
+    /// Where the points of `patch` (below the patch count) are: the grid of a B-spline patch,
+    /// the kept net of another; what [`BezierPatches::evaluation_points`] gives, uncopied.
     #[inline(always)]
     pub fn of(&self, patch: usize) -> PatchPoints<'a> {
         let (start, end) = (self.offsets[patch] as usize, self.offsets[patch + 1] as usize);

@@ -827,9 +827,10 @@ impl NetCache {
         }
         // A small surface's vertices and grids fit in a core's L2 cache: reading B-spline
         // patches through them beats gathering 384 bytes a patch into a cache that does not fit
-        // (Spot, 2 930 vertices, shuffled points: curvatures 86 → 80 ns a point, positions 29
-        // → 25); on larger surfaces the gathered copies, fetched ahead, win (the 10k torus:
-        // positions 28 → 30, the 100k torus 30 → 46–61).
+        // (Spot, 2 930 vertices, shuffled points: curvatures 86 ns a point with the cache, 80
+        // without; positions 29 and 25); on larger surfaces the gathered copies, fetched ahead,
+        // win (positions on the 10k torus 28 ns with the cache, 30 without; the 100k torus 30
+        // against 46–61).
         if patches.remembered_points().is_some_and(|r| r.bytes_through_grids() <= GRIDS_IN_L2_BYTES) {
             return None;
         }
