@@ -58,11 +58,17 @@ fn layouts(patch_count: usize, k: usize) -> Vec<(&'static str, Vec<u32>, Vec<f64
     let few: Vec<u32> = (0..6 * k * k).map(|_| (random() * 12.0) as u32 * (patch_count as u32 / 12)).collect();
     let few_u = few.iter().map(|_| random()).collect();
     let few_v = few.iter().map(|_| random()).collect();
+    // Runs of one, two and three points on every patch, in patch order: too short for the lanes,
+    // long enough to be more than the first point of a run.
+    let short: Vec<u32> = (0..patch_count as u32).flat_map(|p| std::iter::repeat_n(p, 1 + p as usize % 3)).collect();
+    let short_u = short.iter().map(|_| random()).collect();
+    let short_v = short.iter().map(|_| random()).collect();
     vec![
         ("grouped", ids, u, v),
         ("shuffled", shuffled.0, shuffled.1, shuffled.2),
         ("one per patch", one.0, one.1, one.2),
         ("a few patches, scattered", few, few_u, few_v),
+        ("short runs", short, short_u, short_v),
     ]
 }
 
@@ -117,7 +123,7 @@ fn carpet() -> Surface {
 #[test]
 fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a_time() {
     // Shuffled points make the surface keep its grids and irregular nets; then one point per
-    // patch reads each patch's points from them (the grid of a B-spline patch, the kept net of
+    // patch, and runs of one to three points, read each patch's points from them (the grid of a B-spline patch, the kept net of
     // a bicubic boundary or biquintic patch), at every order.
     for (name, surface) in [("carpet", carpet()), ("spot", spot())] {
         let patches = surface.patches();
@@ -128,11 +134,12 @@ fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a
         let all = layouts(patches.patch_count(), 3);
         let (_, ids, u, v) = &all[1];
         evaluate_all(patches, ids, u, v, 0);
-        let (_, ids, u, v) = &all[2];
-        assert_eq!(ids.len(), patches.patch_count(), "one point per patch");
-        for order in 0..=2 {
-            let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
-            assert!(evaluate_all(patches, ids, u, v, order) == alone, "{name}, order {order}");
+        assert_eq!(all[2].1.len(), patches.patch_count(), "one point per patch");
+        for (layout, ids, u, v) in [&all[2], &all[4]] {
+            for order in 0..=2 {
+                let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
+                assert!(evaluate_all(patches, ids, u, v, order) == alone, "{name}, {layout}, order {order}");
+            }
         }
     }
 }

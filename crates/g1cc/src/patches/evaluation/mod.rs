@@ -404,6 +404,25 @@ struct Query<'a, I> {
     v: &'a [f64],
 }
 
+/// `$body` on each point `$i` of a short run, the first outside any loop: most runs of
+/// scattered points are one point long, and in a loop the compiler computes the patch's N²
+/// point addresses once before it (invariants of the loop), keeps them on the stack and reads
+/// them back at every point (about 40 instructions a point for a run of one, by `callgrind`).
+/// A macro, not a function taking a closure: a closure called from two places is not inlined,
+/// and outside the AVX2 function its intrinsics become calls.
+macro_rules! each_point {
+    ($run:expr, |$i:ident| $body:expr) => {{
+        let run: std::ops::Range<usize> = $run;
+        {
+            let $i = run.start;
+            $body;
+        }
+        for $i in run.start + 1..run.end {
+            $body;
+        }
+    }};
+}
+
 /// [`evaluate_runs`] compiled for AVX2 and FMA when the CPU has them (chosen at run time, so the
 /// binary runs on any x86-64). The sums are fused multiply-adds on either path (`mul_add` in
 /// the portable one): the same bits either way.
@@ -466,6 +485,9 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
             if let Some(&ahead) = ids.get(end + PREFETCH_DISTANCE) {
                 c.prefetch(ahead.wide() as usize);
             }
+            if let Some(&far) = ids.get(end + SLOT_PREFETCH_DISTANCE) {
+                c.prefetch_slot(far.wide() as usize);
+            }
         }
         let cached = cache.and_then(|c| c.slots.get(patch).map(|slot| (c, slot)));
         // A few points on a patch of a surface that keeps its grids and nets: a B-spline
@@ -485,12 +507,10 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                         36 => PatchBasis::Bernstein(5),
                         _ => patches.evaluation_basis(patch),
                     };
-                    for i in run {
-                        lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i]));
-                    }
+                    each_point!(run, |i| lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i])));
                 }
                 (None, Some((positions, PatchPoints::Grid(grid)))) => {
-                    for i in run {
+                    each_point!(run, |i| {
                         let point = if AVX2 {
                             // The grid's entries are vertices of the operator's mesh, below
                             // `positions.len()` (`remembered_bspline_grids`): each pointer
@@ -506,15 +526,13 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                             }
                         };
                         lone.push::<AVX2, W>(writer, i, &point);
-                    }
+                    });
                 }
                 (None, None) => {
                     let (basis, net) = patches.evaluation_points(patch, &mut scratch);
                     if end - k < LANES {
                         // Too few points to pay for arranging the patch's points by column.
-                        for i in run {
-                            lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i]));
-                        }
+                        each_point!(run, |i| lone.push::<AVX2, W>(writer, i, &lone_point::<AVX2, W>(basis, net, u[i], v[i])));
                         k = end;
                         continue;
                     }
@@ -632,7 +650,7 @@ unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: Poin
     if run.len() >= LANES {
         return unsafe { run_on_columns::<AVX2, N, B, W>(&net_columns::<N>(points, N - 1), run, u, v, writer) };
     }
-    for i in run {
+    each_point!(run, |i| {
         let point = if AVX2 {
             unsafe { single_point_on_rows_avx2::<N, B, W>(points, u[i], v[i]) }
         } else {
@@ -643,7 +661,7 @@ unsafe fn run_on_rows<const AVX2: bool, const N: usize, B: LaneBasis<N>, W: Poin
             }
         };
         unsafe { lone.push::<AVX2, W>(writer, i, &point) };
-    }
+    });
 }
 
 /// One point through [`point_on_rows_avx2`] at the writer's order.
@@ -794,6 +812,13 @@ const GRIDS_IN_L2_BYTES: usize = 384 << 10;
 /// How many points ahead [`evaluate_runs`] fetches cached patches.
 const PREFETCH_DISTANCE: usize = 6;
 
+/// How many points ahead [`evaluate_runs`] fetches the slot that says where a patch's cached
+/// points are, so that the look-ahead reads it from the L1 cache: the patches' points streaming
+/// through the L2 cache evict the slots (8 bytes a patch), and the look-ahead's read of one
+/// then held the point's evaluation up (a tenth of its samples under `perf`, curvatures in
+/// random order on the 10k torus).
+const SLOT_PREFETCH_DISTANCE: usize = 16;
+
 impl NetCache {
     /// `None` when evaluating in input order, gathering per run, costs little more than the
     /// cache would: the points come grouped by patch (runs of two or more on average), or
@@ -918,6 +943,22 @@ impl NetCache {
                 .for_each_init(scratch, |scratch: &mut NetScratch, &(patch, slot)| fill(scratch, patch as usize, slot)),
         }
         Some(cache)
+    }
+
+    /// Asks the CPU to bring `patch`'s slot towards the core (a hint; nothing for slots found by
+    /// search).
+    #[inline(always)]
+    fn prefetch_slot(&self, patch: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Slots::PerPatch(slots) = &self.slots {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            if let Some(slot) = slots.get(patch) {
+                // SAFETY: a prefetch never faults, and the address is the slot's.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>((slot as *const Option<CachedNet>).cast()) };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = patch;
     }
 
     /// Asks the CPU to bring `patch`'s cached points towards the core (a hint, nothing more).
