@@ -404,10 +404,11 @@ struct Query<'a, I> {
     v: &'a [f64],
 }
 
-/// `$body` on each point `$i` of a short run, the first outside any loop: most runs of
-/// scattered points are one point long, and in a loop the compiler computes the patch's N²
-/// point addresses once before it (invariants of the loop), keeps them on the stack and reads
-/// them back at every point (about 40 instructions a point for a run of one, by `callgrind`).
+/// `$body` on each point `$i` of a short run (never empty: the first point is evaluated
+/// unconditionally), the first outside any loop: most runs of scattered points are one point
+/// long, and in a loop the compiler computes the patch's N² point addresses once before it
+/// (invariants of the loop), keeps them on the stack and reads them back at every point (20 to
+/// 40 instructions a point for a run of one, by `callgrind`).
 /// A macro, not a function taking a closure: a closure called from two places is not inlined,
 /// and outside the AVX2 function its intrinsics become calls.
 macro_rules! each_point {
