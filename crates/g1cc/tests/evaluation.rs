@@ -123,8 +123,8 @@ fn carpet() -> Surface {
 #[test]
 fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a_time() {
     // Shuffled points make the surface keep its grids and irregular nets; then one point per
-    // patch, and runs of one to three points, read each patch's points from them (the grid of a B-spline patch, the kept net of
-    // a bicubic boundary or biquintic patch), at every order.
+    // patch, and runs of one to three points, read each patch's points from them (the grid of
+    // a B-spline patch, the kept net of a bicubic boundary or biquintic patch), at every order.
     for (name, surface) in [("carpet", carpet()), ("spot", spot())] {
         let patches = surface.patches();
         let bases: Vec<PatchBasis> = (0..patches.patch_count()).map(|p| patches.evaluation_basis(p)).collect();
