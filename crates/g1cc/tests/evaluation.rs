@@ -92,8 +92,9 @@ fn blub() -> Surface {
 #[test]
 fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
     // Spot is read through its kept grids and nets, Blub through gathered copies of the
-    // touched patches' points.
-    for (surface, k) in [(spot(), 5), (blub(), 3)] {
+    // touched patches' points (4×4 points a patch: enough, 113 664, for the threads to mark
+    // the touched patches in parallel).
+    for (surface, k) in [(spot(), 5), (blub(), 4)] {
         every_layout_gives_the_bits_of_one_point_at_a_time(surface.patches(), k);
     }
 }
