@@ -133,10 +133,11 @@ fn lone_points_read_from_the_kept_grids_and_nets_have_the_bits_of_one_point_at_a
         let kinds = if name == "carpet" { [PatchBasis::Bernstein(3), PatchBasis::Bernstein(5)] } else { [PatchBasis::CubicBSpline, PatchBasis::Bernstein(5)] };
         assert!(kinds.iter().all(|kind| bases.contains(kind)), "{name} has patches of each kind {kinds:?}: {bases:?}");
         let all = layouts(patches.patch_count(), 3);
-        let (_, ids, u, v) = &all[1];
+        let layout = |name: &str| all.iter().find(|(layout, ..)| *layout == name).unwrap();
+        let (_, ids, u, v) = layout("shuffled");
         evaluate_all(patches, ids, u, v, 0);
-        assert_eq!(all[2].1.len(), patches.patch_count(), "one point per patch");
-        for (layout, ids, u, v) in [&all[2], &all[4]] {
+        assert_eq!(layout("one per patch").1.len(), patches.patch_count(), "one point per patch");
+        for (layout, ids, u, v) in [layout("one per patch"), layout("short runs")] {
             for order in 0..=2 {
                 let alone: Vec<PointDerivatives> = (0..ids.len()).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], order)).collect();
                 assert!(evaluate_all(patches, ids, u, v, order) == alone, "{name}, {layout}, order {order}");

@@ -887,15 +887,14 @@ impl NetCache {
         } else {
             // One bit per patch of the surface. On one thread the count stops as soon as there
             // are too many (one point per patch: after half the points).
-            let mut touched = vec![0u64; patches.patch_count().div_ceil(64)];
-            if worth_threads(n, QUERY_POINTS_PER_TASK) {
+            let words = patches.patch_count().div_ceil(64);
+            let touched = if worth_threads(n, QUERY_POINTS_PER_TASK) {
                 // Each task marks its own copy, and the copies are merged: marking one shared
                 // copy with atomic operations made the cores fight over its cache lines (the
                 // cache took 14 ms with two threads against 3 ms with one, 630 000 points on
                 // 10 000 patches). Rayon makes a copy per piece of work it splits off (a few
                 // per thread), each of at most one word per eight points of the query.
-                let words = touched.len();
-                touched = ids
+                let touched = ids
                     .par_chunks(QUERY_POINTS_PER_TASK)
                     .fold(
                         || vec![0u64; words],
@@ -917,8 +916,9 @@ impl NetCache {
                 if too_many(touched.iter().map(|word| word.count_ones() as usize).sum()) {
                     return None;
                 }
+                touched
             } else {
-                let mut count = 0;
+                let (mut touched, mut count) = (vec![0u64; words], 0);
                 for id in ids {
                     let patch = id.wide() as usize;
                     let (word, bit) = (&mut touched[patch / 64], 1 << (patch % 64));
@@ -928,7 +928,8 @@ impl NetCache {
                         return None;
                     }
                 }
-            }
+                touched
+            };
             let mut slots = vec![None; patches.patch_count()];
             for (patch, slot) in slots.iter_mut().enumerate().filter(|(p, _)| touched[p / 64] & (1 << (p % 64)) != 0) {
                 *slot = slot_of(patch);
