@@ -17,8 +17,8 @@
 mod kernels;
 mod writers;
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -169,28 +169,55 @@ fn worth_threads(n: usize, per_task: usize) -> bool {
 /// three hand-offs of tens of microseconds each on a busy VM, against calls of a fraction of a
 /// millisecond. Here the caller starts on the tasks at once, pool threads join when they wake
 /// ([`TaskShare`]), and the caller returns as soon as every task is done: it never waits for a
-/// helper that wakes after the work is over. Inside the pool, rayon's own scheduling.
+/// helper that wakes after the work is over. Helpers stay awake a little after their last task
+/// ([`help_and_linger`]), so that the next call finds them at once: a sleeping thread woke too
+/// late for most calls of a Python loop (one point on each of Spot's 2 928 patches, 70 µs a
+/// call: the woken helper ran 37 of 16 000 tasks). Inside the pool, rayon's own scheduling.
 fn run_tasks(tasks: usize, task: impl Fn(usize) + Sync) {
     if rayon::current_thread_index().is_some() {
         (0..tasks).into_par_iter().for_each(&task);
         return;
     }
+    let task: &(dyn Fn(usize) + Sync) = &task;
+    // More tasks than a share counts (a query of a trillion points) go in shares of the most.
+    run_in_shares(tasks, MAX_SHARED_TASKS, task);
+}
+
+/// [`share_tasks`] over `tasks`, `per_share` at a time.
+fn run_in_shares(tasks: usize, per_share: usize, task: &(dyn Fn(usize) + Sync)) {
+    for first in (0..tasks).step_by(per_share) {
+        share_tasks(per_share.min(tasks - first), &|t| task(first + t));
+    }
+}
+
+/// [`run_tasks`] from outside the pool, of at most [`MAX_SHARED_TASKS`] tasks.
+fn share_tasks(tasks: usize, task: &(dyn Fn(usize) + Sync)) {
     let helpers = rayon::current_num_threads().min(tasks).saturating_sub(1);
     if helpers == 0 {
         return (0..tasks).for_each(task);
     }
-    let task: &(dyn Fn(usize) + Sync) = &task;
     // SAFETY: the share is closed, and every helper that entered it has left, before this
     // function returns (`TaskShare::close_and_wait`), and a helper calls `task` only between
-    // entering and leaving: the erased lifetime is never outlived.
+    // entering and leaving: the erased lifetime is never outlived (a lingering helper may
+    // still hold the share, closed, and never enters it again).
     let task: &'static (dyn Fn(usize) + Sync) = unsafe { std::mem::transmute(task) };
-    let share = std::sync::Arc::new(TaskShare { tasks, next: AtomicUsize::new(0), state: AtomicUsize::new(0), panic: Mutex::new(None), task });
-    for _ in 0..helpers {
-        let share = share.clone();
-        rayon::spawn(move || share.help());
+    let share = Arc::new(TaskShare { tasks, taken: AtomicU64::new(0), state: AtomicUsize::new(0), panic: Mutex::new(None), task });
+    // Helpers still awake from an earlier call take the share from the mailbox; the others are
+    // woken through rayon. (A count that is out of date costs speed, never a task: the caller
+    // works through whatever no helper takes.)
+    let awake = MAILBOX.lingering.load(Ordering::Acquire).min(helpers);
+    if awake > 0 {
+        MAILBOX.post(&share);
     }
-    let caller = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| share.work()));
+    for _ in awake..helpers {
+        let share = share.clone();
+        rayon::spawn(move || help_and_linger(share));
+    }
+    let caller = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| share.work(End::Front)));
     share.close_and_wait();
+    if awake > 0 {
+        MAILBOX.withdraw(&share);
+    }
     if let Err(payload) = caller {
         std::panic::resume_unwind(payload);
     }
@@ -200,12 +227,99 @@ fn run_tasks(tasks: usize, task: impl Fn(usize) + Sync) {
     }
 }
 
+/// The most tasks one [`TaskShare`] counts (those taken from each end in 32 bits of one word).
+const MAX_SHARED_TASKS: usize = u32::MAX as usize;
+
+/// How long a helper of [`run_tasks`] stays awake after its last task, looking for the next
+/// call's: longer than a Python loop takes between two calls (a few microseconds), short
+/// enough that a program that stopped calling gets the core back at once.
+const LINGER: std::time::Duration = std::time::Duration::from_micros(200);
+
+/// Where a [`run_tasks`] call leaves its share for the helpers still awake from an earlier call.
+struct Mailbox {
+    share: Mutex<Option<Arc<TaskShare>>>,
+    /// Shares posted so far, so that a lingering helper sees a new one without the lock.
+    posts: AtomicUsize,
+    /// Helpers lingering now.
+    lingering: AtomicUsize,
+}
+
+static MAILBOX: Mailbox = Mailbox { share: Mutex::new(None), posts: AtomicUsize::new(0), lingering: AtomicUsize::new(0) };
+
+impl Mailbox {
+    fn post(&self, share: &Arc<TaskShare>) {
+        *self.share.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(share.clone());
+        self.posts.fetch_add(1, Ordering::Release);
+    }
+
+    /// Takes `share` out once its call is over, unless a newer call's replaced it.
+    fn withdraw(&self, share: &Arc<TaskShare>) {
+        let mut posted = self.share.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if posted.as_ref().is_some_and(|p| Arc::ptr_eq(p, share)) {
+            *posted = None;
+        }
+    }
+
+    fn posted(&self) -> Option<Arc<TaskShare>> {
+        self.share.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+    }
+}
+
+/// On a pool thread: helps with `share`, then lingers for [`LINGER`] after each share it helps
+/// with, taking every share posted meanwhile. While it waits it runs the pool's other work
+/// (`rayon::yield_now`), so that lingering never keeps a pool thread from the rest of the
+/// program.
+fn help_and_linger(share: Arc<TaskShare>) {
+    share.help();
+    drop(share);
+    MAILBOX.lingering.fetch_add(1, Ordering::AcqRel);
+    let mut seen = MAILBOX.posts.load(Ordering::Acquire);
+    let mut deadline = std::time::Instant::now() + LINGER;
+    loop {
+        // About a microsecond between looks at the pool's work and the clock.
+        for _ in 0..32 {
+            if MAILBOX.posts.load(Ordering::Acquire) != seen {
+                break;
+            }
+            std::hint::spin_loop();
+        }
+        let posts = MAILBOX.posts.load(Ordering::Acquire);
+        if posts != seen {
+            seen = posts;
+            if let Some(share) = MAILBOX.posted() {
+                MAILBOX.lingering.fetch_sub(1, Ordering::AcqRel);
+                share.help();
+                MAILBOX.lingering.fetch_add(1, Ordering::AcqRel);
+                deadline = std::time::Instant::now() + LINGER;
+            }
+            continue;
+        }
+        rayon::yield_now();
+        if std::time::Instant::now() >= deadline {
+            break;
+        }
+    }
+    MAILBOX.lingering.fetch_sub(1, Ordering::AcqRel);
+}
+
+/// Which end of a share's tasks a thread takes them from.
+#[derive(Clone, Copy, PartialEq)]
+enum End {
+    Front,
+    Back,
+}
+
 /// The tasks of one [`run_tasks`] call, shared with the pool threads sent to help: a helper
 /// works only if it enters before the caller closes the share, and the caller waits (spinning:
-/// the rest of one task at most) only for helpers that entered.
+/// the rest of one task at most) only for helpers that entered. The caller takes tasks from
+/// the front, helpers from the back: with helpers awake, each thread meets the same part of a
+/// query (and of the surface) call after call, in its own core's cache (one point on each of
+/// Spot's patches, two threads: 12.5–13.2 ns a point against 13.9–16.5 with every thread
+/// taking the next task).
 struct TaskShare {
     tasks: usize,
-    next: AtomicUsize,
+    /// Tasks taken from the front (low 32 bits) and from the back (high 32 bits).
+    taken: AtomicU64,
     /// Helpers inside, times two, plus one once closed.
     state: AtomicUsize,
     /// A helper's panic, raised again on the caller's thread.
@@ -214,13 +328,28 @@ struct TaskShare {
 }
 
 impl TaskShare {
-    fn work(&self) {
-        loop {
-            let t = self.next.fetch_add(1, Ordering::Relaxed);
-            if t >= self.tasks {
-                return;
-            }
+    /// Runs tasks taken from `end` until none is left.
+    fn work(&self, end: End) {
+        while let Some(t) = self.take(end) {
             (self.task)(t);
+        }
+    }
+
+    fn take(&self, end: End) -> Option<usize> {
+        let mut taken = self.taken.load(Ordering::Relaxed);
+        loop {
+            let (front, back) = ((taken & u64::from(u32::MAX)) as usize, (taken >> 32) as usize);
+            if front + back >= self.tasks {
+                return None;
+            }
+            let (next, t) = match end {
+                End::Front => (taken + 1, front),
+                End::Back => (taken + (1 << 32), self.tasks - 1 - back),
+            };
+            match self.taken.compare_exchange_weak(taken, next, Ordering::Relaxed, Ordering::Relaxed) {
+                Ok(_) => return Some(t),
+                Err(now) => taken = now,
+            }
         }
     }
 
@@ -236,7 +365,7 @@ impl TaskShare {
                 Err(now) => state = now,
             }
         }
-        if let Err(payload) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.work())) {
+        if let Err(payload) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.work(End::Back))) {
             *self.panic.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(payload);
         }
         self.state.fetch_sub(2, Ordering::Release);
@@ -1098,8 +1227,58 @@ impl BezierPatches {
 
 #[cfg(test)]
 mod tests {
-    use super::run_tasks;
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use super::{run_in_shares, run_tasks, End, TaskShare};
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+    use std::sync::Mutex;
+
+    /// The caller's end counts up from 0, the helpers' down from the last task, and together
+    /// they take every task once, then nothing.
+    #[test]
+    fn a_share_hands_out_each_task_once_from_either_end() {
+        for tasks in [0, 1, 2, 7, 64] {
+            let share = TaskShare { tasks, taken: AtomicU64::new(0), state: AtomicUsize::new(0), panic: Mutex::new(None), task: &|_| {} };
+            let (mut front, mut back) = (Vec::new(), Vec::new());
+            for k in 0.. {
+                let (end, list) = if k % 3 == 2 { (End::Front, &mut front) } else { (End::Back, &mut back) };
+                match share.take(end) {
+                    Some(t) => list.push(t),
+                    None => break,
+                }
+            }
+            assert!(front.iter().copied().eq(0..front.len()), "{tasks} tasks: front {front:?}");
+            assert!(back.iter().copied().eq((front.len()..tasks).rev()), "{tasks} tasks: back {back:?}");
+            assert_eq!((share.take(End::Front), share.take(End::Back)), (None, None));
+        }
+    }
+
+    /// Calls in a row find the helpers of the call before still awake, and calls from several
+    /// threads at once share the mailbox: every task of every call runs once, and before its
+    /// call returns. Shares of a few tasks (as a query of over 2³² tasks is split) cover the
+    /// whole range.
+    #[test]
+    fn calls_in_a_row_and_at_once_run_each_task_once() {
+        let calls = |caller: usize| {
+            for call in 0..300 {
+                let tasks = 1 + (call * 7 + caller) % 40;
+                let runs: Vec<AtomicUsize> = (0..tasks).map(|_| AtomicUsize::new(0)).collect();
+                run_tasks(tasks, |t| {
+                    runs[t].fetch_add(1, Ordering::Relaxed);
+                });
+                assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1), "caller {caller}, call {call}: {runs:?}");
+            }
+        };
+        calls(0);
+        std::thread::scope(|scope| {
+            for caller in 1..5 {
+                scope.spawn(move || calls(caller));
+            }
+        });
+        let runs: Vec<AtomicUsize> = (0..100).map(|_| AtomicUsize::new(0)).collect();
+        run_in_shares(100, 7, &|t| {
+            runs[t].fetch_add(1, Ordering::Relaxed);
+        });
+        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1), "{runs:?}");
+    }
 
     /// Every task runs once, from outside any pool and inside one, whatever the thread count;
     /// a task's panic reaches the caller (a helper's too), and the call returns only once no
