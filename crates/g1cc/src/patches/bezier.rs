@@ -81,6 +81,24 @@ impl<'a> RememberedPoints<'a> {
         size_of_val(self.positions) + size_of_val(self.grids)
     }
 
+    /// Asks the CPU to bring the grid of `patch` towards the core (a hint; for a patch with a
+    /// net, an unused grid entry).
+    #[inline(always)]
+    pub fn prefetch_grid(&self, patch: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(grid) = self.grids.get(patch) {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            // SAFETY: a prefetch never faults; both addresses lie inside the grid (64 bytes,
+            // over two cache lines unless aligned).
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(grid.as_ptr().cast());
+                _mm_prefetch::<_MM_HINT_T0>(grid[15..].as_ptr().cast());
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = patch;
+    }
+
     /// Where the points of `patch` (below the patch count) are: the grid of a B-spline patch,
     /// the kept net of another; what [`BezierPatches::evaluation_points`] gives, uncopied.
     #[inline(always)]

@@ -506,8 +506,9 @@ pub fn evaluate_checked_points<I: PatchId, W: PointWriter>(
     if writer.len() != ids.len() {
         return Err(PointError::OutputSize { name: "outputs", got: writer.len(), expected: ids.len() });
     }
-    let cache = NetCache::for_scattered_points(patches, ids);
-    let query = Query { patches, cache: cache.as_ref(), ids, u, v };
+    let order = QueryOrder::of(ids);
+    let cache = NetCache::for_scattered_points(patches, ids, order);
+    let query = Query { patches, cache: cache.as_ref(), shuffled: order.is_shuffled(), ids, u, v };
     if !worth_threads(ids.len(), MIN_POINTS_PER_TASK) {
         // SAFETY: every index is written once, on this thread.
         unsafe { evaluate_runs_dispatch(&query, 0..ids.len(), writer) };
@@ -528,9 +529,43 @@ struct Query<'a, I> {
     patches: &'a BezierPatches,
     /// The points of the patches a scattered query touches, when it pays to gather them first.
     cache: Option<&'a NetCache>,
+    /// [`QueryOrder::is_shuffled`].
+    shuffled: bool,
     ids: &'a [I],
     u: &'a [f64],
     v: &'a [f64],
+}
+
+/// How a query's patch ids follow one another: the runs of consecutive points on one patch,
+/// and how many runs start on a lower patch than the run before (about half of them for points
+/// in random order, none for points in patch order).
+#[derive(Clone, Copy, Debug)]
+struct QueryOrder {
+    runs: usize,
+    descents: usize,
+}
+
+impl QueryOrder {
+    fn of<I: PatchId>(ids: &[I]) -> Self {
+        if ids.len() < 2 {
+            return Self { runs: ids.len(), descents: 0 };
+        }
+        let count = |(changes, descents): (usize, usize), pair: &[I]| {
+            (changes + usize::from(pair[0] != pair[1]), descents + usize::from(pair[1].wide() < pair[0].wide()))
+        };
+        let (changes, descents) = if worth_threads(ids.len(), QUERY_POINTS_PER_TASK) {
+            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).fold(|| (0, 0), count).reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+        } else {
+            ids.windows(2).fold((0, 0), count)
+        };
+        Self { runs: 1 + changes, descents }
+    }
+
+    /// Whether the patches come in no order that a hardware prefetcher follows (a quarter of
+    /// the runs or more start on a lower patch).
+    fn is_shuffled(&self) -> bool {
+        self.descents * 4 >= self.runs && self.runs > 1
+    }
 }
 
 /// `$body` on each point `$i` of a short run (never empty: the first point is evaluated
@@ -596,7 +631,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     points: std::ops::Range<usize>,
     writer: &W,
 ) {
-    let Query { patches, cache, ids, u, v } = *query;
+    let Query { patches, cache, shuffled, ids, u, v } = *query;
     let ids = &ids[..points.end];
     // Once the surface keeps its grids and irregular nets, a lone point finds its patch's
     // points with two reads (without asking the operator what kind of patch it is).
@@ -623,7 +658,18 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
         // A few points on a patch of a surface that keeps its grids and nets: a B-spline
         // patch's read straight from the mesh through its grid, another's from its kept net.
         let lone_points = match remembered {
-            Some(r) if end - k < LANES => Some((r.positions, r.of(patch))),
+            Some(r) if end - k < LANES => {
+                // Shuffled points meet their patches in no order the hardware prefetcher
+                // follows: the grid of the patch a few points ahead is fetched while this one
+                // is evaluated (Spot, shuffled: curvatures 75 → 67 ns a point, positions 24 →
+                // 21). In patch order it cost a nanosecond a point for nothing.
+                if shuffled {
+                    if let Some(&ahead) = ids.get(end + PREFETCH_DISTANCE) {
+                        r.prefetch_grid(ahead.wide() as usize);
+                    }
+                }
+                Some((r.positions, r.of(patch)))
+            }
             _ => None,
         };
         unsafe {
@@ -957,17 +1003,9 @@ impl NetCache {
     /// ([`GRIDS_IN_L2_BYTES`]). Otherwise
     /// the points of every patch the query touches, at most one patch per two points: the
     /// cache is never larger than the query's output.
-    fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I]) -> Option<Self> {
-        let n = ids.len();
-        if n < 2 {
-            return None;
-        }
-        let runs = 1 + if worth_threads(n, QUERY_POINTS_PER_TASK) {
-            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).filter(|w| w[0] != w[1]).count()
-        } else {
-            ids[1..].iter().zip(ids).filter(|(next, id)| next != id).count()
-        };
-        if runs * 2 <= n {
+    fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I], order: QueryOrder) -> Option<Self> {
+        let (n, runs) = (ids.len(), order.runs);
+        if n < 2 || runs * 2 <= n {
             return None;
         }
         // Scattered points on a good part of the surface: finding each B-spline patch's grid
@@ -1227,9 +1265,42 @@ impl BezierPatches {
 
 #[cfg(test)]
 mod tests {
-    use super::{run_in_shares, run_tasks, End, TaskShare};
+    use super::{run_in_shares, run_tasks, End, QueryOrder, TaskShare};
     use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
     use std::sync::Mutex;
+
+    /// Runs and descents of a query, counted alike on one thread and on several (a query long
+    /// enough to be counted in parallel); shuffled ids are shuffled, ids in patch order (grouped
+    /// or one per patch) are not.
+    #[test]
+    fn a_query_order_counts_runs_and_descents() {
+        let order = |ids: &[u32]| {
+            let o = QueryOrder::of(ids);
+            (o.runs, o.descents, o.is_shuffled())
+        };
+        assert_eq!(order(&[]), (0, 0, false));
+        assert_eq!(order(&[3]), (1, 0, false));
+        assert_eq!(order(&[1, 1, 2, 2, 0]), (3, 1, true));
+        assert_eq!(order(&[0, 1, 2, 3, 4, 5, 6, 0]), (8, 1, false));
+        let grouped: Vec<u32> = (0..200_000).map(|i| i / 7).collect();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut shuffled = grouped.clone();
+        for i in (1..shuffled.len()).rev() {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            shuffled.swap(i, (state % (i as u64 + 1)) as usize);
+        }
+        for ids in [&grouped, &shuffled] {
+            let counts: Vec<_> = [1, 4]
+                .map(|threads| rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool").install(|| order(ids)))
+                .into();
+            let (runs, descents) = (1 + ids.windows(2).filter(|w| w[0] != w[1]).count(), ids.windows(2).filter(|w| w[1] < w[0]).count());
+            assert_eq!(counts[0], counts[1]);
+            assert_eq!((counts[0].0, counts[0].1), (runs, descents));
+        }
+        assert!(!order(&grouped).2 && order(&shuffled).2);
+    }
 
     /// The caller's end counts up from 0, the helpers' down from the last task, and together
     /// they take every task once, then nothing.
