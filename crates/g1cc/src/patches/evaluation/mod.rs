@@ -537,8 +537,10 @@ struct Query<'a, I> {
 }
 
 /// How a query's patch ids follow one another: the runs of consecutive points on one patch,
-/// and how many runs start on a lower patch than the run before (about half of them for points
-/// in random order, none for points in patch order).
+/// and, for a scattered query (more than one run per two points), how many runs start on a
+/// lower patch than the run before (about half of them for points in random order, none for
+/// points in patch order). Grouped queries skip that count: 0.4 ns a point, a few percent of a
+/// grouped call, for a prefetch that only lone points make.
 #[derive(Clone, Copy, Debug)]
 struct QueryOrder {
     runs: usize,
@@ -550,21 +552,24 @@ impl QueryOrder {
         if ids.len() < 2 {
             return Self { runs: ids.len(), descents: 0 };
         }
-        let count = |(changes, descents): (usize, usize), pair: &[I]| {
-            (changes + usize::from(pair[0] != pair[1]), descents + usize::from(pair[1].wide() < pair[0].wide()))
-        };
-        let (changes, descents) = if worth_threads(ids.len(), QUERY_POINTS_PER_TASK) {
-            ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).fold(|| (0, 0), count).reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
-        } else {
-            ids.windows(2).fold((0, 0), count)
-        };
-        Self { runs: 1 + changes, descents }
+        let runs = 1 + count_pairs(ids, |next, id| next != id);
+        let descents = if runs * 2 > ids.len() { count_pairs(ids, |next, id| next.wide() < id.wide()) } else { 0 };
+        Self { runs, descents }
     }
 
-    /// Whether the patches come in no order that a hardware prefetcher follows (a quarter of
-    /// the runs or more start on a lower patch).
+    /// Whether the patches come in no order that a hardware prefetcher follows (a scattered
+    /// query, a quarter of whose runs or more start on a lower patch).
     fn is_shuffled(&self) -> bool {
-        self.descents * 4 >= self.runs && self.runs > 1
+        self.descents * 4 >= self.runs && self.descents > 0
+    }
+}
+
+/// How many neighbours `(ids[i], ids[i − 1])` satisfy `pair(next, previous)`.
+fn count_pairs<I: PatchId>(ids: &[I], pair: impl Fn(&I, &I) -> bool + Sync) -> usize {
+    if worth_threads(ids.len(), QUERY_POINTS_PER_TASK) {
+        ids.par_windows(2).with_min_len(QUERY_POINTS_PER_TASK).filter(|w| pair(&w[1], &w[0])).count()
+    } else {
+        ids[1..].iter().zip(ids).filter(|(next, previous)| pair(next, previous)).count()
     }
 }
 
@@ -1270,8 +1275,8 @@ mod tests {
     use std::sync::Mutex;
 
     /// Runs and descents of a query, counted alike on one thread and on several (a query long
-    /// enough to be counted in parallel); shuffled ids are shuffled, ids in patch order (grouped
-    /// or one per patch) are not.
+    /// enough to be counted in parallel), descents only for a scattered query; shuffled ids are
+    /// shuffled, ids in patch order (grouped or one per patch) are not.
     #[test]
     fn a_query_order_counts_runs_and_descents() {
         let order = |ids: &[u32]| {
@@ -1282,6 +1287,8 @@ mod tests {
         assert_eq!(order(&[3]), (1, 0, false));
         assert_eq!(order(&[1, 1, 2, 2, 0]), (3, 1, true));
         assert_eq!(order(&[0, 1, 2, 3, 4, 5, 6, 0]), (8, 1, false));
+        // Grouped (a run per two points or fewer): descents are not counted.
+        assert_eq!(order(&[2, 2, 1, 1, 0, 0]), (3, 0, false));
         let grouped: Vec<u32> = (0..200_000).map(|i| i / 7).collect();
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut shuffled = grouped.clone();
