@@ -303,7 +303,7 @@ fn help_and_linger(share: Arc<TaskShare>) {
 }
 
 /// Which end of a share's tasks a thread takes them from.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 enum End {
     Front,
     Back,
@@ -990,7 +990,8 @@ struct NetCache {
 /// room for the query and its outputs).
 const GRIDS_IN_L2_BYTES: usize = 384 << 10;
 
-/// How many points ahead [`evaluate_runs`] fetches cached patches.
+/// How many points ahead [`evaluate_runs`] fetches cached patches (and, for shuffled points
+/// read through the kept grids, the grids).
 const PREFETCH_DISTANCE: usize = 6;
 
 /// How many points ahead [`evaluate_runs`] fetches the slot that says where a patch's cached
