@@ -14,6 +14,7 @@ use g1cc::patches::evaluation::{
 };
 use g1cc::patches::{BezierPatches, BuildOptions, GridBases, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
+use g1cc::subdivision::{refine, BoundaryInterpolation};
 
 /// The G1 surface of a mesh of `tests/data`.
 fn g1_surface(mesh: &str) -> Surface {
@@ -83,18 +84,21 @@ fn evaluate_all(patches: &BezierPatches, ids: &[u32], u: &[f64], v: &[f64], orde
     out
 }
 
-/// The G1 surface of Blub (7 104 patches): its vertices and grids (610 KiB) are more than
-/// scattered evaluation reads through without gathering the touched patches' points first.
-fn blub() -> Surface {
-    g1_surface("keenan/blub_quadrangulated.obj")
+/// The G1 surface of Blub refined once (28 416 patches): its vertices and grids (2.5 MB) are
+/// more than scattered evaluation reads through without gathering the touched patches' points
+/// first.
+fn refined_blub() -> Surface {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/keenan/blub_quadrangulated.obj");
+    let mesh = refine(&read_mesh(&path, false).unwrap().0, BoundaryInterpolation::default()).unwrap();
+    Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
 }
 
 #[test]
 fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
-    // Spot is read through its kept grids and nets, Blub through gathered copies of the
-    // touched patches' points (4×4 points a patch: enough, 113 664, for the threads to mark
-    // the touched patches in parallel).
-    for (surface, k) in [(spot(), 5), (blub(), 4)] {
+    // Spot is read through its kept grids and nets, refined Blub through gathered copies of
+    // the touched patches' points (2×2 points a patch: enough, 113 664, for the threads to
+    // mark the touched patches in parallel).
+    for (surface, k) in [(spot(), 5), (refined_blub(), 2)] {
         every_layout_gives_the_bits_of_one_point_at_a_time(surface.patches(), k);
     }
 }

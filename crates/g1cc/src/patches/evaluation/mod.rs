@@ -986,9 +986,12 @@ struct NetCache {
 }
 
 /// The most bytes of vertices and grids a surface reads its B-spline patches through without a
-/// [`NetCache`] (three quarters of the 512 KiB L2 cache of the Zen 3 cores measured on, leaving
-/// room for the query and its outputs).
-const GRIDS_IN_L2_BYTES: usize = 384 << 10;
+/// [`NetCache`]. With the grids of shuffled points fetched ahead, reading through them wins while
+/// they stay within about twice the 512 KiB L2 cache of the Zen 3 cores measured on: the 10k
+/// torus (0.88 MB) took 24.7–25.4 ns a point for positions in random order through its grids
+/// and 26.4–28.3 through the cache, normals 43.8–44.6 and 47.4–49.8, curvatures the same
+/// (about 78); the 100k torus (8.8 MB) 42 through its grids and 27.5–31.3 through the cache.
+const MAX_BYTES_THROUGH_GRIDS: usize = 1 << 20;
 
 /// How many points ahead [`evaluate_runs`] fetches cached patches (and, for shuffled points
 /// read through the kept grids, the grids).
@@ -1006,7 +1009,7 @@ impl NetCache {
     /// cache would: the points come grouped by patch (runs of two or more on average), or
     /// more than one patch is touched per two runs (nearly one point per patch), or the
     /// surface is small enough to be read through its kept grids and nets
-    /// ([`GRIDS_IN_L2_BYTES`]). Otherwise
+    /// ([`MAX_BYTES_THROUGH_GRIDS`]). Otherwise
     /// the points of every patch the query touches, at most one patch per two points: the
     /// cache is never larger than the query's output.
     fn for_scattered_points<I: PatchId>(patches: &BezierPatches, ids: &[I], order: QueryOrder) -> Option<Self> {
@@ -1023,13 +1026,12 @@ impl NetCache {
             }
             patches.remember_irregular_nets();
         }
-        // A small surface's vertices and grids fit in a core's L2 cache: reading B-spline
-        // patches through them beats gathering 384 bytes a patch into a cache that does not fit
-        // (Spot, 2 930 vertices, shuffled points: curvatures 86 ns a point with the cache, 80
-        // without; positions 29 and 25); on larger surfaces the gathered copies, fetched ahead,
-        // win (positions on the 10k torus 28 ns with the cache, 30 without; the 100k torus 30
-        // against 46–61).
-        if patches.remembered_points().is_some_and(|r| r.bytes_through_grids() <= GRIDS_IN_L2_BYTES) {
+        // A small surface's vertices and grids stay near the core: reading B-spline patches
+        // through them beats gathering 384 bytes a patch into a cache that does not fit (Spot,
+        // 2 930 vertices, shuffled points: curvatures 86 ns a point with the cache, 80 without;
+        // positions 29 and 25); on larger surfaces the gathered copies, fetched ahead, win
+        // (measures at `MAX_BYTES_THROUGH_GRIDS`).
+        if patches.remembered_points().is_some_and(|r| r.bytes_through_grids() <= MAX_BYTES_THROUGH_GRIDS) {
             return None;
         }
         let (mut four, mut six) = (0u32, 0u32);
