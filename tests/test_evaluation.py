@@ -209,6 +209,52 @@ def test_fresh_outputs_are_separate_full_arrays(spot):
     assert [array.shape for array in spot.curvatures(*none).values()] == [(0,)] * 4 + [(0, 3)] * 2
 
 
+def test_large_outputs_are_recycled_only_once_no_array_holds_them(spot):
+    # Outputs of 32 MiB to 256 MiB (here 600 000 points of curvatures, 80 bytes a point: 48 MB)
+    # go to a pool of the two blocks freed last when their last array is freed, for a later
+    # call of that size or a quarter less. A block must never be handed out again while a view
+    # of it lives, and a reused block must hold exactly what a fresh one would.
+    recycled = g1cc._core._recycled_output_blocks
+    n = 600_000
+    queries = [(RNG.integers(0, spot.patch_count, n), RNG.random(n), RNG.random(n)) for _ in range(3)]
+    first = spot.curvatures(*queries[0])
+    expected = {key: array.copy() for key, array in first.items()}
+    kept = first["direction1"][1000:1010]
+    del first
+    results = [spot.curvatures(*query) for query in queries[1:]]
+    del results
+    # The view still holds the first block, unchanged by the calls after it.
+    np.testing.assert_array_equal(kept, expected["direction1"][1000:1010])
+    pool = recycled()
+    assert len(pool) == 2 and all(80 * n <= size <= 100 * n for size in pool)
+    again = spot.curvatures(*queries[0])
+    assert len(recycled()) == 1  # one block taken
+    del kept  # frees the first block into the pool
+    assert len(recycled()) == 2
+    for key in expected:
+        np.testing.assert_array_equal(again[key], expected[key])
+    del again
+    # Larger than the pool keeps (345 MB), smaller than 32 MiB (31.7 MB), or more than a
+    # quarter smaller than what the pool holds (34 MB): none takes a block, and the blocks of
+    # the first two are freed as any array is.
+    pool = recycled()
+    reference = spot.evaluate(*[q[:1000] for q in queries[0]], 2)["Pvv"]
+    for points in (4 * n, 220_000, 236_000):
+        result = spot.evaluate(*[np.resize(q, points) for q in queries[0]], 2)
+        assert recycled() == pool
+        np.testing.assert_array_equal(result["Pvv"][:1000], reference)
+        del result
+    assert recycled()[-1] == 144 * 236_000
+    # Arrays of other element types cut from a recycled block: float32 positions, normals and
+    # uv (2 928 patches × 20² samples, 37 MB) and int64 patch ids and triangles (60 MB).
+    positions = spot.tessellate(20, curvatures=False, dtype=np.float32).positions.copy()
+    pool = recycled()
+    reused = spot.tessellate(20, curvatures=False, dtype=np.float32)
+    assert len(recycled()) == 0 and 32 * 1_171_200 in pool
+    np.testing.assert_array_equal(reused.positions, positions)
+    assert reused.triangles.max() == reused.positions.shape[0] - 1
+
+
 def test_out_arrays_that_alias_or_do_not_fit_are_refused(spot):
     ids = np.arange(4)
     u = np.full(4, 0.5)
@@ -217,6 +263,10 @@ def test_out_arrays_that_alias_or_do_not_fit_are_refused(spot):
         spot.evaluate(ids, u, u, 1, out={"P": out["P"], "Pu": out["P"], "Pv": out["Pv"]})
     with pytest.raises(ValueError, match="missing Pv"):
         spot.evaluate(ids, u, u, 1, out={"P": out["P"], "Pu": out["Pu"]})
+    with pytest.raises(ValueError, match="out must be a dict of arrays keyed P, Pu, Pv .* not list"):
+        spot.evaluate(ids, u, u, 1, out=list(out.values()))
+    with pytest.raises(ValueError, match="out must be a dict .* not ndarray"):
+        spot.evaluate_grid(2, derivatives=0, out=np.zeros((spot.patch_count, 2, 2, 3)))
     with pytest.raises(ValueError, match="shape"):
         spot.evaluate(ids[:2], u[:2], u[:2], 1, out=out)
     with pytest.raises(ValueError, match="C-contiguous float64"):

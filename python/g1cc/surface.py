@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -94,6 +95,9 @@ def _out_arrays(out, order: int):
     if out is None:
         return None
     keys = DERIVATIVE_KEYS[:[1, 3, 6][order]]
+    if not isinstance(out, Mapping):
+        raise UsageError(f"out must be a dict of arrays keyed {', '.join(keys)} (as evaluate returns), "
+                         f"not {type(out).__name__}")
     missing = [key for key in keys if key not in out]
     if missing:
         raise UsageError(f"out needs the arrays {', '.join(keys)} for derivatives={order}; missing {', '.join(missing)}")

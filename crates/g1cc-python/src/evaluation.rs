@@ -10,14 +10,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{exceptions, point_error};
 
-/// A fresh (n, 3) float64 array, for the caller to fill entirely before it is returned.
-pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray2<f64>> {
-    // SAFETY: every caller writes all n × 3 entries before handing the array to Python (or
-    // drops it on error).
-    unsafe { PyArray2::<f64>::new(py, [n, 3], false) }
-}
-
-/// The fresh outputs of one call (of one element type), cut one after the other from a single numpy
+/// The fresh outputs of one call (of one element type), cut one after the other from a single
 /// allocation, each a C-contiguous array whose base is that block (so the block lives while
 /// any of them does).
 ///
@@ -28,17 +21,92 @@ pub(crate) fn empty_points<'py>(py: Python<'py>, n: usize) -> Bound<'py, PyArray
 /// 75 ns a point for curvatures at 100 000 points, as long as computing them. One block
 /// raises that threshold to the whole output, and blocks of 4 MiB or more get numpy's
 /// transparent-huge-page advice as a whole.
+///
+/// Blocks of [`RECYCLED_MIN_BYTES`] or more are recycled (see [`RecycledBlock`]).
 pub(crate) struct OutputBlock<'py, T: numpy::Element> {
-    block: Bound<'py, PyArray1<T>>,
+    /// What the arrays cut from the block keep alive: the numpy array that holds the entries,
+    /// or the [`RecycledBlock`] that owns it.
+    base: Bound<'py, PyAny>,
+    start: *mut T,
+    entries: usize,
     taken: usize,
+}
+
+/// Output blocks at least this large are recycled: glibc serves every allocation above 32 MiB
+/// (the most its mmap threshold rises to on 64-bit systems) with fresh pages from the kernel,
+/// which zeroes each one on first write. On the VM measured, that was a quarter of a call:
+/// second derivatives of 631 808 shuffled points on the 10k torus took 63 ns a point into fresh
+/// arrays and 47 into arrays given with `out=`.
+const RECYCLED_MIN_BYTES: usize = 32 << 20;
+
+/// Larger blocks are freed as any array is: a freed block waits in [`RECYCLED`] until a call
+/// of about its size reuses it, so this bounds the memory kept that no array holds.
+const RECYCLED_MAX_BYTES: usize = 256 << 20;
+
+/// How many freed blocks wait for reuse: two, for the usual loop `result = surface.f(...)`,
+/// which makes the next result while the previous one still lives and then frees it.
+const RECYCLED_BLOCKS: usize = 2;
+
+/// Freed output blocks, most recently freed last.
+static RECYCLED: std::sync::Mutex<Vec<Py<PyArray1<f64>>>> = std::sync::Mutex::new(Vec::new());
+
+/// The owner of a recycled output block: the base of every array cut from it. When the last
+/// of those arrays is freed, Python frees this object and the block goes to [`RECYCLED`]
+/// (pushing out the block freed longest ago) instead of back to the allocator, so the next call
+/// of about its size writes pages already mapped.
+#[pyclass(frozen, module = "g1cc._core")]
+struct RecycledBlock {
+    block: Option<Py<PyArray1<f64>>>,
+}
+
+impl Drop for RecycledBlock {
+    fn drop(&mut self) {
+        if let Some(block) = self.block.take() {
+            let mut recycled = RECYCLED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            if recycled.len() == RECYCLED_BLOCKS {
+                recycled.remove(0);
+            }
+            recycled.push(block);
+        }
+    }
+}
+
+/// A freed block of `words` float64 entries or a quarter more, the smallest there is, taken
+/// out of [`RECYCLED`].
+fn recycled_block<'py>(py: Python<'py>, words: usize) -> Option<Bound<'py, PyArray1<f64>>> {
+    let mut recycled = RECYCLED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let fits = |block: &Py<PyArray1<f64>>| (words..=words + words / 4).contains(&block.bind(py).len());
+    let best = (0..recycled.len()).filter(|&i| fits(&recycled[i])).min_by_key(|&i| recycled[i].bind(py).len())?;
+    Some(recycled.remove(best).into_bound(py))
+}
+
+/// The bytes of each freed output block waiting for reuse, freed longest ago first; for the
+/// tests of recycling.
+#[pyfunction]
+pub(crate) fn _recycled_output_blocks(py: Python<'_>) -> Vec<usize> {
+    let recycled = RECYCLED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    recycled.iter().map(|block| block.bind(py).len() * size_of::<f64>()).collect()
 }
 
 impl<'py, T: numpy::Element> OutputBlock<'py, T> {
     /// A block of `entries`, for the caller to cut entirely into arrays and fill before any
     /// of them reaches Python.
-    pub(crate) fn new(py: Python<'py>, entries: usize) -> Self {
-        // SAFETY: every entry belongs to an array cut below, which its caller fills.
-        Self { block: unsafe { PyArray1::<T>::new(py, [entries], false) }, taken: 0 }
+    pub(crate) fn new(py: Python<'py>, entries: usize) -> PyResult<Self> {
+        const { assert!(align_of::<T>() <= align_of::<f64>() && size_of::<f64>() % size_of::<T>() == 0) };
+        let bytes = entries * size_of::<T>();
+        if !(RECYCLED_MIN_BYTES..=RECYCLED_MAX_BYTES).contains(&bytes) {
+            // SAFETY: every entry belongs to an array cut below, which its caller fills.
+            let block = unsafe { PyArray1::<T>::new(py, [entries], false) };
+            let start = block.data();
+            return Ok(Self { base: block.into_any(), start, entries, taken: 0 });
+        }
+        let words = bytes.div_ceil(size_of::<f64>());
+        // SAFETY: as above (the entries of a recycled block are overwritten as well).
+        let block = recycled_block(py, words).unwrap_or_else(|| unsafe { PyArray1::<f64>::new(py, [words], false) });
+        // The block holds float64 entries, whose alignment and size suit every `T` (asserted).
+        let start = block.data().cast::<T>();
+        let owner = Bound::new(py, RecycledBlock { block: Some(block.unbind()) })?;
+        Ok(Self { base: owner.into_any(), start, entries, taken: 0 })
     }
 
     /// The next entries of the block as a C-contiguous array of `shape`. Every caller sizes
@@ -46,16 +114,16 @@ impl<'py, T: numpy::Element> OutputBlock<'py, T> {
     /// file (the assertion keeps it from becoming a view beyond the block), never bad input.
     pub(crate) fn take<D: numpy::ndarray::Dimension>(&mut self, shape: D) -> Bound<'py, numpy::PyArray<T, D>> {
         let size = shape.size();
-        let total = self.block.len();
+        let total = self.entries;
         assert!(self.taken + size <= total, "output block of {total} entries cut past its end");
         // SAFETY: entries taken..taken+size lie in the block, which is C-contiguous and owned
-        // here only; the view keeps the block alive as its base and the block is never
-        // resized.
+        // here only; the view keeps the block's owner alive as its base, and the block is
+        // never resized.
         unsafe {
-            let start = self.block.data().add(self.taken);
+            let start = self.start.add(self.taken);
             self.taken += size;
             let view = numpy::ndarray::ArrayView::from_shape_ptr(shape, start as *const T);
-            numpy::PyArray::borrow_from_array(&view, self.block.clone().into_any())
+            numpy::PyArray::borrow_from_array(&view, self.base.clone())
         }
     }
 
@@ -73,8 +141,7 @@ impl<'py, T: numpy::Element> OutputBlock<'py, T> {
 /// The entries of a fresh C-contiguous (n, 3) array as points (no other reference to it exists
 /// yet, so the mutable view is unique).
 pub(crate) fn points_mut<'a, T: numpy::Element>(array: &'a Bound<'_, PyArray2<T>>) -> &'a mut [[T; 3]] {
-    // SAFETY: arrays from `empty_points` and `OutputBlock` (views of distinct entries of one
-    // block) are C-contiguous, not yet seen by Python, and laid out as n rows of 3 entries.
+    // SAFETY: arrays from `OutputBlock` (views of distinct entries of one block) are C-contiguous, not yet seen by Python, and laid out as n rows of 3 entries.
     unsafe {
         let flat = array.as_slice_mut().expect("a fresh array is contiguous");
         std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; 3]>(), flat.len() / 3)
@@ -192,7 +259,7 @@ pub(crate) fn derivative_arrays<'py>(
     let n = evaluation.len();
     let wanted = [1, 3, 6][order];
     let Some(given) = out else {
-        let mut block = OutputBlock::<f64>::new(py, wanted * 3 * n);
+        let mut block = OutputBlock::<f64>::new(py, wanted * 3 * n)?;
         let arrays: Vec<_> = (0..wanted).map(|_| block.points(n)).collect();
         let outputs = arrays.iter().map(|array| points_mut(array)).collect();
         write_derivatives(py, order, evaluation, outputs)?;
@@ -239,7 +306,7 @@ fn write_derivatives(py: Python<'_>, order: usize, evaluation: &impl Evaluation,
 
 pub(crate) fn normal_array<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = evaluation.len();
-    let array = empty_points(py, n);
+    let array = OutputBlock::<f64>::new(py, 3 * n)?.points(n);
     let normals = points_mut(&array);
     let writer = NormalWriter::new(normals, n).map_err(point_error)?;
     evaluation.run(py, &writer)?;
@@ -273,7 +340,7 @@ pub(crate) type CurvatureArrays<'py> = (
 pub(crate) fn curvature_arrays<'py>(py: Python<'py>, evaluation: &impl Evaluation) -> PyResult<CurvatureArrays<'py>> {
     let n = evaluation.len();
     // Every entry is written below before the arrays reach Python.
-    let mut block = OutputBlock::<f64>::new(py, 10 * n);
+    let mut block = OutputBlock::<f64>::new(py, 10 * n)?;
     let (gauss, mean, k1, k2) = (block.scalars(n), block.scalars(n), block.scalars(n), block.scalars(n));
     let (direction1, direction2) = (block.points(n), block.points(n));
     let outputs = CurvatureOutputs {

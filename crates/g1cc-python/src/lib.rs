@@ -65,6 +65,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(patch_masks, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(_nets_computed_on_this_thread, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluation::_recycled_output_blocks, m)?)?;
     iga::register(m)?;
     // The vocabulary, from the core: the Python layer and the CLI take their names from here.
     m.add("SCHEMES", Scheme::NAMES.to_vec())?;

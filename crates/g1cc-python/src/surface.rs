@@ -47,10 +47,10 @@ impl PySurface {
         let (n, triangle_count) = tessellation_size(patches.patch_count(), samples).map_err(tessellation_error)?;
         // Every entry of every array is written below before they reach Python; one block per
         // element type (see `OutputBlock`).
-        let mut floats = OutputBlock::<F>::new(py, n * if curvatures { 10 } else { 8 });
+        let mut floats = OutputBlock::<F>::new(py, n * if curvatures { 10 } else { 8 })?;
         let (positions, normals, uv) = (floats.points(n), floats.points(n), floats.take(numpy::ndarray::Ix2(n, 2)));
         let curvature = curvatures.then(|| (floats.scalars(n), floats.scalars(n)));
-        let mut integers = OutputBlock::<i64>::new(py, n + 3 * triangle_count);
+        let mut integers = OutputBlock::<i64>::new(py, n + 3 * triangle_count)?;
         let (patch_ids, triangles) = (integers.scalars(n), integers.points(triangle_count));
         {
             let (p, nn) = (points_mut(&positions), points_mut(&normals));
