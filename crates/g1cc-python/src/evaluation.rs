@@ -1,7 +1,7 @@
 //! Evaluation plumbing: numpy outputs written in place with the GIL released, part by part.
 
 use g1cc::patches::evaluation::{
-    check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PartWriter, PointError,
+    check_points, evaluate_checked_points, evaluate_grids, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError,
     PointWriter,
 };
 use g1cc::patches::BezierPatches;
@@ -174,12 +174,12 @@ pub(crate) fn in_parts<W: PointWriter>(
     per_part: usize,
     points_per_item: usize,
     writer: &W,
-    part: impl Fn(std::ops::Range<usize>, &PartWriter<'_, W>) -> Result<(), PointError> + Sync,
+    part: impl Fn(std::ops::Range<usize>, &W) -> Result<(), PointError> + Sync,
 ) -> PyResult<()> {
     let mut start = 0;
     loop {
         let range = start..count.min(start + per_part.max(1));
-        let Some(piece) = PartWriter::new(writer, range.start * points_per_item, range.len() * points_per_item) else {
+        let Some(piece) = writer.part(range.start * points_per_item, range.len() * points_per_item) else {
             return Err(point_error(PointError::OutputSize { name: "outputs", got: writer.len(), expected: count * points_per_item }));
         };
         py.detach(|| part(range.clone(), &piece)).map_err(point_error)?;

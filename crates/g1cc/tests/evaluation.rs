@@ -10,7 +10,8 @@ use g1cc::mesh::io::read_mesh;
 use g1cc::patches::bezier::{PatchBasis, PointDerivatives};
 use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::evaluation::{
-    check_points, evaluate_checked_points, evaluate_grids, evaluate_points, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError, PointsWriter,
+    check_points, evaluate_checked_points, evaluate_grids, evaluate_points, CheckedPoints, CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, PointError,
+    PointWriter, PointsWriter, ShadingWriter,
 };
 use g1cc::patches::{BezierPatches, BuildOptions, GridBases, Scheme, Surface};
 use g1cc::schemes::g1::Strategy;
@@ -237,6 +238,75 @@ fn writers_store_what_their_quantity_is_at_each_index() {
             assert_eq!((g[i], h[i], k1[i], k2[i], d1[i], d2[i]), (c.gauss, c.mean, c.k1, c.k2, c.direction1, c.direction2), "{layout}, point {i}");
         }
     }
+}
+
+/// Evaluates the checked query in parts of `part` points, each through `whole.part`, as the
+/// Python calls do between their checks for Ctrl-C.
+fn evaluate_in_parts<W: PointWriter>(patches: &BezierPatches, checked: &CheckedPoints<'_, u32>, part: usize, whole: &W) {
+    for start in (0..checked.len()).step_by(part) {
+        let end = checked.len().min(start + part);
+        evaluate_checked_points(patches, checked.part(start..end).unwrap(), &whole.part(start, end - start).unwrap()).unwrap();
+    }
+}
+
+#[test]
+fn the_parts_of_every_writer_write_their_own_entries_of_the_whole() {
+    // Shuffled points on Spot in parts of 1 000 give the bits of one call, for every writer
+    // (lone points gathered into lanes too: the parts' lanes index their own entries).
+    let surface = spot();
+    let patches = surface.patches();
+    let (_, ids, u, v) = layouts(patches.patch_count(), 3).swap_remove(1);
+    let n = ids.len();
+    let checked = check_points(patches.patch_count(), &ids, &u, &v).unwrap();
+    let alone: Vec<PointDerivatives> = (0..n).map(|i| patches.evaluate(ids[i] as usize, u[i], v[i], 2)).collect();
+    let mut columns: Vec<Vec<[f64; 3]>> = (0..6).map(|_| vec![[f64::NAN; 3]; n]).collect();
+    let writer = DerivativeWriter::<2>::new(columns.iter_mut().map(|c| c.as_mut_slice()).collect(), n).unwrap();
+    evaluate_in_parts(patches, &checked, 1000, &writer);
+    assert!(writer.part(n - 10, 11).is_none() && writer.part(usize::MAX, 2).is_none() && writer.part(n, 0).is_some());
+    drop(writer);
+    let mut normals = vec![[f64::NAN; 3]; n];
+    let writer = NormalWriter::new(&mut normals, n).unwrap();
+    evaluate_in_parts(patches, &checked, 1000, &writer);
+    assert!(writer.part(1, n).is_none());
+    drop(writer);
+    let (mut g, mut h, mut k1, mut k2) = (vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]);
+    let (mut d1, mut d2) = (vec![[f64::NAN; 3]; n], vec![[f64::NAN; 3]; n]);
+    let outputs = CurvatureOutputs { gauss: &mut g, mean: &mut h, k1: &mut k1, k2: &mut k2, direction1: &mut d1, direction2: &mut d2 };
+    let writer = CurvatureWriter::new(outputs, n).unwrap();
+    evaluate_in_parts(patches, &checked, 1000, &writer);
+    assert!(writer.part(n, 1).is_none());
+    drop(writer);
+    let (mut positions, mut shading_normals, mut gauss, mut mean) = (vec![[f32::NAN; 3]; n], vec![[f32::NAN; 3]; n], vec![f32::NAN; n], vec![f32::NAN; n]);
+    let writer = ShadingWriter::with_curvature(&mut positions, &mut shading_normals, &mut gauss, &mut mean, n).unwrap();
+    evaluate_in_parts(patches, &checked, 1000, &writer);
+    drop(writer);
+    let mut points = vec![PointDerivatives::default(); n];
+    evaluate_in_parts(patches, &checked, 1000, &PointsWriter::<1>::new(&mut points));
+    for (i, d) in alone.iter().enumerate() {
+        assert_eq!([columns[0][i], columns[1][i], columns[2][i], columns[3][i], columns[4][i], columns[5][i]], [d.p, d.pu, d.pv, d.puu, d.puv, d.pvv], "point {i}");
+        assert_eq!(normals[i], unit_normal(d), "point {i}");
+        let c = curvature(d);
+        assert_eq!((g[i], h[i], k1[i], k2[i], d1[i], d2[i]), (c.gauss, c.mean, c.k1, c.k2, c.direction1, c.direction2), "point {i}");
+        assert_eq!((positions[i], shading_normals[i]), (d.p.map(|x| x as f32), unit_normal(d).map(|x| x as f32)), "point {i}");
+        assert_eq!((gauss[i], mean[i]), (c.gauss as f32, c.mean as f32), "point {i}");
+        assert!(points[i].p == d.p && points[i].pu == d.pu && points[i].pv == d.pv, "point {i}");
+    }
+    // Zero normals counted by the parts are the whole's count: a cube with every vertex in one
+    // place has no normal anywhere.
+    let mut collapsed = g1cc::mesh::primitives::cube();
+    collapsed.positions.iter_mut().for_each(|p| *p = [0.0; 3]);
+    let collapsed = Surface::build(&g1cc::mesh::Mesh::new(collapsed).unwrap(), BuildOptions { scheme: Scheme::Acc3, ..Default::default() }).unwrap();
+    let count = collapsed.patches().patch_count();
+    let (ids, u): (Vec<u32>, Vec<f64>) = (0..count as u32).map(|p| (p, 0.5)).unzip();
+    let checked = check_points(count, &ids, &u, &u).unwrap();
+    let mut normals = vec![[f64::NAN; 3]; count];
+    let writer = NormalWriter::new(&mut normals, count).unwrap();
+    evaluate_in_parts(collapsed.patches(), &checked, 4, &writer);
+    assert_eq!(writer.vanished(), count);
+    let (mut positions, mut shading_normals) = (vec![[0.0f64; 3]; count], vec![[0.0f64; 3]; count]);
+    let writer = ShadingWriter::new(&mut positions, &mut shading_normals, count).unwrap();
+    evaluate_in_parts(collapsed.patches(), &checked, 4, &writer);
+    assert_eq!(writer.vanished(), count);
 }
 
 #[test]

@@ -29,7 +29,7 @@ pub(crate) use kernels::{evaluate_patch, evaluate_patch_on_this_cpu};
 use kernels::point_on_rows_avx2;
 use kernels::{contract_grid, contract_lanes, lane_point, net_columns, point_on_columns, point_on_rows, Bernstein, CubicBSpline, GridOfPatch, LaneBasis, NetColumns};
 pub use writers::{
-    CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PartWriter, PointWriter, PointsWriter, ShadingWriter,
+    CurvatureOutputs, CurvatureWriter, DerivativeWriter, NormalWriter, OutputFloat, PointWriter, PointsWriter, ShadingWriter,
 };
 use writers::{group_point, Column};
 

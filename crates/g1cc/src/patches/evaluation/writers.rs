@@ -13,7 +13,8 @@ use super::kernels::lane_point;
 /// # Safety
 /// `write` must only store into the entry `index` of its outputs (one entry per point), so
 /// that calls with distinct indices from several threads never touch the same memory; the
-/// evaluators call it at most once per index, with `index < len()`.
+/// evaluators call it at most once per index, with `index < len()`. A [`PointWriter::part`]
+/// must write entry `offset + index` of the same outputs for its `index`.
 pub unsafe trait PointWriter: Sync {
     /// The highest derivative order the writer reads (0, 1 or 2).
     const ORDER: usize;
@@ -26,8 +27,20 @@ pub unsafe trait PointWriter: Sync {
     /// Stores what point `index` becomes.
     ///
     /// # Safety
-    /// `index < self.len()`, and no other thread writes the same index at the same time.
+    /// `index < self.len()`, and no other thread writes the same index at the same time
+    /// (through this writer or any part of it).
     unsafe fn write(&self, index: usize, point: &PointDerivatives);
+
+    /// A writer of the points `offset .. offset + len` of this one, as `0 .. len` (what one
+    /// part of a call evaluated in parts, between checks for Ctrl-C, writes through), sharing
+    /// its counts; `None` when they do not lie inside it. A writer of its own type, so that the
+    /// evaluation reaches the outputs as directly as through the whole: a wrapper adding the
+    /// offset at each write cost 2–4 ns a point (its outputs reloaded through one more
+    /// reference after every store; Spot, one thread, curvatures in random order 68.8–69.9
+    /// against 72.0–72.3, P, Pu, Pv on 8×8 grids of the 10k torus 14.3–14.6 against 17.0–17.2).
+    fn part(&self, offset: usize, len: usize) -> Option<Self>
+    where
+        Self: Sized;
 
     /// Whether the writer's quantity has an eight-lane form ([`PointWriter::write_lanes`])
     /// worth gathering points into lanes for.
@@ -86,6 +99,12 @@ pub(super) struct Column<T> {
     start: *mut T,
     pub(super) len: usize,
 }
+impl<T> Clone for Column<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Column<T> {}
 // SAFETY: a `Column` only hands out writes to distinct entries (see `PointWriter`).
 unsafe impl<T: Send> Sync for Column<T> {}
 unsafe impl<T: Send> Send for Column<T> {}
@@ -93,6 +112,11 @@ unsafe impl<T: Send> Send for Column<T> {}
 impl<T> Column<T> {
     pub(super) fn new(values: &mut [T]) -> Self {
         Self { start: values.as_mut_ptr(), len: values.len() }
+    }
+    /// Entries `offset .. offset + len` as a column of their own, `None` beyond this one.
+    pub(super) fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        // SAFETY: offset <= offset + len <= self.len, so the start stays inside the array.
+        (offset.checked_add(len)? <= self.len).then(|| Self { start: unsafe { self.start.add(offset) }, len })
     }
     /// # Safety
     /// `index < len`, and no concurrent write to the same index.
@@ -137,6 +161,10 @@ unsafe impl<const ORDER: usize> PointWriter for DerivativeWriter<'_, ORDER> {
     fn len(&self) -> usize {
         self.len
     }
+    fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        let columns = self.columns.iter().map(|column| column.part(offset, len)).collect::<Option<_>>()?;
+        Some(Self { columns, len, _outputs: std::marker::PhantomData })
+    }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
         let c = &self.columns;
@@ -152,40 +180,6 @@ unsafe impl<const ORDER: usize> PointWriter for DerivativeWriter<'_, ORDER> {
                 c[5].set(index, d.pvv);
             }
         }
-    }
-}
-
-/// Indices `offset .. offset + len` of another writer, as indices `0 .. len`: what one part of
-/// a call evaluated in parts (between checks for Ctrl-C) writes through.
-pub struct PartWriter<'a, W> {
-    whole: &'a W,
-    offset: usize,
-    len: usize,
-}
-
-impl<'a, W: PointWriter> PartWriter<'a, W> {
-    /// `None` when the part does not lie inside `whole`.
-    pub fn new(whole: &'a W, offset: usize, len: usize) -> Option<Self> {
-        (offset.checked_add(len)? <= whole.len()).then_some(Self { whole, offset, len })
-    }
-}
-
-unsafe impl<W: PointWriter> PointWriter for PartWriter<'_, W> {
-    const ORDER: usize = W::ORDER;
-    fn len(&self) -> usize {
-        self.len
-    }
-    #[inline(always)]
-    unsafe fn write(&self, index: usize, d: &PointDerivatives) {
-        // SAFETY: index < len, so offset + index < whole.len() (checked at construction), and
-        // distinct indices here are distinct there.
-        unsafe { self.whole.write(self.offset + index, d) }
-    }
-    const GATHERS_LANES: bool = W::GATHERS_LANES;
-    #[inline(always)]
-    unsafe fn write_lanes<const AVX2: bool>(&self, indices: [usize; 8], groups: &LaneGroups) {
-        // SAFETY: as for `write`, for each of the eight indices.
-        unsafe { self.whole.write_lanes::<AVX2>(indices.map(|index| self.offset + index), groups) }
     }
 }
 
@@ -206,6 +200,9 @@ unsafe impl<const ORDER: usize> PointWriter for PointsWriter<'_, ORDER> {
     const ORDER: usize = ORDER;
     fn len(&self) -> usize {
         self.points.len
+    }
+    fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        Some(Self { points: self.points.part(offset, len)?, _outputs: std::marker::PhantomData })
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
@@ -232,9 +229,10 @@ impl<'a> NormalWriter<'a> {
     }
 }
 
-/// A count of the zero normals written, shared by the threads (touched only when one occurs).
-#[derive(Default)]
-struct VanishedNormals(std::sync::atomic::AtomicUsize);
+/// A count of the zero normals written, shared by the threads and the parts of a writer
+/// (touched only when one occurs).
+#[derive(Default, Clone)]
+struct VanishedNormals(std::sync::Arc<std::sync::atomic::AtomicUsize>);
 
 impl VanishedNormals {
     #[inline(always)]
@@ -252,6 +250,9 @@ unsafe impl PointWriter for NormalWriter<'_> {
     const ORDER: usize = 1;
     fn len(&self) -> usize {
         self.normals.len
+    }
+    fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        Some(Self { normals: self.normals.part(offset, len)?, vanished: self.vanished.clone(), _outputs: std::marker::PhantomData })
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
@@ -324,6 +325,11 @@ unsafe impl PointWriter for CurvatureWriter<'_> {
     const ORDER: usize = 2;
     fn len(&self) -> usize {
         self.scalars[0].len
+    }
+    fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        let [gauss, mean, k1, k2] = self.scalars.map(|column| column.part(offset, len));
+        let [direction1, direction2] = self.directions.map(|column| column.part(offset, len));
+        Some(Self { scalars: [gauss?, mean?, k1?, k2?], directions: [direction1?, direction2?], _outputs: std::marker::PhantomData })
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
@@ -433,6 +439,21 @@ unsafe impl<F: OutputFloat, const CURVATURE: bool> PointWriter for ShadingWriter
     const ORDER: usize = if CURVATURE { 2 } else { 1 };
     fn len(&self) -> usize {
         self.positions.len
+    }
+    fn part(&self, offset: usize, len: usize) -> Option<Self> {
+        // `Some(None)` for a quantity not written, `None` for a part beyond the outputs.
+        let part = |column: &Option<Column<F>>| match column {
+            None => Some(None),
+            Some(column) => column.part(offset, len).map(Some),
+        };
+        Some(Self {
+            positions: self.positions.part(offset, len)?,
+            normals: self.normals.part(offset, len)?,
+            gauss: part(&self.gauss)?,
+            mean: part(&self.mean)?,
+            vanished: self.vanished.clone(),
+            _outputs: std::marker::PhantomData,
+        })
     }
     #[inline(always)]
     unsafe fn write(&self, index: usize, d: &PointDerivatives) {
