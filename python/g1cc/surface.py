@@ -270,9 +270,9 @@ class Surface:
         GIL is released while they are evaluated, and the values are the same bits for any
         order and thread count. Fresh arrays are cut from one allocation per call, which
         lives while any of them does; once all are freed, an allocation of 32 to 256 MiB is
-        kept for the next call of its size (at most two are kept). out: a dict like the result (C-contiguous float64
-        arrays of the same shapes) to write into instead of fresh arrays, e.g. the previous
-        result when re-evaluating after `update`."""
+        kept for the next call of its size (at most two are kept). out: a dict like the
+        result (C-contiguous float64 arrays of the same shapes) to write into instead of fresh
+        arrays, e.g. the previous result when re-evaluating after `update`."""
         order = _derivative_order(derivatives)
         arrays = self._core.evaluate(*_points(patch_ids, u, v), order, _out_arrays(out, order))
         if out is not None:
