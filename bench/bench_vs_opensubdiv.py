@@ -4,7 +4,7 @@ performance). OpenSubdiv 3.5 (Debian's libosd-dev, double precision, Gregory end
 EDGE_ONLY) runs through bench/opensubdiv/osd_bench.cpp, compiled here; g1cc through its twin,
 the bench_vs_opensubdiv example. Both read the same OBJ, which meets the paper's precondition,
 and the two programs take turns (ROUNDS alternations, each the median of REPEATS runs; the
-evaluations, tessellations and point queries of either side run more often, up to 200 times,
+evaluations, tessellations and point queries of either side run more often, up to 5000 times,
 until their timed runs add up to 0.2 s, so that sub-millisecond calls get a median that holds).
 
 Steps: (1) build from the arrays in memory: g1cc topology + surface (ACC3 and G1 CS-S) against
@@ -167,8 +167,11 @@ def measure(path, threads, quick):
                          1e9 * py[f"{case} {quantity}"] / points, 1e9 * r[f"osd {case} {quantity}"]["seconds"] / points))
     grouped = py["points grouped"]
     kernel = ns(r["g1 8"], 8)
-    # The same grids, evaluated by the library into arrays as the bindings do (grid_arrays_s);
-    # the kernel row above sums each patch's grid in a buffer that stays in cache.
+    # The kernel row above sums the grid of every patch, in order, in a buffer that stays in
+    # cache; grid_selection_s sums those of the patches Python evaluates (every s-th, to keep
+    # its arrays within a million points; on a large mesh they meet vertices that no patch
+    # before them brought near the core), grid_arrays_s evaluates them into arrays as the
+    # bindings do.
     assert r["g1 8"]["grid_arrays_points"] == grouped, "the Rust and Python grids select the same patches"
     arrays = 1e9 * r["g1 8"]["grid_arrays_s"] / grouped
     rows += [
@@ -178,6 +181,8 @@ def measure(path, threads, quick):
          1e9 * py["grid d1"] / grouped, kernel),
         ("Python evaluate_grid(8, derivatives=1, out=previous) vs the Rust grid kernel, ns per point",
          1e9 * py["grid d1 out"] / grouped, kernel),
+        ("Python evaluate_grid(8, derivatives=1) vs the Rust grid kernel on the same patches, ns per point",
+         1e9 * py["grid d1"] / grouped, 1e9 * r["g1 8"]["grid_selection_s"] / grouped),
         ("Python evaluate_grid(8, derivatives=1) vs the Rust evaluate_grids into arrays, ns per point",
          1e9 * py["grid d1"] / grouped, arrays),
         ("Python evaluate_grid(8, derivatives=1, out=previous) vs the Rust evaluate_grids into arrays, ns per point",

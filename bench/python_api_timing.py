@@ -38,7 +38,9 @@ POINT_BUDGET = 1_000_000
 
 
 MIN_TIMED_SECONDS = 0.2
-MAX_RUNS = 200
+# Enough that the shortest calls of the harness (Spot, one point per patch, 57 us) are timed over
+# MIN_TIMED_SECONDS too: at 200 runs they took 11 ms, which one slow spell of a shared machine covers.
+MAX_RUNS = 5000
 
 
 def median_time(repeats, call):
@@ -48,11 +50,12 @@ def median_time(repeats, call):
     add up to MIN_TIMED_SECONDS: a sub-millisecond call timed three times on a shared machine
     moves by 2x between runs. osd_bench's `median_of_enough` follows the same rule."""
     call()
-    times = []
-    while len(times) < max(1, repeats) or (sum(times) < MIN_TIMED_SECONDS and len(times) < MAX_RUNS):
+    times, total = [], 0.0
+    while len(times) < max(1, repeats) or (total < MIN_TIMED_SECONDS and len(times) < MAX_RUNS):
         start = time.perf_counter()
         call()
         times.append(time.perf_counter() - start)
+        total += times[-1]
     return statistics.median(times)
 
 

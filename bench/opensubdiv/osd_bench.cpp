@@ -273,13 +273,13 @@ int main(int argc, char **argv) {
         std::sort(times.begin(), times.end());
         return times[times.size() / 2];
     };
-    // At least REPEATS runs, and more, up to 200, until the timed runs add up to 0.2 s: the rule
+    // At least REPEATS runs, and more, up to 5000, until the timed runs add up to 0.2 s: the rule
     // of bench_support::median_of_enough on the g1cc side (sub-millisecond calls timed three
     // times on a shared machine move by 2x between runs). Builds keep `median`, as there.
     auto median_of_enough = [&](auto step) {
         std::vector<double> times;
         double total = 0;
-        while ((int)times.size() < std::max(1, repeats) || (total < 0.2 && times.size() < 200)) {
+        while ((int)times.size() < std::max(1, repeats) || (total < 0.2 && times.size() < 5000)) {
             double t = now();
             step();
             times.push_back(now() - t);

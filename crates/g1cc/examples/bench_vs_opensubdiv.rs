@@ -18,37 +18,44 @@ use rayon::prelude::*;
 mod bench_support;
 use bench_support::{median, median_of_enough, peak_resident_bytes};
 
-/// The sum of P, Pu, Pv over a K×K grid on every patch (a checksum the optimiser must keep).
-fn evaluate_grids(patches: &BezierPatches, k: usize) -> f64 {
+/// The sum of P, Pu, Pv over a K×K grid on every patch of `selection` (every patch when
+/// `None`), each grid summed in a buffer that stays in cache (a checksum the optimiser must
+/// keep).
+fn evaluate_grids(patches: &BezierPatches, selection: Option<&[u32]>, k: usize) -> f64 {
     let parameters: Vec<f64> = (0..k).map(|a| a as f64 / (k - 1) as f64).collect();
     let bases = GridBases::new(parameters.clone(), parameters);
-    (0..patches.patch_count())
+    let count = selection.map_or(patches.patch_count(), <[u32]>::len);
+    (0..count)
         .into_par_iter()
         .with_min_len(64)
         .map_init(
             || vec![PointDerivatives::default(); k * k],
-            |out, p| {
-                patches.evaluate_grid_with(p, &bases, 1, out);
+            |out, s| {
+                patches.evaluate_grid_with(selection.map_or(s, |sel| sel[s] as usize), &bases, 1, out);
                 out.iter().map(|d| d.p[0] + d.pu[1] + d.pv[2]).sum::<f64>()
             },
         )
         .sum()
 }
 
+/// Every s-th patch, s the smallest stride that keeps K×K grids on them within a million
+/// points: the selection of `Surface.evaluate_grid` in bench/python_api_timing.py.
+fn grid_selection(patches: &BezierPatches, k: usize) -> Vec<u32> {
+    let count = patches.patch_count();
+    (0..count as u32).step_by((count * k * k).div_ceil(1_000_000).max(1)).collect()
+}
+
 /// What `Surface.evaluate_grid(k, selection, derivatives=1)` runs under the bindings: the
 /// library's `evaluate_grids` writing P, Pu, Pv into arrays (allocated once and written again
-/// at every run, as Python's `out=` does), on every s-th patch, s the smallest stride that keeps
-/// the grids within a million points (the selection of bench/python_api_timing.py). Returns
-/// the median seconds and the points.
-fn grids_into_arrays(patches: &BezierPatches, k: usize, repeats: usize) -> (f64, usize) {
-    let count = patches.patch_count();
-    let selection: Vec<u32> = (0..count as u32).step_by((count * k * k).div_ceil(1_000_000).max(1)).collect();
+/// at every run, as Python's `out=` does) on the patches of `selection`. Returns the median
+/// seconds and the points.
+fn grids_into_arrays(patches: &BezierPatches, selection: &[u32], k: usize, repeats: usize) -> (f64, usize) {
     let n = selection.len() * k * k;
     let mut outputs = [vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]];
     let seconds = median_of_enough(repeats, || {
         let [p, pu, pv] = &mut outputs;
         let writer = DerivativeWriter::<1>::new(vec![&mut p[..], &mut pu[..], &mut pv[..]], n).unwrap();
-        evaluation::evaluate_grids(patches, Some(&selection), k, &writer).unwrap();
+        evaluation::evaluate_grids(patches, Some(selection), k, &writer).unwrap();
     });
     std::hint::black_box(&outputs);
     (seconds, n)
@@ -96,17 +103,20 @@ fn main() {
     let mut surface = Surface::build(&mesh, options).unwrap();
     let surface_s = median(repeats, || surface = Surface::build(&mesh, options).unwrap());
     let mut checksum = 0.0;
-    let evaluation_s = median_of_enough(repeats, || checksum = evaluate_grids(surface.patches(), k));
-    let (grid_arrays_s, grid_arrays_points) = grids_into_arrays(surface.patches(), k, repeats);
+    let evaluation_s = median_of_enough(repeats, || checksum = evaluate_grids(surface.patches(), None, k));
+    let selection = grid_selection(surface.patches(), k);
+    let grid_selection_s = median_of_enough(repeats, || checksum += evaluate_grids(surface.patches(), Some(&selection), k));
+    let (grid_arrays_s, grid_arrays_points) = grids_into_arrays(surface.patches(), &selection, k, repeats);
     let moved: Vec<[f64; 3]> = mesh.positions().iter().map(|p| [p[0] * 1.01, p[1], p[2]]).collect();
     let reevaluation_s = median_of_enough(repeats, || {
         surface.update(&moved).unwrap();
-        checksum += evaluate_grids(surface.patches(), k);
+        checksum += evaluate_grids(surface.patches(), None, k);
     });
     println!(
         "{{\"faces\": {}, \"threads\": {}, \"k\": {k}, \"build_s\": {build_s:.6}, \"surface_s\": {surface_s:.6}, \
          \"evaluation_s\": {evaluation_s:.6}, \"reevaluation_s\": {reevaluation_s:.6}, \
-         \"grid_arrays_s\": {grid_arrays_s:.6}, \"grid_arrays_points\": {grid_arrays_points}, \
+         \"grid_selection_s\": {grid_selection_s:.6}, \"grid_arrays_s\": {grid_arrays_s:.6}, \
+         \"grid_arrays_points\": {grid_arrays_points}, \
          \"checksum\": {checksum}}}",
         mesh.face_count(),
         rayon::current_num_threads(),

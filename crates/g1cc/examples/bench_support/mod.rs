@@ -28,8 +28,10 @@ pub fn median(repeats: usize, mut step: impl FnMut()) -> f64 {
 
 /// Timed runs of a short call add up to at least this many seconds (see [`median_of_enough`]).
 pub const MIN_TIMED_SECONDS: f64 = 0.2;
-/// The most runs [`median_of_enough`] makes.
-pub const MAX_RUNS: usize = 200;
+/// The most runs [`median_of_enough`] makes: enough that the shortest calls of the harness
+/// (Spot, one point per patch, 57 µs) are timed over [`MIN_TIMED_SECONDS`] too (at 200 runs
+/// they took 11 ms, which one slow spell of a shared machine covers).
+pub const MAX_RUNS: usize = 5000;
 
 /// Median time of at least `repeats` runs of `step`, and of more, up to [`MAX_RUNS`], until the
 /// runs add up to [`MIN_TIMED_SECONDS`]: a call of a fraction of a millisecond timed three
