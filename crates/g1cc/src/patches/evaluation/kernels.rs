@@ -166,45 +166,70 @@ pub(crate) fn contract_lanes<const N: usize, const L: usize, const ORDER: usize>
 }
 
 /// The one contraction: `column(c, j)[i][lane]` is coordinate c of point `p_ij` of lane's patch.
+///
+/// Each coordinate's six sums are made apart ([`coordinate_sums`]) and then put in place: an
+/// array of all eighteen (576 bytes at four lanes) made zero first was cleared by a call to
+/// `memset` at every group of points (9% of the samples of second derivatives on grouped points
+/// of the 10k torus; `docs/performance.md`), and the three coordinates made side by side spilled
+/// (twice the time). The sums and their order are the same.
 #[inline(always)]
 fn contract<const N: usize, const L: usize, const ORDER: usize>(
     column: impl Fn(usize, usize) -> [[f64; L]; N],
     bu: &[[[f64; L]; N]; 3],
     bv: &[[[f64; L]; N]; 3],
 ) -> [[[f64; L]; 3]; 6] {
-    let mut out = [[[0.0; L]; 3]; 6];
+    let mut out = std::mem::MaybeUninit::<[[[f64; L]; 3]; 6]>::uninit();
+    let entries = out.as_mut_ptr().cast::<[f64; L]>();
     for c in 0..3 {
-        let mut q = [[[0.0; L]; N]; 3];
-        for j in 0..N {
-            let column = column(c, j);
-            for i in 0..N {
-                for lane in 0..L {
-                    q[0][i][lane] = bv[0][j][lane].mul_add(column[i][lane], q[0][i][lane]);
-                    if ORDER >= 1 {
-                        q[1][i][lane] = bv[1][j][lane].mul_add(column[i][lane], q[1][i][lane]);
-                    }
-                    if ORDER >= 2 {
-                        q[2][i][lane] = bv[2][j][lane].mul_add(column[i][lane], q[2][i][lane]);
-                    }
-                }
-            }
+        let sums = coordinate_sums::<N, L, ORDER>(&column, c, bu, bv);
+        for (d, sum) in sums.into_iter().enumerate() {
+            // SAFETY: entry (d, c) of the 6 × 3 entries, inside `out`.
+            unsafe { entries.add(3 * d + c).write(sum) };
         }
+    }
+    // SAFETY: the loops above wrote all 6 × 3 entries.
+    unsafe { out.assume_init() }
+}
+
+/// Coordinate `c` of the six derivatives [`contract`] makes, in its order of derivatives.
+#[inline(always)]
+fn coordinate_sums<const N: usize, const L: usize, const ORDER: usize>(
+    column: &impl Fn(usize, usize) -> [[f64; L]; N],
+    c: usize,
+    bu: &[[[f64; L]; N]; 3],
+    bv: &[[[f64; L]; N]; 3],
+) -> [[f64; L]; 6] {
+    let mut q = [[[0.0; L]; N]; 3];
+    for j in 0..N {
+        let column = column(c, j);
         for i in 0..N {
             for lane in 0..L {
-                out[0][c][lane] = bu[0][i][lane].mul_add(q[0][i][lane], out[0][c][lane]);
+                q[0][i][lane] = bv[0][j][lane].mul_add(column[i][lane], q[0][i][lane]);
                 if ORDER >= 1 {
-                    out[1][c][lane] = bu[1][i][lane].mul_add(q[0][i][lane], out[1][c][lane]);
-                    out[2][c][lane] = bu[0][i][lane].mul_add(q[1][i][lane], out[2][c][lane]);
+                    q[1][i][lane] = bv[1][j][lane].mul_add(column[i][lane], q[1][i][lane]);
                 }
                 if ORDER >= 2 {
-                    out[3][c][lane] = bu[2][i][lane].mul_add(q[0][i][lane], out[3][c][lane]);
-                    out[4][c][lane] = bu[1][i][lane].mul_add(q[1][i][lane], out[4][c][lane]);
-                    out[5][c][lane] = bu[0][i][lane].mul_add(q[2][i][lane], out[5][c][lane]);
+                    q[2][i][lane] = bv[2][j][lane].mul_add(column[i][lane], q[2][i][lane]);
                 }
             }
         }
     }
-    out
+    let mut sums = [[0.0; L]; 6];
+    for i in 0..N {
+        for lane in 0..L {
+            sums[0][lane] = bu[0][i][lane].mul_add(q[0][i][lane], sums[0][lane]);
+            if ORDER >= 1 {
+                sums[1][lane] = bu[1][i][lane].mul_add(q[0][i][lane], sums[1][lane]);
+                sums[2][lane] = bu[0][i][lane].mul_add(q[1][i][lane], sums[2][lane]);
+            }
+            if ORDER >= 2 {
+                sums[3][lane] = bu[2][i][lane].mul_add(q[0][i][lane], sums[3][lane]);
+                sums[4][lane] = bu[1][i][lane].mul_add(q[1][i][lane], sums[4][lane]);
+                sums[5][lane] = bu[0][i][lane].mul_add(q[2][i][lane], sums[5][lane]);
+            }
+        }
+    }
+    sums
 }
 
 /// One point of a patch of `N` × `N` points with basis `B`, straight from the points as they
