@@ -7,6 +7,8 @@ mod common;
 
 use common::distance;
 use g1cc::mesh::io::read_mesh;
+use g1cc::mesh::primitives::torus_with_evs;
+use g1cc::mesh::Mesh;
 use g1cc::patches::bezier::{PatchBasis, PointDerivatives};
 use g1cc::patches::differential::{curvature, unit_normal};
 use g1cc::patches::evaluation::{
@@ -94,12 +96,24 @@ fn refined_blub() -> Surface {
     Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap()
 }
 
+/// A 40×40 torus with 120 collapsed quads (360 EVs), prepared: more than 1 MiB of kept
+/// biquintic nets, which lone points fetch ahead (`MIN_BYTES_OF_NETS_FETCHED_AHEAD`).
+fn torus_of_many_nets() -> Surface {
+    let mesh = Mesh::new(torus_with_evs(40, 40, 3.0, 1.0, 120)).unwrap();
+    let surface = Surface::build(&mesh, BuildOptions { scheme: Scheme::G1(Strategy::CS_S), ..Default::default() }).unwrap();
+    let patches = surface.patches();
+    let biquintic = (0..patches.patch_count()).filter(|&p| patches.degree(p) == 5).count();
+    assert!(biquintic * 36 * 24 > 1 << 20, "{biquintic} biquintic patches: under 1 MiB of nets");
+    surface
+}
+
 #[test]
 fn every_layout_and_thread_count_gives_the_bits_of_one_point_at_a_time() {
     // Spot is read through its kept grids and nets, refined Blub through gathered copies of
     // the touched patches' points (2×2 points a patch: enough, 113 664, for the threads to
-    // mark the touched patches in parallel).
-    for (surface, k) in [(spot(), 5), (refined_blub(), 2)] {
+    // mark the touched patches in parallel), the torus of many nets through its kept grids
+    // and nets with each lone point's net fetched ahead.
+    for (surface, k) in [(spot(), 5), (refined_blub(), 2), (torus_of_many_nets(), 2)] {
         every_layout_gives_the_bits_of_one_point_at_a_time(surface.patches(), k);
     }
 }

@@ -99,6 +99,32 @@ impl<'a> RememberedPoints<'a> {
         let _ = patch;
     }
 
+    /// The bytes of the kept nets (those of the patches that are not B-spline patches).
+    pub fn bytes_of_nets(&self) -> usize {
+        size_of_val(self.points)
+    }
+
+    /// Asks the CPU to bring the kept net of `patch` towards the core, every cache line of it (a
+    /// hint; nothing for a B-spline patch, whose net is not kept).
+    #[inline(always)]
+    pub fn prefetch_net(&self, patch: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(&start), Some(&end)) = (self.offsets.get(patch), self.offsets.get(patch + 1)) {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            if let Some(net) = self.points.get(start as usize..end as usize) {
+                let bytes = size_of_val(net);
+                let first = net.as_ptr().cast::<u8>();
+                // Every line the net touches: from its first byte, a line apart, and its last.
+                for offset in (0..bytes).step_by(64).chain(bytes.checked_sub(1)) {
+                    // SAFETY: a prefetch never faults, and the address lies inside the net.
+                    unsafe { _mm_prefetch::<_MM_HINT_T0>(first.wrapping_add(offset).cast()) };
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = patch;
+    }
+
     /// Where the points of `patch` (below the patch count) are: the grid of a B-spline patch,
     /// the kept net of another; what [`BezierPatches::evaluation_points`] gives, uncopied.
     #[inline(always)]

@@ -641,6 +641,7 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
     // Once the surface keeps its grids and irregular nets, a lone point finds its patch's
     // points with two reads (without asking the operator what kind of patch it is).
     let remembered = if cache.is_none() { patches.remembered_points() } else { None };
+    let fetch_nets = remembered.is_some_and(|r| r.bytes_of_nets() > MIN_BYTES_OF_NETS_FETCHED_AHEAD);
     let mut scratch: NetScratch = [[0.0; 3]; 36];
     let mut lone = LonePoints::new();
     let mut k = points.start;
@@ -668,9 +669,12 @@ unsafe fn evaluate_runs<const AVX2: bool, I: PatchId, W: PointWriter>(
                 // follows: the grid of the patch a few points ahead is fetched while this one
                 // is evaluated (Spot, shuffled: curvatures 75 → 67 ns a point, positions 24 →
                 // 21). In patch order it cost a nanosecond a point for nothing.
-                if shuffled {
-                    if let Some(&ahead) = ids.get(end + PREFETCH_DISTANCE) {
+                if let Some(&ahead) = ids.get(end + PREFETCH_DISTANCE) {
+                    if shuffled {
                         r.prefetch_grid(ahead.wide() as usize);
+                    }
+                    if fetch_nets {
+                        r.prefetch_net(ahead.wide() as usize);
                     }
                 }
                 Some((r.positions, r.of(patch)))
@@ -996,6 +1000,14 @@ const MAX_BYTES_THROUGH_GRIDS: usize = 1 << 20;
 /// How many points ahead [`evaluate_runs`] fetches cached patches (and, for shuffled points
 /// read through the kept grids, the grids).
 const PREFETCH_DISTANCE: usize = 6;
+
+/// Above this many bytes of kept nets, [`evaluate_runs`] fetches the kept net of the patch a
+/// few points ahead of a lone point, in any order: each such point reads its patch's whole net
+/// (864 bytes for a biquintic patch), and nets that do not stay near the core stream in from
+/// memory. One point per patch, positions, one thread: the dense 100k mesh (37 172 biquintic
+/// patches, 31 MB of nets) 65–71 → 35–37 ns a point; the tori (384 biquintic patches,
+/// 0.32 MB), fetching their nets too, 15.4–17.0 → 18.0–20.0, so they do not.
+const MIN_BYTES_OF_NETS_FETCHED_AHEAD: usize = 1 << 20;
 
 /// How many points ahead [`evaluate_runs`] fetches the slot that says where a patch's cached
 /// points are, so that the look-ahead reads it from the L1 cache: the patches' points streaming
